@@ -20,7 +20,51 @@ from ..sim import collision
 from .compliance import tracks
 from .record import EpisodeRecord
 
-__all__ = ["Clearances", "clearances", "Clearance", "min_clearance"]
+__all__ = ["PassingBands", "DEFAULT_BANDS", "BAND_NAMES", "Clearances", "clearances", "Clearance", "min_clearance"]
+
+BANDS_VERSION = "1"
+BAND_NAMES = ("safe", "acceptable", "close", "near-miss", "collision")
+"""The passing-distance bands from widest to none (:meth:`PassingBands.band`)."""
+
+
+@dataclass(frozen=True)
+class PassingBands:
+    """Graded passing distances (COLREG Rule 8(d), "pass at a safe distance"), in own ship lengths L of hull
+    clearance, the one definition that compliance (Rule 8(d)), the metrics (near misses) and the score (clearance
+    credit) all grade with, for ships, static bodies and land alike.
+
+    Version "1" (the reasons and sources are in ``docs/scoring.md``): ``preferred_L`` 4 (920 m, half a nautical mile
+    for KCS: the passing distance masters of large ships aim for in open water), ``minimum_L`` 2 (a quarter of a
+    mile: the least a mariner accepts outside harbour limits), ``near_miss_L`` 1 (230 m, an eighth of a mile:
+    a close-quarters situation that masters report).  A clearance of 0 is contact.
+    """
+
+    version: str = BANDS_VERSION
+    preferred_L: float = 4.0
+    minimum_L: float = 2.0
+    near_miss_L: float = 1.0
+
+    def __post_init__(self):
+        if not 0.0 < self.near_miss_L < self.minimum_L < self.preferred_L:
+            raise ValueError("need 0 < near_miss_L < minimum_L < preferred_L")
+
+    def band(self, clearance_L: float) -> str:
+        """The band of a hull clearance (L): ``safe`` (>= preferred), ``acceptable`` (>= minimum), ``close``
+        (>= near miss), ``near-miss`` (> 0) or ``collision`` (0: contact)."""
+        if clearance_L >= self.preferred_L:
+            return "safe"
+        if clearance_L >= self.minimum_L:
+            return "acceptable"
+        if clearance_L >= self.near_miss_L:
+            return "close"
+        return "near-miss" if clearance_L > 0.0 else "collision"
+
+    def as_dict(self) -> dict:
+        return {"version": self.version, "preferred_L": self.preferred_L, "minimum_L": self.minimum_L,
+                "near_miss_L": self.near_miss_L}
+
+
+DEFAULT_BANDS = PassingBands()
 
 
 @dataclass(frozen=True)
