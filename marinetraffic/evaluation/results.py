@@ -97,7 +97,20 @@ class ShipTrack(_Closed):
     radius_m: float | None = Field(default=None, ge=0.0, description="circular obstacles: their radius")
     end: str | None = Field(default=None, description="agents: how they ended")
     xy_m: list[tuple[float, float]] = Field(min_length=1, max_length=4 * THUMBNAIL_POINTS)
+    t_s: list[float] | None = Field(default=None, max_length=4 * THUMBNAIL_POINTS,
+                                    description="the time of each xy_m sample (0.1 s), for the page's replay; "
+                                                "absent in results written before it was kept")
     heading_rad: float = Field(description="the last heading, to draw the hull")
+
+    @model_validator(mode="after")
+    def _one_time_per_sample(self):
+        if self.t_s is not None:
+            if len(self.t_s) != len(self.xy_m):
+                raise ValueError(f"ship '{self.name}': t_s has {len(self.t_s)} values for {len(self.xy_m)} xy_m "
+                                 "samples")
+            if any(b < a for a, b in zip(self.t_s, self.t_s[1:])):
+                raise ValueError(f"ship '{self.name}': t_s goes back in time")
+        return self
 
 
 class Thumbnail(_Closed):
@@ -280,8 +293,8 @@ def _round(points: np.ndarray, digits: int = 1) -> list[tuple[float, float]]:
 
 
 def thumbnail(record, max_points: int = THUMBNAIL_POINTS) -> dict:
-    """A small drawing of an episode: every ship's track downsampled to ``max_points`` samples (0.1 m precision),
-    the agents' routes, static circles and polygons, and the extent of it all."""
+    """A small drawing of an episode: every ship's track downsampled to ``max_points`` samples (0.1 m precision)
+    with the time of each sample (0.1 s, so that the page can replay the episode), the agents' routes, static circles and polygons, and the extent of it all."""
     meta = record.meta
     vessels = meta["vessels"]
     t1 = record.position_m.shape[0]
@@ -292,16 +305,18 @@ def thumbnail(record, max_points: int = THUMBNAIL_POINTS) -> dict:
         # evenly spaced samples up to the last active one; the last sample always kept (where the ship ended)
         picks = np.unique(np.linspace(0, last - 1, min(max_points, last)).round().astype(int))
         xy = record.position_m[picks, i]
-        xy = xy[np.all(np.isfinite(xy), axis=1)]
+        t = record.t_s[picks]
+        finite = np.all(np.isfinite(xy), axis=1)
+        xy, t = xy[finite], t[finite]
         if xy.shape[0] == 0:
-            xy = record.position_m[:1, i]
+            xy, t = record.position_m[:1, i], record.t_s[:1]
         end = meta["endings"].get(name, {}).get("end") if name in meta["endings"] else None
         heading = float(record.heading_rad[min(last, t1) - 1, i])
         ships.append({
             "name": name, "control": vessels["controls"][i], "length_m": float(vessels["length_m"][i]),
             "beam_m": float(vessels["beam_m"][i]),
             "radius_m": float(vessels["size_m"][i]) if vessels["is_circle"][i] else None,
-            "end": end, "xy_m": _round(xy), "heading_rad": round(heading if math.isfinite(heading) else 0.0, 4)})
+            "end": end, "xy_m": _round(xy), "t_s": [round(float(v), 1) for v in t], "heading_rad": round(heading if math.isfinite(heading) else 0.0, 4)})
     routes = {a: _round(record.route(a)) for a in record.agents}
     circles = [(round(float(x), 1), round(float(y), 1), round(float(r), 1)) for x, y, r in record.circles]
     polygons = [_round(p) for p in record.polygons]

@@ -135,9 +135,28 @@ def test_thumbnails_are_small_and_end_where_the_ships_ended(made):
         last = np.flatnonzero(record.active[:, i])[-1]
         np.testing.assert_allclose(ship.xy_m[-1], record.position_m[last, i], atol=0.05)
         np.testing.assert_allclose(ship.xy_m[0], record.position_m[0, i], atol=0.05)
+        # one time stamp per sample, for the page's replay: from the start to the ship's last active sample
+        assert len(ship.t_s) == len(ship.xy_m)
+        assert ship.t_s[0] == pytest.approx(record.t_s[0], abs=0.05)
+        assert ship.t_s[-1] == pytest.approx(record.t_s[last], abs=0.05)
+        assert all(b > a for a, b in zip(ship.t_s, ship.t_s[1:]))
     own = next(s for s in thumb.ships if s.control == "agent")
     assert own.end == record.ending("own")["end"]
     x0, x1, y0, y1 = thumb.extent_m
     pts = np.array([p for s in thumb.ships for p in s.xy_m])
     assert x0 <= pts[:, 0].min() and pts[:, 0].max() <= x1 and y0 <= pts[:, 1].min() and pts[:, 1].max() <= y1
     assert len(out.read_bytes()) < 200_000
+
+
+def test_thumbnail_time_stamps_must_match_the_samples(made):
+    result, _ = made
+    data = result.model_dump(mode="json")
+    ship = data["thumbnails"][0]["ships"][0]
+    ship["t_s"] = ship["t_s"][:-1]
+    with pytest.raises(results.ResultError, match=r"thumbnails\[0\]\.ships\[0\].*t_s has"):
+        results.parse_result(json.dumps(data), "x.json")
+    ship["t_s"] = list(reversed(ship["t_s"] + [0.0]))
+    with pytest.raises(results.ResultError, match="back in time"):
+        results.parse_result(json.dumps(data), "x.json")
+    del ship["t_s"]  # results written before the time stamps were kept still load
+    assert results.parse_result(json.dumps(data), "x.json").thumbnails[0].ships[0].t_s is None
