@@ -22,8 +22,10 @@ does not follow from its rows, or its file name is not ``<policy>.<suite>.json``
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -40,6 +42,19 @@ def leaderboard_folder() -> Path:
 
 def result_file_name(policy_name: str, suite_name: str) -> str:
     return f"{policy_name}.{suite_name}.json"
+
+
+def _slug(text: str) -> str:
+    slug = re.sub(r"[^a-z0-9]+", "-", text.lower()).strip("-")[:40] or "policy"
+    if slug != text:  # a lossy name gets a digest, so that two names never share a page
+        slug += "-" + hashlib.sha256(text.encode("utf-8")).hexdigest()[:8]
+    return slug
+
+
+def card_file_name(policy: str, version: str) -> str:
+    """An entry's description page, relative to the board's folder: ``cards/<policy>-v<version>.html`` (safe as a
+    file name whatever the policy calls itself; :mod:`marinetraffic.viz.policy_cards` draws it)."""
+    return f"cards/{_slug(policy)}-v{_slug(version)}.html"
 
 
 # ---- reading the aggregate (the contract with .metrics.aggregate) -------------------------------------------------
@@ -66,19 +81,44 @@ def _get(mapping, *path):
     return mapping
 
 
+SITUATIONS = ("head-on", "crossing-give-way", "crossing-stand-on", "overtaking", "being-overtaken")
+"""The COLREG situations with a compliance column, in the board's order (the shared names of INTERFACES.md)."""
+SITUATION_ABBREVIATIONS = {"head-on": "HO", "crossing-give-way": "CR-GW", "crossing-stand-on": "CR-SO",
+                           "overtaking": "OT", "being-overtaken": "BO"}
+
+
 @dataclass(frozen=True)
 class Column:
-    """What the board shows of one result."""
+    """What the board shows of one result: read from its aggregate only (held-out results carry nothing else).
+    A value the aggregate does not have (an older score version) is None and shown as a dash."""
 
     suite: str
     score: tuple
     families: dict
     success: float | None
+    clearance_median_L: float | None
+    clearance_p05_L: float | None
+    near_miss: float | None
     collision: float | None
-    min_cpa_L: float | None
+    grounding: float | None
     compliance: float | None
-    episodes: int
+    by_situation: dict
+    safe_compliance: float | None
+    undecided: float | None
+    episodes: int | None
     delta: tuple | None
+    fingerprint: str | None
+
+
+def _rows(result: ResultFile) -> list[dict]:
+    """The per-episode rows of a result, or none (held-out results publish aggregates only)."""
+    return result.row_dicts() if getattr(result, "rows", None) else []
+
+
+def fingerprint(result: ResultFile) -> str | None:
+    """The behaviour fingerprint a result records (results format 2), or None."""
+    value = getattr(result, "behaviour_fingerprint", None)
+    return value if isinstance(value, str) and value else None
 
 
 def _column(result: ResultFile, baseline: ResultFile | None) -> Column:
@@ -89,14 +129,65 @@ def _column(result: ResultFile, baseline: ResultFile | None) -> Column:
     for name, block in sorted((_get(agg, "score", "per_family") or {}).items()):
         families[name] = _interval(block)
     delta = None
-    if baseline is not None:
-        diff = metrics.paired_difference(result.row_dicts(), baseline.row_dicts(), n_boot=2000, seed=0)
+    rows, base_rows = _rows(result), (_rows(baseline) if baseline is not None else [])
+    if rows and base_rows:
+        diff = metrics.paired_difference(rows, base_rows, n_boot=2000, seed=0)
         delta = _interval(diff) if diff.get("matched") else None
+    by_situation = {s: _num(_get(agg, "colreg", "by_situation", s, "compliance_rate")) for s in SITUATIONS}
+    episodes = _get(agg, "counts", "episodes")
     return Column(
         suite=result.suite.name, score=_interval(_get(agg, "score")), families=families,
-        success=_num(_get(agg, "success_rate")), collision=_num(_get(agg, "collision_rate")),
-        min_cpa_L=_num(_get(agg, "min_dcpa_L", "median")), compliance=_num(_get(agg, "colreg", "compliance_rate")),
-        episodes=len(result.episodes), delta=delta)
+        success=_num(_get(agg, "success_rate")),
+        clearance_median_L=_num(_get(agg, "clearance", "median_L")),
+        clearance_p05_L=_num(_get(agg, "clearance", "p05_L")),
+        near_miss=_num(_get(agg, "near_miss_rate")), collision=_num(_get(agg, "collision_rate")),
+        grounding=_num(_get(agg, "grounding_rate")), compliance=_num(_get(agg, "colreg", "compliance_rate")),
+        by_situation=by_situation, safe_compliance=_num(_get(agg, "colreg", "safe_compliance_rate")),
+        undecided=_num(_get(agg, "colreg", "undecided_rate")),
+        episodes=int(episodes) if _num(episodes) is not None else None, delta=delta,
+        fingerprint=fingerprint(result))
+
+
+@dataclass(frozen=True)
+class ScenarioLine:
+    """One scenario of a public result, over its seeds and agent ships: the per-scenario table of an entry."""
+
+    scenario_id: str
+    family: str
+    agents: int
+    score: float
+    ends: tuple[tuple[str, int], ...]  # (end, how many agent ships), most frequent first
+    min_clearance_L: float | None      # the smallest achieved hull clearance (score v2 rows), in own ship lengths
+    encounters: int
+    compliance: float | None           # compliant / judged encounters
+
+
+def per_scenario(result: ResultFile | None) -> list[ScenarioLine]:
+    """The rows of a result summed up per scenario (sorted by scenario id); nothing for a result without rows."""
+    if result is None:
+        return []
+    groups: dict[str, list[dict]] = {}
+    for row in _rows(result):
+        groups.setdefault(row["scenario_id"], []).append(row)
+    lines = []
+    for scenario_id, rows in sorted(groups.items()):
+        ends: dict[str, int] = {}
+        for r in rows:
+            ends[str(r["end"])] = ends.get(str(r["end"]), 0) + 1
+        clearances = [c for r in rows if (c := _num(r.get("min_clearance_L"))) is not None]
+        verdicts = [e.get("verdict") for r in rows for e in (r.get("colreg") or []) if isinstance(e, dict)]
+        judged = [v for v in verdicts if v in ("compliant", "violation")]
+        by_seed: dict[int, list[float]] = {}
+        for r in rows:
+            by_seed.setdefault(int(r["seed"]), []).append(float(r["score"]))
+        # as metrics.episode_scores: an episode's score is the mean of its agents', a scenario's that of its episodes
+        score = sum(sum(v) / len(v) for v in by_seed.values()) / len(by_seed)
+        lines.append(ScenarioLine(
+            scenario_id=scenario_id, family=str(rows[0]["family"]), agents=len(rows), score=score,
+            ends=tuple(sorted(ends.items(), key=lambda kv: (-kv[1], kv[0]))),
+            min_clearance_L=min(clearances) if clearances else None, encounters=len(verdicts),
+            compliance=judged.count("compliant") / len(judged) if judged else None))
+    return lines
 
 
 # ---- collecting ---------------------------------------------------------------------------------------------------
@@ -110,6 +201,7 @@ class Entry:
     heldout: Column | None
     public_result: ResultFile | None
     sources: tuple[str, ...]
+    heldout_result: ResultFile | None = None
 
 
 def load_results(results_dir: Path) -> tuple[list[tuple[Path, ResultFile]], list[str]]:
@@ -154,10 +246,11 @@ def entries(loaded: list[tuple[Path, ResultFile]]) -> tuple[list[Entry], dict[st
         for split in suites:
             result = slot.get(split)
             base = baselines[split]
-            columns[split] = _column(result, base if base is not None and base is not result else None) \
-                if result is not None else None
+            # the paired difference to LOS-PID is a public column (held-out results carry no rows to pair)
+            paired = base if split == "public" and base is not None and base is not result else None
+            columns[split] = _column(result, paired) if result is not None else None
         made.append(Entry(name, version, slot["privileged"], columns["public"], columns["heldout"],
-                          slot.get("public"), tuple(sorted(slot["sources"]))))
+                          slot.get("public"), tuple(sorted(slot["sources"])), slot.get("heldout")))
 
     def rank_key(e: Entry):
         pub = e.public.score[0] if e.public is not None and e.public.score[0] is not None else -1.0
@@ -215,11 +308,14 @@ efficiency, tracking and rudder use); a scenario's score is the mean over its ag
 over the suite's episodes with a 95 % bootstrap interval. **Public** is `{public}` (anyone can evaluate it);
 **held-out** is `{heldout}`, whose seeds come from a salt only the maintainers hold (they fill in that column).
 Δ LOS-PID is the paired difference in mean score to LOS-PID on the same (scenario, seed) pairs.
-The [page](index.html) has a sortable table, per-family bar charts and trajectories.
+Each policy links to its description. The [page](index.html) has a sortable table, per-family bar charts,
+trajectories, per-scenario results and an episode replay.
 
 {table}
 
 {legend}
+
+{families}
 
 ## Suites
 
@@ -261,36 +357,65 @@ The [page](index.html) has a sortable table, per-family bar charts and trajector
 """
 
 
-def _table_md(entries_: list[Entry], families: list[str]) -> str:
-    head = (["#", "Policy", "Public score", *families, "Success", "Collision", "Min CPA (L)", "COLREG",
-             "Δ LOS-PID", "Held-out score"])
+TABLE_COLUMNS = ("#", "Policy", "Public score", "Held-out score", "Δ LOS-PID", "Success", "Clearance median (L)",
+                 "Clearance p5 (L)", "Near miss", "Collision", "Grounding", "COLREG",
+                 *(SITUATION_ABBREVIATIONS[s] for s in SITUATIONS), "Safe COLREG", "Undecided")
+"""The board's columns, README and page alike (the page shortens a few headings)."""
+
+
+def metric_cells(c: Column | None) -> list[str]:
+    """The formatted public metrics of a column, from Success to Undecided (a dash each without a result)."""
+    if c is None:
+        return ["–"] * (len(TABLE_COLUMNS) - 5)
+    return [fmt_percent(c.success), fmt(c.clearance_median_L, 2), fmt(c.clearance_p05_L, 2),
+            fmt_percent(c.near_miss), fmt_percent(c.collision), fmt_percent(c.grounding), fmt_percent(c.compliance),
+            *(fmt_percent(c.by_situation.get(s)) for s in SITUATIONS), fmt_percent(c.safe_compliance),
+            fmt_percent(c.undecided)]
+
+
+def _table_md(entries_: list[Entry]) -> str:
+    head = list(TABLE_COLUMNS)
     lines = ["| " + " | ".join(head) + " |", "|" + "|".join("---:" if i != 1 else ":---" for i in range(len(head)))
              + "|"]
     for rank, e in enumerate(entries_, 1):
         p = e.public
-        name = f"{_md(e.policy)} v{_md(e.version)}" + (" (privileged)" if e.privileged else "")
-        cells = [str(rank), name]
-        if p is None:
-            cells += ["–"] * (1 + len(families) + 5)
-        else:
-            cells += [fmt_interval(p.score)] + [fmt(p.families.get(f, (None,))[0]) for f in families]
-            cells += [fmt_percent(p.success), fmt_percent(p.collision), fmt(p.min_cpa_L, 2), fmt_percent(p.compliance),
-                      fmt_interval(p.delta, signed=True) if p.delta is not None else "–"]
-        cells.append(fmt_interval(e.heldout.score) if e.heldout is not None else "–")
+        name = f"[{_md(e.policy)}]({card_file_name(e.policy, e.version)}) v{_md(e.version)}" + \
+            (" (privileged)" if e.privileged else "")
+        cells = [str(rank), name, fmt_interval(p.score) if p is not None else "–",
+                 fmt_interval(e.heldout.score) if e.heldout is not None else "–",
+                 fmt_interval(p.delta, signed=True) if p is not None and p.delta is not None else "–",
+                 *metric_cells(p)]
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
 
-LEGEND = ("Score: mean [95 % bootstrap interval]; family columns: mean public score per scenario family; Success / "
-          "Collision: share of agent ships that reached their destination / collided or grounded; Min CPA: median "
-          "over agent ships of the minimum DCPA, in own ship lengths; COLREG: share of classified encounters judged "
-          "compliant; – : not evaluated.")
+def _families_md(entries_: list[Entry], families: list[str]) -> str:
+    if not families:
+        return ""
+    lines = ["| Policy | " + " | ".join(families) + " |", "|:---|" + "---:|" * len(families)]
+    for e in entries_:
+        if e.public is not None:
+            lines.append(f"| {_md(e.policy)} v{_md(e.version)} | "
+                         + " | ".join(fmt_interval(e.public.families.get(f)) for f in families) + " |")
+    return "Public score per scenario family (mean [95 % interval]):\n\n" + "\n".join(lines)
+
+
+LEGEND = ("Score: mean [95 % bootstrap interval] over the suite's episodes; Success: share of agent ships that reached "
+          "their destination; Clearance: the achieved minimum hull clearance of each agent ship (to ships, obstacles "
+          "and land), median and 5th percentile over agent ships, in own ship lengths; Near miss / Collision / "
+          "Grounding: share of agent ships with a near miss / that collided or grounded / that grounded; COLREG: "
+          "share of judged encounters that were compliant, overall and per situation (HO head-on, CR-GW crossing "
+          "give-way, CR-SO crossing stand-on, OT overtaking, BO being overtaken); Safe COLREG: compliance among "
+          "encounters that ended with no near miss or collision; Undecided: share of risky encounters the rules do "
+          "not settle; held-out results publish aggregates only; – : not evaluated, or not in this result's score "
+          "version.")
 
 
 def _suites_md(loaded: list[tuple[Path, ResultFile]]) -> str:
     seen = {}
     for _, r in loaded:
-        seen.setdefault(r.suite.name, (r.suite, len(r.episodes), len(r.scenarios)))
+        n_ep = len(r.episodes) if getattr(r, "episodes", None) else _get(r.aggregate, "counts", "episodes")
+        seen.setdefault(r.suite.name, (r.suite, n_ep if n_ep is not None else "–", len(r.scenarios)))
     if not seen:
         return "No results yet."
     lines = ["| Suite | Split | Episodes | Scenarios | Content hash | Salt (sha256) |", "|:---|:---|---:|---:|:---|:---|"]
@@ -304,13 +429,14 @@ def _suites_md(loaded: list[tuple[Path, ResultFile]]) -> str:
 def _sources_md(loaded: list[tuple[Path, ResultFile]]) -> str:
     if not loaded:
         return "No results yet."
-    lines = ["| File | Policy | Suite | Package | Commit | Score version | Privileged |",
-             "|:---|:---|:---|:---|:---|:---|:---|"]
+    lines = ["| File | Policy | Suite | Package | Commit | Score version | Behaviour fingerprint | Privileged |",
+             "|:---|:---|:---|:---|:---|:---|:---|:---|"]
     for path, r in loaded:
         commit = (r.git_commit[:10] + ("+dirty" if r.git_dirty else "")) if r.git_commit else "–"
         lines.append(f"| `{_md(path.name)}` | {_md(r.policy.name)} v{_md(r.policy.version)} | {_md(r.suite.name)} | "
                      f"{_md(r.package_version)} | {commit} | {_md(r.score_version)} | "
-                     f"{'yes' if r.policy.privileged else 'no'} |")
+                     + (f"`{_md(fingerprint(r)[:16])}`" if fingerprint(r) else "–")
+                     + f" | {'yes' if r.policy.privileged else 'no'} |")
     return "\n".join(lines)
 
 
@@ -331,7 +457,8 @@ def render_readme(loaded, entries_, suites) -> str:
     families = shown_families(entries_)
     return README_TEMPLATE.format(
         score_version=metrics.SCORE_VERSION, public=suites.get("public") or "–", heldout=suites.get("heldout") or "–",
-        table=_table_md(entries_, families) if entries_ else "No results yet.", legend=LEGEND,
+        table=_table_md(entries_) if entries_ else "No results yet.", legend=LEGEND,
+        families=_families_md(entries_, families),
         suites=_suites_md(loaded), sources=_sources_md(loaded), reproduce=_reproduce(suites))
 
 
@@ -342,19 +469,27 @@ class LeaderboardError(ValueError):
 
 
 def build_files(results_dir: Path) -> dict[str, str]:
-    """``{"README.md": text, "index.html": text}`` from the results; raises :class:`LeaderboardError` when a
+    """``{"README.md": text, "index.html": text, "cards/<entry>.html": text, ...}`` from the results; raises :class:`LeaderboardError` when a
     result file does not validate."""
     loaded, problems = load_results(results_dir)
     if problems:
         raise LeaderboardError("\n".join(problems))
     from ..viz.leaderboard_page import render_html
 
+    from ..viz.policy_cards import describe, render_card
+
     made, suites = entries(loaded)
-    return {"README.md": render_readme(loaded, made, suites), "index.html": render_html(loaded, made, suites)}
+    files = {"README.md": render_readme(loaded, made, suites), "index.html": render_html(loaded, made, suites)}
+    for e in made:
+        mine = [r for r in (e.public_result, e.heldout_result) if r is not None] or \
+            [r for _, r in loaded if (r.policy.name, r.policy.version) == (e.policy, e.version)]
+        files[card_file_name(e.policy, e.version)] = render_card(e.policy, e.version, mine,
+                                                                 describe(e.policy, mine[0].policy.spec))
+    return files
 
 
 def build(results_dir: str | Path | None = None, out_dir: str | Path | None = None) -> list[Path]:
-    """Regenerate README.md and index.html (atomically) and return their paths."""
+    """Regenerate README.md, index.html and the entries' description pages (atomically); return their paths."""
     from ..files import atomic_write_text
 
     base = leaderboard_folder()
