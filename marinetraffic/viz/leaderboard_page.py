@@ -168,7 +168,7 @@ def _scale_bar(vb, sw: float) -> str:
     tick = 3 * sw
     return (f'<g class="scale"><path d="M{x:.0f},{y - tick:.0f}V{y:.0f}H{x + length:.0f}V{y - tick:.0f}" '
             f'fill="none" stroke="{INK_COLOUR}" stroke-width="{1.2 * sw:.1f}"/>'
-            f'<text x="{x + length / 2:.0f}" y="{y - 2 * sw:.0f}" font-size="{9 * sw:.0f}" text-anchor="middle" '
+            f'<text x="{x + length / 2:.0f}" y="{y - 3 * sw:.0f}" font-size="{9 * sw:.0f}" text-anchor="middle" '
             f'fill="{INK_COLOUR}">{_e(scale_label(length))}</text></g>')
 
 

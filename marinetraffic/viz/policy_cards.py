@@ -201,7 +201,9 @@ def render_card(policy: str, version: str, results: list, description: Descripti
             + "</tbody></table>"]
     if description.sections:
         for heading, text in description.sections:
-            body.append(f'<section><h2>{_e(heading)}</h2>{markdown_html(text)}</section>')
+            # a model card brings its own title
+            title = "" if text.lstrip().startswith("#") else f"<h2>{_e(heading)}</h2>"
+            body.append(f"<section>{title}{markdown_html(text)}</section>")
         body.append("<p class=\"note\">From " + ", ".join(f"<code>{_e(s)}</code>" for s in description.sources)
                     + " of marinetraffic.</p>")
     else:

@@ -61,14 +61,15 @@ def test_build_is_deterministic_and_ranked(board, tmp_path):
     shutil.copytree(board, other)
     assert build_files(other) == first
     written = build(board, tmp_path / "out")
-    assert [p.read_text(encoding="utf-8") for p in written] == [first["README.md"], first["index.html"]]
+    out = tmp_path / "out"
+    assert {p.relative_to(out).as_posix(): p.read_text(encoding="utf-8") for p in written} == first
     scores = {}
     for path in board.glob("*.json"):
         data = json.loads(path.read_text())
         scores[data["policy"]["name"]] = data["aggregate"]["score"]["mean"]
     ranked = sorted(scores, key=lambda name: -scores[name])
     readme = first["README.md"]
-    positions = [readme.index(f"| {rank} | {name} v") for rank, name in enumerate(ranked, 1)]
+    positions = [readme.index(f"| {rank} | [{name}](cards/{name}-v1.html) v") for rank, name in enumerate(ranked, 1)]
     assert positions == sorted(positions)
     assert "## Submit your policy" in readme and "marinetraffic evaluate --policy" in readme
     html = first["index.html"]
@@ -96,6 +97,7 @@ def test_submitted_text_is_escaped(results_copy):
     assert "<script>alert" not in files["index.html"]
     assert "&lt;script&gt;alert(1)&lt;/script&gt;" in files["index.html"]
     assert "<script>alert" not in files["README.md"] and "\\|x" in files["README.md"]
+    assert all("<script>alert" not in text for text in files.values())  # the description pages too
 
 
 def test_build_refuses_an_invalid_result(results_copy):

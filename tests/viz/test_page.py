@@ -13,7 +13,8 @@ def test_the_page_inlines_its_template_files(tmp_path):
     css, js = leaderboard_page.page_asset("leaderboard.css"), leaderboard_page.page_asset("leaderboard.js")
     assert "thead th" in css and "addEventListener" in js
     page = leaderboard.build_files(tmp_path)["index.html"]  # no results: the page still carries its style and script
-    assert f"<style>{css}</style>" in page and f"<script>{js}</script>" in page
+    replay = leaderboard_page.page_asset("replay.js")
+    assert f"<style>{css}</style>" in page and f"<script>{js}\n{replay}</script>" in page
 
 
 def test_ships_have_one_colour_everywhere():

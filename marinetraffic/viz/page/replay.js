@@ -4,7 +4,7 @@
   var data=document.getElementById('replay-data');
   var svg=document.getElementById('replay-view');
   if(!data||!svg){return;}
-  var NS='http://www.w3.org/2000/svg';
+  var NS=svg.namespaceURI;  // the SVG namespace, without writing a URL into the page
   var all=JSON.parse(data.textContent);
   var select=document.getElementById('replay-episode');
   var play=document.getElementById('replay-play');
