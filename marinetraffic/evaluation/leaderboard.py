@@ -1,19 +1,27 @@
-"""The leaderboard: ``leaderboard/README.md`` and ``leaderboard/index.html`` generated from result files.
+"""The leaderboard: ``leaderboard/README.md``, ``leaderboard/index.html`` and a description page per entry
+(``leaderboard/cards/``), generated from result files.
 
 :func:`build` reads the validated result JSON files of ``leaderboard/results/`` (:mod:`.results`) and nothing
 else: it never imports or runs a submitted policy.  Entries are the policies (name and version); each has a public
 column (the newest public suite with results) and a held-out column (the newest held-out suite, filled in by the
-maintainers); they are ranked by the public mean score.  Shown per entry: the mean episode score with its 95 %
-bootstrap interval, per-family scores, success rate, collision rate, minimum CPA, COLREG compliance, and the paired
-difference to LOS-PID on the same (scenario, seed) pairs (:func:`.metrics.paired_difference`), as CARLA's
-leaderboard publishes infractions beside its driving score (``reference/scoring.md``).
+maintainers); they are ranked by the public mean score.  Every column is read from a result's aggregate
+(:func:`.metrics.aggregate`, the keys of score version 2), so that held-out results, which publish aggregates only,
+show as much as public ones: the mean episode score with its 95 % bootstrap interval, per-family scores, success
+rate, the achieved minimum hull clearance (median and 5th percentile, in own ship lengths), near-miss, collision and
+grounding rates, COLREG compliance overall, per situation and among safe encounters, and the undecided rate.  A key
+an older aggregate lacks is shown as a dash, never replaced by another quantity.  From a public result's rows come
+the paired difference to LOS-PID on the same (scenario, seed) pairs (:func:`.metrics.paired_difference`) and the
+per-scenario table (:func:`per_scenario`), as CARLA's leaderboard publishes infractions beside its driving score
+(``reference/scoring.md``).
 
 The page is one self-contained file drawn by :mod:`marinetraffic.viz.leaderboard_page`: inline CSS, a little inline
-JavaScript to sort the table (template files in ``marinetraffic/viz/page/``), an SVG bar chart of per-family scores
-and SVG trajectory thumbnails from the result files; a Content-Security-Policy forbids loading anything from
-elsewhere.  Every text taken from a result is escaped.  The output is deterministic: the same results give
-byte-identical files (no clock, sorted inputs, fixed number formatting).  :func:`fmt`, :func:`fmt_percent`,
-:func:`fmt_interval` and :func:`shown_families` format numbers for the README and the page alike.
+JavaScript to sort the table and replay episodes (template files in ``marinetraffic/viz/page/``), an SVG bar chart
+of per-family scores and SVG trajectory thumbnails from the result files; a Content-Security-Policy forbids loading
+anything from elsewhere.  The description pages (:mod:`marinetraffic.viz.policy_cards`, named by
+:func:`card_file_name`) sit beside it under the same policy.  Every text taken from a result is escaped.  The output
+is deterministic: the same results give byte-identical files (no clock, sorted inputs, fixed number formatting).
+:func:`fmt`, :func:`fmt_percent`, :func:`fmt_interval` and :func:`shown_families` format numbers for the README and
+the page alike.
 
 :func:`check` lists the problems that make a result unfit for the board: it does not validate, its suite or a
 scenario changed since it was computed (content hashes), it was scored with another score version, its aggregate
@@ -469,8 +477,8 @@ class LeaderboardError(ValueError):
 
 
 def build_files(results_dir: Path) -> dict[str, str]:
-    """``{"README.md": text, "index.html": text, "cards/<entry>.html": text, ...}`` from the results; raises :class:`LeaderboardError` when a
-    result file does not validate."""
+    """``{"README.md": text, "index.html": text, "cards/<entry>.html": text, ...}`` from the results; raises
+    :class:`LeaderboardError` when a result file does not validate."""
     loaded, problems = load_results(results_dir)
     if problems:
         raise LeaderboardError("\n".join(problems))

@@ -294,7 +294,8 @@ def _round(points: np.ndarray, digits: int = 1) -> list[tuple[float, float]]:
 
 def thumbnail(record, max_points: int = THUMBNAIL_POINTS) -> dict:
     """A small drawing of an episode: every ship's track downsampled to ``max_points`` samples (0.1 m precision)
-    with the time of each sample (0.1 s, so that the page can replay the episode), the agents' routes, static circles and polygons, and the extent of it all."""
+    with the time of each sample (0.1 s, so that the page can replay the episode), the agents' routes, static
+    circles and polygons, and the extent of it all."""
     meta = record.meta
     vessels = meta["vessels"]
     t1 = record.position_m.shape[0]
@@ -316,7 +317,8 @@ def thumbnail(record, max_points: int = THUMBNAIL_POINTS) -> dict:
             "name": name, "control": vessels["controls"][i], "length_m": float(vessels["length_m"][i]),
             "beam_m": float(vessels["beam_m"][i]),
             "radius_m": float(vessels["size_m"][i]) if vessels["is_circle"][i] else None,
-            "end": end, "xy_m": _round(xy), "t_s": [round(float(v), 1) for v in t], "heading_rad": round(heading if math.isfinite(heading) else 0.0, 4)})
+            "end": end, "xy_m": _round(xy), "t_s": [round(float(v), 1) for v in t],
+            "heading_rad": round(heading if math.isfinite(heading) else 0.0, 4)})
     routes = {a: _round(record.route(a)) for a in record.agents}
     circles = [(round(float(x), 1), round(float(y), 1), round(float(r), 1)) for x, y, r in record.circles]
     polygons = [_round(p) for p in record.polygons]

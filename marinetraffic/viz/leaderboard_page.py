@@ -1,10 +1,13 @@
 """The leaderboard page, ``leaderboard/index.html``: one self-contained file drawn from the board's entries.
 
-:func:`render_html` lays out the sortable table, an SVG bar chart of per-family scores and SVG trajectory thumbnails
-(north up) from the entries of :mod:`marinetraffic.evaluation.leaderboard`, which collects them from the result
-files and writes the page.  The style sheet and the sorting script are template files shipped with the package
-(``viz/page/leaderboard.css``, ``viz/page/leaderboard.js``) and inlined, so that a Content-Security-Policy can
-forbid loading anything from elsewhere.  Every text taken from a result is escaped; colours come from
+:func:`render_html` lays out the sortable table (each entry linking to its description page), an SVG bar chart of
+per-family scores, an episode replay viewer, and per entry SVG trajectory thumbnails (north up, with a scale bar)
+and a per-scenario table, from the entries of :mod:`marinetraffic.evaluation.leaderboard`, which collects them from
+the result files and writes the page.  The replay moves the ships (hulls to scale) along the thumbnails' stored
+trajectories, at their stored time stamps, with play/pause and a time slider; its data is a JSON block of the page.
+The style sheet and the scripts are template files shipped with the package (``viz/page/leaderboard.css``,
+``leaderboard.js`` to sort, ``replay.js`` to replay) and inlined, so that a Content-Security-Policy (:data:`CSP`)
+can forbid loading anything from elsewhere.  Every text taken from a result is escaped; colours come from
 :mod:`.colours`; the output is deterministic (sorted inputs, fixed number formatting).
 """
 
@@ -17,8 +20,8 @@ from functools import lru_cache
 from importlib import resources
 
 from ..evaluation import metrics
-from ..evaluation.leaderboard import (LEGEND, SITUATION_ABBREVIATIONS, SITUATIONS, Entry, card_file_name, fmt, fmt_interval,
-                                      fmt_percent, per_scenario, shown_families)
+from ..evaluation.leaderboard import (LEGEND, SITUATION_ABBREVIATIONS, SITUATIONS, Entry, card_file_name, fmt,
+                                      fmt_interval, fmt_percent, per_scenario, shown_families)
 from .colours import (CONTROL_COLOURS, GRID_COLOUR, INK_COLOUR, LAND_COLOUR, OBSTACLE_COLOUR, SERIES_COLOURS,
                       THUMB_COLLISION_COLOUR, THUMB_GOAL_COLOUR, UNKNOWN_CONTROL_COLOUR)
 
@@ -34,8 +37,8 @@ ROUTE_COLOUR = CONTROL_COLOURS["agent"]
 
 @lru_cache(maxsize=None)
 def page_asset(name: str) -> str:
-    """The text of a template file of ``viz/page/`` (``leaderboard.css``, ``leaderboard.js``, ``replay.js``), surrounding blank
-    lines removed."""
+    """The text of a template file of ``viz/page/`` (``leaderboard.css``, ``leaderboard.js``, ``replay.js``),
+    surrounding blank lines removed."""
     return resources.files(__package__).joinpath("page").joinpath(name).read_text(encoding="utf-8").strip()
 
 

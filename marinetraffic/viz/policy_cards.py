@@ -19,7 +19,7 @@ from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
 
-from ..evaluation.leaderboard import card_file_name
+from ..evaluation.leaderboard import fingerprint
 from .leaderboard_page import CSP, page_asset
 
 __all__ = ["Description", "card_file_name", "describe", "markdown_html", "render_card"]
@@ -194,7 +194,9 @@ def render_card(policy: str, version: str, results: list, description: Descripti
         facts.append((f"Suite <code>{_e(r.suite.name)}</code>",
                       f"mean score {_e(text)} (score version {_e(r.score_version)}, marinetraffic "
                       f"{_e(r.package_version)}" + (f", commit <code>{_e(r.git_commit[:10])}</code>"
-                                                     if r.git_commit else "") + ")"))
+                                                     if r.git_commit else "")
+                      + (f", behaviour fingerprint <code>{_e(fingerprint(r)[:16])}</code>" if fingerprint(r) else "")
+                      + ")"))
     body = ["<h1>" + _e(policy) + f" <small>v{_e(version)}</small></h1>",
             '<p><a href="../index.html">Back to the leaderboard</a></p>',
             '<table class="facts"><tbody>' + "".join(f"<tr><th>{k}</th><td>{v}</td></tr>" for k, v in facts)

@@ -156,7 +156,8 @@ def test_scale_bars_are_round_lengths_of_about_a_quarter_of_the_view():
 
 
 def test_markdown_is_escaped_and_keeps_tables_lists_and_headings():
-    text = "# Title <b>\n\nSome `code` and [a link](http://x.invalid).\n\n- one\n- two\n\n| a | b |\n|---|---|\n| 1 | 2 |\n"
+    text = ("# Title <b>\n\nSome `code` and [a link](http://x.invalid).\n\n- one\n- two\n\n"
+            "| a | b |\n|---|---|\n| 1 | 2 |\n")
     out = policy_cards.markdown_html(text)
     assert "<h2>Title &lt;b&gt;</h2>" in out and "<code>code</code>" in out
     assert "<ul><li>one</li><li>two</li></ul>" in out and "<td>1</td><td>2</td>" in out
