@@ -497,7 +497,8 @@ def build_files(results_dir: Path) -> dict[str, str]:
 
 
 def build(results_dir: str | Path | None = None, out_dir: str | Path | None = None) -> list[Path]:
-    """Regenerate README.md, index.html and the entries' description pages (atomically); return their paths."""
+    """Regenerate README.md, index.html and the entries' description pages (atomically), remove description pages
+    of entries no longer on the board; return the paths written."""
     from ..files import atomic_write_text
 
     base = leaderboard_folder()
@@ -506,6 +507,10 @@ def build(results_dir: str | Path | None = None, out_dir: str | Path | None = No
     written = []
     for name, text in build_files(results_dir).items():
         written.append(atomic_write_text(out_dir / name, text))
+    # a description page whose entry has left the board would be a stale link target: the folder is the build's own
+    for page in sorted((out_dir / "cards").glob("*.html")):
+        if page not in written:
+            page.unlink()
     return written
 
 

@@ -113,6 +113,11 @@ def test_every_entry_links_to_a_description_page_that_exists(board, tmp_path):
     assert "Model card" in dqn and "<th>hyper-parameter</th>" in dqn  # the checkpoint's model card as a table
     mine = (out / card_file_name("my policy <x>", "1")).read_text()
     assert "ships no description" in mine and "<x>" not in mine and "&lt;x&gt;" in mine
+    (board / "random.public-v2.json").unlink()
+    (board / "random.heldout-v2.json").unlink()
+    build(board, out)  # an entry that left the board leaves no description page behind
+    assert sorted(p.name for p in (out / "cards").iterdir()) == sorted(
+        card_file_name(n, "1").removeprefix("cards/") for n in ("sbmpc", "los-pid", "dqn-static", "my policy <x>"))
     for text in (los, dqn, mine):
         assert f'content="{leaderboard_page.CSP}"' in text and "<script" not in text
         assert not re.search(r"(src|href)=\"https?:", text)
