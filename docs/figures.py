@@ -1,0 +1,170 @@
+"""Regenerate every picture of the README and the docs: ``python docs/figures.py [NAME ...] [--list]``.
+
+Each picture in ``docs/images/`` is made by exactly one entry of :data:`FIGURES`, most by the ``marinetraffic``
+command a user would type (shown in the README beside the picture), so a changed figure is regenerated, never
+edited.  ``tests/docs/test_figures.py`` checks that every file in ``docs/images/`` has an entry here and is shown
+by the README or a docs page, and that every picture they show exists.  The docs site's own pictures (one chart per
+library scenario) are drawn at build time by ``docs/build_site.py`` and never committed.
+
+Run from the repository root with the package installed; a figure takes seconds (the paper overview about a minute).
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+import subprocess
+import sys
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+ROOT = Path(__file__).resolve().parents[1]
+IMAGES = ROOT / "docs" / "images"
+
+
+@dataclass(frozen=True)
+class Figure:
+    file: str  # under docs/images/
+    what: str
+    make: Callable[[Path], None]  # writes the picture to the given path
+
+
+def _cli(*args: str) -> Callable[[Path], None]:
+    """A picture written by ``marinetraffic ARGS... OUT`` (OUT appended as the last argument)."""
+
+    def make(out: Path) -> None:
+        subprocess.run([sys.executable, "-m", "marinetraffic.cli", *args, str(out)], check=True, cwd=ROOT)
+
+    make.command = "marinetraffic " + " ".join(args) + " FILE"  # type: ignore[attr-defined]
+    return make
+
+
+def _paper_overview(out: Path) -> None:
+    """``marinetraffic reproduce paper``: the overview figure and docs/paper_results.md (its results.md)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        subprocess.run([sys.executable, "-m", "marinetraffic.cli", "reproduce", "paper", "--out", tmp,
+                        "--no-progress"], check=True, cwd=ROOT, stdout=subprocess.DEVNULL)
+        shutil.copyfile(Path(tmp) / "paper_overview.png", out)
+        shutil.copyfile(Path(tmp) / "results.md", ROOT / "docs" / "paper_results.md")
+
+
+_paper_overview.command = "marinetraffic reproduce paper --out DIR"  # type: ignore[attr-defined]
+
+
+WEATHER_HULLS = ("kcs-mmg-standard", "kvlcc2")
+WEATHER_SEAS = ((2.0, 7.0), (4.0, 9.0), (6.0, 11.0))  # (Hs m, Tp s)
+WEATHER_WINDS_MPS = (10.0, 20.0, 30.0)
+
+
+def _weather(out: Path) -> None:
+    """Straight runs in head seas, beam seas and beam wind (``maneuvers.weather_run``, heading north, weather from
+    ahead or from port), drawn to ``out`` and tabulated into docs/ships.md between its ``weather-table`` markers."""
+    import math
+
+    from marinetraffic.sim import maneuvers, vessels
+    from marinetraffic.sim.dynamics.weather import Sea, Wind
+    from marinetraffic.viz.maneuver_plots import plot_weather_runs
+
+    port = math.radians(270.0)
+    runs = {title: {} for title in ("head seas", "beam seas from port", "beam wind from port")}
+    for name in WEATHER_HULLS:
+        hull = vessels.get_vessel(name)
+        head = [maneuvers.weather_run(hull, sea=Sea(hs, tp, 0.0)) for hs, tp in WEATHER_SEAS]
+        beam = [maneuvers.weather_run(hull, sea=Sea(hs, tp, port)) for hs, tp in WEATHER_SEAS]
+        wind = [maneuvers.weather_run(hull, wind=Wind(w, port)) for w in WEATHER_WINDS_MPS]
+        hs = [h for h, _ in WEATHER_SEAS]
+        runs["head seas"][name] = (hs, head, "significant wave height Hs (m)")
+        runs["beam seas from port"][name] = (hs, beam, "significant wave height Hs (m)")
+        runs["beam wind from port"][name] = (list(WEATHER_WINDS_MPS), wind, "wind speed (m/s)")
+    plot_weather_runs(runs, out)
+
+    def sig(x: float) -> str:  # two significant digits, three from 10
+        x = abs(x)
+        return f"{x:.3g}" if x >= 10.0 else f"{x:#.2g}"
+
+    def pct(r):
+        return f"{sig(100.0 * (1.0 - r.speed_ratio))} %"
+
+    sea_head = " | ".join(f"Hs {h:g} m" for h, _ in WEATHER_SEAS)
+    lines = [f"| | {sea_head} |", "|---|---|---|---|"]
+    for name in WEATHER_HULLS:
+        lines.append(f"| {name}, head seas: speed loss | " + " | ".join(pct(r) for r in runs["head seas"][name][1])
+                     + " |")
+    for name in WEATHER_HULLS:
+        lines.append(f"| {name}, beam seas: crab / rudder | " + " | ".join(
+            f"{sig(r.crab_deg)} / {sig(r.rudder_deg)} deg" for r in runs["beam seas from port"][name][1])
+            + " |")
+    lines += ["", "| beam wind from port | " + " | ".join(f"{w:g} m/s" for w in WEATHER_WINDS_MPS) + " |",
+              "|---|---|---|---|"]
+    for name in WEATHER_HULLS:
+        lines.append(f"| {name}: speed loss / crab | " + " | ".join(
+            f"{pct(r)} / {sig(r.crab_deg)} deg" for r in runs["beam wind from port"][name][1]) + " |")
+    _replace_block(ROOT / "docs" / "ships.md", "weather-table", "\n".join(lines))
+
+
+_weather.command = "python docs/figures.py ships_weather.png (maneuvers.weather_run)"  # type: ignore[attr-defined]
+
+
+def _replace_block(path: Path, marker: str, body: str) -> None:
+    """Replace the text between ``<!-- MARKER:begin -->`` and ``<!-- MARKER:end -->`` in ``path`` (atomically)."""
+    from marinetraffic.files import atomic_write_text
+
+    text = path.read_text(encoding="utf-8")
+    begin, end = f"<!-- {marker}:begin -->", f"<!-- {marker}:end -->"
+    head, found, rest = text.partition(begin)
+    _, found_end, tail = rest.partition(end)
+    if not (found and found_end):
+        raise SystemExit(f"{path}: no {begin} ... {end} block")
+    atomic_write_text(path, f"{head}{begin}\n{body}\n{end}{tail}")
+
+
+FIGURES = (
+    Figure("quickstart_imazu14.png", "README quick start: Imazu case 14 steered by SB-MPC",
+           _cli("run", "imazu-14-v1", "--policy", "sbmpc", "--no-progress", "--out")),
+    Figure("turning_kcs.png", "README ships: KCS 35 deg turning circle",
+           _cli("maneuver", "turning", "--vessel", "kcs", "--rudder", "35", "--plot")),
+    Figure("scenario_crossing-random.png", "README and docs/scenarios.md: a drawn random scenario",
+           _cli("scenario", "show", "crossing-random-v1", "--seed", "1000", "--out")),
+    Figure("ships_stopping_kvlcc2.png", "docs/ships.md: KVLCC2 crash stop",
+           _cli("maneuver", "stopping", "--vessel", "kvlcc2", "--plot")),
+    Figure("ships_spiral_kvlcc2.png", "docs/ships.md: KVLCC2 spiral",
+           _cli("maneuver", "spiral", "--vessel", "kvlcc2", "--plot")),
+    Figure("ships_weather.png", "docs/ships.md: speed loss and crab angle in wind and waves, with its tables",
+           _weather),
+    Figure("paper_overview.png", "README paper section: the seed paper's cases reproduced", _paper_overview),
+)
+
+
+def by_name() -> dict[str, Figure]:
+    return {f.file: f for f in FIGURES}
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python docs/figures.py", description=__doc__.splitlines()[0],
+                                     epilog="example: python docs/figures.py turning_kcs.png")
+    parser.add_argument("names", nargs="*", metavar="NAME", help="pictures to make (default: all)")
+    parser.add_argument("--list", action="store_true", help="list the pictures and how each is made")
+    args = parser.parse_args(argv)
+    figures = by_name()
+    if args.list:
+        for f in FIGURES:
+            print(f"{f.file:32s} {getattr(f.make, 'command', f.make.__name__)}")
+        return 0
+    unknown = [n for n in args.names if n not in figures]
+    if unknown:
+        import difflib
+
+        hints = [f" (did you mean {m[0]}?)" if (m := difflib.get_close_matches(n, figures, 1)) else "" for n in unknown]
+        parser.error("unknown picture " + ", ".join(f"{n!r}{h}" for n, h in zip(unknown, hints)))
+    IMAGES.mkdir(parents=True, exist_ok=True)
+    for name in args.names or list(figures):
+        out = IMAGES / name
+        print(f"making {out.relative_to(ROOT)}", file=sys.stderr)
+        figures[name].make(out)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
