@@ -186,12 +186,23 @@ def bench_highway(seconds: float) -> tuple[float, float] | None:
     return _timed(step, reset, seconds)
 
 
+def _mpe_spread_module():
+    """mpe2's newest ``simple_spread_vN`` module (mpe2 1.x ships v4 only; older releases v3), or None."""
+    import importlib
+
+    for version in (4, 3):
+        try:
+            return importlib.import_module(f"mpe2.simple_spread_v{version}")
+        except ImportError:
+            continue
+    return None
+
+
 def bench_mpe_spread(seconds: float, n_agents: int = 10) -> tuple[float, float] | None:
-    try:
-        from mpe2 import simple_spread_v3
-    except ImportError:
+    spread = _mpe_spread_module()
+    if spread is None:
         return None
-    env = simple_spread_v3.parallel_env(N=n_agents, continuous_actions=False)
+    env = spread.parallel_env(N=n_agents, continuous_actions=False)
     env.reset(seed=0)
     rng = np.random.default_rng(0)
     n_actions = env.action_space(env.possible_agents[0]).n
