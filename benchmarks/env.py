@@ -241,6 +241,8 @@ def main(argv=None) -> dict:
     parser.add_argument("--quick", action="store_true", help="1 s per row")
     parser.add_argument("--only-marinetraffic", action="store_true", help="skip highway-env and MPE")
     parser.add_argument("--json", metavar="FILE", help="also write the figures as JSON")
+    parser.add_argument("--write-readme", action="store_true",
+                        help="write the figures into README.md between its env-speed markers")
     args = parser.parse_args(argv)
     seconds = 1.0 if args.quick else args.seconds
 
@@ -293,7 +295,39 @@ def main(argv=None) -> dict:
     if args.json:
         with open(args.json, "w") as fh:
             json.dump(figures, fh, indent=2)
+    if args.write_readme:
+        write_readme(figures)
     return figures
+
+
+def readme_sentence(figures: dict) -> str:
+    """The README's speed sentence, from one run's figures (per CPU second: the figure a shared machine keeps)."""
+    single, fleet = figures["paper_static_pettingzoo"][1], figures["fleet_10_agents_10_autopilot"][1]
+    load = figures["load_average"]
+    text = (f"about {single:,.0f} steps per CPU second for the single-ship paper env and {fleet:,.0f} joint steps "
+            f"per CPU second for 10 agents with 10 autopilot ships")
+    mpe, highway = figures.get("mpe_simple_spread_n10"), figures.get("highway_fast_v0")
+    if highway:
+        text += f" ({single / highway[1]:,.0f} times highway-env's `highway-fast-v0`"
+        text += f", and the fleet {fleet / mpe[1]:.1f} times MPE `simple_spread` with 10 agents" if mpe else ""
+        text += ", in the same run)"
+    return text + f"; load average {load[0]:.1f}-{load[1]:.1f}"
+
+
+def write_readme(figures: dict) -> None:
+    from pathlib import Path
+
+    from marinetraffic.files import atomic_write_text
+
+    path = Path(__file__).resolve().parents[1] / "README.md"
+    text = path.read_text(encoding="utf-8")
+    begin, end = "<!-- env-speed:begin -->", "<!-- env-speed:end -->"
+    head, found, rest = text.partition(begin)
+    _, found_end, tail = rest.partition(end)
+    if not (found and found_end):
+        raise SystemExit(f"{path}: no {begin} ... {end} block")
+    atomic_write_text(path, f"{head}{begin}{readme_sentence(figures)}{end}{tail}")
+    print(f"wrote the figures into {path}")
 
 
 if __name__ == "__main__":
