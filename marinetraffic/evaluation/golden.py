@@ -64,10 +64,12 @@ _NAN, _POS_INF, _NEG_INF = np.iinfo(np.int64).min, np.iinfo(np.int64).max, np.ii
 
 # A scenario written for the golden rollouts alone (it is not in the library): the two static obstacle shapes side
 # by side, a constant-velocity obstacle, plain autopilot traffic on another hull model, sensor noise, a detection
-# range and a safety radius, none of which a single library scenario combines.
+# range and a safety radius, none of which a single library scenario combines.  v2 (0.2): the tanker sails at its
+# own design speed, inside its envelope (v1 gave it the reference ship's 24 kn, 1.55 times its 15.5 kn, which the
+# 110 % engine limit of 0.2 cannot hold).
 MIXED_SCENARIO = """\
 format_version: 1
-id: golden-mixed-v1
+id: golden-mixed-v2
 description: "Golden rollouts: a circle, a polygon, a boundary, a drifting obstacle, KVLCC2 traffic, noisy sensing."
 tags: [golden]
 units: {length: L, speed: U, angle: deg}
@@ -78,7 +80,7 @@ environment:
 vessels:
   - {name: own, type: kcs-mmg-standard, control: agent, position: [0, 0], heading: 0, speed: 1,
      route: [[12, 3], [26, 0]]}
-  - {name: tanker, type: kvlcc2, control: autopilot, avoid: false, position: [22, 9], heading: 235, speed: 1,
+  - {name: tanker, type: kvlcc2, control: autopilot, avoid: false, position: [22, 9], heading: 235, speed: 15.5 kn,
      route: [[8, -6], [-2, -11]]}
   - {name: drifter, type: kcs, control: constant, position: [30, -4], heading: 160, speed: 0.3, radius: 0.4}
 
@@ -216,8 +218,7 @@ def _pose(env, index: int, agents: dict) -> Step:
 def _outcome(info: dict) -> dict:
     critical = info.get("critical")
     return {"cr": float(info["cr"]), "critical": None if critical is None else _plain(critical),
-            # Envelope events are left out: they are a function of the states digested already (and the golden
-            # tanker sails at 1.55 of its design speed, outside its envelope, on purpose: it is traffic).
+            # Envelope events are left out: they are a function of the states digested already.
             "events": _plain([e for e in info["events"] if e["type"] != "envelope"]), "end": info["end"]}
 
 

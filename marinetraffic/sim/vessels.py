@@ -20,9 +20,9 @@ Catalogue
     (Yasukawa & Yoshimura 2015, J Mar Sci Technol 20:37-52, Tables 1-4).  Its 105.0 rpm is the straight-run
     self-propulsion point of *these* coefficients at 15.5 kn full scale (thrust = R'0 resistance), without the
     skin-friction correction of the model-scale 17.95 rps (that point belongs to the L7 model and over-propels a
-    full-scale simulation).  Steering gear: 35 deg at 2.32 deg/s, plus (for now) the IITM KCS model's first-order
-    lag T_R' = 0.1, which the MMG standard does not have (+0.26 / +0.53 deg on the 10/10 overshoots); it goes with
-    the next re-evaluation of the leaderboard, since the golden rollouts sail a kvlcc2 (see the field's comment).
+    full-scale simulation).  Steering gear: 35 deg at 2.32 deg/s and nothing else, as in the MMG standard (0.1
+    also carried the IITM KCS model's first-order lag T_R' = 0.1, which no KVLCC2 source has; removed in 0.2).
+    Engine: full ahead 110 % and full astern 70 % of that rpm (no engine is published: stated assumptions).
 
     Formulation choices against the ``shipmmg`` package (which implements the same KVLCC2 set and agrees with this
     model to about 1e-7 on turning figures where the formulations coincide):
@@ -453,18 +453,14 @@ KVLCC2 = Vessel(
     standard_inflow=True,
     rudder_max_rad=math.radians(35.0),
     rudder_rate_max_radps=math.radians(2.32),
-    # A first-order rudder lag T_R' = 0.1 on top of the 2.32 deg/s rate: the IITM KCS model's steering gear, which
-    # this hull inherited in 0.1.  It is NOT in the MMG standard (Yasukawa & Yoshimura 2015) nor in shipmmg, which
-    # model the gear by its rate alone (T_R' = 0 selects the kernel's exact rate-limited servo: 10/10 overshoots
-    # 5.02 / 13.96 deg instead of 5.30 / 14.58).  It stays until the next re-evaluation of the leaderboard
-    # (issue 10): no library scenario sails a kvlcc2, but the golden rollouts do, so removing it moves the
-    # behaviour fingerprint.
-    rudder_time_constant_nd=0.1,
+    # The MMG standard (Yasukawa & Yoshimura 2015) and shipmmg model the steering gear by its rate alone:
+    # T_R' = 0 selects the kernel's exact rate-limited servo.  0.1 carried the IITM KCS model's first-order lag
+    # T_R' = 0.1 here, which no KVLCC2 source has (10/10 overshoots 5.30 / 14.58 deg with it, 5.02 / 13.96 without).
+    rudder_time_constant_nd=0.0,
     rpm_time_constant_s=30.0,
     rpm_rate_max_rpsps=0.01,
-    # No engine is published for KVLCC2: full astern 70 % of the 15.5 kn point; full ahead is left at 200 % (no
-    # bound in practice) until the next re-evaluation, when it becomes 110 % like KCS (the golden rollouts sail a
-    # kvlcc2 at 1.55 times its design speed, which a 110 % engine cannot hold: the fingerprint would move).
+    # No engine is published for KVLCC2: full ahead 110 % (as for KCS) and full astern 70 % of the 15.5 kn
+    # self-propulsion rpm, stated assumptions (0.1 had no bound; 0.2's first part 200 %).
     rps_ahead_max=0.0,  # set below with design_rps
     rps_astern_max=0.0,
     low_speed_hull=True,
@@ -484,7 +480,7 @@ KVLCC2 = Vessel(
 )
 
 
-KVLCC2 = KVLCC2.replace(rps_ahead_max=2.0 * KVLCC2.design_rps, rps_astern_max=0.70 * KVLCC2.design_rps)
+KVLCC2 = KVLCC2.replace(rps_ahead_max=1.10 * KVLCC2.design_rps, rps_astern_max=0.70 * KVLCC2.design_rps)
 
 CATALOGUE: dict[str, Vessel] = {v.name: v for v in (KCS, KCS_MMG_STANDARD, KVLCC2)}
 """Every built-in vessel type by name (the names scenario files use)."""

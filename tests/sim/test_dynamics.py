@@ -162,9 +162,10 @@ def test_rudder_actuator_rate_limit_and_lag():
 
 
 def test_a_zero_rudder_time_constant_is_a_pure_rate_limited_servo():
-    # The MMG standard's steering gear (no lag; KVLCC2 keeps its inherited T_R' = 0.1 until the next
-    # re-evaluation): 20 deg at 2.32 deg/s takes 8.62 s, then the rudder sits exactly at the command.
-    vessel = vessels.KVLCC2.replace(rudder_time_constant_nd=0.0)
+    # The MMG standard's steering gear, KVLCC2's since 0.2 (0.1 had the IITM KCS lag T_R' = 0.1): 20 deg at
+    # 2.32 deg/s takes 8.62 s, then the rudder sits exactly at the command.
+    vessel = vessels.KVLCC2
+    assert vessel.rudder_time_constant_nd == 0.0
     params, state, command = _start(vessel, rudder_rad=math.radians(20))
     rate = vessel.rudder_rate_max_radps
     for k in range(1, 21):

@@ -95,6 +95,7 @@ def test_rpm_command_is_limited_to_the_ships_range():
     assert state[0, dynamics.S_N] == pytest.approx(vessel.rps_ahead_max, rel=1e-6)
     assert vessel.rps_ahead_max == pytest.approx(1.1 * vessel.design_rps)
     assert vessels.KVLCC2.rps_astern_max == pytest.approx(0.7 * vessels.KVLCC2.design_rps)
+    assert vessels.KVLCC2.rps_ahead_max == pytest.approx(1.1 * vessels.KVLCC2.design_rps)
 
 
 def test_crash_astern_decelerates_kcs():
