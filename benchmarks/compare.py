@@ -22,10 +22,10 @@ only (``benchmarks/dynamics.py``, ``benchmarks/collision.py``, any other) are ru
 ``time.perf_counter`` replaced by ``time.process_time`` in the benchmark process (``--clock cpu``), which turns
 their figures into CPU figures without editing them; ``--clock wall`` runs every script unchanged.
 
-Parsed figures: the fleet-size rows of dynamics.py (numba and pure-Python us per vessel-step, and the public
-wrapper's us per call), the rows of env.py (steps per CPU second), the rows of collision.py (numba and shapely us
-per step), and for any other script every ``label: number unit`` on a line (numbers after the colon, numbered in
-order).  Each figure is marked lower- or higher-is-better from its unit; the table gives the medians, head/base,
+Parsed figures: the fleet-size rows of dynamics.py (numba, numba in wind and waves where printed, and pure-Python
+us per vessel-step, and the public wrapper's us per call), the rows of env.py (steps per CPU second), the rows of
+collision.py (numba and shapely us per step), and for any other script every ``label: number unit`` on a line
+(numbers after the colon, numbered in order).  Each figure is marked lower- or higher-is-better from its unit; the table gives the medians, head/base,
 and the change in speed (positive: head is faster).  The load average (1 min) is printed before and after, and
 beside every run.
 """
@@ -73,11 +73,17 @@ def _lower_is_better(unit: str) -> bool | None:
 
 
 def parse_dynamics(text: str) -> dict[str, tuple[float, str]]:
+    """The fleet-size rows of ``benchmarks/dynamics.py``: ``n numba py speed-up x`` (0.1) or, since issue 12,
+    ``n numba wind+waves ratio x py speed-up x`` (the wind-and-waves kernel beside the calm one)."""
     figures = {}
-    for m in re.finditer(r"^\s*(\d+)\s+([\d.]+)\s+([\d.]+)\s+(\d+)x\s*$", text, re.MULTILINE):
+    row = re.compile(rf"^\s*(\d+)\s+({_NUMBER})\s+(?:({_NUMBER})\s+({_NUMBER})x\s+)?({_NUMBER})\s+({_NUMBER})x\s*$",
+                     re.MULTILINE)
+    for m in row.finditer(text):
         n = int(m.group(1))
-        figures[f"numba, {n} vessel(s)"] = (float(m.group(2)), "us/vessel-step")
-        figures[f"pure Python, {n} vessel(s)"] = (float(m.group(3)), "us/vessel-step")
+        figures[f"numba, {n} vessel(s)"] = (_float(m.group(2)), "us/vessel-step")
+        if m.group(3) is not None:
+            figures[f"numba wind+waves, {n} vessel(s)"] = (_float(m.group(3)), "us/vessel-step")
+        figures[f"pure Python, {n} vessel(s)"] = (_float(m.group(5)), "us/vessel-step")
     m = re.search(r"single vessel through dynamics\.step.*?:\s*([\d.]+)\s*us per call", text)
     if m:
         figures["dynamics.step, 1 vessel"] = (float(m.group(1)), "us/call")
