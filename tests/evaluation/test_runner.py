@@ -57,13 +57,14 @@ def test_built_in_suites_load_and_public_seeds_are_disjoint_from_training():
 
     library = {s.id: s for s in scenario.library()}
     # every library scenario outside training is in the public suite, and the training distributions too; the weather
-    # scenarios came after public-v1 was frozen (a suite never changes: they wait for public-v2, with every committed
-    # result re-evaluated)
-    after_v1 = {"crossing-beam-wind-v1", "head-on-head-seas-v1", "square-wind-current-v1"}
-    assert {i for i, s in library.items() if s.family == "weather"} == after_v1
+    # scenarios and the v2 versions came after public-v1 was frozen (a suite never changes: they are in public-v2)
+    after_v1 = {"crossing-beam-wind-v1", "head-on-head-seas-v1", "square-wind-current-v1", "being-overtaken-v2",
+                "overtaking-v2", "narrow-channel-v2", "crossing-random-v2", "multi-crossing-v2"}
+    assert after_v1 <= set(library)
+    assert {i for i, s in library.items() if s.family == "weather"} <= after_v1
     assert {i for i, s in library.items() if s.family != "training"} - after_v1 <= ids
     assert not after_v1 & ids
-    assert {i for i, s in library.items() if s.family == "training"} <= ids
+    assert {i for i, s in library.items() if s.family == "training"} - after_v1 <= ids
     random_seeds = [e.seed for e in episodes if library[e.scenario_id].is_random]
     assert random_seeds and min(random_seeds) >= PUBLIC_SEED_BASE and max(random_seeds) < TRAINING_SEED_FLOOR
     assert len({e.key for e in episodes}) == len(episodes)
@@ -71,6 +72,41 @@ def test_built_in_suites_load_and_public_seeds_are_disjoint_from_training():
     assert heldout.split == "heldout"
     with pytest.raises(SuiteError, match="salt"):
         heldout.episodes()
+
+
+def test_public_v2_is_public_v1_with_the_newest_versions_and_the_weather():
+    from marinetraffic import scenario
+
+    library = {s.id: s for s in scenario.library()}
+    newest = {}
+    for sid in library:
+        name, version = sid.rsplit("-v", 1)
+        if int(version) > newest.get(name, 0):
+            newest[name] = int(version)
+    v1, v2 = load_suite("public-v1"), load_suite("public-v2")
+    assert v2.split == "public" and v2.version == 2
+    ids_v1 = {e.scenario_id for e in v1.episodes()}
+    ids_v2 = {e.scenario_id for e in v2.episodes()}
+    # exactly the newest version of every scenario in public-v1, plus the weather family
+    same_name = {f"{sid.rsplit('-v', 1)[0]}-v{newest[sid.rsplit('-v', 1)[0]]}" for sid in ids_v1}
+    weather = {i for i, s in library.items() if s.family == "weather"}
+    assert len(weather) == 3
+    assert ids_v2 == same_name | weather
+    assert {"being-overtaken-v2", "overtaking-v2", "narrow-channel-v2", "crossing-random-v2",
+            "multi-crossing-v2"} <= ids_v2
+    for sid in ids_v2:  # no superseded version
+        name, version = sid.rsplit("-v", 1)
+        assert int(version) == newest[name], sid
+    # the random entries keep public-v1's counts and the public seed range
+    counts_v1 = {e.scenario_id.rsplit("-v", 1)[0]: 0 for e in v1.episodes()}
+    for e in v1.episodes():
+        counts_v1[e.scenario_id.rsplit("-v", 1)[0]] += 1
+    for e in v2.episodes():
+        if library[e.scenario_id].is_random:
+            assert PUBLIC_SEED_BASE <= e.seed < TRAINING_SEED_FLOOR
+    for name, count in counts_v1.items():
+        assert sum(e.scenario_id.rsplit("-v", 1)[0] == name for e in v2.episodes()) == count, name
+    assert len({e.key for e in v2.episodes()}) == len(v2.episodes())
 
 
 def test_heldout_seeds_come_from_the_salt_only():
@@ -122,8 +158,8 @@ def test_suite_errors_name_file_line_and_reason(tmp_path, body, where, message):
 
 
 def test_unknown_suite_name_suggests():
-    with pytest.raises(SuiteError, match="did you mean public-v1"):
-        load_suite("public-v2")
+    with pytest.raises(SuiteError, match="did you mean public-v2"):
+        load_suite("public-v3")
 
 
 # ---- the runner ---------------------------------------------------------------------------------------------------
