@@ -29,6 +29,12 @@ Definitions, following the paper group's public code (Deraj et al. 2023):
   relative to the bow; S_obs: its size (a circle's radius, or half a ship's length);
 * v_x, v_y: the obstacle's velocity relative to the observer, in the observer's body frame (forward, starboard).
 
+Option ``apparent_wind`` (off by default, so that every mode above is unchanged): two more values at the end of
+any mode, [wind_speed, wind_angle], the wind an anemometer on the observing ship reads: the speed of the air
+relative to the ship's velocity over ground (in U) and the angle it comes *from*, relative to the bow (rad, in
+[-pi, pi), positive from starboard).  In calm air it is the ship's own headwind (speed over ground, angle ~ 0);
+gusts are read at the time of the observation (:func:`apparent_wind`).
+
 When nothing is in view the obstacle part reads d_obs = :data:`NO_OBSTACLE_DISTANCE_L`, psi_obs = 0, S_obs = 0,
 v_x = v_y = 0: an obstacle of no size far away dead ahead.  Sensing noise (off by default) perturbs the critical
 obstacle's relative position and velocity in the features only; the choice of the critical obstacle uses the truth.
@@ -57,6 +63,9 @@ PAPER_STATIC_NAMES = ("d_c", "chi_e", "d_wp", "r", "d_obs", "psi_obs", "S_obs")
 PAPER_DYNAMIC_NAMES = PAPER_STATIC_NAMES + ("v_x", "v_y")
 OWN_NAMES = ("d_c", "chi_e", "d_wp", "r", "u", "v", "delta")
 NEIGHBOUR_NAMES = ("x_rel", "y_rel", "vx_rel", "vy_rel", "size", "cr", "present")
+
+APPARENT_WIND_NAMES = ("wind_speed", "wind_angle")
+"""The two columns the ``apparent_wind`` option appends to any observation mode."""
 
 # Columns of the kernel's own-state output.
 OWN_D_C, OWN_CHI_E, OWN_D_WP, OWN_R, OWN_U, OWN_V, OWN_DELTA = range(7)
@@ -231,3 +240,17 @@ def neighbours_kernel(alive, ship, length, speed, pos, vel, heading, ship_size, 
             table[a, slot, 4] = ts / length[a]
             table[a, slot, 5] = cr[a, j]
             table[a, slot, 6] = 1.0
+
+
+def apparent_wind(air_velocity_mps, velocity_mps: np.ndarray, heading_rad: np.ndarray,
+                  speed_scale_mps: np.ndarray) -> np.ndarray:
+    """(A, 2) apparent wind of A ships: [speed in units of ``speed_scale_mps``, angle it comes from relative to the
+    bow in [-pi, pi), positive from starboard].  ``air_velocity_mps`` is the air's (north, east) velocity over
+    ground (zeros in calm air), ``velocity_mps`` (A, 2) the ships' velocities over ground."""
+    rel = np.asarray(air_velocity_mps, dtype=np.float64)[None, :] - np.asarray(velocity_mps, dtype=np.float64)
+    out = np.empty((rel.shape[0], 2))
+    out[:, 0] = np.hypot(rel[:, 0], rel[:, 1]) / speed_scale_mps
+    # The air moves along rel, so it comes from the opposite direction.
+    came_from = np.arctan2(-rel[:, 1], -rel[:, 0])
+    out[:, 1] = (came_from - heading_rad + np.pi) % (2.0 * np.pi) - np.pi
+    return out

@@ -88,6 +88,10 @@ class MarineTrafficEnv(ParallelEnv):
       water), delta / delta_max; then the k nearest visible bodies, nearest first, each x_rel, y_rel, vx_rel,
       vy_rel (body frame), size, CR, present (1, or 0 for padding rows of zeros).
 
+    With ``apparent_wind=True`` every mode gets two more values at the end: wind_speed (the air's speed relative to
+    the ship's velocity over ground, in U) and wind_angle (where it comes from, relative to the bow, + starboard);
+    off by default, so that observations are unchanged (:func:`marinetraffic.envs.observations.apparent_wind`).
+
     The critical obstacle is the visible body of highest collision risk CR (paper eqs. 4-5,
     :mod:`marinetraffic.gnc.risk`), or the nearest visible body when no CR is positive; with nothing in view
     d_obs = 50 L, psi_obs = S_obs = v_x = v_y = 0.  Bodies farther than the scenario's detection range are not
@@ -124,12 +128,14 @@ class MarineTrafficEnv(ParallelEnv):
     ``observation``: one of :data:`~marinetraffic.envs.observations.OBSERVATION_MODES`; ``action``: ``"paper"`` or
     ``"continuous"``; ``render_mode``: None, ``"rgb_array"`` or ``"human"``; ``neighbours``: k of the
     ``"neighbours"`` observation (8); ``risk_form``: ``"paper"`` (eq. 5) or ``"scaled"`` (unit-safe form);
-    ``trail_length``: wake points kept per ship when rendering (400).
+    ``apparent_wind``: append the apparent wind to the observation (False); ``trail_length``: wake points kept per
+    ship when rendering (400).
 
     **Version history.**  v0 (``marinetraffic_v0``, ids ``marinetraffic/PaperStatic-v0``, ``PaperDynamic-v0``,
     ``Scenario-v0``): the paper's observation, action and reward, multi-agent scenarios, the ``neighbours``
     observation, continuous rudder.  Issue 9 reorganised the code (route progress in the world, a read-only
-    :meth:`snapshot`, :meth:`rudder_command_rad`) with no change of behaviour.
+    :meth:`snapshot`, :meth:`rudder_command_rad`) with no change of behaviour.  Issue 12 added the
+    ``apparent_wind`` option (off by default: observations unchanged).
     """
 
     metadata = {"name": "marinetraffic_v0", "render_modes": ["rgb_array", "human"], "render_fps": 8,
@@ -137,7 +143,7 @@ class MarineTrafficEnv(ParallelEnv):
 
     def __init__(self, scenario, *, observation: str = obs.OBS_PAPER, action: str = ACTION_PAPER,
                  render_mode: str | None = None, neighbours: int = 8, risk_form: str = risk.FORM_PAPER,
-                 trail_length: int = 400):
+                 apparent_wind: bool = False, trail_length: int = 400):
         if observation not in obs.OBSERVATION_MODES:
             raise ValueError(f"observation must be one of {obs.OBSERVATION_MODES}, got {observation!r}")
         if action not in ACTION_MODES:
@@ -149,6 +155,9 @@ class MarineTrafficEnv(ParallelEnv):
         self.action_mode = action
         self.render_mode = render_mode
         self.neighbours = int(neighbours)
+        if not isinstance(apparent_wind, (bool, np.bool_)):
+            raise ValueError(f"apparent_wind must be True or False, got {apparent_wind!r}")
+        self.apparent_wind = bool(apparent_wind)
         self.risk_params = risk.RiskParams(form=risk_form)
         self.trail_length = int(trail_length)
         self._seed_rng: np.random.Generator | None = None  # built on first need (reset without a seed)
@@ -182,10 +191,13 @@ class MarineTrafficEnv(ParallelEnv):
     def observation_names(self) -> tuple[str, ...]:
         mode = self._resolved_observation
         if mode == obs.OBS_PAPER_STATIC:
-            return obs.PAPER_STATIC_NAMES
-        if mode == obs.OBS_PAPER_DYNAMIC:
-            return obs.PAPER_DYNAMIC_NAMES
-        return obs.OWN_NAMES + tuple(f"n{i}_{name}" for i in range(self.neighbours) for name in obs.NEIGHBOUR_NAMES)
+            names = obs.PAPER_STATIC_NAMES
+        elif mode == obs.OBS_PAPER_DYNAMIC:
+            names = obs.PAPER_DYNAMIC_NAMES
+        else:
+            names = obs.OWN_NAMES + tuple(f"n{i}_{name}" for i in range(self.neighbours)
+                                          for name in obs.NEIGHBOUR_NAMES)
+        return names + obs.APPARENT_WIND_NAMES if self.apparent_wind else names
 
     def _make_observation_space(self) -> spaces.Box:
         inf = np.inf
@@ -194,7 +206,8 @@ class MarineTrafficEnv(ParallelEnv):
                   "d_obs": (0.0, inf), "psi_obs": (-pi, pi), "S_obs": (0.0, inf), "v_x": (-inf, inf),
                   "v_y": (-inf, inf), "u": (-inf, inf), "v": (-inf, inf), "delta": (-1.0, 1.0),
                   "x_rel": (-inf, inf), "y_rel": (-inf, inf), "vx_rel": (-inf, inf), "vy_rel": (-inf, inf),
-                  "size": (0.0, inf), "cr": (0.0, 1.0), "present": (0.0, 1.0)}
+                  "size": (0.0, inf), "cr": (0.0, 1.0), "present": (0.0, 1.0), "wind_speed": (0.0, inf),
+                  "wind_angle": (-pi, pi)}
         names = [n.split("_", 1)[1] if n.startswith("n") and n[1].isdigit() else n for n in self.observation_names]
         low = np.array([bounds[n][0] for n in names], dtype=np.float32)
         high = np.array([bounds[n][1] for n in names], dtype=np.float32)
@@ -409,8 +422,17 @@ class MarineTrafficEnv(ParallelEnv):
             rows = np.hstack([self._own, table.reshape(len(self._alive), -1)]).astype(np.float32)
         else:  # written by the sensing kernel; a fresh copy, since callers may keep observations
             rows = self._obs_rows.copy()
+        if self.apparent_wind:
+            rows = np.hstack([rows, self._apparent_wind_rows()]).astype(np.float32)
         index = self._index
         return {a: rows[index[a]] for a in agents}
+
+    def _apparent_wind_rows(self) -> np.ndarray:
+        """(A, 2) apparent wind of every agent ship now (rows of retired agents are not read)."""
+        w = self.world
+        air = (0.0, 0.0) if w.wind is None else w.wind.air_velocity(w.t_s)
+        ship = self._agent_ship
+        return obs.apparent_wind(air, w.velocity_mps[ship], w.heading_rad[ship], self._agent_speed)
 
     def _sense(self) -> None:
         """The sensing kernel (:func:`marinetraffic.envs.observations.sense_kernel`) and the reward terms and
