@@ -9,7 +9,8 @@ before).  A file without randomness draws its weather seeds from seed 0.
 Weather bounds (physical, not a model's validity): mean wind at most ``MAX_WIND_MPS`` (hurricane force is 32.7
 m/s); significant height at most ``MAX_HS_M``, peak period in ``PEAK_PERIOD_RANGE_S``, and the sea-state
 steepness 2 pi Hs / (g Tp^2) at most ``MAX_STEEPNESS`` (1/15, the limit of DNV-RP-C205 sec. 3.5.5 for short
-periods; steeper seas break).
+periods; steeper seas break).  Waves give a peak period or a steepness (which sets the period from the drawn Hs, so
+that a training distribution of Hs never draws a breaking sea).
 
 Checks that need numbers (and so run on every sample): waypoints closer than the success or waypoint radius to the
 previous waypoint or the start, waypoints inside obstacles or land or outside the boundary, invalid polygons, and
@@ -127,13 +128,17 @@ def compile_instance(spec: ScenarioFile, *, scenario_id: str, family: str, conte
     if env.waves is not None:
         loc = ("environment", "waves")
         hs = ctx.q(env.waves.significant_height, loc + ("significant_height",), "nonnegative")
-        tp = ctx.q(env.waves.peak_period, loc + ("peak_period",), "positive")
+        lo, hi = PEAK_PERIOD_RANGE_S
+        if env.waves.steepness is not None:
+            tp = _period_of_steepness(ctx, hs, env.waves.steepness, loc + ("steepness",))
+        else:
+            tp = ctx.q(env.waves.peak_period, loc + ("peak_period",), "positive")
         if hs > MAX_HS_M:
             ctx.fail(loc + ("significant_height",), f"significant height {hs:.4g} m is above {MAX_HS_M:g} m")
-        lo, hi = PEAK_PERIOD_RANGE_S
         if not lo <= tp <= hi:
-            ctx.fail(loc + ("peak_period",), f"peak period {tp:.4g} s is outside [{lo:g}, {hi:g}] s")
-        elif 2.0 * math.pi * hs / (9.81 * tp * tp) > MAX_STEEPNESS:
+            where = "steepness" if env.waves.steepness is not None else "peak_period"
+            ctx.fail(loc + (where,), f"peak period {tp:.4g} s is outside [{lo:g}, {hi:g}] s")
+        elif 2.0 * math.pi * hs / (9.81 * tp * tp) > MAX_STEEPNESS * (1.0 + 1e-12):  # round-off of a steepness
             ctx.fail(loc + ("significant_height",),
                      f"sea state too steep: 2 pi Hs / (g Tp^2) = {2.0 * math.pi * hs / (9.81 * tp * tp):.3g} is above "
                      f"1/15 (Hs {hs:.3g} m needs a peak period of at least "
@@ -350,3 +355,16 @@ def _check_geometry(ctx, vessels, vessel_locs, circles, circle_locs, polygons, p
                 ctx.fail(ploc, f"the start of '{v.name}' overlaps {name}")
         if area is not None and not area.contains(shape):
             ctx.fail(ploc, f"the start of '{v.name}' is not inside the boundary")
+
+
+def _period_of_steepness(ctx, hs: float, steepness_expr, loc) -> float:
+    """The peak period of a sea of significant height ``hs`` and steepness s = 2 pi Hs / (g Tp^2): Tp =
+    sqrt(2 pi Hs / (g s)), raised to the shortest period allowed (:data:`PEAK_PERIOD_RANGE_S`) for a low sea (which
+    is then less steep than asked, never more)."""
+    s = ctx.q(steepness_expr, loc, "nonnegative")
+    if not 0.0 < s <= MAX_STEEPNESS:
+        ctx.fail(loc, f"steepness {s:.4g} is outside (0, 1/15] (steeper seas break)")
+        return PEAK_PERIOD_RANGE_S[0]
+    if not hs > 0.0:
+        return PEAK_PERIOD_RANGE_S[0]  # calm: no waves are built
+    return max(math.sqrt(2.0 * math.pi * hs / (9.81 * s)), PEAK_PERIOD_RANGE_S[0])

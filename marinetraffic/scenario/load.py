@@ -236,6 +236,11 @@ def _cross_checks(spec: ScenarioFile, path, base: Path, problem, problems, track
     if t.max_steps is not None and t.time_limit is not None:
         fail(("termination", "time_limit"), "give max_steps or time_limit, not both")
 
+    waves = spec.environment.waves
+    if waves is not None and (waves.peak_period is None) == (waves.steepness is None):
+        fail(("environment", "waves"), "give the waves exactly one of 'peak_period' (e.g. 9 s) or 'steepness' "
+                                       "(2 pi Hs / (g Tp^2), e.g. 0.04)")
+
     for i, ob in enumerate(spec.obstacles):
         if (ob.circle is None) == (ob.polygon is None):
             fail(("obstacles", i), "an obstacle is exactly one of 'circle: {centre: [x, y], radius: r}' or "

@@ -169,7 +169,10 @@ class WindSpec(Closed):
 
 class WavesSpec(Closed):
     significant_height: NonNegativeLength
-    peak_period: PositiveTime
+    # Exactly one of the two (checked by the loader): the peak period, or the sea-state steepness 2 pi Hs / (g Tp^2)
+    # that sets it, so that a drawn Hs always comes with a period it can have (training distributions).
+    peak_period: PositiveTime | None = None
+    steepness: Probability | None = None
     from_: Angle = Field(alias="from")  # the direction the waves come FROM, clockwise from north
 
 
