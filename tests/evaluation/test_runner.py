@@ -59,7 +59,8 @@ def test_built_in_suites_load_and_public_seeds_are_disjoint_from_training():
     # every library scenario outside training is in the public suite, and the training distributions too; the weather
     # scenarios and the v2 versions came after public-v1 was frozen (a suite never changes: they are in public-v2)
     after_v1 = {"crossing-beam-wind-v1", "head-on-head-seas-v1", "square-wind-current-v1", "being-overtaken-v2",
-                "overtaking-v2", "narrow-channel-v2", "crossing-random-v2", "multi-crossing-v2"}
+                "overtaking-v2", "narrow-channel-v2", "crossing-random-v2", "multi-crossing-v2",
+                "crossing-random-weather-v1"}
     assert after_v1 <= set(library)
     assert {i for i, s in library.items() if s.family == "weather"} <= after_v1
     assert {i for i, s in library.items() if s.family != "training"} - after_v1 <= ids
@@ -87,7 +88,9 @@ def test_public_v2_is_public_v1_with_the_newest_versions_and_the_weather():
     assert v2.split == "public" and v2.version == 2
     ids_v1 = {e.scenario_id for e in v1.episodes()}
     ids_v2 = {e.scenario_id for e in v2.episodes()}
-    # exactly the newest version of every scenario in public-v1, plus the weather family
+    # exactly the newest version of every scenario in public-v1, plus the weather family (the training family in
+    # random weather, crossing-random-weather-v1, came with it and waits for a later suite: issue 12 asked for this
+    # composition)
     same_name = {f"{sid.rsplit('-v', 1)[0]}-v{newest[sid.rsplit('-v', 1)[0]]}" for sid in ids_v1}
     weather = {i for i, s in library.items() if s.family == "weather"}
     assert len(weather) == 3
