@@ -323,3 +323,50 @@ def _speed_label(vessel) -> str:
     from ..units import mps_to_kn
 
     return f"{mps_to_kn(vessel.design_speed_mps):.1f} kn"
+
+
+def plot_ship_overview(stops: dict, spirals: dict, pullout: PulloutResult, head_seas: dict, path=None):
+    """One picture of the ships outside the design point (the README's ship section), four panels: crash stops
+    (u/U0 against time, one line per hull in ``stops``: name -> StoppingResult), spiral curves (``spirals``: name ->
+    SpiralResult), one pull-out (r' against time, both sides) and the speed loss in head seas (``head_seas``: name
+    -> (Hs list in m, WeatherRunResult list))."""
+    from matplotlib.figure import Figure
+
+    colours = (_TRACK, _MARK, "#27ae60", "#8e44ad")
+    fig = Figure(figsize=(11.0, 8.0), layout="constrained")
+    (a, b), (c, d) = fig.subplots(2, 2)
+    for colour, (name, result) in zip(colours, stops.items()):
+        traj = result.trajectory
+        a.plot(traj.t_s, traj.u_mps / result.vessel.design_speed_mps, color=colour, lw=1.6,
+               label=f"{name}: track reach {result.track_reach_L:.2f} L, {result.stop_time_s:.0f} s")
+    a.axhline(0.0, color="0.6", lw=0.7)
+    a.set_title("crash stop: full astern from full ahead (IMO: track reach <= 15 L)", fontsize=10)
+    a.set_xlabel("time since the astern order (s)")
+    a.set_ylabel("u / U0")
+    for colour, (name, result) in zip(colours, spirals.items()):
+        b.plot(result.rudder_deg, result.yaw_rate_nd, "o-", color=colour, ms=3, lw=1.0,
+               label=f"{name}: loop {result.loop_width_deg:.2f} deg")
+    b.axhline(0.0, color="0.6", lw=0.7)
+    b.axvline(0.0, color="0.6", lw=0.7)
+    b.set_title("direct (Dieudonne) spiral", fontsize=10)
+    b.set_xlabel("rudder angle (deg; + = starboard)")
+    b.set_ylabel("steady r' = r L / U")
+    vessel = pullout.vessel
+    for colour, side in zip(colours, ("starboard", "port")):
+        traj = pullout.trajectories[side]
+        c.plot(traj.t_s, traj.yaw_rate_nd(vessel.length_m), color=colour, lw=1.5,
+               label=f"{side}: residual r' {pullout.residual_yaw_rate_nd[side]:+.3f}")
+    c.axhline(0.0, color="0.6", lw=0.7)
+    c.set_title(f"{vessel.name}: pull-out after a {pullout.rudder_deg:g} deg turn", fontsize=10)
+    c.set_xlabel("time (s)")
+    c.set_ylabel("r' = r L / U")
+    for colour, (name, (heights, results)) in zip(colours, head_seas.items()):
+        d.plot(heights, [100.0 * (1.0 - r.speed_ratio) for r in results], "o-", color=colour, label=name)
+    d.set_title("head seas (JONSWAP) at fixed rpm", fontsize=10)
+    d.set_xlabel("significant wave height Hs (m)")
+    d.set_ylabel("speed loss (%)")
+    for ax in (a, b, c, d):
+        ax.grid(True, color="0.92", lw=0.6)
+        ax.legend(fontsize=8)
+    _save(fig, path)
+    return fig
