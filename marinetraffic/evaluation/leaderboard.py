@@ -315,8 +315,11 @@ def _sources_md(loaded: list[tuple[Path, ResultFile]]) -> str:
 
 
 def _reproduce(suites: dict) -> str:
-    public = suites.get("public") or "public-v1"
-    heldout = suites.get("heldout") or "heldout-v1"
+    from .suites import newest_suite
+
+    # the suites of the results shown; with none yet, the newest built-in ones
+    public = suites.get("public") or newest_suite("public") or "public-v1"
+    heldout = suites.get("heldout") or newest_suite("heldout") or "heldout-v1"
     lines = [f"marinetraffic evaluate --policy {p} --suite {public} --out leaderboard/results/{p}.{public}.json"
              for p in ("random", "los-pid", "sbmpc", "dqn-static", "dqn-dynamic")]
     lines.append(f"MARINETRAFFIC_SALT=... marinetraffic evaluate --policy NAME --suite {heldout} "

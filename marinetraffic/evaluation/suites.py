@@ -306,6 +306,12 @@ def suite_ids() -> list[str]:
     return sorted(p.stem for p in folder.glob("*.yaml"))
 
 
+def newest_suite(family: str) -> str | None:
+    """The newest built-in suite of a family (``newest_suite("public")`` -> ``public-v2``), None if there is none."""
+    versions = [(int(i.rsplit("-v", 1)[1]), i) for i in suite_ids() if i.rsplit("-v", 1)[0] == family]
+    return max(versions)[1] if versions else None
+
+
 def load_suite(name_or_path: str | Path) -> Suite:
     """A built-in suite by name (``public-v1``) or a suite YAML file."""
     candidate = Path(name_or_path)

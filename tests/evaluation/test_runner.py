@@ -320,3 +320,14 @@ def test_cli_ctrl_c_leaves_a_valid_partial_file_and_resume_finishes(tmp_path):
     done = _cli(*args[3:], "--resume", env=env)
     assert done.returncode == 0, done.stderr
     assert len(load_result(out).episodes) == 5 and not partial.exists()
+
+
+def test_the_newest_built_in_suite_of_a_family():
+    from marinetraffic.evaluation import leaderboard
+    from marinetraffic.evaluation.suites import newest_suite
+
+    assert newest_suite("public") == "public-v2"
+    assert newest_suite("no-such-family") is None
+    # the leaderboard's reproduce commands name the suites of its results, or the newest built-in ones
+    assert "--suite public-v1 " in leaderboard._reproduce({"public": "public-v1"})
+    assert "--suite public-v2 " in leaderboard._reproduce({})
