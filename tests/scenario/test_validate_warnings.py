@@ -30,3 +30,15 @@ def test_library_autopilot_traffic_off_its_design_speed_is_flagged(capsys):
     err = capsys.readouterr().err
     assert err.count("warning") == 1
     assert "overtaking-v1" in err and "autopilot ship 'target'" in err
+
+
+def test_only_the_superseded_v1_files_of_the_library_warn():
+    # Issue 12: the v2 of every flagged file sails its off-24-kn ships on kcs-mmg-standard (valid 0-1.3 U0).
+    from marinetraffic import scenario
+    from marinetraffic.cli.scenario import service_speed_warnings
+
+    flagged = {s.id for s in scenario.library() if service_speed_warnings(s)}
+    renewed = {"being-overtaken", "overtaking", "narrow-channel", "crossing-random", "multi-crossing"}
+    assert flagged == {f"{name}-v1" for name in renewed}
+    for name in renewed:
+        assert not service_speed_warnings(scenario.load(f"{name}-v2"))
