@@ -107,6 +107,24 @@ def _weather(out: Path) -> None:
 _weather.command = "python docs/figures.py ships_weather.png (maneuvers.weather_run)"  # type: ignore[attr-defined]
 
 
+def _ship_overview(out: Path) -> None:
+    """The README's ship picture: crash stops and spirals of both MMG-standard hulls, a KVLCC2 pull-out and the
+    speed loss in head seas (:func:`marinetraffic.viz.maneuver_plots.plot_ship_overview`)."""
+    from marinetraffic.sim import maneuvers as mv
+    from marinetraffic.sim import vessels
+    from marinetraffic.sim.dynamics.weather import Sea
+    from marinetraffic.viz.maneuver_plots import plot_ship_overview
+
+    hulls = [vessels.get_vessel(name) for name in WEATHER_HULLS]
+    heights = [hs for hs, _ in WEATHER_SEAS]
+    head = {v.name: (heights, [mv.weather_run(v, sea=Sea(hs, tp, 0.0)) for hs, tp in WEATHER_SEAS]) for v in hulls}
+    plot_ship_overview({v.name: mv.stopping(v) for v in hulls}, {v.name: mv.spiral(v) for v in hulls},
+                       mv.pullout(vessels.get_vessel("kvlcc2")), head, out)
+
+
+_ship_overview.command = "python docs/figures.py ships_overview.png (maneuvers.stopping, spiral, pullout)"  # type: ignore[attr-defined]
+
+
 def _replace_block(path: Path, marker: str, body: str) -> None:
     """Replace the text between ``<!-- MARKER:begin -->`` and ``<!-- MARKER:end -->`` in ``path`` (atomically)."""
     from marinetraffic.files import atomic_write_text
@@ -131,6 +149,8 @@ FIGURES = (
            _cli("maneuver", "stopping", "--vessel", "kvlcc2", "--plot")),
     Figure("ships_spiral_kvlcc2.png", "docs/ships.md: KVLCC2 spiral",
            _cli("maneuver", "spiral", "--vessel", "kvlcc2", "--plot")),
+    Figure("ships_overview.png", "README ships: stops, spirals, a pull-out and the speed loss in head seas",
+           _ship_overview),
     Figure("ships_weather.png", "docs/ships.md: speed loss and crab angle in wind and waves, with its tables",
            _weather),
     Figure("paper_overview.png", "README paper section: the seed paper's cases reproduced", _paper_overview),
