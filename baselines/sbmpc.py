@@ -49,5 +49,14 @@ class SbMpcAvoider(LosPid):
 
 
 def make_policy(**options) -> SbMpcAvoider:
-    """Entry point ``sbmpc``: LOS-PID options plus ``params`` (an :class:`~marinetraffic.gnc.avoidance.SbMpcParams`)."""
+    """Entry point ``sbmpc``: LOS-PID options plus ``params`` (an :class:`~marinetraffic.gnc.avoidance.SbMpcParams`)
+    or any of its fields by name (``safety_distance_L=3``: what ``--policy-option`` passes), which then replace the
+    defaults'."""
+    import dataclasses
+
+    fields = {f.name for f in dataclasses.fields(avoidance.SbMpcParams)}
+    planner = {k: options.pop(k) for k in list(options) if k in fields}
+    if planner:
+        base = options.pop("params", None) or avoidance.SbMpcParams()
+        options["params"] = dataclasses.replace(base, **planner)
     return SbMpcAvoider(**options)

@@ -107,8 +107,12 @@ def _import_factory(target: str) -> Callable:
     module_name, _, attr = target.partition(":")
     if not module_name or not attr:
         raise PolicyError(f"expected 'module:factory', got {target!r}")
+    from .extras import MissingExtra
+
     try:
         module = importlib.import_module(module_name)
+    except MissingExtra as exc:  # already one line naming the extra to install
+        raise PolicyError(f"policy {target!r}: {exc}") from None
     except ImportError as exc:
         raise PolicyError(f"cannot import module {module_name!r} for policy {target!r}: {exc}") from exc
     factory = module
@@ -123,18 +127,46 @@ def _import_factory(target: str) -> Callable:
 
 def load_policy(spec: str, **options) -> Policy:
     """A policy by registered name (``los-pid``) or ``module:factory``, built with keyword ``options``."""
+    from .names import unknown_name
+
     names = available()
     if spec in names:
-        factory = names[spec]
-        factory = _import_factory(factory)
+        factory = _import_factory(names[spec])
     elif ":" in spec:
         factory = _import_factory(spec)
     else:
-        known = ", ".join(sorted(names)) or "none"
-        raise PolicyError(f"unknown policy {spec!r}; registered policies: {known}; or give module:factory")
-    policy = factory(**options)
+        raise PolicyError(unknown_name("policy", spec, names) + "; or give module:factory")
+    try:
+        policy = factory(**options)
+    except TypeError as exc:
+        if not options or "argument" not in str(exc):
+            raise
+        raise PolicyError(f"policy {spec!r}: {_options_text(factory, options, exc)}") from None
     missing = [a for a in ("name", "version", "observation", "action", "privileged", "reset", "act")
                if not hasattr(policy, a)]
     if missing:
         raise PolicyError(f"{spec!r} returned {type(policy).__name__}, which lacks {missing} of the Policy protocol")
     return policy
+
+
+
+def _options_text(factory: Callable, options: dict, error: TypeError) -> str:
+    """Which of ``options`` the factory refuses, with the names it takes and a "did you mean" when its signature
+    lists them; else the factory's own TypeError."""
+    import inspect
+
+    from .names import did_you_mean
+
+    try:
+        params = inspect.signature(factory).parameters
+    except (TypeError, ValueError):
+        params = {}
+    accepted = [n for n, p in params.items() if p.kind in (p.KEYWORD_ONLY, p.POSITIONAL_OR_KEYWORD)]
+    if not params or any(p.kind is p.VAR_KEYWORD for p in params.values()):
+        return f"cannot be built with {sorted(options)}: {error}"
+    wrong = [k for k in options if k not in accepted] or sorted(options)
+    parts = []
+    for key in wrong:
+        hint = did_you_mean(key, accepted)
+        parts.append(f"unknown option {key!r}" + (f" ({hint})" if hint else ""))
+    return f"{'; '.join(parts)}; it takes: {', '.join(accepted) or 'no options'}"

@@ -38,9 +38,10 @@ import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
-import torch
-
+from marinetraffic.extras import require
 from marinetraffic.files import atomic_path
+
+torch = require("torch", "the DQN baseline")
 
 from .config import DQNConfig
 from .network import QNetwork, input_scale_for

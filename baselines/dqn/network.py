@@ -24,8 +24,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import torch
-from torch import nn
+
+from marinetraffic.extras import require
+
+torch = require("torch", "the DQN baseline")
+nn = torch.nn
 
 # TruncatedNormal(stddev) in TF cuts at 2 stddev; the variance-scaling stddev is divided by the std of a standard
 # normal truncated to [-2, 2] so that the truncated draw has the intended variance.

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from marinetraffic.extras import require
+
 
 class ReplayBuffer:
     def __init__(self, capacity: int, obs_size: int):
@@ -47,7 +49,7 @@ class ReplayBuffer:
 
     def state_dict(self) -> dict:
         """The filled part as torch tensors (``torch.load(weights_only=True)`` reads tensors, not numpy arrays)."""
-        import torch
+        torch = require("torch", "the DQN replay buffer's checkpoint")
 
         n = self.size
         return {"capacity": self.capacity, "obs_size": self.obs_size, "pos": self.pos, "size": n,

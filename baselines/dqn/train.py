@@ -51,9 +51,12 @@ from pathlib import Path
 from typing import Callable
 
 import numpy as np
-import torch
-import torch.nn.functional as F
-from torch import nn
+
+from marinetraffic.extras import require
+
+torch = require("torch", "the DQN trainer")
+F = torch.nn.functional
+nn = torch.nn
 
 from .checkpoint import KIND_POLICY, KIND_TRAINING, CheckpointError, header, load_checkpoint, save_checkpoint
 from .config import CONFIGS, DQNConfig, get_config
@@ -408,11 +411,8 @@ class Trainer:
         if new:
             self._csv.writeheader()
         if self._tensorboard:
-            try:
-                from torch.utils.tensorboard import SummaryWriter
-            except ImportError as exc:  # tensorboard is optional
-                raise RuntimeError("TensorBoard logging needs the tensorboard package (pip install tensorboard)") \
-                    from exc
+            require("tensorboard", "--tensorboard")
+            SummaryWriter = require("torch.utils.tensorboard", "--tensorboard").SummaryWriter
             self._tb = SummaryWriter(str(self.out / "tensorboard"), purge_step=self.episode or None)
 
     def _rewrite_log(self) -> None:

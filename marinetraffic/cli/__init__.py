@@ -32,10 +32,15 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    from ..extras import MissingExtra
+    from ._common import fail
+
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
         return int(args.handler(args) or 0)
+    except MissingExtra as exc:  # an optional dependency is not installed: one line naming the extra
+        return fail(getattr(args, "_prog", f"marinetraffic {args.command}"), str(exc))
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130

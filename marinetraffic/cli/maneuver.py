@@ -311,16 +311,13 @@ def _outputs(args, result) -> None:
     if args.csv:
         _write_csv(args.csv, result.trajectory)
     if args.plot:
-        try:
-            from ..viz import maneuver_plots
-        except ImportError as error:  # matplotlib is an optional extra
-            print(f"marinetraffic: --plot needs matplotlib ({error}); install marinetraffic[viz]",
-                  file=sys.stderr)
-            raise SystemExit(1)
+        from ..viz import maneuver_plots
+
         plot = {"turning": maneuver_plots.plot_turning, "zigzag": maneuver_plots.plot_zigzag,
                 "stopping": maneuver_plots.plot_stopping, "spiral": maneuver_plots.plot_spiral,
                 "pullout": maneuver_plots.plot_pullout}[args.maneuver]
         plot(result, args.plot)
+        print(f"wrote {args.plot}", file=sys.stderr if args.json else sys.stdout)
 
 
 def _write_csv(path: str, trajectory) -> None:

@@ -20,7 +20,6 @@ from pathlib import Path
 import numpy as np
 
 FORMATS = (".png", ".gif", ".mp4")
-VIDEO_EXTRA_HINT = "pip install imageio-ffmpeg  (or the package's video extra: pip install 'marinetraffic[video]')"
 
 
 def register(subparsers) -> None:
@@ -70,6 +69,7 @@ def _policy(name: str, observation: str | None, action: str | None):
 def _run(args) -> int:
     from ..envs.observations import OBSERVATION_MODES
     from ..envs.parallel import ACTION_MODES, MarineTrafficEnv
+    from ..extras import require
     from ..files import atomic_path
     from ..policies import PolicyError
     from ..scenario import ScenarioError, load
@@ -89,10 +89,7 @@ def _run(args) -> int:
     if args.fps is not None and not args.fps > 0:
         return _error("--fps must be positive")
     if suffix == ".mp4":
-        try:
-            import imageio_ffmpeg  # noqa: F401
-        except ImportError:
-            return _error(f".mp4 output needs the imageio-ffmpeg package, which is not installed: {VIDEO_EXTRA_HINT}")
+        require("imageio_ffmpeg", ".mp4 output")  # MissingExtra: one line naming the extra (cli.main prints it)
 
     try:
         policy = _policy(args.policy, args.observation, args.action)
@@ -260,8 +257,9 @@ class _Mp4Sink:
         self.writer = None
 
     def send(self, frame) -> None:
-        import imageio_ffmpeg
+        from ..extras import require
 
+        imageio_ffmpeg = require("imageio_ffmpeg", ".mp4 output")
         if self.writer is None:
             height, width = frame.shape[:2]
             self.writer = imageio_ffmpeg.write_frames(str(self.path), (width, height), fps=self.fps,

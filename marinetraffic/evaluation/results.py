@@ -61,6 +61,8 @@ class PolicyInfo(_Closed):
     privileged: bool = Field(description="reads ground truth (infos['nav']) beyond its observation")
     observation: str
     action: str
+    options: dict[str, str | int | float | bool | None] = Field(
+        default_factory=dict, description="keyword options given to the policy factory (--policy-option KEY=VALUE)")
 
 
 class ScenarioInfo(_Closed):

@@ -49,6 +49,7 @@ class Task:
     """One episode for a worker; everything in it pickles and is plain data."""
 
     policy_spec: str
+    policy_options: tuple  # ((key, value), ...) for the policy factory: --policy-option
     scenario_id: str
     seed: int
     content_hash: str
@@ -62,12 +63,13 @@ _POLICIES: dict = {}
 _SCENARIOS: dict = {}
 
 
-def _policy(spec: str):
-    if spec not in _POLICIES:
+def _policy(spec: str, options: tuple = ()):
+    key = (spec, options)
+    if key not in _POLICIES:
         from ..policies import load_policy
 
-        _POLICIES[spec] = load_policy(spec)
-    return _POLICIES[spec]
+        _POLICIES[key] = load_policy(spec, **dict(options))
+    return _POLICIES[key]
 
 
 def _scenario(scenario_id: str):
@@ -94,7 +96,7 @@ def play(task: Task) -> dict:
     if scenario.content_hash != task.content_hash:
         raise RunnerError(f"scenario {task.scenario_id} changed while the evaluation was running (its content "
                           "hash differs from the one the run started with)")
-    record = run_episode(scenario, _policy(task.policy_spec), task.seed)
+    record = run_episode(scenario, _policy(task.policy_spec, task.policy_options), task.seed)
     if task.records_dir is not None:
         record.save(record_path(task.records_dir, task.scenario_id, task.seed))
     rows = [_finite(r.to_dict()) for r in metrics.evaluate_record(record)]
@@ -102,11 +104,11 @@ def play(task: Task) -> dict:
             "thumbnail": thumbnail(record) if task.thumbnail else None}
 
 
-def _warm_up(policy_spec: str) -> None:
+def _warm_up(policy_spec: str, policy_options: tuple = ()) -> None:
     """Worker initialiser: import the env and build the policy before the first task (loads numba caches)."""
     from ..envs import parallel  # noqa: F401
 
-    _policy(policy_spec)
+    _policy(policy_spec, policy_options)
 
 
 # ---- backends -----------------------------------------------------------------------------------------------------
@@ -122,7 +124,7 @@ def _run_process(tasks: list[Task], workers: int) -> Iterable[dict]:
 
     context = multiprocessing.get_context("spawn")
     executor = ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_warm_up,
-                                   initargs=(tasks[0].policy_spec,))
+                                   initargs=(tasks[0].policy_spec, tasks[0].policy_options))
     try:
         # Keep at most 2 tasks per worker in flight, so that an interruption loses little work.
         queue = list(reversed(tasks))
@@ -138,10 +140,12 @@ def _run_process(tasks: list[Task], workers: int) -> Iterable[dict]:
 
 
 def _run_ray(tasks: list[Task], workers: int) -> Iterable[dict]:
+    from ..extras import MissingExtra, require
+
     try:
-        import ray
-    except ImportError:
-        raise RunnerError("the ray backend needs Ray: pip install 'ray>=2.9' (or marinetraffic[ray])") from None
+        ray = require("ray", "the ray backend")
+    except MissingExtra as exc:
+        raise RunnerError(str(exc)) from None
     if not ray.is_initialized():
         if os.environ.get("RAY_ADDRESS"):
             ray.init(log_to_driver=False)
@@ -191,11 +195,12 @@ def plan(suite, salt: str | None = None):
 
 def evaluate(policy: str, suite, *, out: str | os.PathLike, workers: int = 1, backend: str = "process",
              salt: str | None = None, resume: bool = False, records_dir: str | os.PathLike | None = None,
-             progress: Callable[[dict, int, int], None] | None = None):
+             progress: Callable[[dict, int, int], None] | None = None, policy_options: dict | None = None):
     """Evaluate ``policy`` (registered name or ``module:factory``) on ``suite`` (a name, a path or a loaded
     :class:`~.suites.Suite`), write the result to ``out`` and return it (:class:`~.results.ResultFile`).
 
-    ``progress(outcome, done, total)`` is called after each episode (also once per episode skipped on resume).
+    ``policy_options`` are keyword options for the policy factory (``--policy-option``), recorded in the result's
+    policy block.  ``progress(outcome, done, total)`` is called after each episode (also once per episode skipped on resume).
     Raises :class:`RunnerError`, :class:`~.suites.SuiteError` or :class:`~marinetraffic.policies.PolicyError`
     for bad input."""
     from .. import __version__
@@ -212,7 +217,8 @@ def evaluate(policy: str, suite, *, out: str | os.PathLike, workers: int = 1, ba
     workers = int(workers)
     suite = suite if isinstance(suite, Suite) else load_suite(suite)
     episodes, scenarios = plan(suite, salt)
-    policy_object = load_policy(policy)
+    options = dict(sorted((policy_options or {}).items()))
+    policy_object = load_policy(policy, **options)
     out = Path(out)
     records = Path(records_dir) if records_dir is not None else default_records_dir(out)
     thumbs = {}
@@ -223,7 +229,8 @@ def evaluate(policy: str, suite, *, out: str | os.PathLike, workers: int = 1, ba
     identity = {
         "suite": {"name": suite.name, "content_hash": suite.content_hash,
                   "salt_sha256": salt_digest(salt) if salt else None},
-        "policy": {"spec": policy, "name": policy_object.name, "version": str(policy_object.version)},
+        "policy": {"spec": policy, "name": policy_object.name, "version": str(policy_object.version),
+                   "options": options},
         "package_version": __version__, "score_version": metrics.SCORE_VERSION,
         "metrics_version": metrics.METRICS_VERSION,
         "scenarios": {sid: s.content_hash for sid, s in sorted(scenarios.items())},
@@ -247,7 +254,7 @@ def evaluate(policy: str, suite, *, out: str | os.PathLike, workers: int = 1, ba
             count += 1
             if progress is not None:
                 progress(done[episode.key], count, total)
-    tasks = [Task(policy, e.scenario_id, e.seed, scenarios[e.scenario_id].content_hash,
+    tasks = [Task(policy, tuple(options.items()), e.scenario_id, e.seed, scenarios[e.scenario_id].content_hash,
                   str(records) if records is not None else None, thumbs.get(e.scenario_id) == e.seed)
              for e in episodes if e.key not in done]
     started = time.perf_counter()
@@ -270,7 +277,7 @@ def evaluate(policy: str, suite, *, out: str | os.PathLike, workers: int = 1, ba
                "content_hash": suite.content_hash, "salt_sha256": salt_digest(salt) if salt else None},
         policy={"spec": policy, "name": policy_object.name, "version": str(policy_object.version),
                 "privileged": bool(policy_object.privileged), "observation": policy_object.observation,
-                "action": policy_object.action},
+                "action": policy_object.action, "options": options},
         scenarios={sid: {"family": s.family, "content_hash": s.content_hash} for sid, s in sorted(scenarios.items())},
         episodes=[{"scenario_id": e.scenario_id, "seed": e.seed} for e in episodes],
         rows=rows,
@@ -316,6 +323,7 @@ def _done_from_result(out: Path, identity: dict) -> dict[str, dict]:
             and result.suite.salt_sha256 == identity["suite"]["salt_sha256"]
             and result.policy.spec == identity["policy"]["spec"]
             and result.policy.version == identity["policy"]["version"]
+            and result.policy.options == identity["policy"]["options"]
             and result.package_version == identity["package_version"]
             and result.score_version == identity["score_version"]
             and result.metrics_version == identity["metrics_version"]
