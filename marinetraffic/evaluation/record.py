@@ -241,6 +241,10 @@ class _Recorder:
         self.rewards.append(reward)
         self.sample()
 
+    def record(self, policy, seed: int) -> EpisodeRecord:
+        """The :class:`EpisodeRecord` of the steps seen so far (metadata included)."""
+        return _record_of(self, policy, seed)
+
     def finish(self, meta: dict) -> EpisodeRecord:
         env = self.env
         inst = env.instance
@@ -285,6 +289,13 @@ def run_episode(scenario, policy, seed: int, *, env_options: dict | None = None)
         commands = {a: env.rudder_command_rad(actions[a]) for a in live}
         observations, rewards, terminations, truncations, infos = env.step(actions)
         recorder.step(live, commands, rewards, infos)
+    return recorder.record(policy, seed)
+
+
+def _record_of(recorder: "_Recorder", policy, seed: int) -> EpisodeRecord:
+    """The record of the episode ``recorder`` followed (played by ``policy`` from ``seed``): its arrays and
+    metadata.  Shared by :func:`run_episode` and ``marinetraffic run``, which plays its own loop for the frames."""
+    env = recorder.env
     inst = env.instance
     w = env.world
     meta = {

@@ -19,6 +19,23 @@ CONTROL_COLOURS = {
     _c.CONTROL_REPLAY: "#7b3fa0",
 }
 """Ship colour by control (agent blue, autopilot orange, constant-velocity red, replay purple)."""
+AGENT_COLOURS = ("#1f5fbf", "#2a9d4b", "#d62f9c", "#17a2b8", "#8c564b", "#b5a600", "#3b3b98", "#5f6f7f")
+"""Agent ships of a multi-agent scene, one each (cycled): blues, greens and pinks that stay clear of the autopilot
+orange, constant red and replay purple, so that one agent's wake can be told from another's."""
+
+
+def ship_colours(controls) -> list[str]:
+    """One colour per ship, in order: by control kind, except that several agent ships take one
+    :data:`AGENT_COLOURS` entry each (a single agent keeps the agent blue)."""
+    agents = sum(1 for control in controls if control == _c.CONTROL_AGENT)
+    out, k = [], 0
+    for control in controls:
+        if control == _c.CONTROL_AGENT and agents > 1:
+            out.append(AGENT_COLOURS[k % len(AGENT_COLOURS)])
+            k += 1
+        else:
+            out.append(CONTROL_COLOURS.get(control, UNKNOWN_CONTROL_COLOUR))
+    return out
 UNKNOWN_CONTROL_COLOUR = "#5f6f7f"
 """A ship whose control has no colour of its own (the leaderboard thumbnails)."""
 OTHER_SHIP_COLOUR = CONTROL_COLOURS[_c.CONTROL_CONSTANT]

@@ -35,7 +35,7 @@ import numpy as np
 
 from .. import geometry
 from . import scenario_chart
-from .colours import cr_colour
+from .colours import cr_colour, ship_colours
 
 FIGURE_SIZE_IN = (7.2, 6.4)
 """Figure size; at the default 100 dpi the frame is 720 x 640 px, both multiples of 16 as video encoders like."""
@@ -57,8 +57,9 @@ class Renderer:
     ``human=True`` the frame is also shown in an interactive window (and paced to the env's ``render_fps``)."""
 
     def __init__(self, human: bool = False, *, size_in: tuple[float, float] = FIGURE_SIZE_IN,
-                 dpi: int = DEFAULT_DPI, fps: float | None = None):
+                 dpi: int = DEFAULT_DPI, fps: float | None = None, caption: str | None = None):
         self.human = bool(human)
+        self.caption = caption  # e.g. "policy los-pid  seed 3": appended to the title
         self.dpi = int(dpi)
         self.fps = fps
         if self.human:
@@ -96,15 +97,19 @@ class Renderer:
         self._k = k = 1.0 / instance.reference_length_m
         _draw_static(ax, instance)
         legend = ax.get_legend()
-        if legend is not None and not episode and hasattr(legend, "set_loc"):
-            # A "best" legend would be placed against the static chart alone, blind to the ships drawn over it
-            # each frame; a fixed corner is predictable.  The episode chart keeps "best", judged with the wakes.
-            legend.set_loc("lower right")
+        if legend is not None:
+            # Outside the axes, right of the chart: inside it covered the water (the channel of narrow-channel-v1)
+            # wherever it was put, and a "best" legend is judged blind to the ships drawn over it each frame.
+            legend.set_bbox_to_anchor((1.01, 1.0), transform=ax.transAxes)
+            legend.set_loc("upper left")
         self._view_m = view_m
         ax.set_xlim(view_m[2] * k, view_m[3] * k)
         ax.set_ylim(view_m[0] * k, view_m[1] * k)
         scenario_chart.scale_bars(ax, instance, k)  # for the current view
-        ax.set_title(f"{instance.id}" + ("" if instance.seed is None else f"  (seed {instance.seed})"), fontsize=9)
+        if self.caption:  # the caller's words (policy and episode seed) say more than the instance's own seed
+            ax.set_title(f"{instance.id}  {self.caption}", fontsize=9)
+        else:
+            ax.set_title(f"{instance.id}" + ("" if instance.seed is None else f"  (seed {instance.seed})"), fontsize=9)
         self.figure.tight_layout()
 
         blit = not self.human
@@ -116,8 +121,9 @@ class Renderer:
             return artist
 
         self._trails, self._hulls, self._labels = [], [], []
+        self._colours = colours = ship_colours(world.controls)
         for i, name in enumerate(world.names):
-            colour = scenario_chart.COLOURS[world.controls[i]]
+            colour = colours[i]
             self._trails.append(add(ax.add_line(Line2D([], [], color=colour, lw=1.1, alpha=0.75, zorder=10))))
         self._links = []  # per agent: (line, label)
         for _ in env.possible_agents:
@@ -128,7 +134,7 @@ class Renderer:
         self._waypoints = add(ax.add_line(Line2D([], [], ls="none", marker="o", ms=9, mfc="none",
                                                  mec=scenario_chart.COLOURS["agent"], mew=1.6, zorder=12)))
         for i, name in enumerate(world.names):
-            colour = scenario_chart.COLOURS[world.controls[i]]
+            colour = colours[i]
             if world.is_circle[i]:
                 radius = max(world.circle_radius_m[i], 0.02 * instance.reference_length_m) * k
                 patch = Circle((0.0, 0.0), radius, facecolor=colour, edgecolor="black", lw=0.6, zorder=13)
@@ -345,12 +351,13 @@ def _time_marks(ax, env, marks: int = 4) -> None:
         return
     step_nd = inst.dt_s * inst.reference_speed_mps / inst.reference_length_m
     every = max(1, int(round(scenario_chart.nice_number(steps * step_nd / marks) / step_nd)))  # round L/U apart
+    colours = ship_colours(world.controls)
     for i, name in enumerate(world.names):
         trail = np.asarray(snap.trails.get(name, ())).reshape(-1, 2)
         if len(trail) < 2 or len(trail) >= env.trail_length:
             continue
         idx = np.arange(every, len(trail), every)
-        colour = scenario_chart.COLOURS[world.controls[i]]
+        colour = colours[i]
         ax.plot(trail[idx, 1] * k, trail[idx, 0] * k, ls="none", marker="o", ms=3.5, color=colour, mec="black",
                 mew=0.4, zorder=12)
         if world.controls[i] == "agent" or world.n <= 4:
@@ -362,10 +369,11 @@ def _time_marks(ax, env, marks: int = 4) -> None:
 
 
 def episode_chart(env, path: str | Path, *, dpi: int = 120, size_in: tuple[float, float] = FIGURE_SIZE_IN,
-                  endings: dict[str, str] | None = None, format: str | None = None) -> None:
+                  endings: dict[str, str] | None = None, format: str | None = None,
+                  caption: str | None = None) -> None:
     """Write one chart of the episode so far (every wake in full, view fitted to them) to ``path``; the format
-    follows the suffix unless given."""
-    renderer = Renderer(human=False, size_in=size_in, dpi=dpi)
+    follows the suffix unless given; ``caption`` (the policy and seed) is added to the title."""
+    renderer = Renderer(human=False, size_in=size_in, dpi=dpi, caption=caption)
     try:
         renderer.draw(env, episode=True, endings=endings)
         _time_marks(renderer.ax, env)
