@@ -15,35 +15,16 @@ installed, so that ``gymnasium.make`` finds them.
 
 from __future__ import annotations
 
-import hashlib
 import importlib.util
-import os
-import sys
-from pathlib import Path
 
 __version__ = "0.1.0"
 
 
 def _numba_cache_dir() -> None:
-    """Give numba's on-disk cache a folder per version of this package's sources.
+    """numba's cache for this package: keyed per kernel module, with a notice when it is cold (:mod:`._jitcache`)."""
+    from . import _jitcache
 
-    numba invalidates a cached kernel only when the file that defines it changes, but several kernels here inline
-    kernels of other modules (the world step inlines guidance, control and dynamics; the sensing kernel inlines
-    risk), so an edit to one of those would leave a stale compiled kernel.  Keying the cache folder by a digest of
-    every source file makes any change a fresh cache.  An explicit NUMBA_CACHE_DIR is respected.
-    """
-    if os.environ.get("NUMBA_CACHE_DIR"):
-        return
-    root = Path(__file__).resolve().parent
-    digest = hashlib.sha1()
-    for path in sorted(root.rglob("*.py")):
-        digest.update(path.relative_to(root).as_posix().encode())
-        digest.update(path.read_bytes())
-    base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
-    folder = str(base / "marinetraffic" / "numba" / f"{__version__}-{digest.hexdigest()[:16]}")
-    os.environ["NUMBA_CACHE_DIR"] = folder
-    if "numba" in sys.modules:  # imported before us: its config has been read already
-        sys.modules["numba"].config.CACHE_DIR = folder
+    _jitcache.configure()
 
 
 _numba_cache_dir()

@@ -85,6 +85,11 @@ def _evaluate(args) -> int:
         state["success"] += sum(1 for r in outcome["rows"] if r["success"])
         if bar is None:
             return
+        if not state.get("clock"):
+            # The rate and ETA count from the first episode in: it carries the workers' start and kernel compile.
+            state["clock"] = True
+            bar.initial = done
+            bar.start_t = bar._time()
         bar.n = done
         bar.set_postfix_str(f"success {100.0 * state['success'] / max(state['agents'], 1):.0f} %", refresh=False)
         bar.refresh()

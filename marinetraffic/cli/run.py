@@ -271,8 +271,8 @@ def _record(env, policy, seed: int, limit: int, suffix: str | None, path: Path |
             sink.send(renderer.draw(env))
             frames += 1
         steps = 0
-        with tqdm(total=limit, desc=f"{env.scenario.id} {policy.name}", unit="step", file=sys.stderr,
-                  disable=not progress, leave=False) as bar:
+        bar = None
+        try:
             while env.agents and steps < limit:
                 live = list(env.agents)
                 actions = policy.act({a: observations[a] for a in live}, {a: infos[a] for a in live})
@@ -288,7 +288,16 @@ def _record(env, policy, seed: int, limit: int, suffix: str | None, path: Path |
                 if sink is not None:
                     sink.send(renderer.draw(env, endings=ended))
                     frames += 1
-                bar.update(1)
+                if bar is None:
+                    # The bar starts after the first step, which carries the kernel compile of a cold cache (tens
+                    # of seconds, announced on stderr): its rate and ETA are the steady pace of the steps after.
+                    bar = tqdm(total=limit, initial=steps, desc=f"{env.scenario.id} {policy.name}", unit="step",
+                               file=sys.stderr, disable=not progress, leave=False)
+                else:
+                    bar.update(1)
+        finally:
+            if bar is not None:
+                bar.close()
         if sink is not None:
             sink.close_and_write()
         elif suffix == ".png":
