@@ -196,9 +196,20 @@ CONFIGS: dict[str, DQNConfig] = {
 }
 """Configurations by the name given to ``marinetraffic train dqn --config``."""
 
+SHIPPED_POLICIES: dict[str, str] = {
+    "static": "dqn-paper-static",
+    "static-improved": "dqn-static",
+    "dynamic": "dqn-dynamic",
+}
+"""``--config`` -> the shipped policy (``--policy``) whose checkpoint that configuration trained; a test checks
+each against the checkpoint's own configuration.  (``dqn-dynamic`` is Table 1 as written, which met the dynamic
+target; ``--config dynamic-improved`` names its runs ``dqn-dynamic`` too but is not what shipped.)"""
+
 
 def get_config(name: str) -> DQNConfig:
     try:
         return CONFIGS[name]
     except KeyError:
-        raise ValueError(f"unknown DQN config {name!r}; known: {', '.join(CONFIGS)}") from None
+        from marinetraffic.names import unknown_name
+
+        raise ValueError(unknown_name("DQN config", name, CONFIGS)) from None

@@ -45,6 +45,8 @@ import argparse
 import csv
 import math
 import os
+import signal
+import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -59,7 +61,7 @@ F = torch.nn.functional
 nn = torch.nn
 
 from .checkpoint import KIND_POLICY, KIND_TRAINING, CheckpointError, header, load_checkpoint, save_checkpoint
-from .config import CONFIGS, DQNConfig, get_config
+from .config import CONFIGS, SHIPPED_POLICIES, DQNConfig, get_config
 from .network import NumpyMirror, QNetwork, input_scale_for
 from .replay import ReplayBuffer
 
@@ -160,6 +162,7 @@ class Trainer:
         self.explore_rng = _generator(self.seed, EXPLORE_BRANCH)
         self.replay_rng = _generator(self.seed, REPLAY_BRANCH)
         self.episode = 0  # finished episodes
+        self.stop_requested = False  # request_stop(): Ctrl-C
         self.env_steps = 0
         self.gradient_steps = 0
         self.history: list[dict] = []
@@ -184,11 +187,13 @@ class Trainer:
         cfg = self.config
         self._open_log()
         try:
-            while self.episode < cfg.episodes:
+            while self.episode < cfg.episodes and not self.stop_requested:
                 block_end = min(cfg.episodes, (self.episode // cfg.sync_every + 1) * cfg.sync_every)
                 self._run_block(self.episode, block_end, on_episode)
                 if self.out is not None:
                     self.save_training_checkpoint()
+            if self.stop_requested and self.episode < cfg.episodes:
+                return self.history  # stopped early: the training checkpoint above is where --resume starts
             if self.out is not None:
                 self.save_policy_checkpoint(self.out / POLICY_CHECKPOINT)
                 self.plot(self.out / PLOT_NAME)
@@ -196,8 +201,17 @@ class Trainer:
             self._close_log()
         return self.history
 
+    def request_stop(self) -> None:
+        """Finish the running episodes, write a training checkpoint and return from :meth:`run` (a Ctrl-C).
+
+        With one env copy (the paper's serial order) the resumed run is the uninterrupted one exactly, as at a
+        ``sync_every`` point; with several, the episodes after the stop are spread over the copies from that
+        episode on, so the run stays deterministic but differs from an uninterrupted one after that point."""
+        self.stop_requested = True
+
     def _run_block(self, first: int, end: int, on_episode) -> None:
-        """Episodes ``first`` .. ``end - 1``, up to ``num_envs`` at a time; returns when all have finished."""
+        """Episodes ``first`` .. ``end - 1``, up to ``num_envs`` at a time; returns when all have finished (early,
+        after the running episodes, when :meth:`request_stop` was called)."""
         cfg = self.config
         replay, rng, timing = self.replay, self.explore_rng, self.timing
         next_episode = first
@@ -251,7 +265,7 @@ class Trainer:
                     learn += time.perf_counter() - tl
                 if terminated or truncations[ag]:
                     finished[slot.episode] = self._row(slot, infos[ag].get("end"))
-                    if next_episode < end:
+                    if next_episode < end and not self.stop_requested:
                         self._start(slot, next_episode)
                         next_episode += 1
                         still.append(slot)
@@ -495,11 +509,40 @@ def plot_history(history: list[dict], path, *, title: str = "DQN") -> Path:
 
 # ---- command line (found by ``marinetraffic train`` through the ``marinetraffic.trainers`` entry point) ----------
 
+def _config_name(text: str) -> str:
+    from marinetraffic.names import unknown_name
+
+    if text not in CONFIGS:
+        raise argparse.ArgumentTypeError(unknown_name("DQN config", text, CONFIGS))
+    return text
+
+
+def configs_help() -> str:
+    """The epilog of ``train dqn --help``: each --config, the run it names, what it trains and the shipped policy it
+    produced."""
+    width = max(len(k) for k in CONFIGS)
+    lines = ["configurations (--config NAME: run name, scenario; the shipped policy it produced):"]
+    for key, cfg in CONFIGS.items():
+        what = "Table 1 as written" if not cfg.deviations else f"Table 1 + {len(cfg.deviations)} deviation(s)"
+        shipped = SHIPPED_POLICIES.get(key)
+        clash = cfg.name in SHIPPED_POLICIES.values() and shipped is None
+        lines.append(f"  {key:<{width}}  {cfg.name}, {cfg.scenario}, {what}"
+                     + (f"; shipped as --policy {shipped}" if shipped else "")
+                     + (f"; not the shipped {cfg.name}" if clash else ""))
+    lines += ["", "examples:", "  marinetraffic train dqn --config static-improved --seed 0 --out runs/dqn-static",
+              "  marinetraffic train dqn --config static-improved --seed 0 --out runs/dqn-static --resume",
+              "  marinetraffic train dqn --config dynamic --episodes 200 --num-envs 4"]
+    return "\n".join(lines)
+
+
 def build_parser(prog: str = "marinetraffic train dqn") -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog=prog, description="Train the seed paper's DQN (Table 1) on its random "
-                                     "training distribution; writes a CSV log, checkpoints and the training plot.")
-    parser.add_argument("--config", default="static", choices=sorted(CONFIGS),
-                        help="the paper's Table 1 configuration (static | dynamic) or a documented variant")
+                                     "training distribution; writes a CSV log, checkpoints and the training plot.  "
+                                     "Ctrl-C finishes the running episode(s), writes a checkpoint and prints the "
+                                     "command that resumes the run.",
+                                     formatter_class=argparse.RawDescriptionHelpFormatter, epilog=configs_help())
+    parser.add_argument("--config", default="static", type=_config_name, metavar="NAME",
+                        help="a configuration below (default static: the paper's Table 1, static obstacles)")
     parser.add_argument("--episodes", type=int, default=None, help="override the number of training episodes")
     parser.add_argument("--seed", type=int, default=0, help="run seed (network init, episodes, exploration)")
     parser.add_argument("--out", default=None, help="output folder (default runs/<config name>-seed<S>)")
@@ -544,11 +587,38 @@ def cli_main(argv: list[str] | None = None) -> int:
             bar.set_postfix(ret=f"{row['return']:.1f}", succ=f"{row['success_rate']:.2f}",
                             eps=f"{row['epsilon']:.3f}", sps=f"{row['steps_per_s']:.0f}", refresh=False)
 
+    resume = _resume_command(args, out)
+    previous = signal.getsignal(signal.SIGINT)
+
+    def stop(signum, frame):
+        trainer.request_stop()
+        signal.signal(signal.SIGINT, signal.default_int_handler)  # a second Ctrl-C quits at once
+        print("\nstopping after the running episode(s); Ctrl-C again to quit without a new checkpoint",
+              file=sys.stderr)
+
+    in_main_thread = threading.current_thread() is threading.main_thread()
+    if in_main_thread:
+        signal.signal(signal.SIGINT, stop)
     try:
         trainer.run(on_episode)
-    finally:
+    except KeyboardInterrupt:
         if bar is not None:
             bar.close()
+        saved = out / TRAINING_CHECKPOINT
+        where = (f"episodes after the last checkpoint ({saved}, written every {trainer.config.sync_every} "
+                 "episodes and on the first Ctrl-C) are run again" if saved.exists()
+                 else "no checkpoint was written yet")
+        print(f"interrupted at episode {trainer.episode}: {where}; resume with:\n  {resume}", file=sys.stderr)
+        return 130
+    finally:
+        if in_main_thread:
+            signal.signal(signal.SIGINT, previous)
+        if bar is not None:
+            bar.close()
+    if trainer.stop_requested and trainer.episode < trainer.config.episodes:
+        print(f"interrupted: {trainer.episode} of {trainer.config.episodes} episodes done, checkpoint "
+              f"{out / TRAINING_CHECKPOINT}; resume with:\n  {resume}", file=sys.stderr)
+        return 130
     recent = trainer.history[-WINDOW:]
     rate = sum(r["success"] for r in recent) / max(len(recent), 1)
     print(f"{trainer.config.name}: {trainer.episode} episodes, {trainer.env_steps} env steps, "
@@ -556,3 +626,19 @@ def cli_main(argv: list[str] | None = None) -> int:
           f"success over the last {len(recent)} episodes {rate:.0%}")
     print(f"policy checkpoint {out / POLICY_CHECKPOINT}; log {out / LOG_NAME}; plot {out / PLOT_NAME}")
     return 0
+
+
+def _resume_command(args, out: Path) -> str:
+    """The command line that continues this run (the options that shape it, and --resume)."""
+    import shlex
+
+    parts = ["marinetraffic", "train", "dqn", "--config", args.config, "--seed", str(args.seed), "--out", str(out)]
+    if args.episodes is not None:
+        parts += ["--episodes", str(args.episodes)]
+    if args.scenario:
+        parts += ["--scenario", args.scenario]
+    if args.num_envs:
+        parts += ["--num-envs", str(args.num_envs)]
+    if args.tensorboard:
+        parts.append("--tensorboard")
+    return " ".join(shlex.quote(p) for p in parts) + " --resume"

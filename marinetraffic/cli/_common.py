@@ -19,12 +19,14 @@ def fail(prog: str, message: str) -> int:
     return USAGE_EXIT
 
 
-def out_suffix_problem(option: str, path: str | Path, suffixes: tuple[str, ...]) -> str | None:
+def out_suffix_problem(option: str, path: str | Path, suffixes: tuple[str, ...], *,
+                       folder_must_exist: bool = True) -> str | None:
     """Why ``path`` cannot be the file of ``option`` (a wrong extension, a missing folder), or None."""
     path = Path(path)
     if path.suffix.lower() not in suffixes:
-        return f"{option} must end in {' or '.join(suffixes)}, got {path.name!r}"
-    if not path.parent.exists():
+        return f"{option} must end in {suffixes[0]}, got {path.name!r}" if len(suffixes) == 1 else \
+            f"{option} must end in one of {', '.join(suffixes)}, got {path.name!r}"
+    if folder_must_exist and not path.parent.exists():
         return f"the folder of {option} does not exist: {path.parent}"
     return None
 

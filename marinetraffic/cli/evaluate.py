@@ -17,15 +17,25 @@ import os
 import sys
 from pathlib import Path
 
+from ._common import HELP_FORMAT, add_policy_option, examples, fail, out_suffix_problem, parse_policy_options
+
 SALT_ENV = "MARINETRAFFIC_SALT"
+PROG = "marinetraffic evaluate"
 
 
 def register(subparsers) -> None:
     parser = subparsers.add_parser(
         "evaluate", help="evaluate a policy on a suite and write its leaderboard result (.json)",
-        description="Play every episode of SUITE with POLICY, score it and write one result file.")
+        description="Play every episode of SUITE with POLICY, score it and write one result file.",
+        formatter_class=HELP_FORMAT,
+        epilog=examples("marinetraffic evaluate --policy los-pid --suite public-v1 --out los-pid.public-v1.json",
+                        "marinetraffic evaluate --policy sbmpc --policy-option safety_distance_L=3 --suite "
+                        "public-v1 --out sbmpc-3L.public-v1.json --workers 2",
+                        "marinetraffic evaluate --policy mypkg.agent:make --suite my-suite.yaml --out mine.json "
+                        "--resume"))
     parser.add_argument("--policy", required=True, metavar="NAME",
                         help="a registered policy (random, los-pid, sbmpc, dqn-static, ...) or module:factory")
+    add_policy_option(parser)
     parser.add_argument("--suite", required=True, metavar="SUITE",
                         help="a suite name (public-v1, heldout-v1) or a suite YAML file")
     parser.add_argument("--out", required=True, metavar="FILE.json", help="the result file to write")
@@ -40,12 +50,11 @@ def register(subparsers) -> None:
     parser.add_argument("--records", default=None, metavar="DIR",
                         help="where episode records (.npz) go (default: FILE.records/ next to the output)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
-    parser.set_defaults(handler=_evaluate)
+    parser.set_defaults(handler=_evaluate, _prog=PROG)
 
 
 def _error(message: str) -> int:
-    print(f"marinetraffic evaluate: error: {message}", file=sys.stderr)
-    return 2
+    return fail(PROG, message)
 
 
 def _evaluate(args) -> int:
@@ -56,6 +65,13 @@ def _evaluate(args) -> int:
     # module:factory policies in the working directory import like `python -m` would find them
     if os.getcwd() not in sys.path:
         sys.path.insert(0, os.getcwd())
+    problem = out_suffix_problem("--out", args.out, (".json",), folder_must_exist=False)  # the writer makes it
+    if problem:
+        return _error(problem)
+    try:
+        options = parse_policy_options(args.policy_option)
+    except ValueError as exc:
+        return _error(str(exc))
     try:
         suite = load_suite(args.suite)
     except SuiteError as exc:
@@ -96,7 +112,8 @@ def _evaluate(args) -> int:
 
     try:
         result = runner.evaluate(args.policy, suite, out=out, workers=workers, backend=args.backend, salt=salt,
-                                 resume=args.resume, records_dir=args.records, progress=progress)
+                                 resume=args.resume, records_dir=args.records, progress=progress,
+                                 policy_options=options)
     except KeyboardInterrupt:
         if bar is not None:
             bar.close()

@@ -19,6 +19,8 @@ import sys
 
 import numpy as np
 
+from ._common import HELP_FORMAT, examples, out_suffix_problem
+
 CSV_HEADER = "t_s,x_m,y_m,psi_rad,u_mps,v_mps,r_radps,delta_rad"
 CSV_INTERVAL_S = 1.0
 
@@ -28,11 +30,16 @@ def register(subparsers) -> None:
 
     parser = subparsers.add_parser(
         "maneuver", help="standard manoeuvres (turning, zig-zag, stopping, spiral, pull-out) with the IMO criteria",
+        formatter_class=HELP_FORMAT, epilog=examples("marinetraffic maneuver turning --vessel kcs --rudder 35",
+                                                     "marinetraffic maneuver zigzag --vessel kvlcc2 --angle 10"),
         description="Standard manoeuvres of a vessel model, analysed per IMO MSC.137(76) / MSC/Circ.1053.")
     sub = parser.add_subparsers(dest="maneuver", metavar="MANEUVER", required=True)
 
     turning = sub.add_parser(
-        "turning", help="turning circle: advance, transfer, tactical and steady diameter, IMO criteria",
+        "turning", formatter_class=HELP_FORMAT,
+        epilog=examples("marinetraffic maneuver turning --vessel kcs --rudder 35",
+                        "marinetraffic maneuver turning --vessel kvlcc2 --rudder -20 --plot turning.png"),
+        help="turning circle: advance, transfer, tactical and steady diameter, IMO criteria",
         description="Turning circle from a straight run at design speed, rudder stepped at t = 0 and held until the "
                     f"heading has changed by {maneuvers.TURNING_HEADING_CHANGE_DEG:g} deg (and at least "
                     f"{maneuvers.TURNING_MIN_DURATION_S:g} s).")
@@ -42,7 +49,10 @@ def register(subparsers) -> None:
     turning.set_defaults(handler=_turning, _parser=turning)
 
     zig = sub.add_parser(
-        "zigzag", help="zig-zag test: overshoot angles and rudder reversal times, IMO limits",
+        "zigzag", formatter_class=HELP_FORMAT,
+        epilog=examples("marinetraffic maneuver zigzag --vessel kcs --angle 10",
+                        "marinetraffic maneuver zigzag --vessel kvlcc2 --angle 20 --port-first --json"),
+        help="zig-zag test: overshoot angles and rudder reversal times, IMO limits",
         description="Zig-zag test from a straight run at design speed: rudder to +angle at t = 0, reversed each "
                     "time the heading change reaches the switching heading.")
     _common(zig)
@@ -58,7 +68,10 @@ def register(subparsers) -> None:
     zig.set_defaults(handler=_zigzag, _parser=zig)
 
     stop = sub.add_parser(
-        "stopping", help="crash stop: full astern from full ahead; track and head reach, IMO <= 15 L",
+        "stopping", formatter_class=HELP_FORMAT,
+        epilog=examples("marinetraffic maneuver stopping --vessel kvlcc2",
+                        "marinetraffic maneuver stopping --vessel kvlcc2 --csv stop.csv --plot stop.png"),
+        help="crash stop: full astern from full ahead; track and head reach, IMO <= 15 L",
         description="Crash-stop test (MSC/Circ.1053 3.4): from a straight run at design speed the propeller is "
                     "ordered to full astern at t = 0, rudder amidships, until the ship is dead in the water.  Only "
                     "for hulls whose documented envelope reaches rest and astern motion (exit 2 otherwise).")
@@ -66,7 +79,10 @@ def register(subparsers) -> None:
     stop.set_defaults(handler=_stopping, _parser=stop)
 
     spiral = sub.add_parser(
-        "spiral", help="spiral test (Dieudonne, or Bech's reverse spiral): r' against rudder, loop width",
+        "spiral", formatter_class=HELP_FORMAT,
+        epilog=examples("marinetraffic maneuver spiral --vessel kvlcc2",
+                        "marinetraffic maneuver spiral --vessel kvlcc2 --reverse --plot spiral.png"),
+        help="spiral test (Dieudonne, or Bech's reverse spiral): r' against rudder, loop width",
         description="Dieudonne spiral: rudder angles held until the yaw rate is steady, from starboard to port and "
                     "back; --reverse: Bech's reverse spiral (a yaw-rate autopilot holds each r').")
     _common(spiral, dt_default=0.05)
@@ -80,7 +96,10 @@ def register(subparsers) -> None:
     spiral.set_defaults(handler=_spiral, _parser=spiral)
 
     pull = sub.add_parser(
-        "pullout", help="pull-out: rudder back to zero after a steady turn; residual yaw rates both sides",
+        "pullout", formatter_class=HELP_FORMAT,
+        epilog=examples("marinetraffic maneuver pullout --vessel kvlcc2 --rudder 20",
+                        "marinetraffic maneuver pullout --vessel kcs --rudder 15 --json"),
+        help="pull-out: rudder back to zero after a steady turn; residual yaw rates both sides",
         description="Pull-out test: a steady turn with --rudder to starboard and to port, then rudder amidships; "
                     "a course-stable ship's yaw rate decays to zero, an unstable ship keeps a residual rate.")
     _common(pull, dt_default=0.02)
@@ -311,6 +330,9 @@ def _outputs(args, result) -> None:
     if args.csv:
         _write_csv(args.csv, result.trajectory)
     if args.plot:
+        problem = out_suffix_problem("--plot", args.plot, (".png", ".svg", ".pdf"))
+        if problem:
+            args._parser.error(problem)
         from ..viz import maneuver_plots
 
         plot = {"turning": maneuver_plots.plot_turning, "zigzag": maneuver_plots.plot_zigzag,

@@ -9,29 +9,47 @@ from __future__ import annotations
 
 import sys
 
+from ._common import HELP_FORMAT, examples, fail, out_suffix_problem
+
+SHOW_FORMATS = (".png", ".svg", ".pdf")
+
 
 def register(subparsers) -> None:
-    parser = subparsers.add_parser("scenario", help="validate, list and draw scenario files",
-                                   description="Validate, list and draw YAML encounter scenarios.")
+    parser = subparsers.add_parser(
+        "scenario", help="validate, list and draw scenario files",
+        description="Validate, list and draw YAML encounter scenarios.", formatter_class=HELP_FORMAT,
+        epilog=examples("marinetraffic scenario list --family imazu", "marinetraffic scenario validate my.yaml",
+                        "marinetraffic scenario show head-on-v1 --out head-on.png"))
     sub = parser.add_subparsers(dest="scenario_command", metavar="ACTION", required=True)
 
-    validate = sub.add_parser("validate", help="check scenario files (exit 1 on any error)")
+    validate = sub.add_parser(
+        "validate", help="check scenario files (exit 1 on any error)", formatter_class=HELP_FORMAT,
+        description="Check scenario files or library ids; exit 1 if any is invalid.",
+        epilog=examples("marinetraffic scenario validate", "marinetraffic scenario validate my-scenario.yaml",
+                        "marinetraffic scenario validate head-on-v1 crossing-v1"))
     validate.add_argument("files", nargs="*", metavar="FILE",
                           help="scenario files or library ids (default: the whole library)")
-    validate.set_defaults(handler=_validate)
+    validate.set_defaults(handler=_validate, _prog="marinetraffic scenario validate")
 
-    listing = sub.add_parser("list", help="list the scenario library")
+    listing = sub.add_parser(
+        "list", help="list the scenario library", formatter_class=HELP_FORMAT,
+        description="List the library's scenarios: id, family, vessel count and the first words of the description.",
+        epilog=examples("marinetraffic scenario list", "marinetraffic scenario list --family colregs"))
     listing.add_argument("--family", help="only this family (paper, training, colregs, imazu, multi, weather)")
-    listing.set_defaults(handler=_list)
+    listing.set_defaults(handler=_list, _prog="marinetraffic scenario list")
 
-    show = sub.add_parser("show", help="draw a scenario to an image")
+    show = sub.add_parser(
+        "show", help="draw a scenario to an image", formatter_class=HELP_FORMAT,
+        description="Draw a scenario's start (ships, routes, obstacles, land, current) to an image.",
+        epilog=examples("marinetraffic scenario show head-on-v1 --out head-on.png",
+                        "marinetraffic scenario show paper-static-v1 --seed 4 --out static.png --unit m"))
     show.add_argument("scenario", metavar="ID|FILE")
     show.add_argument("--seed", type=int, default=None,
                       help="seed for random scenarios (default: the first evaluation seed, else 0)")
-    show.add_argument("--out", required=True, metavar="FILE.png")
+    show.add_argument("--out", required=True, metavar="FILE.png", help="the image: .png, .svg or .pdf")
     show.add_argument("--dpi", type=int, default=120)
     show.add_argument("--unit", choices=("L", "m", "nmi"), default="L", help="axis unit (default: L)")
-    show.set_defaults(handler=_show)
+    show.set_defaults(handler=_show, _prog="marinetraffic scenario show")
 
 
 def service_speed_warnings(scenario) -> list[str]:
@@ -97,6 +115,11 @@ def _list(args) -> int:
         print(exc, file=sys.stderr)
         return 1
     if args.family:
+        from ..names import unknown_name
+
+        families = {s.family for s in scenarios}
+        if args.family not in families:
+            return fail("marinetraffic scenario list", unknown_name("family", args.family, families))
         scenarios = [s for s in scenarios if s.family == args.family]
     rows = [(s.id, s.family, s.vessel_count, _first_sentence(s.description)) for s in scenarios]
     header = ("id", "family", "vessels", "description")
@@ -118,18 +141,18 @@ def _show(args) -> int:
     from ..scenario import ScenarioError, load
     from ..viz.scenario_chart import render
 
+    prog = "marinetraffic scenario show"
+    problem = out_suffix_problem("--out", args.out, SHOW_FORMATS)
+    if problem:
+        return fail(prog, problem)
     try:
         scenario = load(args.scenario)
         seed = args.seed
         if seed is None and scenario.is_random:
             seed = scenario.eval_seeds[0] if scenario.eval_seeds else 0
         instance = scenario.sample(seed)
-    except ScenarioError as exc:
-        print(exc, file=sys.stderr)
-        return 1
-    except ValueError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
+    except (ScenarioError, ValueError) as exc:  # an unknown id, a bad file, a bad seed: the user's to fix
+        return fail(prog, str(exc))
     out = render(instance, args.out, dpi=args.dpi, unit=args.unit)
     print(f"wrote {out}")
     return 0

@@ -23,13 +23,18 @@ def available() -> dict[str, metadata.EntryPoint]:
 
 
 def register(subparsers) -> None:
+    from ._common import HELP_FORMAT, examples
+
     parser = subparsers.add_parser(
         "train", help="train a learned baseline (e.g. the paper's DQN)",
-        description="Train a registered learner; `marinetraffic train NAME --help` shows its options.")
+        description="Train a registered learner; `marinetraffic train NAME --help` shows its options (for dqn: "
+                    "which --config trained which shipped policy).", formatter_class=HELP_FORMAT,
+        epilog=examples("marinetraffic train --list", "marinetraffic train dqn --help",
+                        "marinetraffic train dqn --config static-improved --seed 0 --out runs/dqn-static"))
     parser.add_argument("trainer", nargs="?", metavar="TRAINER", help="registered trainer name (e.g. dqn)")
     parser.add_argument("options", nargs=argparse.REMAINDER, help="options passed on to the trainer")
     parser.add_argument("--list", action="store_true", help="list the registered trainers")
-    parser.set_defaults(handler=_run, _parser=parser)
+    parser.set_defaults(handler=_run, _parser=parser, _prog="marinetraffic train")
 
 
 def _run(args) -> int:
@@ -42,14 +47,17 @@ def _run(args) -> int:
         for name, ep in sorted(trainers.items()):
             print(f"{name}\t{ep.value}")
         return 0 if args.list else 2
+    from ..extras import MissingExtra
+    from ..names import unknown_name
+    from ._common import fail
+
     ep = trainers.get(args.trainer)
     if ep is None:
-        known = ", ".join(sorted(trainers)) or "none"
-        print(f"error: unknown trainer {args.trainer!r}; registered trainers: {known}", file=sys.stderr)
-        return 2
+        return fail("marinetraffic train", unknown_name("trainer", args.trainer, trainers))
     try:
         main = ep.load()
+    except MissingExtra as exc:
+        return fail("marinetraffic train", f"trainer {args.trainer!r}: {exc}")
     except ImportError as exc:
-        print(f"error: trainer {args.trainer!r} ({ep.value}) cannot be imported: {exc}", file=sys.stderr)
-        return 2
+        return fail("marinetraffic train", f"trainer {args.trainer!r} ({ep.value}) cannot be imported: {exc}")
     return int(main(list(args.options)) or 0)

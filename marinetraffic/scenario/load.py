@@ -368,8 +368,10 @@ def _resolve(path_or_id: str | Path) -> Path:
         raise ScenarioError(f"scenario id '{path_or_id}' is ambiguous in the library: "
                             + ", ".join(str(m) for m in matches))
     known = library_ids()
-    close = difflib.get_close_matches(path_or_id, known, n=3)
-    hint = f"; did you mean {', '.join(close)}?" if close else "; `marinetraffic scenario list` shows them"
+    from ..names import did_you_mean
+
+    close = did_you_mean(path_or_id, known)
+    hint = f"; {close}" if close else "; `marinetraffic scenario list` shows them"
     raise ScenarioError(f"no scenario '{path_or_id}' in the library{hint}")
 
 

@@ -495,5 +495,8 @@ def get_vessel(name: str) -> Vessel:
     try:
         return CATALOGUE[name]
     except KeyError:
+        from ..names import did_you_mean
+
         known = ", ".join(sorted(CATALOGUE))
-        raise KeyError(f"unknown vessel type {name!r}; known types: {known}") from None
+        close = did_you_mean(name, CATALOGUE)
+        raise KeyError(f"unknown vessel type {name!r}; {close + ' ' if close else ''}known types: {known}") from None

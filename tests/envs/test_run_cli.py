@@ -101,4 +101,6 @@ def test_bad_output_suffix_and_folder(tmp_path, capsys):
 def test_mp4_without_imageio_ffmpeg_names_the_package(tmp_path, capsys, monkeypatch):
     monkeypatch.setitem(sys.modules, "imageio_ffmpeg", None)  # import now raises ImportError
     assert main(["run", SCENARIO, "--policy", "random", "--out", str(tmp_path / "run.mp4")]) == 2
-    assert "pip install imageio-ffmpeg" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "pip install 'marinetraffic[video]'" in err and "imageio_ffmpeg" in err
+    assert err.startswith("marinetraffic run: error: ") and len(err.strip().splitlines()) == 1

@@ -57,7 +57,8 @@ def test_show_seeds_and_errors(tmp_path, capsys):
     assert main(["scenario", "show", str(ROOT / "scenarios/training/paper-static-v1.yaml"), "--seed", "3",
                  "--out", str(tmp_path / "s.png"), "--dpi", "40", "--unit", "nmi"]) == 0
     assert (tmp_path / "s.png").stat().st_size > 1000
-    assert main(["scenario", "show", "no-such-scenario-v1", "--out", str(tmp_path / "x.png")]) == 1
-    assert "no scenario 'no-such-scenario-v1'" in capsys.readouterr().err
+    assert main(["scenario", "show", "no-such-scenario-v1", "--out", str(tmp_path / "x.png")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("marinetraffic scenario show: error: ") and "no scenario 'no-such-scenario-v1'" in err
     assert not (tmp_path / "x.png").exists()
     assert main(["scenario", "show", "paper-static-v1", "--seed", "-2", "--out", str(tmp_path / "y.png")]) == 2
