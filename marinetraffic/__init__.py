@@ -53,17 +53,13 @@ def env(scenario, **kwargs):
 
 
 def _register_gymnasium() -> None:
-    # Gymnasium has no plugin discovery any more, so ids must be registered on import, the way highway-env does.
-    # Registration only imports gymnasium's registry (and the wrapper module, which imports nothing heavier).
+    # Gymnasium has no plugin discovery any more, so ids must be registered on import, the way highway-env does
+    # (:mod:`.gym_ids`: one id per single-agent library scenario, read from a small cache file).
     if importlib.util.find_spec("gymnasium") is None or importlib.util.find_spec("pettingzoo") is None:
         return
-    import gymnasium
+    from . import gym_ids
 
-    for env_id, kwargs in (("marinetraffic/PaperStatic-v0", {"scenario": PAPER_STATIC_SCENARIO}),
-                           ("marinetraffic/PaperDynamic-v0", {"scenario": PAPER_DYNAMIC_SCENARIO}),
-                           ("marinetraffic/Scenario-v0", {})):
-        if env_id not in gymnasium.envs.registration.registry:
-            gymnasium.register(id=env_id, entry_point="marinetraffic.envs.single:SingleShipEnv", kwargs=kwargs)
+    gym_ids.register_all()
 
 
 _register_gymnasium()

@@ -14,22 +14,28 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from ._common import HELP_FORMAT, examples
+
 
 def register(subparsers) -> None:
     parser = subparsers.add_parser(
         "reproduce", help="reproduce a publication's results (paper: the seed paper's figures and a table)",
-        description="Reproduce a publication's results from the shipped policies.")
+        description="Reproduce a publication's results from the shipped policies.", formatter_class=HELP_FORMAT,
+        epilog=examples("marinetraffic reproduce paper --out paper-results"))
     targets = parser.add_subparsers(dest="target", metavar="TARGET", required=True)
     paper = targets.add_parser(
         "paper", help="the seed paper's Figs. 5-7 and dynamic encounters, with a results table",
         description="Play the seed paper's test cases (Alam et al., 'AI on the Water', Sections 5-6) and write one "
                     "figure per case, an overview figure, and results.md / results.json with success, collision, "
-                    "steps and minimum clearance per case.")
+                    "steps and minimum clearance per case.", formatter_class=HELP_FORMAT,
+        epilog=examples("marinetraffic reproduce paper --out paper-results",
+                        "marinetraffic reproduce paper --cases fig5-I,dynamic-2 --compare",
+                        "marinetraffic reproduce paper --list-cases"))
     paper.add_argument("--out", default="paper-results", metavar="DIR",
                        help="output folder, created if missing (default: ./paper-results)")
     paper.add_argument("--static-policy", default=None, metavar="NAME",
-                       help="policy for the static cases (Figs. 5-7); default dqn-paper-static (the paper's Table 1), or sbmpc while its "
-                            "checkpoint cannot be loaded (noted)")
+                       help="policy for the static cases (Figs. 5-7); default dqn-paper-static (the paper's "
+                            "Table 1), or sbmpc while its checkpoint cannot be loaded (noted)")
     paper.add_argument("--dynamic-policy", default=None, metavar="NAME",
                        help="policy for the dynamic encounters; default dqn-dynamic, or sbmpc while its checkpoint "
                             "cannot be loaded (noted)")
@@ -43,7 +49,7 @@ def register(subparsers) -> None:
     paper.add_argument("--dpi", type=int, default=120, help="figure resolution (default 120)")
     paper.add_argument("--no-progress", action="store_true", help="no progress bar")
     paper.add_argument("--list-cases", action="store_true", help="list the cases and exit")
-    paper.set_defaults(handler=_paper)
+    paper.set_defaults(handler=_paper, _prog="marinetraffic reproduce paper")
 
 
 def _compare_default() -> tuple[str, ...]:

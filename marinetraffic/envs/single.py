@@ -1,8 +1,10 @@
 """Single-ship Gymnasium wrapper, for Stable-Baselines3, CleanRL and any other Gymnasium tooling.
 
 ``gymnasium.make("marinetraffic/PaperStatic-v0")`` and ``"marinetraffic/PaperDynamic-v0"`` are the paper's random
-training distributions (Section 3.4); ``gymnasium.make("marinetraffic/Scenario-v0", scenario="head-on-v1")`` wraps
-any scenario with exactly one agent ship (traffic and obstacles stay part of the world).  The episode's own time
+training distributions (Section 3.4); every single-agent library scenario has its own id,
+``gymnasium.make("marinetraffic/head-on-v1")`` (:mod:`marinetraffic.gym_ids`), and
+``gymnasium.make("marinetraffic/Scenario-v0", scenario="my-scenario.yaml")`` wraps any scenario file or id with
+exactly one agent ship (traffic and obstacles stay part of the world).  The episode's own time
 limit comes from the scenario (truncation), so no TimeLimit wrapper is added.
 """
 
@@ -46,4 +48,14 @@ class SingleShipEnv(gymnasium.Env):
 
     def close(self):
         self.parallel.close()
+
+
+def scenario_env(scenario: str | None = None, **kwargs) -> SingleShipEnv:
+    """``gymnasium.make("marinetraffic/Scenario-v0", scenario=...)``: the scenario is required (an id or a YAML file);
+    Gymnasium's step limit is set to the scenario's own time limit."""
+    if scenario is None:
+        raise ValueError('marinetraffic/Scenario-v0 needs a scenario: gymnasium.make("marinetraffic/Scenario-v0", '
+                         'scenario="head-on-v1") (or a YAML file); every single-agent library scenario also has its '
+                         'own id, e.g. "marinetraffic/head-on-v1"')
+    return SingleShipEnv(scenario, **kwargs)
 
