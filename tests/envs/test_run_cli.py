@@ -32,7 +32,7 @@ def test_png_of_a_whole_episode(tmp_path):
     with Image.open(out) as image:
         assert image.size[0] > 400 and image.size[1] > 400
     assert "12 step(s)" in result.stdout
-    assert "own" in result.stdout and "running" in result.stdout  # stopped by --max-steps, still under way
+    assert "own" in result.stdout and "unfinished" in result.stdout  # stopped by --max-steps, still under way
     assert f"wrote {out}" in result.stdout
     assert not _leftovers(tmp_path)
 
