@@ -177,14 +177,14 @@ class _Reader:
         if not stat.S_ISREG(info.st_mode):
             self.fail("not a regular file")
         if info.st_size > MAX_BYTES:
-            self.fail(f"larger than the {MAX_BYTES // (1024 * 1024)} MiB a trajectory log may be")
+            self.fail(f"larger than {MAX_BYTES} bytes, the limit of a trajectory log")
         try:
             with open(path, "rb") as handle:
                 data = handle.read(MAX_BYTES + 1)
         except OSError as exc:
             self.fail(f"cannot read ({exc.strerror or type(exc).__name__})")
         if len(data) > MAX_BYTES:  # it grew since the stat
-            self.fail(f"larger than the {MAX_BYTES // (1024 * 1024)} MiB a trajectory log may be")
+            self.fail(f"larger than {MAX_BYTES} bytes, the limit of a trajectory log")
         try:
             text = data.decode("utf-8-sig")
         except UnicodeDecodeError as exc:
