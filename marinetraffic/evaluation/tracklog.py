@@ -16,7 +16,8 @@ CSV format (marinetraffic trajectory log, version 1)
                    geodetic_to_local`: within 1 m up to about 10 km from the origin at mid latitudes)
   ``heading_deg``  heading in degrees, clockwise from north (any range: 350 then 10 is a 20-degree turn)
   ``speed_mps``    speed over ground (m/s, >= 0); its median per ship is the ship's reference speed U, which sets
-                   the judgement's time scale L/U
+                   the judgement's time scale L/U (a ship mostly at rest: the median of its moving samples; one
+                   that never moves: the median U of the others; both noted)
   ``length_m``     optional: length overall (m, > 0, the same on every row of a ship; an empty cell = unknown).
                    A ship without one is assumed to be :data:`DEFAULT_LENGTH_M` long, and the reader says so in
                    :attr:`TrackLog.notes` (the judge prints it): clearances in L and the passing bands depend on it.
@@ -328,6 +329,11 @@ class _Reader:
                          f"clearances in ship lengths scale with it")
         if positions == "latlon":
             notes.append(f"lat/lon mapped to a local flat frame about {self.origin[0]:g}, {self.origin[1]:g} deg")
+        speeds = self.reference_speeds(ships)
+        still = [name for name, s in ships.items() if not np.median(s.speed) > 0.0]
+        if still:
+            notes.append(f"median speed over ground 0 for ship(s) {', '.join(still)}: their reference speed is "
+                         f"that of their moving samples, or else the median of the other ships'")
         tracks = []
         for name, s in ships.items():
             t = np.asarray(s.t)
@@ -337,16 +343,33 @@ class _Reader:
                 x, y = geodetic_to_local(np.radians(s.a), np.radians(s.b), math.radians(self.origin[0]),
                                          math.radians(self.origin[1]))
                 pos = np.column_stack([x, y])
-            tracks.append(_resample(name, t, pos, np.radians(s.heading_deg), np.asarray(s.speed),
+            tracks.append(_resample(name, t, pos, np.radians(s.heading_deg), speeds[name],
                                     s.length_m if s.length_m is not None else DEFAULT_LENGTH_M, base))
         return TrackLog(tuple(tracks), positions, rows, tuple(notes))
+
+    def reference_speeds(self, ships: dict[str, _Samples]) -> dict[str, float]:
+        """Each ship's reference speed U (positive, as a ShipTrack's must be): the median of its speed column; for a
+        ship mostly at rest, the median over its moving samples; for one that never moves (a ship at anchor: U is
+        own ship's time scale, and a ship that never moves is only ever a target), the median of the others' U."""
+        speeds = {}
+        for name, s in ships.items():
+            v = np.asarray(s.speed)
+            moving = v[v > 0.0]
+            speeds[name] = (float(np.median(v)) if np.median(v) > 0.0 else
+                            float(np.median(moving)) if moving.size else 0.0)
+        others = [u for u in speeds.values() if u > 0.0]
+        if not others:
+            first = next(iter(ships.values()))
+            self.fail("no ship moves (every speed_mps is 0): nothing to judge", first.first_line)
+        fallback = float(np.median(others))
+        return {name: u if u > 0.0 else fallback for name, u in speeds.items()}
 
 
 def _name_of(ships: dict[str, _Samples], samples: _Samples) -> str:
     return next(name for name, s in ships.items() if s is samples)
 
 
-def _resample(name: str, t: np.ndarray, pos: np.ndarray, heading_rad: np.ndarray, speed: np.ndarray,
+def _resample(name: str, t: np.ndarray, pos: np.ndarray, heading_rad: np.ndarray, speed_mps: float,
               length_m: float, base: np.ndarray) -> ShipTrack:
     """One ship's samples on the shared time base (module docstring, "Resampling")."""
     present = (base >= t[0]) & (base <= t[-1])
@@ -356,7 +379,7 @@ def _resample(name: str, t: np.ndarray, pos: np.ndarray, heading_rad: np.ndarray
     vel_b = np.column_stack([np.interp(base, t, vel[:, 0]), np.interp(base, t, vel[:, 1])])
     vel_b[~present] = 0.0
     heading_b = geometry.ssa(np.interp(base, t, np.unwrap(heading_rad)))
-    return ShipTrack(name=name, length_m=float(length_m), speed_mps=float(np.median(speed)), t_s=base.copy(),
+    return ShipTrack(name=name, length_m=float(length_m), speed_mps=speed_mps, t_s=base.copy(),
                      pos_m=pos_b, vel_mps=vel_b, heading_rad=heading_b, present=present)
 
 

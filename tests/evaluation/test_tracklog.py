@@ -257,3 +257,16 @@ def test_files_that_are_not_regular_text_are_refused(tmp_path, monkeypatch):
     with pytest.raises(TrackLogError, match="more than 1 samples") as caught:
         read_tracklog(path)
     assert caught.value.line == 3
+
+
+def test_reference_speeds_of_ships_at_rest(tmp_path):
+    # A ship stopped most of the time takes the median of its moving samples; one at anchor takes the others'.
+    log = load_tracklog(write(tmp_path, "t_s,ship,x_m,y_m,heading_deg,speed_mps\n"
+                                        "0,A,0,0,0,0\n10,A,0,0,0,0\n20,A,0,0,0,0\n30,A,0,0,0,3\n40,A,30,0,0,3\n"
+                                        "0,B,500,0,0,0\n30,B,500,0,0,0\n"
+                                        "0,C,900,0,0,6\n30,C,1080,0,0,6\n"))
+    assert [t.speed_mps for t in log.tracks] == [3.0, 4.5, 6.0]
+    assert any("ship(s) A, B" in n for n in log.notes)
+    with pytest.raises(TrackLogError, match="no ship moves") as caught:
+        read_tracklog(write(tmp_path, "t_s,ship,x_m,y_m,heading_deg,speed_mps\n0,A,0,0,0,0\n1,A,0,0,0,0\n"))
+    assert caught.value.line == 2
