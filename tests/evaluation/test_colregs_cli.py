@@ -3,9 +3,11 @@ subprocess, as a user runs it, the rest in-process."""
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import subprocess
 import sys
+from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
@@ -14,7 +16,7 @@ import pytest
 from marinetraffic.cli import main
 from marinetraffic.evaluation import compliance
 from marinetraffic.evaluation.metrics import record_from_tracks
-from marinetraffic.evaluation.tracklog import write_tracklog
+from marinetraffic.evaluation.tracklog import load_tracklog, write_tracklog
 from marinetraffic.sim.vessels import KCS
 
 HAS_JUDGE = hasattr(compliance, "judge")
@@ -173,3 +175,33 @@ def test_a_starboard_turn_head_on_is_judged_for_own_ship_only(tmp_path, capsys):
     assert out["encounters"][0]["verdict"] == "compliant"
     assert judge(path, "--own", "own") == 0
     assert "head-on" in capsys.readouterr().out
+
+
+# ---- the worked example of docs/scoring.md --------------------------------------------------------------------------
+
+ROOT = Path(__file__).parents[2]
+EXAMPLE_COMMAND = "$ marinetraffic colregs judge examples/judge-crossing.csv --origin 59.0,10.6"
+
+
+def test_the_example_log_is_what_its_script_writes_and_reads(tmp_path):
+    spec = importlib.util.spec_from_file_location("judge_crossing_log", ROOT / "examples" / "judge_crossing_log.py")
+    script = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(script)
+    written = script.main(tmp_path / "judge-crossing.csv")
+    assert written.read_text() == (ROOT / "examples" / "judge-crossing.csv").read_text()
+    log = load_tracklog(written, origin=(59.0, 10.6))
+    assert log.names == ["Kari", "Nordic Star", "Odin", "Ferry Bergen"]
+    assert [t.length_m for t in log.tracks] == [90.0, 180.0, 120.0, 230.0]
+    ferry = log.tracks[3]
+    # Set south by the current: its velocity over ground points about 2 deg left of its 270-deg heading.
+    course = np.degrees(np.arctan2(ferry.vel_mps[ferry.present, 1], ferry.vel_mps[ferry.present, 0])) % 360
+    assert np.allclose(course, 360 - 90 - np.degrees(np.arctan2(0.25, 7.0)), atol=0.05)
+
+
+@needs_judge
+def test_the_docs_example_is_what_the_command_prints(capsys, monkeypatch):
+    text = (ROOT / "docs" / "scoring.md").read_text()
+    block = text.split(EXAMPLE_COMMAND + "\n", 1)[1].split("```", 1)[0]
+    monkeypatch.chdir(ROOT)
+    assert judge("examples/judge-crossing.csv", "--origin", "59.0,10.6") == 0
+    assert capsys.readouterr().out == block
