@@ -55,7 +55,7 @@ def register(subparsers) -> None:
     judge = sub.add_parser(
         "judge", help="judge every encounter of a trajectory log (CSV)", epilog=EXAMPLES,
         formatter_class=argparse.RawDescriptionHelpFormatter,
-        description="Classify every encounter in a trajectory log and check own ship's conduct against COLREG "
+        description="Classify every encounter in a trajectory log and check own ship's conduct against COLREG\n"
                     "Rules 8 and 13-17.  The log need not come from marinetraffic.")
     judge.add_argument("tracks", metavar="TRACKS.csv", help="the trajectory log")
     judge.add_argument("--own", metavar="NAME", default=None,
