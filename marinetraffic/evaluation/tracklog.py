@@ -35,7 +35,8 @@ so that drift and leeway count in the CPA predictions: second-order differences 
 Writing.  :func:`write_tracklog` writes every ship of an :class:`~.record.EpisodeRecord` except the paper's
 abstract circular obstacles (not ships: the rules do not speak of them, and the log has no way to mark them), at
 every sample it is in the water plus the sample at which it left (its final pose: where it reached its goal or
-collided), all values in full precision (``repr``), headings in [0, 360).
+collided; its speed there the one it arrived with), all values in full precision (``repr``), headings in
+[0, 360).
 
 Errors.  A file that cannot be read raises :class:`TrackLogError` naming the file, line and column (1-based, as
 editors count), quoting at most the offending cell (40 printable characters), never a line of the file.  Refused:
@@ -97,7 +98,7 @@ class TrackLog:
     tracks: tuple[ShipTrack, ...]
     positions: str            # "xy" or "latlon": the columns the positions came from
     rows: int                 # samples read
-    notes: tuple[str, ...]    # assumptions (default lengths), one sentence each
+    notes: tuple[str, ...]    # what the reader assumed (lengths, reference speeds, frame), one sentence each
 
     @property
     def names(self) -> list[str]:
@@ -118,6 +119,10 @@ def write_tracklog(record, path: str | os.PathLike) -> Path:
     written = active.copy()
     written[1:] |= active[:-1]
     speed = np.hypot(record.velocity_mps[..., 0], record.velocity_mps[..., 1])
+    # The world zeroes a leaving ship's velocity (bookkeeping); its speed there is the one it arrived with.
+    leaving = np.flatnonzero((written & ~active)[1:].ravel())
+    rows_k, cols_i = np.unravel_index(leaving, active[1:].shape)
+    speed[rows_k + 1, cols_i] = speed[rows_k, cols_i]
     heading_deg = np.degrees(geometry.wrap_2pi(record.heading_rad))
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")

@@ -67,9 +67,9 @@ def test_a_constructed_record_reads_back_as_its_own_arrays(tmp_path):
     np.testing.assert_allclose(own.vel_mps[1:7], record.velocity_mps[1:7, 0], rtol=0, atol=1e-9)
     np.testing.assert_allclose(target.vel_mps, record.velocity_mps[:, 1], rtol=0, atol=1e-9)
     assert not own.vel_mps[8:].any()
-    # The reference speed is the median speed over ground of the log.
-    speeds = np.hypot(*record.velocity_mps[:8, 0].T)
-    assert own.speed_mps == pytest.approx(float(np.median(speeds)))
+    # The reference speed is the median speed over ground of the log (the final row repeats the speed before).
+    speeds = np.hypot(*record.velocity_mps[:7, 0].T)
+    assert own.speed_mps == float(np.median(np.append(speeds, speeds[-1])))
 
 
 def test_the_written_file_is_the_documented_csv(tmp_path):
@@ -80,6 +80,10 @@ def test_the_written_file_is_the_documented_csv(tmp_path):
     rows = [line.split(",") for line in lines[2:]]
     assert len(rows) == 8 + 11  # own: samples 0..7, target: 0..10
     assert all(0.0 <= float(r[4]) < 360.0 for r in rows)
+    # Own ship's final row (step 7, where it left) carries the speed it arrived with, not the world's zero.
+    own_rows = [r for r in rows if r[1] == "own"]
+    assert float(own_rows[-1][0]) == 42.0 and float(own_rows[-1][5]) == pytest.approx(float(own_rows[-2][5]))
+    assert float(own_rows[-1][5]) > 0.0
     assert {r[1] for r in rows} == {"own", "target"}
     assert not [p for p in os.listdir(tmp_path) if p != "run.csv"]  # the atomic write left no temporary file
 
