@@ -27,8 +27,9 @@ Resampling.  Ships may be sampled irregularly and each at its own times.  The sh
 every ship's sample times (nothing is invented or dropped: a log whose ships share one clock, as marinetraffic's own
 do, is read back on exactly its own times).  A ship is present from its first to its last sample and absent
 outside (``present`` False; its pose held at the nearer end, velocity 0, as a record keeps a retired ship); between
-its own samples its position and heading are interpolated linearly (headings unwrapped first, so 350 -> 10 deg
-passes through north), across any gap.  Velocities come from the positions, not from the heading and speed columns,
+its own samples its position and heading are interpolated linearly, across any gap.  Headings are unwrapped first
+and stay continuous, as the simulator's are (350 then 10 deg is a 20-degree turn through north, to 370 deg; a ship
+that circles twice ends near 720 deg), so that turns and circling can be counted.  Velocities come from the positions, not from the heading and speed columns,
 so that drift and leeway count in the CPA predictions: second-order differences on the ship's own samples
 (``numpy.gradient``), interpolated linearly onto the time base.
 
@@ -383,7 +384,7 @@ def _resample(name: str, t: np.ndarray, pos: np.ndarray, heading_rad: np.ndarray
     vel = np.gradient(pos, t, axis=0)
     vel_b = np.column_stack([np.interp(base, t, vel[:, 0]), np.interp(base, t, vel[:, 1])])
     vel_b[~present] = 0.0
-    heading_b = geometry.ssa(np.interp(base, t, np.unwrap(heading_rad)))
+    heading_b = np.interp(base, t, np.unwrap(heading_rad))
     return ShipTrack(name=name, length_m=float(length_m), speed_mps=speed_mps, t_s=base.copy(),
                      pos_m=pos_b, vel_mps=vel_b, heading_rad=heading_b, present=present)
 

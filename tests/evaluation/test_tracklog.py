@@ -131,8 +131,8 @@ def test_irregular_per_ship_sampling_shares_the_union_of_times(tmp_path):
     np.testing.assert_allclose(a.pos_m[7], [200, 0])
     np.testing.assert_allclose(b.pos_m[0], [1000, 0])
     assert not a.vel_mps[7].any() and not b.vel_mps[0].any()
-    # Headings unwrapped: 350 -> 10 deg passes through north, not south.
-    assert math.degrees(a.heading_rad[1]) == pytest.approx(0.0, abs=1e-9)
+    # Headings unwrapped and continuous: 350 -> 10 deg passes through north (360), not south.
+    np.testing.assert_allclose(np.degrees(a.heading_rad[:4]), [350, 360, 370, 370 + 20 / 3])
     # Velocities from the positions: B heads 180 but drifts east at 3 m/s (the speed column does not set them).
     assert b.vel_mps[3, 1] == pytest.approx(3.0)
     assert b.vel_mps[3, 0] == pytest.approx(-4.0)
