@@ -64,15 +64,25 @@ def test_csv_trajectory_log(tmp_path, capsys):
     out = tmp_path / "tracks.csv"
     assert main(["run", "head-on-v1", "--policy", "los-pid", "--max-steps", "10", "--out", str(out),
                  "--no-progress"]) == 0
-    rows = out.read_text().splitlines()
-    assert rows[0].split(",")[:6] == ["t_s", "ship", "x_m", "y_m", "heading_deg", "speed_mps"]
-    assert {r.split(",")[1] for r in rows[1:]} == {"own", "target"}
+    from marinetraffic.evaluation.tracklog import read_tracklog
+
+    header = next(line for line in out.read_text().splitlines() if not line.startswith("#"))
+    assert header.split(",")[:6] == ["t_s", "ship", "x_m", "y_m", "heading_deg", "speed_mps"]
+    tracks = {t.name: t for t in read_tracklog(out)}
+    assert set(tracks) == {"own", "target"}
+    own, target = tracks["own"], tracks["target"]
+    assert len(own.t_s) == 11  # the start and 10 steps
+    assert own.pos_m[0] == pytest.approx([0.0, 0.0], abs=1e-6)
+    assert target.pos_m[0] == pytest.approx([40 * own.length_m, 0.0], abs=1e-3)  # head-on-v1 puts it 40 L ahead
 
 
 def test_csv_without_the_tracklog_module_is_a_usage_error(tmp_path, capsys, monkeypatch):
     import sys
 
+    import marinetraffic.evaluation
+
     monkeypatch.setitem(sys.modules, "marinetraffic.evaluation.tracklog", None)
+    monkeypatch.delattr(marinetraffic.evaluation, "tracklog", raising=False)
     out = tmp_path / "tracks.csv"
     assert main(["run", "head-on-v1", "--policy", "los-pid", "--out", str(out), "--no-progress"]) == 2
     assert "marinetraffic.evaluation.tracklog" in capsys.readouterr().err and not out.exists()
