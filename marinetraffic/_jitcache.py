@@ -10,6 +10,8 @@ nothing else (an edit to the CLI or the evaluation code recompiles nothing).  Th
 
 numba finds the locator through ``NUMBA_CACHE_LOCATOR_CLASSES`` (set by :func:`configure`, from the package's
 ``__init__``, before numba reads its configuration), followed by numba's own locators for everyone else's code.
+The variable is inherited by child processes (the evaluation's workers need it); a child numba program in an
+environment without marinetraffic would fail to import the locator, so unset it there.
 
 When numba compiles a kernel of this package (a cache miss), :func:`_notice` prints once per process::
 
@@ -32,8 +34,9 @@ import time
 from pathlib import Path
 
 PACKAGE_ROOT = Path(__file__).resolve().parent
-DEFAULT_COMPILE_S = 15
-"""The notice's estimate before any compile has been timed here (about 12-20 s on a 2-core machine)."""
+DEFAULT_COMPILE_S = 30
+"""The notice's estimate before any compile has been timed here: the main job's kernels (``run imazu-14-v1 --policy
+sbmpc``) took 33 CPU s to compile on the 2-core development machine (numba 0.68)."""
 LOCATOR = "marinetraffic._jitcache.KernelLocator"
 NUMBA_LOCATORS = ("UserProvidedCacheLocator", "InTreeCacheLocator", "UserWideCacheLocator", "IPythonCacheLocator",
                   "ZipCacheLocator")

@@ -15,9 +15,15 @@ import sys
 def build_parser() -> argparse.ArgumentParser:
     from .. import __version__
 
+    from ._common import HELP_FORMAT, examples
+
     parser = argparse.ArgumentParser(
         prog="marinetraffic",
         description="Multi-agent maritime traffic benchmark: MMG ship dynamics, encounter scenarios, baselines.",
+        formatter_class=HELP_FORMAT,
+        epilog=examples("marinetraffic scenario list", "marinetraffic run head-on-v1 --policy sbmpc --json",
+                        "marinetraffic evaluate --policy los-pid --suite public-v1 --out los-pid.public-v1.json",
+                        "marinetraffic COMMAND --help"),
     )
     parser.add_argument("--version", action="version", version=f"marinetraffic {__version__}")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
