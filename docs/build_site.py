@@ -147,6 +147,8 @@ def scenario_pages(reference: Path, only: list[str] | None = None) -> None:
 # ---- environments ------------------------------------------------------------------------------------------------
 
 def env_page(reference: Path) -> None:
+    import warnings
+
     import gymnasium
 
     import marinetraffic  # noqa: F401  (registers the ids)
@@ -165,7 +167,9 @@ def env_page(reference: Path) -> None:
         if scenario is None:
             lines.append(f"| `{env_id}` | any (pass `scenario=`) | - | - | - |")
             continue
-        env = gymnasium.make(env_id)
+        with warnings.catch_warnings():  # Gymnasium's "out of date" notice for a scenario's older -vN
+            warnings.simplefilter("ignore", DeprecationWarning)
+            env = gymnasium.make(env_id)
         try:
             lines.append(f"| `{env_id}` | [{scenario}](scenarios/{scenario}.md) | {_space(env.observation_space)} | "
                          f"{_space(env.action_space)} | {spec.max_episode_steps or '-'} |")
