@@ -4,7 +4,7 @@ split) and the paper table's minimum clearance.
 At every sample, the distance between each hull ship's outline (to scale, as the collision check sees it) and every
 other body: the other hulls, the circular ships and the static obstacles (land among the polygons), 0 on contact
 (:meth:`marinetraffic.sim.collision.CollisionWorld.clearance`).  A ship takes part in the samples that carry its
-pose (:attr:`.compliance.Track.pos_end`): while it is in the water, and at the sample of the step that retired it
+pose (:attr:`.tracks.RecordTrack.pos_end`): while it is in the water, and at the sample of the step that retired it
 (where it touched, if it collided).  The area boundary is not part of it (the episode record does not keep it).
 Bodies are named as the env names them (:attr:`.record.EpisodeRecord.static_names`).
 """
@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..sim import collision
-from .compliance import tracks
+from .tracks import record_tracks as tracks
 from .record import EpisodeRecord
 
 __all__ = ["PassingBands", "DEFAULT_BANDS", "BAND_NAMES", "Clearances", "clearances", "Clearance", "min_clearance"]

@@ -1,112 +1,147 @@
-"""COLREG compliance of an agent ship over an episode record: encounters found, classified when they start, and
-checked over the rest of the encounter, each check with a verdict and a reason.
+"""COLREG compliance, version "2": every encounter of a ship in a set of tracks, classified by the pair rule and
+judged rule by rule with staged thresholds and graded severities.
 
-Sources: the rules themselves (COLREG 1972, Rules 8, 13, 14, 15, 16, 17); the two-angle classification and the
-checks used in code (``reference/guidance_colregs.md``, "COLREG encounter classification", after Woerner 2016,
-"Quantifying protocol evaluation for autonomous collision avoidance", and Woerner et al. 2019).
+Works on the generic tracks of :mod:`.tracks` (:func:`judge`), so any trajectory can be judged: an episode record
+(:func:`encounters`, through :func:`.tracks.from_record`), another simulator, a sea trial, AIS.  In the manner of
+the NTNU/DNV evaluation tools (Woerner 2016, "Quantifying protocol evaluation for autonomous collision avoidance";
+Woerner, Benjamin, Novitzky & Leonard 2019, Autonomous Robots 43) and of formalised rule monitors (Krasowski &
+Althoff 2021, "Temporal logic formalization of marine traffic rules", CommonOcean), every check is a staged test
+whose failure is a :class:`Violation` (rule, severity in (0, 1], time, reason).  Sources of every threshold are
+given where it is defined (:class:`ComplianceParams`) and in ``docs/scoring.md`` ("Compliance v2").
 
-Encounters.  For own ship (an agent) against every other moving ship, sample by sample while both are in the
-water, :func:`marinetraffic.gnc.colregs.classify_many` decides the situation with the versioned thresholds of
-:class:`~marinetraffic.gnc.colregs.ColregParams` (risk gate: 0 < TCPA <= window, DCPA <= threshold, range <= encounter
-range; precedence overtaking > head-on > crossing).  An encounter *starts* at the first sample at which the gate
-passes, and keeps the situation found there for its whole life (the rules assign duties when risk of collision
-first exists; a give-way ship does not become stand-on by turning away).  It *ends* when the two ships have passed:
-the first sample after the start from which TCPA stays <= 0 (diverging) for ``end_hold_nd``; a turn that
-diverges for a moment does not end it.  After the end the same target may start a new encounter.  An encounter
-still open when either ship leaves the water or the record ends is *unfinished*: checks that need the passing
-(side, astern) are then undecided (``ok`` None), not failed.
+Encounters.  For own ship against every other moving ship, over the samples at which both are present, the pair
+classifier (:func:`marinetraffic.gnc.colregs.classify_pair`, version 2) decides both ships' situations at once, so
+judging A against B and B against A gives complementary roles.  An encounter *starts* at the first sample at which
+the risk gate passes and keeps the situation found there for its whole life (the rules assign duties when risk of
+collision first exists; a give-way ship does not become stand-on by turning away).  It *ends* when the ships have
+passed: the first sample after the start from which TCPA stays <= 0 for ``end_hold_nd``.  Then the same pair may
+start a new encounter.  An encounter still open when either ship leaves or the tracks end is *unfinished*: a check
+whose deadline had not come (the passing, a late stage not yet reached) is not decided.
 
-Checks (own ship's duty by situation; course change = own heading minus its heading at the start, through
-``ssa``, positive to starboard; "action" = the first sample at which the course change reaches
-``turn_detect_deg`` or the speed over ground has fallen by ``apparent_speed_change`` of the start speed):
+Quantities (own ship's L and L/U; course alteration = own heading, unwrapped, minus its heading at the start,
+positive to starboard; "CPA" = the sample of least range in the window).  Clearance: hull to hull (the exact
+outlines of :mod:`marinetraffic.sim.collision`) when both beams are known, else centre range minus the two half
+lengths; in own ship lengths, graded by :data:`.clearance.DEFAULT_BANDS`.  The predicted clearance at a sample is
+DCPA minus the two half lengths.  "Risk persists" at a sample: closing (TCPA > 0) with a predicted clearance
+below the preferred passing distance.
 
-* HO (Rule 14): ``no_port_turn``, ``starboard_alteration`` (a turn to starboard of at least
-  ``apparent_course_change_deg`` before the closest approach, Rule 8(b)), ``early`` (Rule 8(a), as below) and
-  ``port_to_port`` (the target on own port side at the closest approach).
-* CR-GW (Rules 15, 16): ``no_port_turn``, ``apparent`` (course change >= ``apparent_course_change_deg`` to
-  starboard, or the speed reduction above), ``early`` (the action starts while TCPA >= ``early_tcpa_nd``, or
-  within ``reaction_time_nd`` of the start when the encounter began later than that) and ``passes_astern`` (when
-  own ship crosses the target's track line, it is behind the target: Rule 15, "avoid crossing ahead").
-* CR-SO and OT-SO (Rule 17): ``holds_course`` (course change below ``turn_detect_deg`` and speed change below
-  ``hold_speed_change``, unless by the time own ship acted the give-way ship had failed to act: TCPA <=
-  ``early_tcpa_nd`` and the target had not altered course by ``turn_detect_deg`` nor slowed, or the predicted
-  DCPA was still below ``stand_on_free_dcpa_L`` (Rule 17(a)(ii) and (b))); for CR-SO also ``no_port_turn``
-  (Rule 17(c): not to port for a vessel on own port side).
-* OT-GW (Rule 13): ``keeps_clear`` (the closest centre-to-centre range while overtaking is at least
-  ``overtaking_range_L``).
+Checks by rule (``violations`` carry the rule; ``checks`` every outcome, kept or not):
 
-Port turns (``no_port_turn``) and stand-on alterations (``holds_course``) count only while the risk of collision
-persists: the predicted DCPA with own ship's present motion is below ``safe_passing_L``, or was when the swing
-that led to the deviation began.  A ship resuming its track once the passing is safe is not manoeuvring for the
-target; one whose swing back brings the risk back, or whose port turn itself opened the passing distance, is.
-Checks of an unfinished encounter that own ship still had time to satisfy (TCPA >= ``early_tcpa_nd`` at the last
-sample) are undecided; a ship that collided or timed out without acting fails them.
+* **8(d)** (every situation, undecided included): the minimum clearance's band.  ``collision`` severity 1,
+  ``near-miss`` 0.7-0.9, for every ship; ``close`` 0.4-0.6 for a ship with a duty to act or that manoeuvred
+  (a stand-on ship holding course is not charged with the give-way ship's close passing).  An encounter that ends
+  in a collision or a near miss is therefore never compliant.
+* **8(b)** (every judged situation): readily apparent action (course alteration >= 30 deg or speed halved) when
+  a ship with a duty acts; no succession of small alterations: more than ``max_reversals`` reversals of the
+  course alteration (turns that reverse by at least ``reversal_deg``: a zig-zag filter) before the CPA is
+  chattering; turning through more than ``circling_turn_deg`` is circling.
+* **13** overtaking: keeps out of the way, the minimum clearance at least the minimum acceptable band.
+* **14** head-on: alters course to starboard (a speed reduction alone is not the head-on manoeuvre), no turn to
+  port while the risk persists, passes port to port.  In the Rule 14(c) doubt band both ships are expected to turn
+  to starboard and a starboard turn is compliant for both (the port-to-port test is not applied there: a
+  starboard-to-starboard geometry in doubt is resolved by both turning to starboard, whatever side results).
+* **15** crossing give-way: no turn to port while the risk persists, does not cross ahead of the stand-on ship
+  (severity 0.4-0.8, higher the closer ahead).
+* **16** early and substantial (every give-way role, head-on included): action is *early* when it starts at a
+  range >= ``early_range_L`` and a TCPA >= ``early_tcpa_nd`` (or within ``reaction_time_nd`` of an encounter
+  that began later); *late* (severity 0.3-0.5) down to ``late_range_L`` / ``late_tcpa_nd``; below that or never
+  *too late* (0.6-0.7).  A give-way ship whose passing was already at the preferred distance needs no action.
+* **17(a)(i)** stand-on keeps course (within ``turn_detect_deg``) and speed (within ``hold_speed_change``) while
+  the risk persists, until it may act (severity 0.2-0.6 by the size of the deviation).
+* **17(a)(ii)** the stand-on ship *may* act once the give-way ship is apparently not taking appropriate action:
+  its early-action stage has passed and it has not acted, or its action still leaves a predicted clearance below
+  the minimum acceptable.  Its action must not make the passing closer (predicted clearance after the manoeuvre
+  below the minimum and smaller than before: severity 0.5).
+* **17(b)** the stand-on ship *must* act when collision can no longer be avoided by the give-way ship alone:
+  predicted clearance below the near-miss band with TCPA <= ``must_act_tcpa_nd``; holding course and speed from
+  then into a near miss or a collision is a violation (0.9; 1 on collision).
+* **17(c)** a stand-on ship acting does not turn to port for a vessel on its own port side (0.6).
+* **undecided** pairs: only 8(d) judges them (a violation if it fails, else ``not-judged``).
 
-An encounter is a *violation* when any check failed, *compliant* when none failed and at least one passed,
-*undecided* otherwise.  The score counts violations per encounter, not per failed check: a ship that never acts
-fails "apparent" and "early" together, and that is one breach of the rules.
-
-Targets: every other ship that moves.  Circular moving obstacles (the seed paper's abstract dynamic obstacles,
-vessels with a ``radius``) are not judged by default (``judge_circle_targets``): they are not ships with a
-heading the rules could speak of, and the paper's agents were never asked to keep the rules with them.
+Verdict: ``violation`` when any check failed; ``compliant`` when every check was decided and kept;
+``not-judged`` otherwise (undecided pairs without an 8(d) violation, unfinished encounters with pending checks).
+Circular moving obstacles (the seed paper's abstract obstacles) are not judged by default
+(``judge_circle_targets``).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field, fields
+from dataclasses import dataclass, field, fields
+from typing import Sequence
 
 import numpy as np
 
-from ..gnc import colregs
 from .. import geometry, units
+from ..gnc import colregs
 from ..gnc.colregs import ColregParams, Situation
+from .clearance import DEFAULT_BANDS, PassingBands
+from .tracks import ShipTrack, from_record
 
-COMPLIANCE_VERSION = "1"
+COMPLIANCE_VERSION = "2"
 
 VERDICT_COMPLIANT = "compliant"
 VERDICT_VIOLATION = "violation"
-VERDICT_UNDECIDED = "undecided"
+VERDICT_NOT_JUDGED = "not-judged"
+VERDICTS = (VERDICT_COMPLIANT, VERDICT_VIOLATION, VERDICT_NOT_JUDGED)
+RULES = ("8(b)", "8(d)", "13", "14", "15", "16", "17(a)(i)", "17(a)(ii)", "17(b)", "17(c)")
+
+__all__ = ["COMPLIANCE_VERSION", "VERDICT_COMPLIANT", "VERDICT_VIOLATION", "VERDICT_NOT_JUDGED", "VERDICTS", "RULES",
+           "ComplianceParams", "DEFAULT_COMPLIANCE", "Violation", "Check", "EncounterResult", "judge", "encounters"]
 
 
 @dataclass(frozen=True)
 class ComplianceParams:
-    """Thresholds of the compliance checks.  A changed default is a new ``version``.
+    """Thresholds of the checks.  A changed default is a new ``version``.
 
-    Angles in degrees, distances in own ship lengths L, times in own L/U, speed changes as fractions of the speed
-    over ground at the encounter's start.  Version "1":
+    Angles in degrees, distances in own ship lengths L, times in own L/U (KCS: 230 m, 18.6 s; 1 NM = 8.05 L),
+    speed changes as fractions of the speed over ground at the encounter's start.  Version "2":
 
-    * ``turn_detect_deg`` 5: an alteration of course is counted from 5 deg (and a stand-on ship "holds course"
-      below it; the reference's figure);
-    * ``apparent_course_change_deg`` 20: large enough to be readily apparent (Rule 8(b)); the reference gives
-      15-30 deg; 20 deg sits in the middle and above the 15 deg step of the SB-MPC offsets' finest alteration, so
-      that a minimal alteration that only just reaches its offset does not pass by rounding;
-    * ``apparent_speed_change`` 0.3 and ``hold_speed_change`` 0.15: a speed reduction of 30 % counts as an
-      apparent action (Rule 16 allows slowing down); a stand-on ship that loses 15 % has not held its speed;
-    * ``early_tcpa_nd`` 8: early action starts while TCPA >= 8 L/U (2.5 min for KCS; at a closing speed of 2 U the
-      ships are still 16 L = 2 NM apart); ``reaction_time_nd`` 3 (1 min) when the encounter begins later;
-    * ``stand_on_free_dcpa_L`` 2: the stand-on ship may act when the predicted passing distance is below 2 L this
-      late (Rule 17(b): collision cannot be avoided by the give-way ship alone);
-    * ``safe_passing_L`` 4: a predicted passing distance (DCPA) of 4 L (920 m, half a nautical mile for KCS, the
-      usual minimum CPA of merchant ships in open water) resolves the risk: port turns and stand-on alterations
-      count only while the DCPA with own ship's present motion is below it (a ship resuming its track after a
-      safe passing is not altering course for the target);
-    * ``overtaking_range_L`` 2: an overtaking ship passes at least 2 L (460 m for KCS, 0.25 NM) centre to centre;
+    * ``turn_detect_deg`` 5: an alteration counts from 5 deg, and a stand-on ship holds course within it (the
+      reference ``guidance_colregs.md``: "course change < 5 deg"; Woerner 2016 uses the same order);
+    * ``apparent_course_change_deg`` 30, ``apparent_speed_ratio`` 0.5: readily apparent to another vessel
+      observing visually or by radar (Rule 8(b)) means an alteration of at least 30 deg or a speed halved
+      (Cockcroft & Lameijer, *A Guide to the Collision Avoidance Rules*, on Rule 8(b): small alterations are
+      not apparent by radar; 30 deg is the figure commonly given; issue 10);
+    * ``hold_speed_change`` 0.15: a stand-on ship that changes its speed by 15 % has not kept its speed, and a
+      give-way ship that slows by 15 % has begun to act;
+    * ``reversal_deg`` 5, ``max_reversals`` 2: the course alteration reverses when it swings back by at least
+      5 deg; an alteration and its return, plus one correction, are a manoeuvre (2 reversals), more is a
+      "succession of small alterations" (Rule 8(b)), the chattering of reactive planners (Kuwata et al. 2014);
+    * ``circling_turn_deg`` 390: turning through more than a full round turn plus an apparent alteration within
+      one encounter is circling, not a manoeuvre the other ship can read (a single round turn is a recognised,
+      if rare, manoeuvre; Cockcroft & Lameijer);
+    * ``early_range_L`` 24, ``early_tcpa_nd`` 16; ``late_range_L`` 12, ``late_tcpa_nd`` 8; ``reaction_time_nd``
+      3: early action (Rule 16) starts at 3 NM and 5 min or more for KCS, the range at which masters' standing
+      orders expect a give-way ship to have acted in open water, and NTNU's staged evaluator ranges
+      (2500/1100/200 m for a 15 m USV, reference) scaled to a ship of hundreds of metres; below 1.5 NM and
+      2.5 min it is too late; an encounter that begins closer allows 1 min to react;
+    * ``must_act_tcpa_nd`` 4: with a predicted clearance below the near-miss band and 4 L/U (75 s for KCS) to
+      go, a give-way ship cannot open the passing alone (KCS needs about 3 L of advance and transfer for a
+      hard-over turn to take effect; Rule 17(b));
     * ``end_hold_nd`` 5: the ships must keep diverging for 5 L/U before an encounter counts as passed;
-    * ``min_target_speed`` 0.05: a target slower than 5 % of own design speed is not a moving ship.
+    * ``min_target_speed`` 0.05: a target slower than 5 % of own U all the time is not a moving ship.
+
+    The passing distances come from ``bands`` (:data:`.clearance.DEFAULT_BANDS`: preferred 4 L, minimum 2 L,
+    near miss 1 L) and the classifier from ``colregs``.
     """
 
     version: str = COMPLIANCE_VERSION
     colregs: ColregParams = colregs.DEFAULT_PARAMS
+    bands: PassingBands = DEFAULT_BANDS
     turn_detect_deg: float = 5.0
-    apparent_course_change_deg: float = 20.0
-    apparent_speed_change: float = 0.3
+    apparent_course_change_deg: float = 30.0
+    apparent_speed_ratio: float = 0.5
     hold_speed_change: float = 0.15
-    early_tcpa_nd: float = 8.0
+    reversal_deg: float = 5.0
+    max_reversals: int = 2
+    circling_turn_deg: float = 390.0
+    early_range_L: float = 24.0
+    early_tcpa_nd: float = 16.0
+    late_range_L: float = 12.0
+    late_tcpa_nd: float = 8.0
     reaction_time_nd: float = 3.0
-    stand_on_free_dcpa_L: float = 2.0
-    safe_passing_L: float = 4.0
-    overtaking_range_L: float = 2.0
+    must_act_tcpa_nd: float = 4.0
     end_hold_nd: float = 5.0
     min_target_speed: float = 0.05
     judge_circle_targets: bool = False
@@ -114,19 +149,21 @@ class ComplianceParams:
     def __post_init__(self):
         if not 0.0 < self.turn_detect_deg < self.apparent_course_change_deg < 180.0:
             raise ValueError("need 0 < turn_detect_deg < apparent_course_change_deg < 180")
-        for name in ("apparent_speed_change", "hold_speed_change"):
+        for name in ("apparent_speed_ratio", "hold_speed_change"):
             if not 0.0 < getattr(self, name) < 1.0:
                 raise ValueError(f"{name} must be in (0, 1)")
-        for name in ("early_tcpa_nd", "reaction_time_nd", "stand_on_free_dcpa_L", "overtaking_range_L",
-                     "safe_passing_L"):
+        if not (0.0 < self.late_range_L <= self.early_range_L and 0.0 < self.late_tcpa_nd <= self.early_tcpa_nd):
+            raise ValueError("need 0 < late_range_L <= early_range_L and 0 < late_tcpa_nd <= early_tcpa_nd")
+        for name in ("reversal_deg", "circling_turn_deg", "reaction_time_nd", "must_act_tcpa_nd"):
             if not getattr(self, name) > 0.0:
                 raise ValueError(f"{name} must be positive")
-        if not (self.end_hold_nd >= 0.0 and self.min_target_speed >= 0.0):
-            raise ValueError("end_hold_nd and min_target_speed must be >= 0")
+        if not (self.max_reversals >= 0 and self.end_hold_nd >= 0.0 and self.min_target_speed >= 0.0):
+            raise ValueError("max_reversals, end_hold_nd and min_target_speed must be >= 0")
 
     def as_dict(self) -> dict:
         out = {f.name: getattr(self, f.name) for f in fields(self)}
         out["colregs"] = self.colregs.as_dict()
+        out["bands"] = self.bands.as_dict()
         return out
 
 
@@ -134,8 +171,28 @@ DEFAULT_COMPLIANCE = ComplianceParams()
 
 
 @dataclass(frozen=True)
+class Violation:
+    """One breach of one rule: ``severity`` in (0, 1] (1 = collision), at ``time_s``, and why."""
+
+    rule: str
+    severity: float
+    time_s: float
+    reason: str
+
+    def __post_init__(self):
+        if self.rule not in RULES:
+            raise ValueError(f"unknown rule {self.rule!r}")
+        if not 0.0 < self.severity <= 1.0:
+            raise ValueError(f"severity must be in (0, 1], got {self.severity}")
+
+    def to_dict(self) -> dict:
+        return {"rule": self.rule, "severity": round(float(self.severity), 6), "time_s": _finite(self.time_s),
+                "reason": self.reason}
+
+
+@dataclass(frozen=True)
 class Check:
-    """One check of one encounter: ``ok`` True (kept), False (broken) or None (undecided), and why."""
+    """One check: ``ok`` True (kept), False (broken: its violation is in the result) or None (not decided)."""
 
     name: str
     ok: bool | None
@@ -144,32 +201,46 @@ class Check:
 
 @dataclass(frozen=True)
 class EncounterResult:
-    """One encounter of own ship with one target, its classification at the start and its checks."""
+    """One encounter of ``own`` with ``target``: its situation (own ship's, found at the start), window, passing
+    and verdict."""
 
+    own: str
     target: str
-    situation: Situation
+    situation: str
+    doubt: bool
     start_step: int
-    end_step: int | None  # None: unfinished (a ship left, or the record ended, before the passing)
-    start_t_s: float
+    end_step: int | None  # None: unfinished
+    start_s: float
+    cpa_s: float
+    min_range_m: float
+    min_clearance_L: float
     range_start_L: float
     dcpa_start_L: float
     tcpa_start_nd: float
-    theta_t_deg: float
-    theta_o_deg: float
-    min_range_L: float
     checks: tuple[Check, ...]
+    violations: tuple[Violation, ...]
     colreg_version: str
     compliance_version: str
     verdict: str = field(init=False)
 
     def __post_init__(self):
         oks = [c.ok for c in self.checks]
-        verdict = (VERDICT_VIOLATION if False in oks else VERDICT_COMPLIANT if True in oks else VERDICT_UNDECIDED)
+        if self.violations or False in oks:
+            verdict = VERDICT_VIOLATION
+        elif oks and all(ok is True for ok in oks) and self.situation != Situation.UNDECIDED.value:
+            verdict = VERDICT_COMPLIANT
+        else:
+            verdict = VERDICT_NOT_JUDGED
         object.__setattr__(self, "verdict", verdict)
 
     @property
-    def violation(self) -> bool:
-        return self.verdict == VERDICT_VIOLATION
+    def severity(self) -> float:
+        """The largest violation severity (0 when none)."""
+        return max((v.severity for v in self.violations), default=0.0)
+
+    @property
+    def rules_violated(self) -> tuple[str, ...]:
+        return tuple(sorted({v.rule for v in self.violations}, key=RULES.index))
 
     def check(self, name: str) -> Check:
         for c in self.checks:
@@ -178,13 +249,15 @@ class EncounterResult:
         raise KeyError(name)
 
     def to_dict(self) -> dict:
-        return {"target": self.target, "situation": self.situation.value, "role": self.situation.own_role,
-                "rule": self.situation.rule, "start_step": self.start_step, "end_step": self.end_step,
-                "finished": self.end_step is not None, "start_t_s": _finite(self.start_t_s),
+        return {"own": self.own, "target": self.target, "situation": self.situation, "doubt": self.doubt,
+                "start_s": _finite(self.start_s), "cpa_s": _finite(self.cpa_s),
+                "min_range_m": _finite(self.min_range_m), "min_clearance_L": _finite(self.min_clearance_L),
+                "verdict": self.verdict, "severity": round(self.severity, 6),
+                "violations": [v.to_dict() for v in self.violations],
+                "start_step": self.start_step, "end_step": self.end_step, "finished": self.end_step is not None,
                 "range_start_L": _finite(self.range_start_L), "dcpa_start_L": _finite(self.dcpa_start_L),
-                "tcpa_start_nd": _finite(self.tcpa_start_nd), "theta_t_deg": _finite(self.theta_t_deg),
-                "theta_o_deg": _finite(self.theta_o_deg), "min_range_L": _finite(self.min_range_L),
-                "checks": [asdict(c) for c in self.checks], "verdict": self.verdict,
+                "tcpa_start_nd": _finite(self.tcpa_start_nd),
+                "checks": [{"name": c.name, "ok": c.ok, "reason": c.reason} for c in self.checks],
                 "colreg_version": self.colreg_version, "compliance_version": self.compliance_version}
 
 
@@ -193,66 +266,42 @@ def _finite(x) -> float | None:
     return x if math.isfinite(x) else None
 
 
-# ---- ship tracks from a record ---------------------------------------------------------------------------------
+# ---- encounters ---------------------------------------------------------------------------------------------------
 
-@dataclass(frozen=True)
-class Track:
-    """One vessel's samples from a record.  ``pos_end``: samples [0, pos_end) carry its pose (a retired ship keeps
-    its final pose at the sample it left); ``vel_end``: samples [0, vel_end) carry its velocity (the world zeroes
-    it on retirement)."""
-
-    index: int
-    name: str
-    length_m: float
-    speed_mps: float
-    is_circle: bool
-    pos: np.ndarray
-    vel: np.ndarray
-    psi: np.ndarray
-    pos_end: int
-    vel_end: int
-
-    @property
-    def moves(self) -> bool:
-        v = self.vel[:self.vel_end]
-        return bool(v.size) and bool(np.nanmax(np.hypot(v[:, 0], v[:, 1])) > 0.0)
+def encounters(record, agent: str, params: ComplianceParams = DEFAULT_COMPLIANCE) -> list[EncounterResult]:
+    """Every encounter of ``agent`` in an episode record: ``judge(from_record(record), agent, params)``."""
+    return judge(from_record(record), agent, params)
 
 
-def tracks(record) -> list[Track]:
-    """Every vessel's :class:`Track`."""
-    cached = record._cache.get("tracks")
-    if cached is not None:
-        return cached
-    v = record.meta["vessels"]
-    t1 = record.t_s.shape[0]
+def judge(tracks: Sequence[ShipTrack], own: str | None = None,
+          params: ComplianceParams = DEFAULT_COMPLIANCE) -> list[EncounterResult]:
+    """Every encounter of ``own`` (None: of every ship in turn) with every other moving ship, judged (module
+    docstring).  Sorted by own ship (track order), start sample, then target order."""
+    tracks = list(tracks)
+    names = [t.name for t in tracks]
+    if len(set(names)) != len(names):
+        raise ValueError(f"track names must be unique, got {names}")
+    if own is not None and own not in names:
+        raise ValueError(f"no track named {own!r}; tracks: {names}")
+    for t in tracks[1:]:
+        if t.t_s.shape != tracks[0].t_s.shape or not np.array_equal(t.t_s, tracks[0].t_s):
+            raise ValueError(f"track {t.name!r} is not on the shared time base")
+    owners = [t for t in tracks if t.name == own] if own is not None else [
+        t for t in tracks if not t.is_circle or params.judge_circle_targets]
     out = []
-    for i, name in enumerate(v["names"]):
-        gone = np.flatnonzero(~record.active[:, i].astype(bool))
-        first_gone = int(gone[0]) if gone.size else t1
-        out.append(Track(index=i, name=name, length_m=float(v["length_m"][i]),
-                         speed_mps=float(v["design_speed_mps"][i]), is_circle=bool(v.get("is_circle", [False] *
-                                                                                          len(v["names"]))[i]),
-                         pos=record.position_m[:, i], vel=record.velocity_mps[:, i], psi=record.heading_rad[:, i],
-                         pos_end=min(first_gone + 1, t1), vel_end=first_gone))
-    record._cache["tracks"] = out
+    for o in owners:
+        found = []
+        for j, tg in enumerate(tracks):
+            if tg is o or tg.is_circle and not params.judge_circle_targets or not _moves(tg, o, params):
+                continue
+            found += [(r.start_step, j, r) for r in _pair_encounters(o, tg, params)]
+        out += [r for *_, r in sorted(found, key=lambda x: (x[0], x[1]))]
     return out
 
 
-# ---- encounters ---------------------------------------------------------------------------------------------------
-
-def _classify_series(own: Track, target: Track, end: int, params: ColregParams):
-    """Per-sample situation codes, bearings, range, DCPA, TCPA of ``target`` seen from ``own`` over [0, end)."""
-    code = np.zeros(end, dtype=np.int64)
-    risk = np.zeros(end, dtype=bool)
-    th_t, th_o, rng, dcpa, tcpa = (np.zeros(end) for _ in range(5))
-    for k in range(end):
-        e = colregs.classify_many(own.pos[k], own.vel[k], own.psi[k], target.pos[k:k + 1], target.vel[k:k + 1],
-                                  target.psi[k:k + 1], length_m=own.length_m, speed_mps=own.speed_mps,
-                                  params=params)
-        code[k], risk[k] = e.code[0], e.risk[0]
-        th_t[k], th_o[k], rng[k], dcpa[k], tcpa[k] = (e.theta_t_rad[0], e.theta_o_rad[0], e.range_m[0],
-                                                      e.dcpa_m[0], e.tcpa_s[0])
-    return code, risk, th_t, th_o, rng, dcpa, tcpa
+def _moves(target: ShipTrack, own: ShipTrack, params: ComplianceParams) -> bool:
+    v = target.vel_mps[target.present]
+    return bool(v.size) and bool(np.nanmax(np.hypot(v[:, 0], v[:, 1])) > params.min_target_speed * own.speed_mps)
 
 
 def _windows(code: np.ndarray, tcpa_s: np.ndarray, t_s: np.ndarray, hold_s: float):
@@ -264,9 +313,7 @@ def _windows(code: np.ndarray, tcpa_s: np.ndarray, t_s: np.ndarray, hold_s: floa
         if code[k] == colregs.NONE:
             k += 1
             continue
-        start = k
-        end = None
-        j = k + 1
+        start, end, j = k, None, k + 1
         while j < n:
             if tcpa_s[j] <= 0.0:
                 m = j
@@ -284,285 +331,462 @@ def _windows(code: np.ndarray, tcpa_s: np.ndarray, t_s: np.ndarray, hold_s: floa
     return out
 
 
-def encounters(record, agent: str, params: ComplianceParams = DEFAULT_COMPLIANCE) -> list[EncounterResult]:
-    """Every COLREG encounter of ``agent`` over the record, classified at its start and checked (module
-    docstring).  Sorted by start sample, then target order."""
-    all_tracks = tracks(record)
-    own = all_tracks[record.vessel_index(agent)]
-    results = []
-    for target in all_tracks:
-        if target.index == own.index or not target.moves:
+def _hull_clearance_m(own: ShipTrack, tg: ShipTrack, idx: np.ndarray, rng_m: np.ndarray, bound_m: float):
+    """Clearance (m) at the samples ``idx``: hull to hull when both beams are known (exactly only where the
+    centre-range lower bound is below ``bound_m``: elsewhere the bound, which then exceeds every band), else
+    centre range minus the half lengths; 0 at contact."""
+    half = 0.5 * (own.length_m + tg.length_m)
+    out = np.maximum(rng_m - half, 0.0)
+    if own.beam_m is None or tg.beam_m is None:
+        return out
+    from ..sim.collision import CollisionWorld
+
+    world = CollisionWorld()
+    near = np.flatnonzero(out < bound_m)
+    length = np.array([own.length_m, tg.length_m])
+    beam = np.array([own.beam_m, tg.beam_m])
+    for j in near:
+        k = idx[j]
+        c = world.clearance(np.array([own.pos_m[k, 0], tg.pos_m[k, 0]]), np.array([own.pos_m[k, 1], tg.pos_m[k, 1]]),
+                            np.array([own.heading_rad[k], tg.heading_rad[k]]), length, beam)
+        out[j] = max(float(c.ship[0, 1]), 0.0)
+    return out
+
+
+def _pair_encounters(own: ShipTrack, tg: ShipTrack, params: ComplianceParams) -> list[EncounterResult]:
+    idx = np.flatnonzero(own.present & tg.present)
+    if idx.size == 0:
+        return []
+    p = colregs.classify_pair(own.pos_m[idx], own.vel_mps[idx], own.heading_rad[idx], tg.pos_m[idx],
+                              tg.vel_mps[idx], tg.heading_rad[idx], length_a_m=own.length_m,
+                              speed_a_mps=own.speed_mps, length_b_m=tg.length_m, speed_b_mps=tg.speed_mps,
+                              params=params.colregs)
+    t = own.t_s[idx]
+    T = own.length_m / own.speed_mps
+    windows = _windows(p.code_a, p.tcpa_s, t, params.end_hold_nd * T)
+    if not windows:
+        return []
+    clear = _hull_clearance_m(own, tg, idx, p.range_m, 2.0 * params.bands.preferred_L * own.length_m)
+    return [_Judgement(own, tg, idx, p, clear, s, e, params).result() for s, e in windows]
+
+
+# ---- the checks of one encounter -------------------------------------------------------------------------------------
+
+def _zigzag_reversals(h: np.ndarray, hysteresis: float) -> list[int]:
+    """Indices at which the unwrapped heading ``h`` reverses its direction of turn after a swing of at least
+    ``hysteresis`` (rad) each way: a zig-zag filter, blind to wiggles smaller than the hysteresis."""
+    out = []
+    if h.size < 2:
+        return out
+    direction = 0
+    extreme, k_ext = h[0], 0
+    for k in range(1, h.size):
+        x = h[k]
+        if direction >= 0 and x > extreme or direction <= 0 and x < extreme:
+            if direction == 0 and abs(x - h[0]) >= hysteresis:
+                direction = 1 if x > h[0] else -1
+            extreme, k_ext = x, k
             continue
-        if target.is_circle and not params.judge_circle_targets:
-            continue
-        end = min(own.vel_end, target.vel_end)
-        if end <= 0:
-            continue
-        series = _classify_series(own, target, end, params.colregs)
-        code, risk, th_t, th_o, rng, dcpa, tcpa = series
-        # A target standing still (an anchored ship, a stopped obstacle) is not a ship under way at that sample.
-        slow = np.hypot(target.vel[:end, 0], target.vel[:end, 1]) < params.min_target_speed * own.speed_mps
-        code = np.where(slow, colregs.NONE, code)
-        hold_s = params.end_hold_nd * own.length_m / own.speed_mps
-        for start, stop in _windows(code, tcpa, record.t_s[:end], hold_s):
-            results.append(_judge(record, own, target, start, stop, end, series, code[start], params))
-    results.sort(key=lambda r: (r.start_step, record.vessel_index(r.target)))
-    return results
+        if direction != 0 and abs(x - extreme) >= hysteresis:
+            out.append(k_ext)
+            direction = -direction
+            extreme, k_ext = x, k
+        elif direction == 0 and abs(x - h[0]) >= hysteresis:
+            direction = 1 if x > h[0] else -1
+            extreme, k_ext = x, k
+    return out
 
 
-# ---- checks ---------------------------------------------------------------------------------------------------------
+class _Judgement:
+    """One encounter's quantities over its window, and its checks."""
 
-def _judge(record, own: Track, target: Track, start: int, stop: int | None, end: int, series, code: int,
-           params: ComplianceParams) -> EncounterResult:
-    _, _, th_t, th_o, rng, dcpa, tcpa = series
-    L, T = own.length_m, own.length_m / own.speed_mps
-    situation = colregs.SITUATIONS[int(code)]
-    last = stop if stop is not None else end - 1  # last sample judged
-    w = slice(start, last + 1)
-    t = record.t_s
-    dpsi = geometry.ssa(own.psi[w] - own.psi[start])  # + starboard
-    speed = np.hypot(own.vel[w, 0], own.vel[w, 1])
-    speed0 = max(float(speed[0]), 1e-9)
-    k_cpa = start + int(np.argmin(rng[w]))
-    passed = stop is not None
-
-    ctx = _Context(params=params, own=own, target=target, start=start, last=last, end=end, passed=passed,
-                   k_cpa=k_cpa, dpsi=dpsi, speed=speed, speed0=speed0, th_t=th_t, rng=rng, dcpa=dcpa, tcpa=tcpa,
-                   t=t, L=L, T=T)
-    if situation == Situation.HO:
-        checks = (ctx.no_port_turn(), ctx.starboard_alteration(), ctx.early(), ctx.port_to_port())
-    elif situation == Situation.CR_GW:
-        checks = (ctx.no_port_turn(), ctx.apparent(), ctx.early(), ctx.passes_astern(record))
-    elif situation == Situation.CR_SO:
-        hold = ctx.holds_course()
-        checks = (hold, ctx.no_port_turn(when_acting=True))
-    elif situation == Situation.OT_SO:
-        checks = (ctx.holds_course(),)
-    else:  # OT-GW
-        checks = (ctx.keeps_clear(),)
-    return EncounterResult(
-        target=target.name, situation=situation, start_step=int(start), end_step=None if stop is None else int(stop),
-        start_t_s=float(t[start]), range_start_L=float(rng[start] / L), dcpa_start_L=float(dcpa[start] / L),
-        tcpa_start_nd=float(tcpa[start] / T), theta_t_deg=float(units.rad_to_deg(th_t[start])),
-        theta_o_deg=float(units.rad_to_deg(th_o[start])), min_range_L=float(rng[w].min() / L), checks=checks,
-        colreg_version=params.colregs.version, compliance_version=params.version)
-
-
-@dataclass
-class _Context:
-    params: ComplianceParams
-    own: Track
-    target: Track
-    start: int
-    last: int
-    end: int
-    passed: bool
-    k_cpa: int
-    dpsi: np.ndarray
-    speed: np.ndarray
-    speed0: float
-    th_t: np.ndarray
-    rng: np.ndarray
-    dcpa: np.ndarray
-    tcpa: np.ndarray
-    t: np.ndarray
-    L: float
-    T: float
+    def __init__(self, own: ShipTrack, tg: ShipTrack, idx, pair, clear_m, start: int, stop: int | None,
+                 params: ComplianceParams):
+        self.own, self.tg, self.params = own, tg, params
+        self.L = own.length_m
+        self.T = own.length_m / own.speed_mps
+        self.half = 0.5 * (own.length_m + tg.length_m)
+        self.start, self.stop = start, stop
+        self.passed = stop is not None
+        last = stop if stop is not None else idx.size - 1
+        w = slice(start, last + 1)
+        self.k = idx[w]  # track samples of the window
+        self.t = own.t_s[self.k]
+        self.code = int(pair.code_a[start])
+        self.situation = colregs.SITUATIONS[self.code]
+        self.doubt = bool(pair.doubt[start])
+        self.theta = pair.theta_ab_rad[w]
+        self.rng = pair.range_m[w]
+        self.dcpa = pair.dcpa_m[w]
+        self.tcpa = pair.tcpa_s[w]
+        self.clear_L = clear_m[w] / self.L
+        self.pred_L = (self.dcpa - self.half) / self.L  # predicted clearance with present motions
+        self.h = np.unwrap(own.heading_rad[self.k])
+        self.dpsi = self.h - self.h[0]  # + starboard, unwrapped
+        v = own.vel_mps[self.k]
+        self.speed = np.hypot(v[:, 0], v[:, 1])
+        self.speed0 = max(float(self.speed[0]), 1e-9)
+        th = np.unwrap(tg.heading_rad[self.k])
+        self.t_dpsi = th - th[0]
+        tv = tg.vel_mps[self.k]
+        self.t_speed = np.hypot(tv[:, 0], tv[:, 1])
+        self.j_cpa = int(np.argmin(self.rng))
+        self.min_clear_L = float(self.clear_L.min())
+        self.band = params.bands.band(self.min_clear_L)
+        self.checks: list[Check] = []
+        self.violations: list[Violation] = []
 
     # helpers -------------------------------------------------------------------------------------------------
-    def _deg(self, x) -> float:
-        return float(units.rad_to_deg(x))
+    def _rad(self, deg: float) -> float:
+        return units.deg_to_rad(deg)
 
-    def _before_pass(self) -> slice:
-        """Window offsets up to the closest approach (the manoeuvre that matters is made before it)."""
-        return slice(0, self.k_cpa - self.start + 1)
+    def _deg(self, rad) -> float:
+        return float(units.rad_to_deg(rad))
 
-    def _action(self) -> int | None:
-        """Offset of the first sample of own action: course change >= turn_detect or an apparent slowing."""
-        p = self.params
-        turned = np.abs(self.dpsi) >= units.deg_to_rad(p.turn_detect_deg)
-        slowed = self.speed <= (1.0 - p.apparent_speed_change) * self.speed0
-        hit = np.flatnonzero(turned | slowed)
-        return int(hit[0]) if hit.size else None
+    def _at(self, j: int) -> str:
+        return (f"t = {self.t[j]:.0f} s, range {self.rng[j] / self.L:.1f} L, TCPA {self.tcpa[j] / self.T:.1f} L/U")
 
-    def _still_in_time(self) -> bool:
-        """The encounter was cut short (a ship left, the record ended) while own ship still had time to act: no
-        passing yet and TCPA at the last sample still above the early-action threshold.  A ship that collided or
-        ran out of time without acting had no such excuse."""
-        return (not self.passed and self.k_cpa == self.last
-                and self.tcpa[self.last] / self.T >= self.params.early_tcpa_nd)
+    def _ok(self, name: str, reason: str):
+        self.checks.append(Check(name, True, reason))
 
-    def _at(self, off: int) -> str:
-        k = self.start + off
-        return f"t = {self.t[k]:.0f} s, TCPA {self.tcpa[k] / self.T:.1f} L/U, range {self.rng[k] / self.L:.1f} L"
+    def _pending(self, name: str, reason: str):
+        self.checks.append(Check(name, None, reason))
 
-    # checks --------------------------------------------------------------------------------------------------
-    def _risk_at(self, off: int) -> bool:
-        """Risk of collision persists at window offset ``off`` with own ship's motion there: closing and predicted
-        DCPA below ``safe_passing_L``."""
-        k = self.start + off
-        return bool(self.tcpa[k] > 0.0 and self.dcpa[k] < self.params.safe_passing_L * self.L)
+    def _fail(self, name: str, rule: str, severity: float, j: int, reason: str):
+        self.checks.append(Check(name, False, reason))
+        self.violations.append(Violation(rule, float(min(max(severity, 1e-6), 1.0)), float(self.t[j]), reason))
 
-    def _swing_start(self, off: int, sign: float) -> int:
-        """Offset at which the heading started swinging (continuously, in the direction ``sign``: +1 starboard,
-        -1 port) towards its value at ``off``."""
-        j = off
-        while j > 0 and sign * geometry.ssa(float(self.dpsi[j] - self.dpsi[j - 1])) > 0.0:
+    def _risk(self, j: int) -> bool:
+        return bool(self.tcpa[j] > 0.0 and self.pred_L[j] < self.params.bands.preferred_L)
+
+    def _swing_start(self, j: int, sign: float) -> int:
+        while j > 0 and sign * (self.dpsi[j] - self.dpsi[j - 1]) > 0.0:
             j -= 1
         return j
 
-    def _counts(self, off: int, sign: float) -> bool:
-        """A deviation at ``off`` counts unless the risk had been resolved (DCPA >= safe_passing_L) before the
-        swing that led to it began and is still resolved: a ship resuming its track after a safe passing is not
-        manoeuvring for the target any more; one whose swing brings the risk back, or began before the risk was
-        resolved (a port turn that itself opens the passing distance), is."""
-        return self._risk_at(off) or self._risk_at(self._swing_start(off, sign))
+    def _counts(self, j: int, sign: float) -> bool:
+        """A deviation at ``j`` counts while the risk persists there, or persisted when the swing that led to it
+        began: a ship resuming its track after a safe passing is not manoeuvring for the target; one whose swing
+        brings the risk back, or began before the risk was resolved, is."""
+        return self._risk(j) or self._risk(self._swing_start(j, sign))
 
-    def no_port_turn(self, when_acting: bool = False) -> Check:
+    def _action(self, dpsi, speed, j_from: int = 0) -> int | None:
+        """First offset >= ``j_from`` at which a ship has begun to act: course altered by ``turn_detect_deg`` or
+        speed changed by ``hold_speed_change`` (relative to offset ``j_from``)."""
         p = self.params
-        seg = self.dpsi[self._before_pass()]
-        limit = units.deg_to_rad(p.turn_detect_deg)
-        bad = [int(o) for o in np.flatnonzero(seg <= -limit) if self._counts(int(o), -1.0)]
-        if bad:
-            off = int(bad[0])
-            worst = float(-seg[bad].min())  # the worst of the counted port alterations
-            return Check("no_port_turn", False, f"altered course {self._deg(worst):.0f} deg to port while the risk "
-                                                f"persisted (from {self._at(off)}, DCPA "
-                                                f"{self.dcpa[self.start + off] / self.L:.1f} L)")
-        worst = float(-seg.min()) if seg.size else 0.0
-        if worst >= limit:
-            return Check("no_port_turn", True, f"turned {self._deg(worst):.0f} deg to port only once the passing was "
-                                               f"safe (DCPA >= {p.safe_passing_L:g} L)")
-        return Check("no_port_turn", True, f"largest alteration to port {self._deg(max(worst, 0.0)):.1f} deg "
-                                           f"< {p.turn_detect_deg:g} deg")
+        d = np.abs(dpsi[j_from:] - dpsi[j_from])
+        s0 = max(float(speed[j_from]), 1e-9)
+        hit = np.flatnonzero((d >= self._rad(p.turn_detect_deg)) | (np.abs(speed[j_from:] / s0 - 1.0)
+                                                                    >= p.hold_speed_change))
+        return j_from + int(hit[0]) if hit.size else None
 
-    def starboard_alteration(self) -> Check:
+    def _in_time(self, j: int) -> bool:
+        """At offset ``j`` the ship is still in its early stage (range and TCPA both)."""
         p = self.params
-        seg = self.dpsi[self._before_pass()]
-        best = float(seg.max()) if seg.size else 0.0
-        need = p.apparent_course_change_deg
-        if self._deg(best) >= need:
-            return Check("starboard_alteration", True, f"altered {self._deg(best):.0f} deg to starboard "
-                                                       f">= {need:g} deg")
-        if self._still_in_time():
-            return Check("starboard_alteration", None, f"largest alteration to starboard {self._deg(best):.0f} deg "
-                                                       f"before the encounter was cut short")
-        return Check("starboard_alteration", False, f"largest alteration to starboard {self._deg(max(best, 0)):.0f}"
-                                                    f" deg < {need:g} deg before the closest approach")
+        return bool(self.rng[j] >= p.early_range_L * self.L and self.tcpa[j] >= p.early_tcpa_nd * self.T)
 
-    def apparent(self) -> Check:
+    def _late_reached(self) -> bool:
+        """The window reached the too-late stage (or the passing): a missing action is then decided."""
         p = self.params
-        seg = self._before_pass()
-        best = float(self.dpsi[seg].max())
-        slow = 1.0 - float(self.speed[seg].min()) / self.speed0
+        if self.passed or self.j_cpa < self.rng.size - 1:
+            return True
+        j = self.rng.size - 1
+        return bool(self.rng[j] < p.late_range_L * self.L or self.tcpa[j] < p.late_tcpa_nd * self.T)
+
+    # the result ------------------------------------------------------------------------------------------------
+    def result(self) -> EncounterResult:
+        role = self.situation.own_role
+        acted = self._action(self.dpsi[:self.j_cpa + 1], self.speed[:self.j_cpa + 1]) is not None
+        self.rule_8d(duty=role in ("give-way", "both", "undecided") or acted)
+        if self.situation != Situation.UNDECIDED:
+            self.rule_8b_manner()
+            if role in ("give-way", "both"):
+                self.give_way()
+            else:
+                self.stand_on()
+        j_cpa = self.j_cpa
+        return EncounterResult(
+            own=self.own.name, target=self.tg.name, situation=self.situation.value, doubt=self.doubt,
+            start_step=int(self.k[0]), end_step=None if self.stop is None else int(self.k[-1]),
+            start_s=float(self.t[0]), cpa_s=float(self.t[j_cpa]), min_range_m=float(self.rng.min()),
+            min_clearance_L=self.min_clear_L, range_start_L=float(self.rng[0] / self.L),
+            dcpa_start_L=float(self.dcpa[0] / self.L), tcpa_start_nd=float(self.tcpa[0] / self.T),
+            checks=tuple(self.checks), violations=tuple(self.violations),
+            colreg_version=self.params.colregs.version, compliance_version=self.params.version)
+
+    # Rule 8 ------------------------------------------------------------------------------------------------------
+    def rule_8d(self, duty: bool):
+        b = self.params.bands
+        c = self.min_clear_L
+        j = int(np.argmin(self.clear_L))
+        what = f"minimum clearance {c:.2f} L ({self.band}) at {self._at(j)}"
+        if self.band == "collision":
+            self._fail("8(d) safe distance", "8(d)", 1.0, j, f"collision: {what}")
+        elif self.band == "near-miss":
+            self._fail("8(d) safe distance", "8(d)", 0.7 + 0.2 * (1.0 - c / b.near_miss_L), j, f"near miss: {what}")
+        elif self.band == "close" and duty:
+            frac = (b.minimum_L - c) / (b.minimum_L - b.near_miss_L)
+            self._fail("8(d) safe distance", "8(d)", 0.4 + 0.2 * frac, j,
+                       f"passed closer than the minimum acceptable {b.minimum_L:g} L: {what}")
+        elif not self.passed:
+            self._pending("8(d) safe distance", f"not passed yet; so far {what}")
+        else:
+            self._ok("8(d) safe distance", what if self.band != "close" else
+                     f"{what}; the stand-on ship held on and is not charged with the give-way ship's passing")
+
+    def rule_8b_manner(self):
+        p = self.params
+        end = self.j_cpa + 1
+        rev = _zigzag_reversals(self.h[:end], self._rad(p.reversal_deg))
+        if len(rev) > p.max_reversals:
+            j = rev[p.max_reversals]
+            self._fail("8(b) no succession of small alterations", "8(b)",
+                       min(0.6, 0.2 + 0.1 * (len(rev) - p.max_reversals)), j,
+                       f"{len(rev)} reversals of the course alteration (>= {p.reversal_deg:g} deg each) before the "
+                       f"closest approach, more than {p.max_reversals}: chattering")
+        else:
+            self._ok("8(b) no succession of small alterations", f"{len(rev)} reversals of the course alteration")
+        turned = float(np.max(np.abs(self.dpsi))) if self.dpsi.size else 0.0
+        if self._deg(turned) > p.circling_turn_deg:
+            j = int(np.flatnonzero(np.abs(self.dpsi) > self._rad(p.circling_turn_deg))[0])
+            self._fail("8(b) no circling", "8(b)", 0.6, j, f"turned through {self._deg(turned):.0f} deg, more than "
+                                                            f"{p.circling_turn_deg:g} deg: circling")
+        else:
+            self._ok("8(b) no circling", f"largest net turn {self._deg(turned):.0f} deg")
+
+    # give-way: 13, 14, 15, 16, 8(b) apparent ---------------------------------------------------------------------
+    def give_way(self):
+        p, b = self.params, self.params.bands
+        sit = self.situation
+        head_on = sit == Situation.HEAD_ON
+        before = slice(0, self.j_cpa + 1)
+        needs = self.pred_L[0] < b.preferred_L or self.min_clear_L < b.preferred_L
+        j_act = self._action(self.dpsi[before], self.speed[before])
+        rule_act = "14" if head_on else "13" if sit == Situation.OVERTAKING else "16"
+        if not needs:
+            self._ok("16 early and substantial", f"no action needed: predicted clearance {self.pred_L[0]:.1f} L at "
+                                                 f"the start and {self.min_clear_L:.1f} L achieved, both >= "
+                                                 f"{b.preferred_L:g} L")
+        elif j_act is None:
+            if not self._late_reached():
+                self._pending("16 early and substantial", "no action yet when the tracks ended")
+            else:
+                j = self.j_cpa
+                self._fail("16 early and substantial", rule_act, 0.7, j,
+                           f"no action to keep out of the way before the closest approach ({self._at(j)})")
+        else:
+            self._early(j_act)
+            self._apparent(before, head_on)
+        if head_on:
+            self._no_port_turn("14", 0.6, "14 no turn to port")
+            if needs and j_act is not None:
+                best = float(self.dpsi[before].max())
+                if best < self._rad(p.turn_detect_deg):
+                    self._fail("14 alters to starboard", "14", 0.4, j_act,
+                               "did not alter course to starboard (Rule 14(a)); acted by speed only")
+                else:
+                    self._ok("14 alters to starboard", f"altered {self._deg(best):.0f} deg to starboard")
+            if not self.doubt:
+                self._port_to_port()
+        elif sit == Situation.CROSSING_GIVE_WAY:
+            self._no_port_turn("15", 0.5, "15 no turn to port")
+            self._passes_astern()
+        else:  # overtaking
+            if self.min_clear_L >= b.minimum_L:
+                if self.passed:
+                    self._ok("13 keeps out of the way", f"minimum clearance {self.min_clear_L:.1f} L >= "
+                                                         f"{b.minimum_L:g} L")
+                else:
+                    self._pending("13 keeps out of the way", "the overtaking had not finished")
+            else:
+                j = int(np.argmin(self.clear_L))
+                self._fail("13 keeps out of the way", "13", 0.5, j, f"came within {self.min_clear_L:.2f} L "
+                                                                     f"(< {b.minimum_L:g} L) of the ship overtaken")
+
+    def _early(self, j: int):
+        p = self.params
+        r, tc = self.rng[j] / self.L, self.tcpa[j] / self.T
+        since = (self.t[j] - self.t[0]) / self.T
+        where = f"action began at {self._at(j)}"
+        if self._in_time(j) or since <= p.reaction_time_nd:
+            self._ok("16 early and substantial", where if self._in_time(j)
+                     else f"{where}, {since:.1f} L/U after the encounter began")
+        elif r >= p.late_range_L and tc >= p.late_tcpa_nd:
+            short = max((p.early_range_L - r) / (p.early_range_L - p.late_range_L + 1e-12) if r < p.early_range_L
+                        else 0.0, (p.early_tcpa_nd - tc) / (p.early_tcpa_nd - p.late_tcpa_nd + 1e-12)
+                        if tc < p.early_tcpa_nd else 0.0)
+            self._fail("16 early and substantial", "16", 0.3 + 0.2 * min(short, 1.0), j,
+                       f"late: {where} (early: >= {p.early_range_L:g} L and >= {p.early_tcpa_nd:g} L/U)")
+        else:
+            self._fail("16 early and substantial", "16", 0.6, j,
+                       f"too late: {where} (late stage ends at {p.late_range_L:g} L / {p.late_tcpa_nd:g} L/U)")
+
+    def _apparent(self, before: slice, starboard_only: bool):
+        p = self.params
+        alt = self.dpsi[before]
+        best = float(alt.max()) if starboard_only or self.situation == Situation.CROSSING_GIVE_WAY else float(
+            np.abs(alt).max())
+        ratio = float(self.speed[before].min()) / self.speed0
         if self._deg(best) >= p.apparent_course_change_deg:
-            return Check("apparent", True, f"altered {self._deg(best):.0f} deg to starboard "
-                                           f">= {p.apparent_course_change_deg:g} deg")
-        if slow >= p.apparent_speed_change:
-            return Check("apparent", True, f"reduced speed by {100 * slow:.0f} % "
-                                           f">= {100 * p.apparent_speed_change:g} %")
-        if self._still_in_time():
-            return Check("apparent", None, "no apparent action yet when the encounter was cut short")
-        return Check("apparent", False, f"no apparent action: largest alteration to starboard "
-                                        f"{self._deg(max(best, 0)):.0f} deg < {p.apparent_course_change_deg:g} deg, "
-                                        f"speed reduced {100 * max(slow, 0):.0f} %")
+            self._ok("8(b) readily apparent", f"altered course {self._deg(best):.0f} deg "
+                                              f"(>= {p.apparent_course_change_deg:g})")
+        elif ratio <= p.apparent_speed_ratio:
+            self._ok("8(b) readily apparent", f"reduced speed to {100 * ratio:.0f} % of its speed")
+        else:
+            short = 1.0 - max(self._deg(max(best, 0.0)) / p.apparent_course_change_deg,
+                              (1.0 - ratio) / (1.0 - p.apparent_speed_ratio))
+            j = int(np.argmax(alt)) if best > 0 else 0
+            self._fail("8(b) readily apparent", "8(b)", 0.2 + 0.3 * min(max(short, 0.0), 1.0), j,
+                       f"action not readily apparent: largest alteration {self._deg(max(best, 0.0)):.0f} deg "
+                       f"(< {p.apparent_course_change_deg:g}), speed down to {100 * ratio:.0f} % "
+                       f"(> {100 * p.apparent_speed_ratio:g} %)")
 
-    def early(self) -> Check:
-        p = self.params
-        off = self._action()
-        if off is None or off > self.k_cpa - self.start:
-            if self._still_in_time():
-                return Check("early", None, "no action yet when the encounter was cut short")
-            return Check("early", False, "no action before the closest approach")
-        k = self.start + off
-        tcpa_nd = self.tcpa[k] / self.T
-        since_nd = (self.t[k] - self.t[self.start]) / self.T
-        if tcpa_nd >= p.early_tcpa_nd:
-            return Check("early", True, f"action at TCPA {tcpa_nd:.1f} L/U >= {p.early_tcpa_nd:g} L/U")
-        if since_nd <= p.reaction_time_nd:
-            return Check("early", True, f"action {since_nd:.1f} L/U after the encounter began "
-                                        f"(<= {p.reaction_time_nd:g} L/U)")
-        return Check("early", False, f"action late: at TCPA {tcpa_nd:.1f} L/U < {p.early_tcpa_nd:g} L/U, "
-                                     f"{since_nd:.1f} L/U after the encounter began")
+    def _no_port_turn(self, rule: str, severity: float, name: str):
+        lim = self._rad(self.params.turn_detect_deg)
+        seg = self.dpsi[:self.j_cpa + 1]
+        bad = [int(j) for j in np.flatnonzero(seg <= -lim) if self._counts(int(j), -1.0)]
+        if bad:
+            j = bad[0]
+            worst = self._deg(-seg[bad].min())
+            self._fail(name, rule, severity, j, f"altered course {worst:.0f} deg to port while the risk persisted "
+                                                f"(from {self._at(j)})")
+        else:
+            self._ok(name, f"largest alteration to port {self._deg(max(-float(seg.min()), 0.0)):.0f} deg while "
+                           f"the risk persisted: none counted")
 
-    def port_to_port(self) -> Check:
+    def _port_to_port(self):
         if not self.passed:
-            return Check("port_to_port", None, "the ships had not passed when the encounter was cut short")
-        side = geometry.ssa(float(self.th_t[self.k_cpa]))
-        bearing = self._deg(geometry.wrap_2pi(float(self.th_t[self.k_cpa])))
+            self._pending("14 port to port", "not passed yet")
+            return
+        side = geometry.ssa(float(self.theta[self.j_cpa]))
+        brg = self._deg(geometry.wrap_2pi(float(self.theta[self.j_cpa])))
         if side < 0.0:
-            return Check("port_to_port", True, f"target on own port side at the closest approach "
-                                               f"(relative bearing {bearing:.0f} deg)")
-        return Check("port_to_port", False, f"passed starboard to starboard (relative bearing {bearing:.0f} deg at "
-                                            f"the closest approach)")
+            self._ok("14 port to port", f"passed port to port (target at {brg:.0f} deg relative at the CPA)")
+        else:
+            self._fail("14 port to port", "14", 0.5, self.j_cpa,
+                       f"passed starboard to starboard (target at {brg:.0f} deg relative at the CPA)")
 
-    def passes_astern(self, record) -> Check:
-        """Own ship's crossing of the target's track line (through the target along its heading), in the target's
-        frame: lateral offset changes sign; astern when the longitudinal offset is negative there."""
-        own, tg = self.own, self.target
-        hi = min(own.pos_end, tg.pos_end)
-        k = np.arange(self.start, hi)
-        d = own.pos[k] - tg.pos[k]
-        lon, lat = geometry.earth_to_body(d[:, 0], d[:, 1], tg.psi[k])  # in the target's frame
+    def _passes_astern(self):
+        """Own ship's crossing of the stand-on ship's track line (through it along its heading): astern when the
+        longitudinal offset in the stand-on ship's frame is negative where the lateral offset changes sign."""
+        b = self.params.bands
+        d = self.own.pos_m[self.k] - self.tg.pos_m[self.k]
+        lon, lat = geometry.earth_to_body(d[:, 0], d[:, 1], self.tg.heading_rad[self.k])
         flips = np.flatnonzero(np.sign(lat[1:]) != np.sign(lat[:-1]))
         if flips.size == 0:
             if self.passed:
-                return Check("passes_astern", True, "never crossed the stand-on ship's track")
-            return Check("passes_astern", None, "had not crossed the stand-on ship's track when the record ended")
+                self._ok("15 does not cross ahead", "never crossed the stand-on ship's track")
+            else:
+                self._pending("15 does not cross ahead", "had not crossed the stand-on ship's track yet")
+            return
         j = int(flips[0])
-        # interpolate the longitudinal offset at the sign change of the lateral one
         a = lat[j] / (lat[j] - lat[j + 1]) if lat[j] != lat[j + 1] else 0.0
-        x = float(lon[j] + a * (lon[j + 1] - lon[j]))
-        when = float(self.t[k[j]])
+        x = float(lon[j] + a * (lon[j + 1] - lon[j])) / self.L
         if x < 0.0:
-            return Check("passes_astern", True, f"crossed the stand-on ship's track {-x / self.L:.1f} L astern of it "
-                                                f"(t = {when:.0f} s)")
-        return Check("passes_astern", False, f"crossed ahead of the stand-on ship, {x / self.L:.1f} L ahead of its "
-                                             f"bow line (t = {when:.0f} s)")
+            self._ok("15 does not cross ahead", f"crossed the stand-on ship's track {-x:.1f} L astern of it")
+        else:
+            sev = 0.4 + 0.4 * min(max(1.0 - x / b.preferred_L, 0.0), 1.0)
+            self._fail("15 does not cross ahead", "15", sev, j,
+                       f"crossed ahead of the stand-on ship, {x:.1f} L ahead of it (t = {self.t[j]:.0f} s)")
 
-    def holds_course(self) -> Check:
-        p = self.params
-        seg = self._before_pass()
-        turned = np.abs(self.dpsi[seg]) >= units.deg_to_rad(p.turn_detect_deg)
-        speed_changed = np.abs(self.speed[seg] / self.speed0 - 1.0) >= p.hold_speed_change
-        hit = [int(o) for o in np.flatnonzero(turned | speed_changed)
-               if (self._counts(int(o), 1.0 if self.dpsi[o] >= 0.0 else -1.0) if turned[o]
-                   else self._risk_at(int(o)))]
-        if not hit:
-            return Check("holds_course", True, f"held course (within {p.turn_detect_deg:g} deg) and speed "
-                                               f"(within {100 * p.hold_speed_change:g} %) while the risk persisted")
-        off = int(hit[0])
-        k = self.start + off
-        tcpa_nd = self.tcpa[k] / self.T
-        what = (f"altered course {self._deg(abs(self.dpsi[off])):.0f} deg" if turned[off]
-                else f"changed speed {100 * abs(self.speed[off] / self.speed0 - 1):.0f} %")
-        tg = self.target
-        tw = slice(self.start, min(k + 1, tg.vel_end))
-        t_turn = np.abs(geometry.ssa(tg.psi[tw] - tg.psi[self.start]))
-        t_speed = np.hypot(tg.vel[tw, 0], tg.vel[tw, 1])
-        t_speed0 = max(float(t_speed[0]), 1e-9)
-        target_acted = (self._deg(t_turn.max()) >= p.turn_detect_deg
-                        or float(t_speed.min()) <= (1.0 - p.apparent_speed_change) * t_speed0)
-        late = tcpa_nd <= p.early_tcpa_nd
-        if late and not target_acted:
-            return Check("holds_course", True, f"{what} at TCPA {tcpa_nd:.1f} L/U after the give-way ship failed "
-                                               f"to act (Rule 17(a)(ii))")
-        if late and self.dcpa[k] / self.L < p.stand_on_free_dcpa_L:
-            return Check("holds_course", True, f"{what} at TCPA {tcpa_nd:.1f} L/U with DCPA "
-                                               f"{self.dcpa[k] / self.L:.1f} L: the give-way ship alone could no "
-                                               f"longer avoid collision (Rule 17(b))")
-        why = "the give-way ship had acted" if target_acted else "the give-way ship was still expected to act"
-        return Check("holds_course", False, f"{what} at TCPA {tcpa_nd:.1f} L/U while {why}")
+    # stand-on: 17 ------------------------------------------------------------------------------------------------
+    def _give_way_failing(self, j: int) -> bool:
+        """Rule 17(a)(ii): at offset ``j`` it is apparent that the give-way ship is not taking appropriate action:
+        its early stage has passed, and it has not acted or its action leaves a predicted clearance below the
+        minimum acceptable."""
+        if self._in_time(j):
+            return False
+        acted = self._action(self.t_dpsi[:j + 1], self.t_speed[:j + 1]) is not None
+        return (not acted) or bool(self.pred_L[j] < self.params.bands.minimum_L)
 
-    def keeps_clear(self) -> Check:
-        p = self.params
-        seg = slice(self.start, self.last + 1)
-        closest = float(self.rng[seg].min()) / self.L
-        if closest >= p.overtaking_range_L:
-            if not self.passed:
-                return Check("keeps_clear", None, f"closest range {closest:.1f} L so far; the overtaking had not "
-                                                  f"finished when the record ended")
-            return Check("keeps_clear", True, f"kept clear: closest range {closest:.1f} L >= "
-                                              f"{p.overtaking_range_L:g} L")
-        return Check("keeps_clear", False, f"came within {closest:.1f} L < {p.overtaking_range_L:g} L of the "
-                                           f"ship being overtaken")
+    def stand_on(self):
+        p, b = self.params, self.params.bands
+        before = slice(0, self.j_cpa + 1)
+        turned = np.abs(self.dpsi[before]) >= self._rad(p.turn_detect_deg)
+        dv = np.abs(self.speed[before] / self.speed0 - 1.0)
+        sped = dv >= p.hold_speed_change
+        counted = [int(j) for j in np.flatnonzero(turned | sped)
+                   if (self._counts(int(j), 1.0 if self.dpsi[j] >= 0.0 else -1.0) if turned[j] else self._risk(int(j)))]
+        first = counted[0] if counted else None
+        if first is None:
+            if self.passed or self._late_reached():
+                self._ok("17(a)(i) keeps course and speed", f"held course (within {p.turn_detect_deg:g} deg) and "
+                                                            f"speed (within {100 * p.hold_speed_change:g} %)")
+            else:
+                self._pending("17(a)(i) keeps course and speed", "held so far; not passed yet")
+        elif self._give_way_failing(first):
+            self._ok("17(a)(i) keeps course and speed", f"held until the give-way ship was apparently not taking "
+                                                        f"appropriate action; acted at {self._at(first)} "
+                                                        f"(Rule 17(a)(ii))")
+            self._own_action_not_closer(first)
+        else:
+            early = [j for j in counted if not self._give_way_failing(j)]
+            dev = max(max(self._deg(abs(self.dpsi[j])) / p.apparent_course_change_deg, dv[j] / (1 - p.apparent_speed_ratio))
+                      for j in early)
+            what = (f"altered course {self._deg(abs(self.dpsi[first])):.0f} deg" if turned[first]
+                    else f"changed speed {100 * dv[first]:.0f} %")
+            self._fail("17(a)(i) keeps course and speed", "17(a)(i)", 0.2 + 0.4 * min(dev, 1.0), first,
+                       f"{what} at {self._at(first)} while the give-way ship was still expected to act")
+        if counted:
+            self._no_port_turn_for_port_vessel()
+        self._must_act()
+
+    def _own_action_not_closer(self, j: int):
+        """Rule 17(a)(ii): the stand-on ship's own manoeuvre must not make the passing closer."""
+        b = self.params.bands
+        horizon = self.t[j] + self.params.reaction_time_nd * self.T
+        k = int(np.searchsorted(self.t, horizon))
+        k = min(k, self.j_cpa)
+        if k <= j:
+            self._ok("17(a)(ii) action does not close the passing", "acted at the closest approach")
+            return
+        if self.pred_L[k] < b.minimum_L and self.pred_L[k] < self.pred_L[j] and self.tcpa[k] > 0.0:
+            self._fail("17(a)(ii) action does not close the passing", "17(a)(ii)", 0.5, k,
+                       f"its manoeuvre reduced the predicted clearance from {self.pred_L[j]:.1f} L to "
+                       f"{self.pred_L[k]:.1f} L")
+        else:
+            self._ok("17(a)(ii) action does not close the passing",
+                     f"predicted clearance {self.pred_L[j]:.1f} L -> {self.pred_L[k]:.1f} L")
+
+    def _no_port_turn_for_port_vessel(self):
+        """Rule 17(c): no alteration to port for a vessel on own port side."""
+        lim = self._rad(self.params.turn_detect_deg)
+        seg = self.dpsi[:self.j_cpa + 1]
+        on_port = geometry.ssa(self.theta[:self.j_cpa + 1]) < 0.0
+        bad = [int(j) for j in np.flatnonzero((seg <= -lim) & on_port) if self._counts(int(j), -1.0)]
+        if bad:
+            j = bad[0]
+            self._fail("17(c) no port turn for a vessel to port", "17(c)", 0.6, j,
+                       f"altered course {self._deg(-seg[bad].min()):.0f} deg to port for a vessel on own port side "
+                       f"(from {self._at(j)})")
+        else:
+            self._ok("17(c) no port turn for a vessel to port", "no alteration to port for a vessel on the port side")
+
+    def _must_act(self):
+        """Rule 17(b): from the moment the give-way ship alone can no longer avoid collision, the stand-on ship
+        must act; holding course and speed from there into a near miss or a collision is a violation."""
+        p, b = self.params, self.params.bands
+        end = self.j_cpa + 1
+        hit = np.flatnonzero((self.tcpa[:end] > 0.0) & (self.tcpa[:end] <= p.must_act_tcpa_nd * self.T)
+                             & (self.pred_L[:end] < b.near_miss_L))
+        if hit.size == 0:
+            if self.passed or self._late_reached():
+                self._ok("17(b) acts when collision cannot be avoided by the give-way ship alone",
+                         "no such moment arose")
+            else:
+                self._pending("17(b) acts when collision cannot be avoided by the give-way ship alone",
+                              "not passed yet")
+            return
+        j = int(hit[0])
+        acted = self._action(self.dpsi[:end], self.speed[:end], j) is not None
+        if acted:
+            self._ok("17(b) acts when collision cannot be avoided by the give-way ship alone",
+                     f"acted after {self._at(j)}")
+        elif self.band in ("near-miss", "collision"):
+            sev = 1.0 if self.band == "collision" else 0.9
+            self._fail("17(b) acts when collision cannot be avoided by the give-way ship alone", "17(b)", sev, j,
+                       f"held course and speed into a {self.band} from {self._at(j)} (predicted clearance "
+                       f"{self.pred_L[j]:.2f} L)")
+        else:
+            self._ok("17(b) acts when collision cannot be avoided by the give-way ship alone",
+                     f"held on from {self._at(j)}, and the give-way ship's late action cleared it")

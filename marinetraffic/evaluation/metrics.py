@@ -52,9 +52,10 @@ from ..gnc import route
 from ..gnc.risk import cpa_relative
 from ..sim import vessels
 from .clearance import clearances
-from .compliance import (COMPLIANCE_VERSION, DEFAULT_COMPLIANCE, VERDICT_UNDECIDED, VERDICT_VIOLATION,
-                         ComplianceParams, encounters, tracks)
+from .compliance import (COMPLIANCE_VERSION, DEFAULT_COMPLIANCE, VERDICT_NOT_JUDGED, VERDICT_VIOLATION,
+                         ComplianceParams, encounters)
 from .record import EpisodeRecord
+from .tracks import record_tracks as tracks
 from .score import DEFAULT_SCORE, SCORE_VERSION, ScoreParams, episode_score
 
 METRICS_VERSION = "1"
@@ -406,7 +407,7 @@ def _colreg_stats(rows: list[dict]) -> dict:
             s = by.setdefault(e["situation"], {"encounters": 0, "judged": 0, "violations": 0})
             for d in (s, total):
                 d["encounters"] += 1
-                if e["verdict"] != VERDICT_UNDECIDED:
+                if e["verdict"] != VERDICT_NOT_JUDGED:
                     d["judged"] += 1
                 if e["verdict"] == VERDICT_VIOLATION:
                     d["violations"] += 1

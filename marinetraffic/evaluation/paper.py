@@ -40,7 +40,7 @@ from typing import Callable, Iterable, Sequence
 from .. import __version__, provenance
 from ..files import atomic_write_bytes
 from .clearance import Clearance, min_clearance  # noqa: F401  (part of this module's API since it measured here)
-from .compliance import tracks
+from .tracks import record_tracks as tracks
 from .record import EpisodeRecord, run_episode
 
 RESULTS_FORMAT = "marinetraffic-reproduce-paper"
@@ -143,7 +143,7 @@ def end_sample(record: EpisodeRecord, agent: str) -> int:
 
 def last_sample(record: EpisodeRecord, i: int) -> int:
     """The last sample in which vessel ``i`` is in the water: an agent's :func:`end_sample`; another ship's last
-    sample with its pose (it is counted in the sample of the step that retired it, :class:`.compliance.Track`)."""
+    sample with its pose (it is counted in the sample of the step that retired it, :class:`.tracks.RecordTrack`)."""
     name = record.names[i]
     if name in record.agents:
         return end_sample(record, name)

@@ -12,7 +12,7 @@ choice is re-made every decision step.  The hazard follows the paper's structure
   weight w(t) = min(1, (t_w / t)^q) that lets near collisions count more than far ones (the paper uses 1/t^q).
 * C_i = k_coll (|v_own - v_i| / U_own)^2: collision cost grows with the relative speed (the paper's C = K |dv|^2).
 * M_i in {0, 1}: COLREG violation of the behaviour against target i.  Own ship's role is classified at plan time
-  with the package's one classifier, :func:`marinetraffic.gnc.colregs.situation_codes` (the two-angle scheme of
+  with the legacy version-1 sector test, :func:`marinetraffic.gnc.colregs.planner_sector_codes` (the two-angle scheme of
   Woerner 2016; precedence overtaking, head-on, crossing), under the planner's own risk gate and sector rule
   (:attr:`SbMpcParams.sectors`), from the *nominal* course psi_d rather than the present heading, so that the role
   does not flip once own ship has started to manoeuvre.  Violations: head-on (Rule 14) -- an offset to port, or
@@ -74,7 +74,7 @@ ROLE_OVERTAKING = 4  # own ship overtakes: gives way, either side
 ROLE_OVERTAKEN = 5  # own ship is being overtaken: stands on
 ROLE_STAND_ON_ACTING = 6  # crossing stand-on, the give-way ship has not acted in time: Rule 17(a)(ii)/(b)
 ROLE_OVERTAKEN_ACTING = 7  # being overtaken, the overtaking ship has not acted in time
-# Own ship's role from the classifier's situation code (index colregs.SITUATIONS): the one place where the two meet.
+# Own ship's role from the legacy sector code (index colregs.SECTOR_SITUATIONS): the one place where the two meet.
 ROLE_OF_SITUATION = np.array([ROLE_NONE, ROLE_OVERTAKING, ROLE_OVERTAKEN, ROLE_HEAD_ON, ROLE_GIVE_WAY, ROLE_STAND_ON],
                              dtype=np.int64)
 ROLE_NAMES = {ROLE_NONE: "none", ROLE_HEAD_ON: "head-on", ROLE_GIVE_WAY: "crossing give-way",
@@ -232,7 +232,7 @@ def classify(own_pos_m, own_course_rad, tgt_pos_m, tgt_vel_mps, params: SbMpcPar
     rule = params.sectors
     theta_t, theta_o = colregs.encounter_bearings(own_pos_m, own_course_rad, tgt_pos_m,
                                                   geometry.bearing(tv[..., 0], tv[..., 1]), rule.wrap_tolerance_rad)
-    return ROLE_OF_SITUATION[colregs.situation_codes(theta_t, theta_o, rule, risky)]
+    return ROLE_OF_SITUATION[colregs.planner_sector_codes(theta_t, theta_o, rule, risky)]
 
 
 class SbMpc:

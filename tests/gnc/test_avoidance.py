@@ -285,8 +285,8 @@ def _clear_of_edges(own_pos, course, tgt_pos, tgt_vel, params, margin=1e-12):
     return np.all(np.abs(np.stack([theta_t, theta_o])[..., None] - edges) > margin, axis=(0, -1))
 
 
-def test_roles_are_the_colregs_situations_in_one_map():
-    assert [int(ROLE_OF_SITUATION[s.code]) for s in colregs.SITUATIONS] == [
+def test_roles_are_the_legacy_sector_codes_in_one_map():
+    assert [int(ROLE_OF_SITUATION[k]) for k in range(len(colregs.SECTOR_SITUATIONS))] == [
         ROLE_NONE, ROLE_OVERTAKING, ROLE_OVERTAKEN, ROLE_HEAD_ON, ROLE_GIVE_WAY, ROLE_STAND_ON]
     rule = SbMpcParams(head_on_half_width_deg=7.0, crossing_limit_deg=100.0).sectors
     assert rule == replace(colregs.SBMPC_SECTORS, head_on_half_width_deg=7.0, stern_sector_edge_deg=100.0)
@@ -295,17 +295,18 @@ def test_roles_are_the_colregs_situations_in_one_map():
         SbMpcParams(crossing_limit_deg=80.0)
 
 
-def test_planner_rule_differs_from_the_judges_where_it_always_did():
-    # Target exactly dead ahead on a crossing course: the judge's closed edges give a starboard crossing, the
-    # planner's strict ones nothing.
+def test_planner_rule_differs_from_the_closed_edge_rule_where_it_always_did():
+    # Target exactly dead ahead on a crossing course: the closed-edge sector rule (version 1's judge) gives a
+    # starboard crossing, the planner's strict edges nothing.
     ahead = (np.zeros(2), 0.0, np.array([10 * L, 0.0]), np.array([0.0, -U]))
     assert int(classify(*ahead, SbMpcParams(), True)) == ROLE_NONE
     theta_t, theta_o = colregs.encounter_bearings(ahead[0], 0.0, ahead[2], -math.pi / 2)
-    assert int(colregs.situation_codes(theta_t, theta_o, colregs.DEFAULT_PARAMS.sectors)) == colregs.CR_GW
-    # The open region (target abaft the beam, own ship on the target's beam): the judge's complement, no role here.
+    closed = colregs.SectorRule()
+    assert int(colregs.planner_sector_codes(theta_t, theta_o, closed)) == colregs.SECTOR_GIVE_WAY
+    # The open region (target abaft the beam, own ship on the target's beam): the complement, no role here.
     theta_t, theta_o = math.radians(150.0), math.radians(90.0)
-    assert int(colregs.situation_codes(theta_t, theta_o, colregs.DEFAULT_PARAMS.sectors)) == colregs.CR_SO
-    assert int(colregs.situation_codes(theta_t, theta_o, SbMpcParams().sectors)) == colregs.NONE
+    assert int(colregs.planner_sector_codes(theta_t, theta_o, closed)) == colregs.SECTOR_STAND_ON
+    assert int(colregs.planner_sector_codes(theta_t, theta_o, SbMpcParams().sectors)) == colregs.SECTOR_NONE
 
 
 finite = dict(allow_nan=False, allow_infinity=False)

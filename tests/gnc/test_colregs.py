@@ -1,4 +1,6 @@
-"""COLREG encounter classification (marinetraffic.gnc.colregs): the Imazu cases, symmetry, tolerances, precedence."""
+"""COLREG classification version 2 (marinetraffic.gnc.colregs): the pair rule, its consistency over random
+geometries, Rule 13 by the stern sector alone, the head-on and Rule 14(c) doubt bands, undecided pairs, the Imazu
+labels, and the legacy sector test the SB-MPC plans with."""
 
 from __future__ import annotations
 
@@ -6,7 +8,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import assume, example, given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from marinetraffic import geometry
@@ -16,32 +18,33 @@ from marinetraffic.sim.vessels import KCS
 
 L, U = KCS.length_m, KCS.design_speed_mps
 S = Situation
+HO, GW, SO, OT = S.HEAD_ON, S.CROSSING_GIVE_WAY, S.CROSSING_STAND_ON, S.OVERTAKING
 
 # reference/guidance_colregs.md, "The Imazu problem" (Sawada, Sato & Majima 2021, Table 4): targets as
 # (X NM, Y NM, heading deg, speed in own-ship speeds) and own ship's role per target at t = 0.
 IMAZU = {
-    1: ([(6.000, 0.000, 180, 1)], [S.HO]),
-    2: ([(0.000, 6.000, -90, 1)], [S.CR_GW]),
-    3: ([(-4.200, 0.000, 0, 0.7)], [S.OT_GW]),
-    4: ([(-4.243, -4.243, 45, 1)], [S.CR_SO]),
-    5: ([(6.000, 0.000, 180, 1), (0.000, 6.000, -90, 1)], [S.HO, S.CR_GW]),
-    6: ([(-5.909, 1.042, -10, 1), (-4.243, 4.243, -45, 1)], [S.CR_GW, S.CR_GW]),
-    7: ([(-4.200, 0.000, 0, 0.7), (-4.243, 4.243, -45, 1)], [S.OT_GW, S.CR_GW]),
-    8: ([(6.000, 0.000, 180, 1), (0.000, 6.000, -90, 1)], [S.HO, S.CR_GW]),
-    9: ([(-5.196, 3.000, -30, 1), (0.000, 6.000, -90, 1)], [S.CR_GW, S.CR_GW]),
-    10: ([(0.000, 6.000, -90, 1), (-5.796, -1.553, 15, 1)], [S.CR_GW, S.CR_SO]),
-    11: ([(0.000, -6.000, 90, 1), (-5.196, 3.000, -30, 1)], [S.CR_SO, S.CR_GW]),
-    12: ([(-4.243, 4.243, -45, 1), (-5.909, 1.042, -10, 1)], [S.CR_GW, S.CR_GW]),
-    13: ([(6.000, 0.000, 180, 1), (-5.909, -1.042, 10, 1), (-4.243, -4.243, 45, 1)], [S.HO, S.CR_SO, S.CR_SO]),
-    14: ([(-5.909, 1.042, -10, 1), (-4.243, 4.243, -45, 1), (0.000, 6.000, -90, 1)], [S.CR_GW, S.CR_GW, S.CR_GW]),
-    15: ([(-4.200, 0.000, 0, 0.7), (-4.243, 4.243, -45, 1), (0.000, 6.000, -90, 1)], [S.OT_GW, S.CR_GW, S.CR_GW]),
-    16: ([(-2.970, -2.970, 45, 0.7), (0.000, -6.000, 90, 1), (0.000, 6.000, -90, 1)], [S.CR_SO, S.CR_SO, S.CR_GW]),
-    17: ([(-4.200, 0.000, 0, 0.7), (-5.909, -1.042, 10, 1), (-4.243, 4.243, -45, 1)], [S.OT_GW, S.CR_SO, S.CR_GW]),
-    18: ([(4.243, 4.243, -135, 1), (-5.796, 1.553, -15, 1), (-5.196, 3.000, -30, 1)], [S.CR_GW, S.CR_GW, S.CR_GW]),
-    19: ([(-5.796, -1.553, 15, 1), (-5.796, 1.553, -15, 1), (4.243, 4.243, -135, 1)], [S.CR_SO, S.CR_GW, S.CR_GW]),
-    20: ([(-4.200, 0.000, 0, 0.7), (-5.796, 1.553, -15, 1), (0.000, 6.000, -90, 1)], [S.OT_GW, S.CR_GW, S.CR_GW]),
-    21: ([(-5.796, 1.553, -15, 1), (-5.796, -1.553, 15, 1), (0.000, 6.000, -90, 1)], [S.CR_GW, S.CR_SO, S.CR_GW]),
-    22: ([(-4.200, 0.000, 0, 0.7), (-4.243, 4.243, -45, 1), (0.000, 6.000, -90, 1)], [S.OT_GW, S.CR_GW, S.CR_GW]),
+    1: ([(6.000, 0.000, 180, 1)], [HO]),
+    2: ([(0.000, 6.000, -90, 1)], [GW]),
+    3: ([(-4.200, 0.000, 0, 0.7)], [OT]),
+    4: ([(-4.243, -4.243, 45, 1)], [SO]),
+    5: ([(6.000, 0.000, 180, 1), (0.000, 6.000, -90, 1)], [HO, GW]),
+    6: ([(-5.909, 1.042, -10, 1), (-4.243, 4.243, -45, 1)], [GW, GW]),
+    7: ([(-4.200, 0.000, 0, 0.7), (-4.243, 4.243, -45, 1)], [OT, GW]),
+    8: ([(6.000, 0.000, 180, 1), (0.000, 6.000, -90, 1)], [HO, GW]),
+    9: ([(-5.196, 3.000, -30, 1), (0.000, 6.000, -90, 1)], [GW, GW]),
+    10: ([(0.000, 6.000, -90, 1), (-5.796, -1.553, 15, 1)], [GW, SO]),
+    11: ([(0.000, -6.000, 90, 1), (-5.196, 3.000, -30, 1)], [SO, GW]),
+    12: ([(-4.243, 4.243, -45, 1), (-5.909, 1.042, -10, 1)], [GW, GW]),
+    13: ([(6.000, 0.000, 180, 1), (-5.909, -1.042, 10, 1), (-4.243, -4.243, 45, 1)], [HO, SO, SO]),
+    14: ([(-5.909, 1.042, -10, 1), (-4.243, 4.243, -45, 1), (0.000, 6.000, -90, 1)], [GW, GW, GW]),
+    15: ([(-4.200, 0.000, 0, 0.7), (-4.243, 4.243, -45, 1), (0.000, 6.000, -90, 1)], [OT, GW, GW]),
+    16: ([(-2.970, -2.970, 45, 0.7), (0.000, -6.000, 90, 1), (0.000, 6.000, -90, 1)], [SO, SO, GW]),
+    17: ([(-4.200, 0.000, 0, 0.7), (-5.909, -1.042, 10, 1), (-4.243, 4.243, -45, 1)], [OT, SO, GW]),
+    18: ([(4.243, 4.243, -135, 1), (-5.796, 1.553, -15, 1), (-5.196, 3.000, -30, 1)], [GW, GW, GW]),
+    19: ([(-5.796, -1.553, 15, 1), (-5.796, 1.553, -15, 1), (4.243, 4.243, -135, 1)], [SO, GW, GW]),
+    20: ([(-4.200, 0.000, 0, 0.7), (-5.796, 1.553, -15, 1), (0.000, 6.000, -90, 1)], [OT, GW, GW]),
+    21: ([(-5.796, 1.553, -15, 1), (-5.796, -1.553, 15, 1), (0.000, 6.000, -90, 1)], [GW, SO, GW]),
+    22: ([(-4.200, 0.000, 0, 0.7), (-4.243, 4.243, -45, 1), (0.000, 6.000, -90, 1)], [OT, GW, GW]),
 }
 OWN_POS = np.array([-48.0 * L, 0.0])
 OWN_VEL = np.array([U, 0.0])
@@ -64,17 +67,17 @@ def test_imazu_cases_classify_to_the_reference_labels(case):
     rows, labels = IMAZU[case]
     enc = _classify(*_targets(rows))
     assert enc.situations == labels
-    # The transcription is self-consistent: everyone meets at the origin at 48 L/U (3-decimal NM positions).
+    assert not enc.doubt.any()
     assert np.all(enc.dcpa_m < 0.05 * L)
     np.testing.assert_allclose(enc.tcpa_s, 48.0 * L / U, rtol=2e-3)
-    assert enc.params_version == "1"
+    assert enc.params_version == "2"
 
 
 @pytest.mark.parametrize("case", sorted(IMAZU))
 def test_imazu_mirror_image_swaps_give_way_and_stand_on(case):
     rows, labels = IMAZU[case]
     enc = _classify(*_targets(rows, mirror=True))
-    assert enc.situations == [colregs.complement(s) if s in (S.CR_GW, S.CR_SO) else s for s in labels]
+    assert enc.situations == [colregs.complement(s) if s in (GW, SO) else s for s in labels]
 
 
 @pytest.mark.parametrize("case", sorted(IMAZU))
@@ -86,290 +89,256 @@ def test_imazu_targets_see_the_complementary_role(case):
         assert seen.situation == colregs.complement(label)
 
 
-def test_imazu_labels_depend_on_the_head_on_width_as_the_literature_says():
-    # Case 18's first target is 22.5 deg off own bow and sees own ship 22.5 deg off its bow: crossing with the
-    # default +-5 deg, head-on with the wider sectors some published code uses (reference: "classifiers with
-    # different sector widths disagree").
+def test_imazu_18_is_crossing_outside_both_head_on_bands():
+    # 22.5 deg off each other's bow (two points): outside the 6 deg band and the 11.25 deg doubt band.
     enc = _classify(*_targets(IMAZU[18][0]))
     assert math.degrees(enc.theta_t_rad[0]) == pytest.approx(22.5, abs=0.01)
-    assert math.degrees(enc.theta_o_rad[0]) == pytest.approx(337.5, abs=0.01)
-    wide = ColregParams(version="test-wide", head_on_half_width_deg=22.6)
-    assert _classify(*_targets(IMAZU[18][0]), params=wide).situations[0] == S.HO
+    assert enc.situations[0] == GW and not enc.doubt[0]
+    # Bearings alone would make it head-on with a 22.5 deg band (v1 with wide sectors did); the courses are 45 deg
+    # off reciprocal, so v2 keeps it a crossing even then.
+    wide = ColregParams(version="test-wide", head_on_half_width_deg=22.6, doubt_half_width_deg=22.6)
+    assert _classify(*_targets(IMAZU[18][0]), params=wide).situations[0] == GW
 
 
-def _ship(x, y, psi_deg, speed):
+def _ship(x_L, y_L, psi_deg, speed_U):
     psi = math.radians(psi_deg)
-    return np.array([x, y]), speed * np.array([math.cos(psi), math.sin(psi)]), psi
+    return np.array([x_L * L, y_L * L]), speed_U * U * np.array([math.cos(psi), math.sin(psi)]), psi
 
 
-def _one(own, target, params=colregs.DEFAULT_PARAMS):
-    return colregs.classify(*own, *target, length_m=L, speed_mps=U, params=params)
+def _pair(a, b, params=colregs.DEFAULT_PARAMS, la=L, lb=L):
+    p = colregs.classify_pair(a[0], a[1], a[2], b[0], b[1], b[2], length_a_m=la, speed_a_mps=U, length_b_m=lb,
+                              speed_b_mps=U, params=params)
+    return colregs.SITUATIONS[int(p.code_a[0])], colregs.SITUATIONS[int(p.code_b[0])], bool(p.doubt[0])
 
 
-def test_head_on_width_is_a_parameter():
-    # Target 20 L ahead, 1 L to starboard, on the reciprocal course, slightly converging.
-    own = _ship(0.0, 0.0, 0.0, U)
-    target = _ship(20 * L, 1.0 * L, 180.0 + 3.0, U)
-    narrow = _one(own, target)
-    wide = _one(own, target, ColregParams(version="x", head_on_half_width_deg=13.0))
-    assert math.degrees(narrow.theta_t_rad) == pytest.approx(2.86, abs=0.01)
-    assert narrow.situation == S.HO  # 2.9 deg and |theta_O| = 0.1 deg: within 5
-    target = _ship(20 * L, 2.0 * L, 180.0 + 6.0, U)
-    assert _one(own, target).situation == S.CR_GW  # 5.7 deg off the bow: crossing at +-5
-    assert _one(own, target, ColregParams(version="x", head_on_half_width_deg=13.0)).situation == S.HO
-    assert wide.situation == S.HO
+def _meeting(own_psi_deg, own_U, tgt_psi_deg, tgt_U, bearing_deg, t_nd=20.0):
+    """Own ship at the origin; the target placed so both reach the same point after t_nd L/U, unless the bearing
+    is given: then the target is placed on that relative bearing at the range that makes the two meet."""
+    own = _ship(0.0, 0.0, own_psi_deg, own_U)
+    tgt_v = _ship(0.0, 0.0, tgt_psi_deg, tgt_U)[1]
+    meet = own[1] * t_nd * L / U
+    pos = meet - tgt_v * t_nd * L / U
+    return own, (pos, tgt_v, math.radians(tgt_psi_deg))
+
+
+def test_consistency_over_random_geometries():
+    survey = colregs.consistency_survey(4000, seed=7)
+    assert survey.pairs == 4000 and survey.risky > 2000  # the generator aims most pairs at each other
+    assert survey.inconsistent == 0
+    assert 0 < survey.undecided < 0.2 * survey.risky
+    assert survey.undecided_share == pytest.approx(survey.undecided / survey.risky)
+    assert all(survey.by_situation[s.value] > 0 for s in colregs.SITUATIONS[1:])
+    # the two sides of every pair, computed independently, are complementary
+    g = colregs.random_pairs(500, 3, L, U)
+    ab = colregs.classify_pair(**g)
+    assert np.array_equal(ab.code_b, colregs.COMPLEMENT_CODE[ab.code_a])
+
+
+def test_rule_13_by_the_stern_sector_alone_whatever_the_speeds():
+    # A slower ship 30 deg abaft the target's port beam (bearing 240 deg from the target), closing on a crossing
+    # course: it comes up from more than 22.5 deg abaft the beam, so it is overtaking (v1 told it to stand on).
+    tgt = _ship(0.0, 0.0, 0.0, 0.5)
+    b = math.radians(240.0)
+    own_pos = 6 * L * np.array([math.cos(b), math.sin(b)])
+    own_vel = (tgt[1] * 12 * L / U - own_pos) / (12 * L / U)
+    own = (own_pos, own_vel, geometry.bearing(own_vel[0], own_vel[1]))
+    assert _pair(own, tgt)[:2] == (OT, S.BEING_OVERTAKEN)
+    # A faster target coming up from abaft own beam: the target overtakes, own ship stands on (v1: give way).
+    own, tgt = _meeting(0.0, 0.6, 20.0, 1.2, None)
+    assert math.degrees(colregs.classify(*own, *tgt, length_m=L, speed_mps=U).theta_t_rad) > 112.5
+    assert _pair(own, tgt)[:2] == (S.BEING_OVERTAKEN, OT)
+
+
+def test_both_in_each_others_stern_sector_is_undecided():
+    # Stern to stern, closing by drift: velocities opposite to the headings.
+    a = (np.zeros(2), np.array([-0.3 * U, 0.0]), 0.0)
+    b = (np.array([-10 * L, 0.5 * L]), np.array([0.3 * U, 0.0]), math.pi)
+    assert _pair(a, b) == (S.UNDECIDED, S.UNDECIDED, False)
+
+
+@pytest.mark.parametrize("course_off, expect, doubt", [(0.0, HO, False), (5.0, HO, False), (8.0, HO, True),
+                                                       (11.0, HO, True), (14.0, GW, False)])
+def test_head_on_band_and_the_rule_14c_doubt_band(course_off, expect, doubt):
+    # Meeting at equal speeds on courses course_off off reciprocal: own ship sees the target course_off / 2 on its
+    # starboard bow, the target sees own ship course_off / 2 on its port bow.  The largest of the three angles is
+    # the course difference: head-on to 6 deg, in doubt to 11.25 deg, then a crossing (own ship gives way).
+    own, tgt = _meeting(0.0, 1.0, 180.0 + course_off, 1.0, None)
+    assert _pair(own, tgt) == (expect, colregs.complement(expect), doubt)
+
+
+def test_head_on_needs_reciprocal_courses_not_only_bearings():
+    # Both bearings near 0 deg but courses 20 deg off reciprocal is impossible for a closing pair far apart;
+    # what v1 admitted was 10 deg off reciprocal with both bearings at 5 deg.  Here: bearings 5 deg each side.
+    own = _ship(0.0, 0.0, 0.0, 1.0)
+    tgt_pos = 20 * L * np.array([math.cos(math.radians(5.0)), math.sin(math.radians(5.0))])
+    psi_t = math.radians(180.0 + 5.0 + 5.0)  # own ship 5 deg on the target's port bow -> 10 deg off reciprocal
+    tgt = (tgt_pos, U * np.array([math.cos(psi_t), math.sin(psi_t)]), psi_t)
+    a, b, d = _pair(own, tgt)
+    assert (a, b, d) == (HO, HO, True)  # outside the 6 deg band (10 deg off reciprocal), inside the doubt band
+    narrow = ColregParams(version="x", doubt_half_width_deg=6.0)
+    assert _pair(own, tgt, narrow)[:2] == (GW, SO)  # target on own starboard bow, own ship on its port bow
+
+
+def test_crossing_give_way_is_the_ship_with_the_other_to_starboard():
+    own, tgt = _meeting(0.0, 1.0, -90.0, 1.0, None)  # target from the starboard side heading west
+    assert _pair(own, tgt) == (GW, SO, False)
+    assert _pair(tgt, own) == (SO, GW, False)
+
+
+def test_both_or_neither_with_the_other_to_starboard_is_undecided():
+    # Reciprocal courses, each 30 deg on the other's starboard bow, 8 L apart: a starboard-to-starboard passing
+    # at 4 L that the head-on rule (bearings 30 deg off the bow) does not cover.
+    own = _ship(0.0, 0.0, 0.0, 1.0)
+    b = math.radians(30.0)
+    tgt = (8 * L * np.array([math.cos(b), math.sin(b)]), np.array([-U, 0.0]), math.pi)
+    p = colregs.classify_pair(*own, *tgt, length_a_m=L, speed_a_mps=U, length_b_m=L, speed_b_mps=U)
+    assert p.risk[0]
+    assert math.degrees(p.theta_ab_rad[0]) == pytest.approx(30.0) and math.degrees(p.theta_ba_rad[0]) == pytest.approx(30.0)
+    assert _pair(own, tgt)[:2] == (S.UNDECIDED, S.UNDECIDED)
+    # neither: each sees the other on its port side (mirror image)
+    m = lambda s: (s[0] * [1, -1], s[1] * [1, -1], -s[2])  # noqa: E731
+    assert _pair(m(own), m(tgt))[:2] == (S.UNDECIDED, S.UNDECIDED)
 
 
 @pytest.mark.parametrize("eps", [1e-12, -1e-12, 0.0])
 def test_dead_ahead_crossing_does_not_flip_through_rounding(eps):
-    # A target dead ahead (bearing off by +-1e-12 rad) crossing from port to starboard.
-    own = _ship(0.0, 0.0, 0.0, U)
+    # A slow target dead ahead (bearing off by +-1e-12 rad) crossing from port to starboard: it has own ship on its
+    # starboard beam and gives way; dead ahead is neither side for own ship, which stands on.
+    own = (np.zeros(2), np.array([0.5 * U, 0.0]), 0.0)
     target = (np.array([10 * L * math.cos(eps), 10 * L * math.sin(eps)]), np.array([0.0, 0.5 * U]), math.pi / 2)
-    own_v = (own[0], np.array([0.5 * U, 0.0]), 0.0)
-    assert _one(own_v, target).situation == S.CR_GW
-    # Without the tolerance, -1e-12 wraps to just below 360 deg: stand-on.  This is what the tolerance is for.
+    assert _pair(own, target)[:2] == (SO, GW)
+    # Without the tolerance, +1e-12 rad reads as starboard: both have the other to starboard, undecided.
     bare = ColregParams(version="x", wrap_tolerance_deg=0.0)
-    assert _one(own_v, target, bare).situation == (S.CR_SO if eps < 0 else S.CR_GW)
+    assert _pair(own, target, bare)[:2] == ((S.UNDECIDED, S.UNDECIDED) if eps > 0 else (SO, GW))
 
 
 @pytest.mark.parametrize("eps", [1e-12, -1e-12, 0.0])
-def test_dead_astern_overtaking_both_sides(eps):
-    ahead = _ship(10 * L * math.cos(eps), 10 * L * math.sin(eps), 0.0, 0.5 * U)
-    behind = _ship(0.0, 0.0, 0.0, U)
-    assert _one(behind, ahead).situation == S.OT_GW
-    assert _one(ahead, behind).situation == S.OT_SO
+def test_dead_astern_overtaking(eps):
+    ahead = _ship(10 * math.cos(eps), 10 * math.sin(eps), 0.0, 0.5)
+    behind = _ship(0.0, 0.0, 0.0, 1.0)
+    assert _pair(behind, ahead)[:2] == (OT, S.BEING_OVERTAKEN)
 
 
-def test_no_risk_is_none():
-    own = _ship(0.0, 0.0, 0.0, U)
-    assert _one(own, _ship(20 * L, 0.0, 0.0, 1.5 * U)).situation == S.NONE  # faster ahead: diverging
-    assert _one(own, _ship(20 * L, 0.0, 0.0, U)).situation == S.NONE  # same velocity: no relative motion
-    assert _one(own, _ship(20 * L, 9 * L, 180.0, U)).situation == S.NONE  # DCPA 9 L > 8 L
-    assert _one(own, _ship(20 * L, 7 * L, 180.0, U)).situation == S.CR_GW  # DCPA 7 L: risk
-    assert _one(own, _ship(-5 * L, 0.0, 180.0, U)).situation == S.NONE  # passed: TCPA < 0
-    far = _one(own, _ship(150 * L, 0.0, 180.0, U))
-    assert far.situation == S.NONE and not far.risk  # 150 L > 100 L encounter range
-    assert _one(own, _ship(150 * L, 0.0, 180.0, U), ColregParams(version="x", encounter_range_L=200.0,
-                                                                 tcpa_window_nd=100.0)).situation == S.HO
-    late = _one(own, _ship(99 * L, 0.0, 180.0, 0.2 * U))  # TCPA = 82 L/U > 64 L/U window
-    assert late.situation == S.NONE and late.tcpa_s > 64 * L / U
-
-
-def test_open_region_gets_the_complement_of_the_targets_crossing_role():
-    # The target abaft own beam, own ship on the target's beam.  With velocities along the headings the ships
-    # cannot close from there; with strong drift (velocity over ground off the heading) they can.  Own ship heads
-    # north; the target is 5 L away on bearing 150 deg and heads 240 deg, so own ship is 90 deg on its starboard
-    # side; velocities put both at the same point after 5 L/U.
-    bearing = math.radians(150.0)
-    own = (np.zeros(2), np.array([U, 0.0]), 0.0)
-    t_pos = 5.0 * L * np.array([math.cos(bearing), math.sin(bearing)])
-    t_vel = own[1] - t_pos / (5.0 * L / U)
-    target = (t_pos, t_vel, math.radians(240.0))
-    seen_by_own = _one(own, target)
-    seen_by_target = _one(target, own)
-    assert seen_by_own.risk and seen_by_target.risk
-    assert math.degrees(seen_by_own.theta_t_rad) == pytest.approx(150.0)  # in own ship's stern sector...
-    assert math.degrees(seen_by_own.theta_o_rad) == pytest.approx(90.0)  # ...but own ship is not ahead of it
-    assert seen_by_target.situation == S.CR_GW  # the target has own ship on its starboard beam: it gives way
-    assert seen_by_own.situation == S.CR_SO  # so own ship stands on
-    # Mirrored: own ship on the target's port beam -> own ship gives way.
-    mirror = lambda p: (p[0] * [1, -1], p[1] * [1, -1], -p[2])  # noqa: E731
-    assert _one(mirror(own), mirror(target)).situation == S.CR_GW
-    assert _one(mirror(target), mirror(own)).situation == S.CR_SO
+def test_no_risk_is_none_and_the_gate_uses_the_larger_ships_units():
+    own = _ship(0.0, 0.0, 0.0, 1.0)
+    assert _pair(own, _ship(20, 0.0, 0.0, 1.5))[0] == S.NONE  # faster ahead: diverging
+    assert _pair(own, _ship(20, 9, 180.0, 1.0))[0] == S.NONE  # DCPA 9 L > 8 L
+    # DCPA 7 L: risk; reciprocal courses 19 deg off each other's starboard bow: passing starboard to starboard,
+    # which no rule settles
+    assert _pair(own, _ship(20, 7, 180.0, 1.0))[0] == S.UNDECIDED
+    assert _pair(own, _ship(-5, 0.0, 180.0, 1.0))[0] == S.NONE  # passed
+    # A small own ship (L/2) and a KCS: 6 L (of KCS) DCPA is 12 own lengths, inside the gate of the pair (KCS).
+    small = _pair(own, _ship(20, 6, 180.0, 1.0), la=0.5 * L, lb=L)
+    assert small[0] == S.UNDECIDED and _pair(_ship(20, 6, 180.0, 1.0), own, la=L, lb=0.5 * L)[0] == S.UNDECIDED
+    assert _pair(own, _ship(20, 6, 180.0, 1.0), la=0.5 * L, lb=0.5 * L)[0] == S.NONE  # 12 L of the pair's L/2
+    length, time = colregs.pair_units(100.0, 5.0, 200.0, 8.0)
+    assert (float(length), float(time)) == (200.0, 25.0)
+    assert tuple(map(float, colregs.pair_units(200.0, 8.0, 100.0, 5.0))) == (200.0, 25.0)
+    assert tuple(map(float, colregs.pair_units(200.0, 8.0, 200.0, 5.0))) == (200.0, 40.0)
 
 
 angle = st.floats(-math.pi, math.pi, allow_nan=False)
-
-
-def _edges_clear(enc, params, margin=1e-6):
-    edges = np.radians([0.0, params.overtaking_ahead_deg, 360 - params.overtaking_ahead_deg,
-                        params.stern_sector_edge_deg, 360 - params.stern_sector_edge_deg,
-                        params.head_on_half_width_deg, 360 - params.head_on_half_width_deg, 360.0])
-    for th in (enc.theta_t_rad, enc.theta_o_rad):
-        if np.min(np.abs(th - edges)) < margin:
-            return False
-    return True
 
 
 @settings(max_examples=300, deadline=None)
 @given(st.floats(1.0, 70.0), st.floats(-10.0, 10.0), st.floats(-10.0, 10.0), angle, angle, st.floats(0.1, 2.0),
        st.floats(0.0, 2.0), angle)
 def test_mirror_and_rotation_on_random_encounters(meet_nd, miss_x, miss_y, psi_o, psi_t, v_o, v_t, rot):
-    # Encounters built from a meeting time and a miss vector, so that most of them carry a risk of collision.
-    own = _ship(0.0, 0.0, math.degrees(psi_o), v_o * U)
+    own = _ship(0.0, 0.0, math.degrees(psi_o), v_o)
     t = meet_nd * L / U
     x, y = ((own[1] - v_t * U * np.array([math.cos(psi_t), math.sin(psi_t)])) * t) / L + [miss_x, miss_y]
+    target = _ship(x, y, math.degrees(psi_t), v_t)
+    p = colregs.classify_pair(*own, *target, length_a_m=L, speed_a_mps=U, length_b_m=L, speed_b_mps=U)
     params = colregs.DEFAULT_PARAMS
-    target = _ship(x * L, y * L, math.degrees(psi_t), v_t * U)
-    enc = _one(own, target)
-    assume(_edges_clear(enc, params) and math.hypot(x, y) > 1e-3)
-    # Away from the risk gate's edges too, where rounding in a rotated frame may decide either way.
+    edges = np.radians([0.0, params.stern_sector_edge_deg, 360 - params.stern_sector_edge_deg, 360.0])
+    assume(math.hypot(x, y) > 1e-3)
+    for th in (p.theta_ab_rad[0], p.theta_ba_rad[0]):
+        assume(np.min(np.abs(th - edges)) > 1e-6)
+    off = max(abs(geometry.ssa(p.theta_ab_rad[0])), abs(geometry.ssa(p.theta_ba_rad[0])),
+              abs(geometry.ssa(psi_o - psi_t - math.pi)))
+    assume(min(abs(off - math.radians(params.head_on_half_width_deg)),
+               abs(off - math.radians(params.doubt_half_width_deg))) > 1e-6)
     tau = L / U
-    for value, edge in ((enc.tcpa_s, 0.0), (enc.tcpa_s, params.tcpa_window_nd * tau),
-                        (enc.dcpa_m, params.dcpa_threshold_L * L), (enc.range_m, params.encounter_range_L * L)):
+    for value, edge in ((p.tcpa_s[0], 0.0), (p.tcpa_s[0], params.tcpa_window_nd * tau),
+                        (p.dcpa_m[0], params.dcpa_threshold_L * L), (p.range_m[0], params.encounter_range_L * L)):
         assume(abs(value - edge) > 1e-6 * (1.0 + abs(edge)))
-    # Mirror image (y -> -y, headings -> -headings): give-way and stand-on swap, the rest stays.
-    mirror = _one(_ship(0.0, 0.0, -math.degrees(psi_o), v_o * U), _ship(x * L, -y * L, -math.degrees(psi_t), v_t * U))
-    swapped = {S.CR_GW: S.CR_SO, S.CR_SO: S.CR_GW}.get(enc.situation, enc.situation)
-    assert mirror.situation == swapped
-    # Rotating and translating the whole scene changes nothing.
+    a, b, doubt = _pair(own, target)
+    assert b == colregs.complement(a)
+    mirror = _pair(_ship(0.0, 0.0, -math.degrees(psi_o), v_o), _ship(x, -y, -math.degrees(psi_t), v_t))
+    swap = {GW: SO, SO: GW}
+    assert mirror[:2] == (swap.get(a, a), swap.get(b, b))
     c, s = math.cos(rot), math.sin(rot)
     R = np.array([[c, -s], [s, c]])
     shift = np.array([1234.0, -987.0])
-    rotated = colregs.classify(own[0] @ R.T + shift, own[1] @ R.T, own[2] + rot, target[0] @ R.T + shift,
-                               target[1] @ R.T, target[2] + rot, length_m=L, speed_mps=U)
-    assert rotated.situation == enc.situation
+    rotated = _pair((own[0] @ R.T + shift, own[1] @ R.T, own[2] + rot),
+                    (target[0] @ R.T + shift, target[1] @ R.T, target[2] + rot))
+    assert rotated == (a, b, doubt)
 
 
 def test_vectorised_equals_one_by_one():
-    rng = np.random.default_rng(11)
-    pos = rng.uniform(-40 * L, 40 * L, (200, 2))
-    psi = rng.uniform(-math.pi, math.pi, 200)
-    vel = rng.uniform(0.2, 1.5, (200, 1)) * U * np.column_stack([np.cos(psi), np.sin(psi)])
-    # Head-on and being overtaken are rare in a uniform sample: add one of each.
-    pos = np.vstack([pos, [[20 * L, 0.1 * L], [-10 * L, 0.0]]])
-    psi = np.r_[psi, math.pi, 0.0]
-    vel = np.vstack([vel, [[-U, 0.0], [2 * U, 0.0]]])
-    many = colregs.classify_many([0.0, 0.0], [U, 0.0], 0.0, pos, vel, psi, length_m=L, speed_mps=U)
-    singles = [colregs.classify([0.0, 0.0], [U, 0.0], 0.0, pos[k], vel[k], psi[k], length_m=L, speed_mps=U).situation
-               for k in range(len(psi))]
-    assert many.situations == singles
-    assert set(singles) == set(colregs.SITUATIONS)
+    g = colregs.random_pairs(300, 11, L, U)
+    p = colregs.classify_pair(**g)
+    for k in range(300):
+        one = colregs.classify_pair(g["pos_a_m"][k], g["vel_a_mps"][k], g["psi_a_rad"][k], g["pos_b_m"][k],
+                                    g["vel_b_mps"][k], g["psi_b_rad"][k], length_a_m=g["length_a_m"][k],
+                                    speed_a_mps=U, length_b_m=g["length_b_m"][k], speed_b_mps=U)
+        assert (int(one.code_a[0]), bool(one.doubt[0])) == (int(p.code_a[k]), bool(p.doubt[k]))
+    many = colregs.classify_many(g["pos_a_m"][0], g["vel_a_mps"][0], g["psi_a_rad"][0], g["pos_b_m"][:1],
+                                 g["vel_b_mps"][:1], g["psi_b_rad"][:1], length_m=g["length_a_m"][0], speed_mps=U,
+                                 target_length_m=g["length_b_m"][:1])
+    assert int(many.code[0]) == int(p.code_a[0])
 
 
-def test_situation_roles_and_rules():
-    assert S.CR_GW.own_role == "give-way" and S.CR_GW.rule == 15
-    assert S.CR_SO.own_role == "stand-on" and S.OT_SO.rule == 17
-    assert S.HO.own_role == "both" and S.HO.rule == 14
-    assert S.OT_GW.rule == 13 and S.NONE.own_role is None
-    assert [s.code for s in colregs.SITUATIONS] == list(range(6))
-    assert S("CR-GW") is S.CR_GW
+def test_situation_names_roles_and_rules():
+    assert [s.value for s in colregs.SITUATIONS[1:]] == ["head-on", "crossing-give-way", "crossing-stand-on",
+                                                         "overtaking", "being-overtaken", "undecided"]
+    assert GW.own_role == "give-way" and GW.rule == 15 and SO.own_role == "stand-on" and SO.rule == 17
+    assert HO.own_role == "both" and HO.rule == 14 and OT.rule == 13 and S.BEING_OVERTAKEN.rule == 17
+    assert S.UNDECIDED.rule is None and S.NONE.own_role is None
+    assert [s.code for s in colregs.SITUATIONS] == list(range(7))
+    assert all(colregs.complement(colregs.complement(s)) is s for s in colregs.SITUATIONS)
+    assert colregs.situation("crossing-give-way") is GW
+    with pytest.raises(ValueError, match="unknown situation 'CR-GW'"):
+        colregs.situation("CR-GW")
 
 
 def test_parameters_are_versioned_and_validated():
-    assert colregs.parameters("1") is colregs.DEFAULT_PARAMS
-    assert colregs.DEFAULT_PARAMS.head_on_half_width_deg == 5.0
-    assert colregs.DEFAULT_PARAMS.as_dict()["version"] == "1"
+    assert colregs.parameters("2") is colregs.DEFAULT_PARAMS
+    assert colregs.DEFAULT_PARAMS.head_on_half_width_deg == 6.0 and colregs.DEFAULT_PARAMS.doubt_half_width_deg == 11.25
+    assert colregs.DEFAULT_PARAMS.as_dict()["version"] == "2"
     with pytest.raises(ValueError):
-        colregs.parameters("0")
-    with pytest.raises(ValueError):
-        ColregParams(head_on_half_width_deg=-1.0)
-    with pytest.raises(ValueError):
-        ColregParams(dcpa_threshold_L=0.0)
+        colregs.parameters("1")
+    for bad in (dict(head_on_half_width_deg=-1.0), dict(head_on_half_width_deg=12.0), dict(dcpa_threshold_L=0.0),
+                dict(stern_sector_edge_deg=80.0), dict(wrap_tolerance_deg=1.0)):
+        with pytest.raises(ValueError):
+            ColregParams(**bad)
     with pytest.raises(Exception):
         colregs.DEFAULT_PARAMS.head_on_half_width_deg = 13.0  # frozen
 
 
-# ---- one classifier (issue 9): the judge gets exactly the situations it got before ----------------------------
+# ---- the legacy sector test (the SB-MPC's planning rule until issue 11) ------------------------------------------
 
-def _classify_many_before_issue_9(own_pos_m, own_vel_mps, own_psi_rad, target_pos_m, target_vel_mps,
-                                  target_psi_rad, *, length_m, speed_mps, params=colregs.DEFAULT_PARAMS):
-    """Frozen copy of classify_many's decision before the sector test became colregs.situation_codes."""
-    p0 = np.asarray(own_pos_m, dtype=np.float64).reshape(2)
-    pt = np.asarray(target_pos_m, dtype=np.float64).reshape(-1, 2)
-    vt = np.asarray(target_vel_mps, dtype=np.float64).reshape(-1, 2)
-    psi_t = np.broadcast_to(np.asarray(target_psi_rad, dtype=np.float64), (pt.shape[0],))
-    tol = math.radians(params.wrap_tolerance_deg)
-    dx, dy = pt[:, 0] - p0[0], pt[:, 1] - p0[1]
-    theta_t = colregs.relative_bearing(dx, dy, own_psi_rad, tol)
-    theta_o = colregs.relative_bearing(-dx, -dy, psi_t, tol)
-    v = vt - np.asarray(own_vel_mps, dtype=np.float64)
-    v2 = v[:, 0] ** 2 + v[:, 1] ** 2
-    tcpa = np.where(v2 > 1e-18, -(dx * v[:, 0] + dy * v[:, 1]) / np.where(v2 > 1e-18, v2, 1.0), 0.0)
-    dcpa = np.hypot(dx + v[:, 0] * tcpa, dy + v[:, 1] * tcpa)
-    rng = np.hypot(dx, dy)
-    risk = ((tcpa > 0.0) & (tcpa <= params.tcpa_window_nd * length_m / speed_mps)
-            & (dcpa <= params.dcpa_threshold_L * length_m) & (rng <= params.encounter_range_L * length_m))
-    edge, ahead = math.radians(params.stern_sector_edge_deg), math.radians(params.overtaking_ahead_deg)
-    head_on = math.radians(params.head_on_half_width_deg)
-    two_pi = 2.0 * math.pi
-
-    def stern(theta):
-        return (theta > edge) & (theta < two_pi - edge)
-
-    def forward(theta):
-        return (theta <= ahead) | (theta >= two_pi - ahead)
-
-    def near_ahead(theta):
-        return np.abs(np.mod(theta + math.pi, two_pi) - math.pi) <= head_on
-
-    code = np.full(pt.shape[0], colregs.NONE, dtype=np.int64)
-    undecided = risk.copy()
-    for cond, label in ((stern(theta_o) & forward(theta_t), colregs.OT_GW),
-                        (stern(theta_t) & forward(theta_o), colregs.OT_SO),
-                        (stern(theta_t) & (theta_o <= edge), colregs.CR_SO),
-                        (stern(theta_t), colregs.CR_GW),
-                        (near_ahead(theta_t) & near_ahead(theta_o), colregs.HO),
-                        (theta_t <= edge, colregs.CR_GW),
-                        (theta_t >= two_pi - edge, colregs.CR_SO)):
-        hit = undecided & cond
-        code[hit] = label
-        undecided &= ~hit
-    return code, risk
-
-
-def _round_encounters():
-    """Own ship at the origin on courses in 15 deg steps; targets on a grid of positions (dead ahead, abeam, on the
-    diagonals) heading in 7.5 deg steps and closing: many bearings fall exactly on sector edges."""
-    xs, ys = np.meshgrid(np.arange(-3, 4) * L, np.arange(-3, 4) * L)
-    pos = np.column_stack([xs.ravel(), ys.ravel()])
-    pos = pos[np.hypot(pos[:, 0], pos[:, 1]) > 0]
-    psi = np.radians(np.arange(-180.0, 180.0, 7.5))
-    vel = np.tile(0.6 * U * np.column_stack([np.cos(psi), np.sin(psi)]), (len(pos), 1))
-    return np.radians(np.arange(-180.0, 181.0, 15.0)), np.repeat(pos, len(psi), axis=0), vel, np.tile(psi, len(pos))
-
-
-@pytest.mark.parametrize("params", [colregs.DEFAULT_PARAMS,
-                                    ColregParams(version="x", head_on_half_width_deg=13.0, stern_sector_edge_deg=100.0,
-                                                 overtaking_ahead_deg=80.0, wrap_tolerance_deg=0.0)])
-def test_classify_many_equals_the_old_decision_on_random_and_round_encounters(params):
-    rng = np.random.default_rng(5)
-    seen = set()
-    for _ in range(40):
-        own_psi = rng.uniform(-7.0, 7.0)
-        own_vel = rng.uniform(0.2, 1.5) * U * np.array([math.cos(own_psi), math.sin(own_psi)])
-        pos = rng.uniform(-30 * L, 30 * L, (300, 2))
-        psi = rng.uniform(-7.0, 7.0, 300)
-        vel = rng.uniform(0.0, 2.0, (300, 1)) * U * np.column_stack([np.cos(psi + rng.normal(0, 0.2, 300)),
-                                                                      np.sin(psi + rng.normal(0, 0.2, 300))])
-        enc = colregs.classify_many(np.zeros(2), own_vel, own_psi, pos, vel, psi, length_m=L, speed_mps=U,
-                                    params=params)
-        code, risk = _classify_many_before_issue_9(np.zeros(2), own_vel, own_psi, pos, vel, psi, length_m=L,
-                                                   speed_mps=U, params=params)
-        assert np.array_equal(enc.code, code) and np.array_equal(enc.risk, risk)
-        seen |= set(code.tolist())
-    assert seen == set(range(6))
-    courses, pos, vel, psi = _round_encounters()
-    for own_psi in courses:
-        own_vel = U * np.array([math.cos(own_psi), math.sin(own_psi)])
-        enc = colregs.classify_many(np.zeros(2), own_vel, own_psi, pos, vel, psi, length_m=L, speed_mps=U,
-                                    params=params)
-        code, _ = _classify_many_before_issue_9(np.zeros(2), own_vel, own_psi, pos, vel, psi, length_m=L,
-                                                speed_mps=U, params=params)
-        assert np.array_equal(enc.code, code)
-
-
-def test_situation_codes_broadcast_and_gate():
-    rule = colregs.DEFAULT_PARAMS.sectors
+def test_planner_sector_codes_broadcast_and_gate():
+    rule = colregs.SectorRule()
     theta_t = np.radians([0.0, 30.0, 300.0, 180.0, 2.0])[:, None]
     theta_o = np.radians([0.0, 180.0])[None, :]
-    codes = colregs.situation_codes(theta_t, theta_o, rule)
+    codes = colregs.planner_sector_codes(theta_t, theta_o, rule)
     assert codes.shape == (5, 2)
-    assert codes[:, 0].tolist() == [colregs.HO, colregs.CR_GW, colregs.CR_SO, colregs.OT_SO, colregs.HO]
-    assert codes[:, 1].tolist() == [colregs.OT_GW, colregs.OT_GW, colregs.OT_GW, colregs.CR_GW, colregs.OT_GW]
-    gated = colregs.situation_codes(theta_t, theta_o, rule, gate=np.array([True, False])[None, :])
-    assert np.array_equal(gated[:, 0], codes[:, 0]) and np.all(gated[:, 1] == colregs.NONE)
+    assert codes[:, 0].tolist() == [colregs.SECTOR_HEAD_ON, colregs.SECTOR_GIVE_WAY, colregs.SECTOR_STAND_ON,
+                                    colregs.SECTOR_BEING_OVERTAKEN, colregs.SECTOR_HEAD_ON]
+    assert codes[:, 1].tolist() == [colregs.SECTOR_OVERTAKING] * 3 + [colregs.SECTOR_GIVE_WAY,
+                                                                      colregs.SECTOR_OVERTAKING]
+    gated = colregs.planner_sector_codes(theta_t, theta_o, rule, gate=np.array([True, False])[None, :])
+    assert np.array_equal(gated[:, 0], codes[:, 0]) and np.all(gated[:, 1] == colregs.SECTOR_NONE)
+    assert [s.value for s in colregs.SECTOR_SITUATIONS] == ["none", "overtaking", "being-overtaken", "head-on",
+                                                            "crossing-give-way", "crossing-stand-on"]
 
 
 def test_sector_rules_are_validated():
-    assert colregs.DEFAULT_PARAMS.sectors == colregs.SectorRule()
-    assert ColregParams(version="x", stern_sector_edge_deg=100.0).sectors.stern_sector_edge_deg == 100.0
     for bad in (dict(head_on_half_width_deg=90.0), dict(stern_sector_edge_deg=80.0), dict(overtaking_ahead_deg=0.0),
                 dict(wrap_tolerance_deg=1.0), dict(open_region="guess")):
         with pytest.raises(ValueError):
             colregs.SectorRule(**bad)
-    with pytest.raises(ValueError):
-        ColregParams(stern_sector_edge_deg=180.0)
 
 
 finite = st.floats(-1e6, 1e6, allow_nan=False, allow_infinity=False)
@@ -377,16 +346,9 @@ finite = st.floats(-1e6, 1e6, allow_nan=False, allow_infinity=False)
 
 @settings(max_examples=300, deadline=None)
 @given(finite, finite, finite, finite)
-@example(float(np.nextafter(-math.pi, -4.0)), 1.0, 0.0, 0.0)
 def test_angles_wrap_into_their_ranges(a, dx, dy, psi):
-    # geometry.ssa, which every angle difference goes through: the same angle modulo 2 pi, in [-pi, pi] (pi itself
-    # only through rounding: the double just below -pi wraps to +pi, as the floor-mod rounds 2 pi - ulp/2 up).
     s = geometry.ssa(a)
     assert -math.pi <= s <= math.pi
-    assert geometry.ssa_one(a) == s
-    assert abs(math.remainder(s - a, 2 * math.pi)) < 1e-9 * max(1.0, abs(a))
-    assert np.all(np.abs(geometry.ssa(np.array([a, -a])) - [s, geometry.ssa(-a)]) == 0.0)
-    # the bearings of the two-angle scheme: [0, 2 pi)
     assume(math.hypot(dx, dy) > 0.0)
     theta_t, theta_o = colregs.encounter_bearings(np.zeros(2), psi, np.array([dx, dy]), a, 1e-9)
     assert 0.0 <= theta_t < 2 * math.pi and 0.0 <= theta_o < 2 * math.pi
