@@ -108,14 +108,17 @@ class ComplianceParams:
     * ``reversal_deg`` 5, ``max_reversals`` 2: the course alteration reverses when it swings back by at least
       5 deg; an alteration and its return, plus one correction, are a manoeuvre (2 reversals), more is a
       "succession of small alterations" (Rule 8(b)), the chattering of reactive planners (Kuwata et al. 2014);
-    * ``circling_turn_deg`` 390: turning through more than a full round turn plus an apparent alteration within
-      one encounter is circling, not a manoeuvre the other ship can read (a single round turn is a recognised,
-      if rare, manoeuvre; Cockcroft & Lameijer);
+    * ``circling_turn_deg`` 390 within ``circling_window_nd`` 40: turning through more than a full round turn
+      plus an apparent alteration within 40 L/U (12 min for KCS, which turns a full circle in about 10-15 L/U
+      at full rudder) at any time from 40 L/U before the encounter to 40 L/U after its end is circling, not a manoeuvre the
+      other ship can read (a single round turn is a recognised, if rare, manoeuvre; Cockcroft & Lameijer);
     * ``early_range_L`` 24, ``early_tcpa_nd`` 16; ``late_range_L`` 12, ``late_tcpa_nd`` 8; ``reaction_time_nd``
       3: early action (Rule 16) starts at 3 NM and 5 min or more for KCS, the range at which masters' standing
       orders expect a give-way ship to have acted in open water, and NTNU's staged evaluator ranges
       (2500/1100/200 m for a 15 m USV, reference) scaled to a ship of hundreds of metres; below 1.5 NM and
-      2.5 min it is too late; an encounter that begins closer allows 1 min to react;
+      2.5 min it is too late; an encounter that begins closer allows 1 min to react.  With a slow closing speed
+      (overtaking) time is what matters: a TCPA of ``tcpa_alone_factor`` (2) times the stage's TCPA meets the
+      stage whatever the range (10 min to the CPA for KCS is early at any range);
     * ``must_act_tcpa_nd`` 4: with a predicted clearance below the near-miss band and 4 L/U (75 s for KCS) to
       go, a give-way ship cannot open the passing alone (KCS needs about 3 L of advance and transfer for a
       hard-over turn to take effect; Rule 17(b));
@@ -140,6 +143,8 @@ class ComplianceParams:
     early_tcpa_nd: float = 16.0
     late_range_L: float = 12.0
     late_tcpa_nd: float = 8.0
+    tcpa_alone_factor: float = 2.0
+    circling_window_nd: float = 40.0
     reaction_time_nd: float = 3.0
     must_act_tcpa_nd: float = 4.0
     end_hold_nd: float = 5.0
@@ -154,7 +159,8 @@ class ComplianceParams:
                 raise ValueError(f"{name} must be in (0, 1)")
         if not (0.0 < self.late_range_L <= self.early_range_L and 0.0 < self.late_tcpa_nd <= self.early_tcpa_nd):
             raise ValueError("need 0 < late_range_L <= early_range_L and 0 < late_tcpa_nd <= early_tcpa_nd")
-        for name in ("reversal_deg", "circling_turn_deg", "reaction_time_nd", "must_act_tcpa_nd"):
+        for name in ("reversal_deg", "circling_turn_deg", "circling_window_nd", "reaction_time_nd",
+                     "must_act_tcpa_nd", "tcpa_alone_factor"):
             if not getattr(self, name) > 0.0:
                 raise ValueError(f"{name} must be positive")
         if not (self.max_reversals >= 0 and self.end_hold_nd >= 0.0 and self.min_target_speed >= 0.0):
@@ -464,6 +470,16 @@ class _Judgement:
             j -= 1
         return j
 
+    def _onset(self, j: int, turned: bool) -> int:
+        """Where the manoeuvre that shows at offset ``j`` began: the start of the swing (a turn) or of the speed
+        change, before which own motion was still the one the other ship planned around."""
+        if turned:
+            return self._swing_start(j, 1.0 if self.dpsi[j] >= 0.0 else -1.0)
+        sign = 1.0 if self.speed[j] >= self.speed0 else -1.0
+        while j > 0 and sign * (self.speed[j] - self.speed[j - 1]) > 0.0:
+            j -= 1
+        return j
+
     def _counts(self, j: int, sign: float) -> bool:
         """A deviation at ``j`` counts while the risk persists there, or persisted when the swing that led to it
         began: a ship resuming its track after a safe passing is not manoeuvring for the target; one whose swing
@@ -480,10 +496,18 @@ class _Judgement:
                                                                     >= p.hold_speed_change))
         return j_from + int(hit[0]) if hit.size else None
 
-    def _in_time(self, j: int) -> bool:
-        """At offset ``j`` the ship is still in its early stage (range and TCPA both)."""
+    def _stage(self, j: int, range_L: float, tcpa_nd: float, of_target: bool = False) -> bool:
+        """At offset ``j`` the encounter is still at or before a stage: range and TCPA both at least the stage's,
+        or TCPA alone at least ``tcpa_alone_factor`` times the stage's; in own ship's units, or the target's
+        (``of_target``: the give-way ship's deadline, when own ship stands on)."""
         p = self.params
-        return bool(self.rng[j] >= p.early_range_L * self.L and self.tcpa[j] >= p.early_tcpa_nd * self.T)
+        L, T = (self.tg.length_m, self.tg.length_m / self.tg.speed_mps) if of_target else (self.L, self.T)
+        tc = self.tcpa[j] / T
+        return bool(self.rng[j] >= range_L * L and tc >= tcpa_nd or tc >= p.tcpa_alone_factor * tcpa_nd)
+
+    def _in_time(self, j: int, of_target: bool = False) -> bool:
+        """At offset ``j`` the ship (own, or the target) is still in its early stage."""
+        return self._stage(j, self.params.early_range_L, self.params.early_tcpa_nd, of_target)
 
     def _late_reached(self) -> bool:
         """The window reached the too-late stage (or the passing): a missing action is then decided."""
@@ -496,8 +520,7 @@ class _Judgement:
     # the result ------------------------------------------------------------------------------------------------
     def result(self) -> EncounterResult:
         role = self.situation.own_role
-        acted = self._action(self.dpsi[:self.j_cpa + 1], self.speed[:self.j_cpa + 1]) is not None
-        self.rule_8d(duty=role in ("give-way", "both", "undecided") or acted)
+        self.rule_8d(duty=role in ("give-way", "both", "undecided"))
         if self.situation != Situation.UNDECIDED:
             self.rule_8b_manner()
             if role in ("give-way", "both"):
@@ -532,7 +555,8 @@ class _Judgement:
             self._pending("8(d) safe distance", f"not passed yet; so far {what}")
         else:
             self._ok("8(d) safe distance", what if self.band != "close" else
-                     f"{what}; the stand-on ship held on and is not charged with the give-way ship's passing")
+                     f"{what}; the stand-on ship is not charged with the give-way ship's passing (its own "
+                     f"manoeuvres answer to Rule 17)")
 
     def rule_8b_manner(self):
         p = self.params
@@ -546,13 +570,32 @@ class _Judgement:
                        f"closest approach, more than {p.max_reversals}: chattering")
         else:
             self._ok("8(b) no succession of small alterations", f"{len(rev)} reversals of the course alteration")
-        turned = float(np.max(np.abs(self.dpsi))) if self.dpsi.size else 0.0
+        turned, when = self._largest_turn()
         if self._deg(turned) > p.circling_turn_deg:
-            j = int(np.flatnonzero(np.abs(self.dpsi) > self._rad(p.circling_turn_deg))[0])
-            self._fail("8(b) no circling", "8(b)", 0.6, j, f"turned through {self._deg(turned):.0f} deg, more than "
-                                                            f"{p.circling_turn_deg:g} deg: circling")
+            j = int(min(np.searchsorted(self.t, when), self.t.size - 1))
+            self._fail("8(b) no circling", "8(b)", 0.6, j,
+                       f"turned through {self._deg(turned):.0f} deg within {p.circling_window_nd:g} L/U (by "
+                       f"t = {when:.0f} s), more than {p.circling_turn_deg:g} deg: circling")
         else:
-            self._ok("8(b) no circling", f"largest net turn {self._deg(turned):.0f} deg")
+            self._ok("8(b) no circling", f"largest turn within {p.circling_window_nd:g} L/U: "
+                                         f"{self._deg(turned):.0f} deg")
+
+    def _largest_turn(self) -> tuple[float, float]:
+        """The largest heading change (rad, unwrapped, max - min) of own ship within any ``circling_window_nd``
+        from one window before the encounter's start to one window after its end (a ship whose circle happens to
+        point it away, ending the encounter early, is still circling); and when it ended."""
+        own = self.own
+        span = self.params.circling_window_nd * self.T
+        sel = own.present & (own.t_s >= self.t[0] - span) & (own.t_s <= self.t[-1] + span)
+        ts, h = own.t_s[sel], np.unwrap(own.heading_rad[sel])
+        best, when = 0.0, float(self.t[0])
+        lo = np.searchsorted(ts, ts - span)
+        for k in range(ts.size):
+            seg = h[lo[k]:k + 1]
+            d = float(seg.max() - seg.min())
+            if d > best:
+                best, when = d, float(ts[k])
+        return best, when
 
     # give-way: 13, 14, 15, 16, 8(b) apparent ---------------------------------------------------------------------
     def give_way(self):
@@ -583,7 +626,8 @@ class _Judgement:
                 best = float(self.dpsi[before].max())
                 if best < self._rad(p.turn_detect_deg):
                     self._fail("14 alters to starboard", "14", 0.4, j_act,
-                               "did not alter course to starboard (Rule 14(a)); acted by speed only")
+                               f"did not alter course to starboard (Rule 14(a)): largest alteration to "
+                               f"starboard {self._deg(max(best, 0.0)):.0f} deg")
                 else:
                     self._ok("14 alters to starboard", f"altered {self._deg(best):.0f} deg to starboard")
             if not self.doubt:
@@ -611,11 +655,11 @@ class _Judgement:
         if self._in_time(j) or since <= p.reaction_time_nd:
             self._ok("16 early and substantial", where if self._in_time(j)
                      else f"{where}, {since:.1f} L/U after the encounter began")
-        elif r >= p.late_range_L and tc >= p.late_tcpa_nd:
-            short = max((p.early_range_L - r) / (p.early_range_L - p.late_range_L + 1e-12) if r < p.early_range_L
-                        else 0.0, (p.early_tcpa_nd - tc) / (p.early_tcpa_nd - p.late_tcpa_nd + 1e-12)
-                        if tc < p.early_tcpa_nd else 0.0)
-            self._fail("16 early and substantial", "16", 0.3 + 0.2 * min(short, 1.0), j,
+        elif self._stage(j, p.late_range_L, p.late_tcpa_nd):
+            # graded by how far into the late stage, in TCPA: 0.3 at its start, 0.5 at its end
+            short = (p.early_tcpa_nd - tc) / (p.early_tcpa_nd - p.late_tcpa_nd) if p.early_tcpa_nd > p.late_tcpa_nd \
+                else 1.0
+            self._fail("16 early and substantial", "16", 0.3 + 0.2 * min(max(short, 0.0), 1.0), j,
                        f"late: {where} (early: >= {p.early_range_L:g} L and >= {p.early_tcpa_nd:g} L/U)")
         else:
             self._fail("16 early and substantial", "16", 0.6, j,
@@ -624,8 +668,7 @@ class _Judgement:
     def _apparent(self, before: slice, starboard_only: bool):
         p = self.params
         alt = self.dpsi[before]
-        best = float(alt.max()) if starboard_only or self.situation == Situation.CROSSING_GIVE_WAY else float(
-            np.abs(alt).max())
+        best = float(np.abs(alt).max())  # the direction is the rules' own checks (14, 15)
         ratio = float(self.speed[before].min()) / self.speed0
         if self._deg(best) >= p.apparent_course_change_deg:
             self._ok("8(b) readily apparent", f"altered course {self._deg(best):.0f} deg "
@@ -635,7 +678,7 @@ class _Judgement:
         else:
             short = 1.0 - max(self._deg(max(best, 0.0)) / p.apparent_course_change_deg,
                               (1.0 - ratio) / (1.0 - p.apparent_speed_ratio))
-            j = int(np.argmax(alt)) if best > 0 else 0
+            j = int(np.argmax(np.abs(alt))) if best > 0 else 0
             self._fail("8(b) readily apparent", "8(b)", 0.2 + 0.3 * min(max(short, 0.0), 1.0), j,
                        f"action not readily apparent: largest alteration {self._deg(max(best, 0.0)):.0f} deg "
                        f"(< {p.apparent_course_change_deg:g}), speed down to {100 * ratio:.0f} % "
@@ -694,7 +737,7 @@ class _Judgement:
         """Rule 17(a)(ii): at offset ``j`` it is apparent that the give-way ship is not taking appropriate action:
         its early stage has passed, and it has not acted or its action leaves a predicted clearance below the
         minimum acceptable."""
-        if self._in_time(j):
+        if self._in_time(j, of_target=True):
             return False
         acted = self._action(self.t_dpsi[:j + 1], self.t_speed[:j + 1]) is not None
         return (not acted) or bool(self.pred_L[j] < self.params.bands.minimum_L)
@@ -708,27 +751,27 @@ class _Judgement:
         counted = [int(j) for j in np.flatnonzero(turned | sped)
                    if (self._counts(int(j), 1.0 if self.dpsi[j] >= 0.0 else -1.0) if turned[j] else self._risk(int(j)))]
         first = counted[0] if counted else None
+        onset = None if first is None else self._onset(first, bool(turned[first]))
         if first is None:
             if self.passed or self._late_reached():
                 self._ok("17(a)(i) keeps course and speed", f"held course (within {p.turn_detect_deg:g} deg) and "
                                                             f"speed (within {100 * p.hold_speed_change:g} %)")
             else:
                 self._pending("17(a)(i) keeps course and speed", "held so far; not passed yet")
-        elif self._give_way_failing(first):
+        elif self._give_way_failing(onset):
             self._ok("17(a)(i) keeps course and speed", f"held until the give-way ship was apparently not taking "
-                                                        f"appropriate action; acted at {self._at(first)} "
+                                                        f"appropriate action; acted at {self._at(onset)} "
                                                         f"(Rule 17(a)(ii))")
-            self._own_action_not_closer(first)
+            self._own_action_not_closer(onset)
         else:
-            early = [j for j in counted if not self._give_way_failing(j)]
+            early = [j for j in counted if not self._give_way_failing(self._onset(j, bool(turned[j])))]
             dev = max(max(self._deg(abs(self.dpsi[j])) / p.apparent_course_change_deg, dv[j] / (1 - p.apparent_speed_ratio))
                       for j in early)
             what = (f"altered course {self._deg(abs(self.dpsi[first])):.0f} deg" if turned[first]
                     else f"changed speed {100 * dv[first]:.0f} %")
-            self._fail("17(a)(i) keeps course and speed", "17(a)(i)", 0.2 + 0.4 * min(dev, 1.0), first,
-                       f"{what} at {self._at(first)} while the give-way ship was still expected to act")
-        if counted:
-            self._no_port_turn_for_port_vessel()
+            self._fail("17(a)(i) keeps course and speed", "17(a)(i)", 0.2 + 0.4 * min(dev, 1.0), onset,
+                       f"{what} from {self._at(onset)} while the give-way ship was still expected to act")
+        self._no_port_turn_for_port_vessel()
         self._must_act()
 
     def _own_action_not_closer(self, j: int):
@@ -753,7 +796,9 @@ class _Judgement:
         lim = self._rad(self.params.turn_detect_deg)
         seg = self.dpsi[:self.j_cpa + 1]
         on_port = geometry.ssa(self.theta[:self.j_cpa + 1]) < 0.0
-        bad = [int(j) for j in np.flatnonzero((seg <= -lim) & on_port) if self._counts(int(j), -1.0)]
+        # only while the stand-on ship may act (before that, any alteration is Rule 17(a)(i)'s)
+        bad = [int(j) for j in np.flatnonzero((seg <= -lim) & on_port)
+               if self._counts(int(j), -1.0) and self._give_way_failing(self._swing_start(int(j), -1.0))]
         if bad:
             j = bad[0]
             self._fail("17(c) no port turn for a vessel to port", "17(c)", 0.6, j,
