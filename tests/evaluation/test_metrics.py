@@ -232,7 +232,7 @@ def test_params_are_validated():
         metrics.EvaluationParams(near_miss_L=0.0)
     with pytest.raises(ValueError):
         metrics.EvaluationParams(near_miss_rearm=0.5)
-    assert metrics.EvaluationParams().as_dict()["compliance"]["colregs"]["version"] == "1"
+    assert metrics.EvaluationParams().as_dict()["compliance"]["colregs"]["version"] == "2"
 
 
 # ---- CPA through marinetraffic.gnc.risk ----------------------------------------------------------------------

@@ -130,14 +130,15 @@ def test_bootstrap_interval_width_matches_the_standard_error():
 
 
 def test_colreg_compliance_rate():
-    enc = [{"situation": "HO", "verdict": "violation"}, {"situation": "HO", "verdict": "compliant"},
-           {"situation": "CR-GW", "verdict": "compliant"}, {"situation": "CR-GW", "verdict": "undecided"}]
+    enc = [{"situation": "head-on", "verdict": "violation"}, {"situation": "head-on", "verdict": "compliant"},
+           {"situation": "crossing-give-way", "verdict": "compliant"},
+           {"situation": "crossing-give-way", "verdict": "not-judged"}]
     agg = aggregate([row("a", "colregs", 0, 50.0, colreg=enc)], n_boot=10)
     c = agg["colreg"]
     assert (c["encounters"], c["judged"], c["violations"]) == (4, 3, 1)
     assert c["compliance_rate"] == pytest.approx(2 / 3)
-    assert c["by_situation"]["HO"]["compliance_rate"] == 0.5
-    assert c["by_situation"]["CR-GW"]["compliance_rate"] == 1.0
+    assert c["by_situation"]["head-on"]["compliance_rate"] == 0.5
+    assert c["by_situation"]["crossing-give-way"]["compliance_rate"] == 1.0
 
 
 def test_paired_difference_with_itself_is_exactly_zero():
