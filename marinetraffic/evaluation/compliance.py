@@ -100,18 +100,18 @@ class ComplianceParams:
     * ``turn_detect_deg`` 5: an alteration counts from 5 deg, and a stand-on ship holds course within it (the
       reference ``guidance_colregs.md``: "course change < 5 deg"; Woerner 2016 uses the same order);
     * ``apparent_course_change_deg`` 30, ``apparent_speed_ratio`` 0.5: readily apparent to another vessel
-      observing visually or by radar (Rule 8(b)) means an alteration of at least 30 deg or a speed halved
-      (Cockcroft & Lameijer, *A Guide to the Collision Avoidance Rules*, on Rule 8(b): small alterations are
-      not apparent by radar; 30 deg is the figure commonly given; issue 10);
+      observing visually or by radar (Rule 8(b)) is taken as an alteration of at least 30 deg or a speed halved
+      (issue 10; the figure usually given in guidance on Rule 8(b), which warns that small alterations are not
+      apparent by radar, e.g. Cockcroft & Lameijer, *A Guide to the Collision Avoidance Rules*);
     * ``hold_speed_change`` 0.15: a stand-on ship that changes its speed by 15 % has not kept its speed, and a
       give-way ship that slows by 15 % has begun to act;
     * ``reversal_deg`` 5, ``max_reversals`` 2: the course alteration reverses when it swings back by at least
       5 deg; an alteration and its return, plus one correction, are a manoeuvre (2 reversals), more is a
       "succession of small alterations" (Rule 8(b)), the chattering of reactive planners (Kuwata et al. 2014);
-    * ``circling_turn_deg`` 390 within ``circling_window_nd`` 40: turning through more than a full round turn
-      plus an apparent alteration within 40 L/U (12 min for KCS, which turns a full circle in about 10-15 L/U
-      at full rudder) at any time from 40 L/U before the encounter to 40 L/U after its end is circling, not a manoeuvre the
-      other ship can read (a single round turn is a recognised, if rare, manoeuvre; Cockcroft & Lameijer);
+    * ``circling_turn_deg`` 390 within ``circling_window_nd`` 40: turning through more than a full round turn plus
+      an apparent alteration within 40 L/U (12 min for KCS, which turns a full circle in about 10-15 L/U at full
+      rudder) at any time from 40 L/U before the encounter to 40 L/U after its end is circling, not a manoeuvre the
+      other ship can read (a single round turn is a manoeuvre some masters use, if rarely);
     * ``early_range_L`` 24, ``early_tcpa_nd`` 16; ``late_range_L`` 12, ``late_tcpa_nd`` 8; ``reaction_time_nd``
       3: early action (Rule 16) starts at 3 NM and 5 min or more for KCS, the range at which masters' standing
       orders expect a give-way ship to have acted in open water, and NTNU's staged evaluator ranges
@@ -765,8 +765,8 @@ class _Judgement:
             self._own_action_not_closer(onset)
         else:
             early = [j for j in counted if not self._give_way_failing(self._onset(j, bool(turned[j])))]
-            dev = max(max(self._deg(abs(self.dpsi[j])) / p.apparent_course_change_deg, dv[j] / (1 - p.apparent_speed_ratio))
-                      for j in early)
+            dev = max(max(self._deg(abs(self.dpsi[j])) / p.apparent_course_change_deg,
+                          dv[j] / (1 - p.apparent_speed_ratio)) for j in early)
             what = (f"altered course {self._deg(abs(self.dpsi[first])):.0f} deg" if turned[first]
                     else f"changed speed {100 * dv[first]:.0f} %")
             self._fail("17(a)(i) keeps course and speed", "17(a)(i)", 0.2 + 0.4 * min(dev, 1.0), onset,

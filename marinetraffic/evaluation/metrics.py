@@ -55,8 +55,8 @@ from .clearance import clearances
 from .compliance import (COMPLIANCE_VERSION, DEFAULT_COMPLIANCE, VERDICT_NOT_JUDGED, VERDICT_VIOLATION,
                          ComplianceParams, encounters)
 from .record import EpisodeRecord
-from .tracks import record_tracks as tracks
 from .score import DEFAULT_SCORE, SCORE_VERSION, ScoreParams, episode_score
+from .tracks import record_tracks as tracks
 
 METRICS_VERSION = "1"
 
@@ -399,6 +399,9 @@ def _distance_stats(rows: list[dict], key: str) -> dict:
             "p5": float(np.percentile(x, 5)), "min": float(x.min())}
 
 
+_NOT_JUDGED = (VERDICT_NOT_JUDGED, "undecided")  # "undecided": the same verdict in rows of compliance version 1
+
+
 def _colreg_stats(rows: list[dict]) -> dict:
     by: dict[str, dict[str, int]] = {}
     total = {"encounters": 0, "judged": 0, "violations": 0}
@@ -407,7 +410,7 @@ def _colreg_stats(rows: list[dict]) -> dict:
             s = by.setdefault(e["situation"], {"encounters": 0, "judged": 0, "violations": 0})
             for d in (s, total):
                 d["encounters"] += 1
-                if e["verdict"] != VERDICT_NOT_JUDGED:
+                if e["verdict"] not in _NOT_JUDGED:
                     d["judged"] += 1
                 if e["verdict"] == VERDICT_VIOLATION:
                     d["violations"] += 1

@@ -37,13 +37,13 @@ The decision, in this order (COLREG 1972; Rule 13(a): overtaking applies "notwit
    that it does exist".  Pairs outside the head-on band but with all three quantities within
    +-``doubt_half_width_deg`` (one point of the compass, 11.25 deg, the customary unit of a "nearly" in bearings)
    are classified ``head-on`` with ``doubt=True``: both ships are expected to alter course to starboard.
-4. **Crossing (Rule 15)**: "the vessel which has the other on her own starboard side shall keep out of the way".
-   A ship has the other on its starboard side when 0 < theta <= 112.5 deg; dead ahead (within
-   ``wrap_tolerance_deg`` either side, so that rounding cannot decide) is neither side.  Exactly one of the two with the other to starboard:
+4. **Crossing (Rule 15)**: "the vessel which has the other on her own starboard side shall keep out of the way". A
+   ship has the other on its starboard side when 0 < theta <= 112.5 deg; dead ahead (within ``wrap_tolerance_deg``
+   either side, so that rounding cannot decide) is neither side.  Exactly one of the two with the other to starboard:
    that ship gives way (``crossing-give-way``), the other stands on (``crossing-stand-on``, Rule 17).  Both or
-   neither with the other to starboard (outside the head-on bands: e.g. passing starboard to starboard, or two
-   ships each seeing the other on its port bow): ``undecided``; the rules give no ship the duty, and the pair is
-   counted and published rather than forced into a role.
+   neither with the other to starboard (outside the head-on bands: e.g. passing starboard to starboard, or two ships
+   each seeing the other on its port bow): ``undecided``; the rules give no ship the duty, and the pair is counted
+   and published rather than forced into a role.
 
 The Imazu cases of the reference (Sawada, Sato & Majima 2021) keep their published labels under version 2 (tests).
 The share of ``undecided`` pairs over random risky geometries is measured by :func:`consistency_survey`

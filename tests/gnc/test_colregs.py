@@ -193,7 +193,8 @@ def test_both_or_neither_with_the_other_to_starboard_is_undecided():
     tgt = (8 * L * np.array([math.cos(b), math.sin(b)]), np.array([-U, 0.0]), math.pi)
     p = colregs.classify_pair(*own, *tgt, length_a_m=L, speed_a_mps=U, length_b_m=L, speed_b_mps=U)
     assert p.risk[0]
-    assert math.degrees(p.theta_ab_rad[0]) == pytest.approx(30.0) and math.degrees(p.theta_ba_rad[0]) == pytest.approx(30.0)
+    assert math.degrees(p.theta_ab_rad[0]) == pytest.approx(30.0)
+    assert math.degrees(p.theta_ba_rad[0]) == pytest.approx(30.0)
     assert _pair(own, tgt)[:2] == (S.UNDECIDED, S.UNDECIDED)
     # neither: each sees the other on its port side (mirror image)
     m = lambda s: (s[0] * [1, -1], s[1] * [1, -1], -s[2])  # noqa: E731
