@@ -94,10 +94,6 @@ def _judge(args) -> int:
         hint = f"; did you mean '{close[0]}'?" if close else ""
         shown = ", ".join(log.names[:10]) + (", ..." if len(log.names) > 10 else "")
         args.parser.error(f"--own: no ship {args.own!r} in {args.tracks}{hint} (ships: {shown})")
-    if not hasattr(compliance, "judge"):  # compliance v1: judges episode records only
-        print(f"{PROG}: this marinetraffic's compliance module (version {compliance.COMPLIANCE_VERSION}) has no "
-              f"judge(tracks); it needs compliance v2", file=sys.stderr)
-        return 1
     params = compliance.DEFAULT_COMPLIANCE
     results = compliance.judge(list(log.tracks), own=args.own, params=params)
     version = {"compliance": str(params.version), "colreg": str(params.colregs.version)}

@@ -19,13 +19,9 @@ from marinetraffic.evaluation.metrics import record_from_tracks
 from marinetraffic.evaluation.tracklog import load_tracklog, write_tracklog
 from marinetraffic.sim.vessels import KCS
 
-HAS_JUDGE = hasattr(compliance, "judge")
-needs_judge = pytest.mark.skipif(not HAS_JUDGE, reason="needs compliance v2's judge(tracks, own=...) "
-                                                       "(marinetraffic.evaluation.compliance.judge, helper verdicts)")
 SITUATIONS = {"head-on", "crossing-give-way", "crossing-stand-on", "overtaking", "being-overtaken", "undecided"}
 VERDICTS = {"compliant", "violation", "not-judged"}
 L, U = KCS.length_m, KCS.design_speed_mps
-
 
 def head_on_log(tmp_path, own_turns: bool):
     """Two KCS head-on from 16 L apart at U; own ship turns 40 deg to starboard early when ``own_turns``."""
@@ -86,12 +82,6 @@ def test_help_has_an_example():
     assert "--origin LAT,LON" in done.stdout
 
 
-@pytest.mark.skipif(HAS_JUDGE, reason="compliance v2 is present: the judge runs")
-def test_without_compliance_v2_the_judge_says_what_is_missing(tmp_path, capsys):
-    assert judge(head_on_log(tmp_path, own_turns=True)) == 1
-    assert "needs compliance v2" in capsys.readouterr().err
-
-
 # ---- output -------------------------------------------------------------------------------------------------------
 
 def _fake_result(own, target, violations):
@@ -145,7 +135,6 @@ def test_table_and_json_publish_exactly_the_documented_keys(tmp_path, capsys, mo
     assert table[-1] == "2 encounter(s): 1 compliant, 1 violation"
 
 
-@needs_judge
 def test_json_schema_on_a_real_judgement(tmp_path, capsys):
     path = head_on_log(tmp_path, own_turns=False)
     assert judge(path, "--json") == 0
@@ -165,7 +154,6 @@ def test_json_schema_on_a_real_judgement(tmp_path, capsys):
     assert by_own["own"]["situation"] == "head-on" and by_own["own"]["verdict"] == "violation"
 
 
-@needs_judge
 def test_a_starboard_turn_head_on_is_judged_for_own_ship_only(tmp_path, capsys):
     path = head_on_log(tmp_path, own_turns=True)
     assert judge(path, "--own", "own", "--json") == 0
@@ -198,7 +186,6 @@ def test_the_example_log_is_what_its_script_writes_and_reads(tmp_path):
     assert np.allclose(course, 360 - 90 - np.degrees(np.arctan2(0.25, 7.0)), atol=0.05)
 
 
-@needs_judge
 def test_the_docs_example_is_what_the_command_prints(capsys, monkeypatch):
     text = (ROOT / "docs" / "scoring.md").read_text()
     block = text.split(EXAMPLE_COMMAND + "\n", 1)[1].split("```", 1)[0]
