@@ -725,12 +725,19 @@ class _Judgement:
         j = int(flips[0])
         a = lat[j] / (lat[j] - lat[j + 1]) if lat[j] != lat[j + 1] else 0.0
         x = float(lon[j] + a * (lon[j + 1] - lon[j])) / self.L
-        if x < 0.0:
-            self._ok("15 does not cross ahead", f"crossed the stand-on ship's track {-x:.1f} L astern of it")
+        half = 0.5 * self.tg.length_m / self.L  # the stand-on ship's bow and stern, from its centre
+        if x < -half:
+            self._ok("15 does not cross ahead", f"crossed the stand-on ship's track {-x - half:.1f} L astern of it")
+        elif x <= half:
+            # own ship's centre crossed the line through the other's hull: a contact, which 8(d) judges; which end
+            # it "crossed" would be decided by rounding (the same heading written as -90 or 270 deg)
+            self._ok("15 does not cross ahead", "crossed the stand-on ship's track through its hull (a contact, "
+                                                "judged under 8(d))")
         else:
-            sev = 0.4 + 0.4 * min(max(1.0 - x / b.preferred_L, 0.0), 1.0)
+            ahead = x - half
+            sev = 0.4 + 0.4 * min(max(1.0 - ahead / b.preferred_L, 0.0), 1.0)
             self._fail("15 does not cross ahead", "15", sev, j,
-                       f"crossed ahead of the stand-on ship, {x:.1f} L ahead of it (t = {self.t[j]:.0f} s)")
+                       f"crossed ahead of the stand-on ship, {ahead:.1f} L ahead of its bow (t = {self.t[j]:.0f} s)")
 
     # stand-on: 17 ------------------------------------------------------------------------------------------------
     def _give_way_failing(self, j: int) -> bool:

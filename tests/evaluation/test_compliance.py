@@ -131,10 +131,23 @@ def test_give_way_crossing_ahead_of_the_stand_on_ship():
     e = only(record(own, tgt))
     assert e.situation == "crossing-give-way"
     ahead = e.check("15 does not cross ahead")
-    assert ahead.ok is False and f"{20 - 20 / 1.5:.1f} L ahead" in ahead.reason
+    assert ahead.ok is False and f"{20 - 20 / 1.5 - 0.5:.1f} L ahead of its bow" in ahead.reason
     # The passing itself is at the preferred distance, so no action was needed (Rule 16 kept); crossing ahead is
     # still what Rule 15 asks to avoid.
     assert rules(e) == {"15"} and e.check("16 early and substantial").ok is True
+
+
+def test_a_crossing_through_the_hull_is_judged_the_same_however_the_heading_is_written():
+    # Both ships hold course into a collision at (10, 0): own ship's track crosses the other's hull, which is a
+    # contact (8(d)), not a "crossing ahead" decided by the rounding of the heading's representation.
+    n = 100
+    own = run(np.zeros(n), 1.0, (0, 0))
+    verdicts = []
+    for heading in (270.0, -90.0):
+        e = only(record(own, run(np.full(n, heading), 1.0, (10, 10))))
+        verdicts.append((e.situation, e.verdict, rules(e)))
+    assert verdicts[0] == verdicts[1]
+    assert "15" not in verdicts[0][2] and "8(d)" in verdicts[0][2]
 
 
 def test_give_way_early_starboard_turn_passing_astern_is_compliant():
