@@ -1,4 +1,4 @@
-"""Hull clearance over an episode: the one measurement behind the metrics' ``min_distance_L`` (and its per-body
+"""Hull clearance over an episode: the one measurement behind the metrics' ``min_clearance_L`` (and its per-body
 split) and the paper table's minimum clearance.
 
 At every sample, the distance between each hull ship's outline (to scale, as the collision check sees it) and every

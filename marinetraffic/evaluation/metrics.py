@@ -8,29 +8,40 @@ size compare.  Definitions (``reference/scoring.md``; COLREG checks in :mod:`.co
 
 * success: the agent reached its destination (ending ``goal``); collision: it touched a ship or an obstacle;
   grounding: it touched land or the area boundary; ``collided_with``: the names the env reported.
-* ``min_distance_L``: the closest hull-to-body clearance over the episode (:mod:`.clearance`: exact distance
+* ``min_clearance_L``: the closest hull-to-body clearance over the episode (:mod:`.clearance`: exact distance
   between the hull outlines, hull to static circle and polygon, hull to circular ship), 0 on contact;
-  ``min_distance_by_body_L`` per body (static bodies named as the env names them: the scenario's name, else
+  ``min_clearance_by_body_L`` per body (static bodies named as the env names them: the scenario's name, else
   ``circle[i]``, ``polygon[i]``, ``land[i]``; records without names: ``circle[i]``, ``polygon[j]`` with land
   among the polygons).
 * ``min_dcpa_L``: the smallest predicted passing distance (straight-line DCPA, centre to centre; minus the radius
   of a circular body) against every other ship and static circle while closing, 0 < TCPA <= the COLREG window
   (64 L/U, :class:`~marinetraffic.gnc.colregs.ColregParams`): what the situation looked like at its worst, whatever
-  was done about it.  Polygons and land have no meaningful centre and are left to ``min_distance_L``.
+  was done about it.  Polygons and land have no meaningful centre and are left to ``min_clearance_L``.
 * ``time_to_goal_s`` (None unless reached); ``path_length_ratio`` = length sailed / route length (start through
   the waypoints); ``route_completion`` = completed legs plus the current leg's length less the distance still to
   its waypoint, over the route length (1 on success; a ship that sails past a waypoint far off gets no credit for
-  the miss); ``path_efficiency`` = min(1, route length achieved / length sailed); ``time_efficiency`` =
-  min(1, (route length achieved / design speed) / time taken).
+  the miss).
+* Encounter windows: the samples [start_step, end_step] of each of the agent's COLREG encounters
+  (:func:`.compliance.encounters`; an unfinished one runs to the agent's last sample).  ``path_efficiency``,
+  ``time_efficiency`` and ``cross_track_rms_L`` are measured *outside* them, so that early, substantial
+  avoiding action (Rules 8 and 16) is not charged as poor tracking or a detour; ``encounter_share`` is the share
+  of the agent's samples inside a window.  Progress along the route at a sample is the same measure as
+  ``route_completion``'s (completed legs plus the current leg less the distance to its waypoint); a step counts
+  outside when both its samples are outside every window.  ``path_efficiency`` = min(1, progress made on outside
+  steps / length sailed on them); ``time_efficiency`` = min(1, (that progress / design speed) / their duration);
+  both are 1 when no step is outside (nothing to measure) and 0 for a ship that does not move outside.
 * ``cross_track_rms_L``: RMS of the distance to the leg the env had the ship on (the recorded ``leg``), every
-  sample while the ship is in the water.
+  sample outside the encounter windows while the ship is in the water (0 if there is none).
 * ``rudder_effort``: mean |d delta / dt| of the actual rudder angle over the max rudder rate of the hull (so 1 =
   the steering gear never rests); ``rudder_reversals``: sign changes of the rudder rate, ignoring rates below
   ``rudder_dead_band`` of the max rate (a rudder that holds still in between does not reset the count).
-* ``near_misses``: closest approaches below ``near_miss_L`` of hull clearance, counted per body and per
+* ``near_misses``: closest approaches below the near-miss edge of the passing bands (:class:`.clearance.
+  PassingBands` ``near_miss_L``, the one owner of that threshold) of hull clearance, counted per body and per
   approach (encounters, not steps): once counted, a body must be farther than ``near_miss_rearm`` times the
   threshold before it can count again.
-* ``colreg_encounters``, ``colreg_violations``, ``colreg``: from :func:`.compliance.encounters`.
+* ``colreg_encounters``, ``colreg_violations`` (violating encounters), ``violation_severities`` (the severity of
+  each violating encounter: its worst violation, in (0, 1]), ``colreg`` (each encounter's dict, with
+  ``min_clearance_L``: the hull clearance to that target over its window): from :func:`.compliance.encounters`.
 
 :func:`aggregate` and :func:`paired_difference` work on result rows (:meth:`AgentResult.to_dict`), so the runner
 and the leaderboard can recompute them from JSON.  Intervals are percentile bootstraps over episodes (scenario x
@@ -51,13 +62,13 @@ from .. import geometry
 from ..gnc import route
 from ..gnc.risk import cpa_relative
 from ..sim import vessels
-from .clearance import clearances
-from .compliance import (COMPLIANCE_VERSION, DEFAULT_COMPLIANCE, VERDICT_UNDECIDED, VERDICT_VIOLATION,
+from .clearance import PassingBands, clearances
+from .compliance import (COMPLIANCE_VERSION, DEFAULT_COMPLIANCE, VERDICT_COMPLIANT, VERDICT_VIOLATION,
                          ComplianceParams, encounters, tracks)
 from .record import EpisodeRecord
 from .score import DEFAULT_SCORE, SCORE_VERSION, ScoreParams, episode_score
 
-METRICS_VERSION = "1"
+METRICS_VERSION = "2"
 
 __all__ = ["METRICS_VERSION", "SCORE_VERSION", "COMPLIANCE_VERSION", "EvaluationParams", "DEFAULT_PARAMS",
            "AgentResult", "evaluate_record", "aggregate", "paired_difference", "episode_scores",
@@ -69,25 +80,32 @@ class EvaluationParams:
     """Everything an evaluation depends on, versioned: the metrics' thresholds (version ``version``), the COLREG
     checks (``compliance``, with its classifier) and the score (``score``).
 
-    Version "1": ``near_miss_L`` 1.0 (hull clearance below one own ship length: 230 m for KCS, an eighth of a
-    nautical mile, where masters report a close-quarters situation), ``near_miss_rearm`` 1.5,
-    ``rudder_dead_band`` 0.1 of the max rudder rate (0.5 deg/s for KCS).
+    Version "2": the near-miss threshold is the passing bands' ``near_miss_L`` (:attr:`bands`, the bands the
+    score grades with: one owner), ``near_miss_rearm`` 1.5, ``rudder_dead_band`` 0.1 of the max rudder rate
+    (0.5 deg/s for KCS); path, time and tracking measured outside the encounter windows; severities of
+    violations passed to the score.
     """
 
     version: str = METRICS_VERSION
-    near_miss_L: float = 1.0
     near_miss_rearm: float = 1.5
     rudder_dead_band: float = 0.1
     compliance: ComplianceParams = DEFAULT_COMPLIANCE
     score: ScoreParams = DEFAULT_SCORE
 
     def __post_init__(self):
-        if not self.near_miss_L > 0.0:
-            raise ValueError("near_miss_L must be positive")
         if not self.near_miss_rearm >= 1.0:
             raise ValueError("near_miss_rearm must be >= 1")
         if not 0.0 <= self.rudder_dead_band < 1.0:
             raise ValueError("rudder_dead_band must be in [0, 1)")
+
+    @property
+    def bands(self) -> PassingBands:
+        """The passing-distance bands of near misses and of the score's clearance credit (the score's own)."""
+        return self.score.bands
+
+    @property
+    def near_miss_L(self) -> float:
+        return self.bands.near_miss_L
 
     def as_dict(self) -> dict:
         out = {f.name: getattr(self, f.name) for f in fields(self) if f.name not in ("compliance", "score")}
@@ -115,8 +133,8 @@ class AgentResult:
     collision: bool
     grounding: bool
     collided_with: list[str]
-    min_distance_L: float | None
-    min_distance_by_body_L: dict[str, float | None]
+    min_clearance_L: float | None
+    min_clearance_by_body_L: dict[str, float | None]
     min_dcpa_L: float | None
     time_to_goal_s: float | None
     time_to_goal_nd: float | None
@@ -127,11 +145,13 @@ class AgentResult:
     path_efficiency: float
     time_efficiency: float
     cross_track_rms_L: float
+    encounter_share: float
     rudder_effort: float
     rudder_reversals: int
     near_misses: int
     colreg_encounters: int
     colreg_violations: int
+    violation_severities: list[float]
     colreg: list[dict]
     score: float
     score_terms: dict[str, float]
@@ -226,26 +246,29 @@ def _evaluate_agent(record: EpisodeRecord, agent: str, params: EvaluationParams)
     last = own.pos_end - 1  # last sample with the ship's pose
     t = record.t_s
     pos = own.pos[:last + 1]
-    elapsed = float(t[last] - t[0])
+
+    # COLREG encounters first: their windows bound where tracking and efficiency are measured.
+    enc = encounters(record, agent, params.compliance)
+    severities = [_severity(e) for e in enc if e.verdict == VERDICT_VIOLATION]
+    inside = _in_windows(enc, last)
 
     # route and progress
     route = record.route(agent)
     seg, seg_len, cum = _route_geometry(route)
     route_length = float(cum[-1])
     legs = record.leg[:last + 1, a]
+    along = _progress(pos, legs, route, seg_len, cum)
     if success:
-        progress = route_length
-    else:
-        g = int(np.clip(legs[-1], 0, len(seg_len) - 1))
-        left = float(np.hypot(*(route[g + 1] - pos[-1])))
-        progress = float(cum[g] + max(0.0, seg_len[g] - left))
+        along[-1] = route_length
+    progress = float(along[-1])
     completion = progress / route_length if route_length > 0.0 else 1.0
     step = np.diff(pos, axis=0)
-    sailed = float(np.hypot(step[:, 0], step[:, 1]).sum())
-    path_eff = min(1.0, progress / sailed) if sailed > 0.0 else 0.0
-    time_eff = min(1.0, (progress / U) / elapsed) if elapsed > 0.0 else 0.0
-    xte = _cross_track(pos, legs, route)
-    xte_rms = float(np.sqrt(np.mean(xte ** 2)))
+    step_len = np.hypot(step[:, 0], step[:, 1])
+    sailed = float(step_len.sum())
+    outside = ~(inside[:-1] | inside[1:])  # steps with both samples outside every window
+    path_eff, time_eff = _efficiencies(np.diff(along)[outside], step_len[outside], np.diff(t[:last + 1])[outside], U)
+    xte = _cross_track(pos, legs, route)[~inside]
+    xte_rms = float(np.sqrt(np.mean(xte ** 2))) if xte.size else 0.0
 
     # rudder
     delta = record.rudder_rad[:last + 1, i]
@@ -256,7 +279,7 @@ def _evaluate_agent(record: EpisodeRecord, agent: str, params: EvaluationParams)
     moving = np.sign(rate[np.abs(rate) > params.rudder_dead_band * rate_max])
     reversals = int(np.count_nonzero(moving[1:] != moving[:-1])) if moving.size > 1 else 0
 
-    # distances
+    # clearances
     bodies = clearances(record)
     d = bodies.dist_m[:, i, :] / L
     by_body = {}
@@ -270,33 +293,75 @@ def _evaluate_agent(record: EpisodeRecord, agent: str, params: EvaluationParams)
             continue
         by_body[name] = float(fin.min())
         near += _count_approaches(col, params.near_miss_L, params.near_miss_rearm)
-    min_distance = min(by_body.values()) if by_body else None
+    min_clearance = min(by_body.values()) if by_body else None
     min_dcpa = _min_dcpa(record, own, params)
+    colreg = [dict(e.to_dict(), min_clearance_L=_window_clearance(d, bodies.names, e, last)) for e in enc]
 
-    # COLREGs
-    enc = encounters(record, agent, params.compliance)
-    violations = sum(1 for e in enc if e.verdict == VERDICT_VIOLATION)
-
-    timed_out = end == "time_limit"
     time_to_goal = float(t[ending["step"]] - t[0]) if success and ending.get("step") is not None else None
-    score, terms = episode_score(collision=collided, grounding=grounding, route_completion=completion,
-                                 near_misses=near, colreg_violations=violations, timed_out=timed_out,
-                                 min_distance_L=min_distance, path_efficiency=path_eff, time_efficiency=time_eff,
+    score, terms = episode_score(success=success, collision=collided, grounding=grounding,
+                                 route_completion=completion, near_misses=near, violation_severities=severities,
+                                 min_clearance_L=min_clearance, path_efficiency=path_eff, time_efficiency=time_eff,
                                  cross_track_rms_L=xte_rms / L, rudder_effort=effort, params=params.score)
     return AgentResult(
         agent=agent, scenario_id=str(sc.get("id")), family=str(sc.get("family")), seed=int(sc.get("seed", 0)),
         scenario_hash=str(sc.get("content_hash", "")), policy=str(meta.get("policy", {}).get("name", "")),
         end=end, end_step=ending.get("step"), success=success, collision=collided, grounding=grounding,
-        collided_with=collided_with, min_distance_L=min_distance, min_distance_by_body_L=by_body,
+        collided_with=collided_with, min_clearance_L=min_clearance, min_clearance_by_body_L=by_body,
         min_dcpa_L=min_dcpa, time_to_goal_s=time_to_goal,
         time_to_goal_nd=None if time_to_goal is None else time_to_goal / T_nd,
         route_length_L=route_length / L, sailed_length_L=sailed / L, route_completion=completion,
         path_length_ratio=sailed / route_length if route_length > 0.0 else None, path_efficiency=path_eff,
-        time_efficiency=time_eff, cross_track_rms_L=xte_rms / L, rudder_effort=effort, rudder_reversals=reversals,
-        near_misses=near, colreg_encounters=len(enc), colreg_violations=violations,
-        colreg=[e.to_dict() for e in enc], score=score, score_terms=terms,
-        metrics_version=params.version, score_version=params.score.version,
+        time_efficiency=time_eff, cross_track_rms_L=xte_rms / L, encounter_share=float(inside.mean()),
+        rudder_effort=effort, rudder_reversals=reversals, near_misses=near, colreg_encounters=len(enc),
+        colreg_violations=len(severities), violation_severities=severities, colreg=colreg, score=score,
+        score_terms=terms, metrics_version=params.version, score_version=params.score.version,
         compliance_version=params.compliance.version, colreg_version=params.compliance.colregs.version)
+
+
+def _severity(e) -> float:
+    """The severity of a violating encounter: its worst violation (compliance v2's ``severity``).  Compliance
+    version 1 grades nothing, so one of its violations counts as severity 1."""
+    s = getattr(e, "severity", None)
+    return 1.0 if s is None else float(s)
+
+
+def _in_windows(enc, last: int) -> np.ndarray:
+    """(last + 1,) bool: the samples inside any encounter window [start_step, end_step] (None: to ``last``)."""
+    inside = np.zeros(last + 1, dtype=bool)
+    for e in enc:
+        stop = last if e.end_step is None else min(int(e.end_step), last)
+        inside[max(int(e.start_step), 0):stop + 1] = True
+    return inside
+
+
+def _progress(pos: np.ndarray, legs: np.ndarray, route: np.ndarray, seg_len: np.ndarray,
+              cum: np.ndarray) -> np.ndarray:
+    """Progress along the route at every sample: completed legs plus the current leg's length less the distance
+    still to its waypoint (never below the completed legs)."""
+    g = np.clip(legs, 0, len(seg_len) - 1)
+    left = np.hypot(*(route[g + 1] - pos).T)
+    return cum[g] + np.maximum(0.0, seg_len[g] - left)
+
+
+def _efficiencies(progress: np.ndarray, sailed: np.ndarray, dt: np.ndarray, speed: float) -> tuple[float, float]:
+    """(path, time) efficiency of the given steps: min(1, progress / length sailed), min(1, progress / U / time);
+    1 for no steps (nothing to measure), 0 for steps without motion or time."""
+    if progress.size == 0:
+        return 1.0, 1.0
+    gained, length, duration = float(progress.sum()), float(sailed.sum()), float(dt.sum())
+    path = min(1.0, max(0.0, gained / length)) if length > 0.0 else 0.0
+    time = min(1.0, max(0.0, (gained / speed) / duration)) if duration > 0.0 else 0.0
+    return path, time
+
+
+def _window_clearance(d_L: np.ndarray, names: list[str], e, last: int) -> float | None:
+    """Own ship's minimum hull clearance (L) to the encounter's target over the encounter window."""
+    if e.target not in names:
+        return None
+    stop = last if e.end_step is None else min(int(e.end_step), last)
+    col = d_L[max(int(e.start_step), 0):stop + 1, names.index(e.target)]
+    col = col[np.isfinite(col)]
+    return float(col.min()) if col.size else None
 
 
 def _min_dcpa(record: EpisodeRecord, own, params: EvaluationParams) -> float | None:
@@ -387,6 +452,7 @@ def _rates(rows: list[dict]) -> dict:
             "collision_rate": share(lambda r: r["collision"] or r["grounding"]),
             "ship_or_obstacle_collision_rate": share(lambda r: r["collision"]),
             "grounding_rate": share(lambda r: r["grounding"]),
+            "near_miss_rate": share(lambda r: int(r.get("near_misses", 0)) > 0),
             "timeout_rate": share(lambda r: r["end"] == "time_limit")}
 
 
@@ -398,30 +464,67 @@ def _distance_stats(rows: list[dict], key: str) -> dict:
             "p5": float(np.percentile(x, 5)), "min": float(x.min())}
 
 
-def _colreg_stats(rows: list[dict]) -> dict:
+def _clearance_summary(rows: list[dict]) -> dict:
+    """The leaderboard's clearance columns: median and 5th percentile of the achieved minimum hull clearance."""
+    stats = _distance_stats(rows, "min_clearance_L")
+    return {"median_L": stats["median"], "p05_L": stats["p5"], "n": stats["n"]}
+
+
+UNDECIDED_SITUATION = "undecided"
+"""The situation name of a risky pair the rules do not settle (counted and published, never judged)."""
+
+
+def _safe(e: dict, bands: PassingBands) -> bool:
+    """An encounter that ended with no near miss or collision (its window's hull clearance at or above the
+    near-miss edge of the passing bands)."""
+    d = e.get("min_clearance_L")
+    return d is not None and bands.band(float(d)) not in ("near-miss", "collision")
+
+
+def _colreg_stats(rows: list[dict], bands: PassingBands) -> dict:
+    """Encounters, judged (verdict compliant or violation), compliant, violations and undecided (situation
+    ``undecided``) overall; compliance_rate = compliant / judged; undecided_rate = undecided / encounters;
+    safe_compliance_rate = compliant / judged among the safe encounters (:func:`_safe`); per situation
+    encounters, judged, compliant and compliance_rate."""
     by: dict[str, dict[str, int]] = {}
-    total = {"encounters": 0, "judged": 0, "violations": 0}
+    total = {"encounters": 0, "judged": 0, "compliant": 0, "violations": 0, "undecided": 0}
+    safe = {"judged": 0, "compliant": 0}
     for r in rows:
         for e in r.get("colreg", []):
-            s = by.setdefault(e["situation"], {"encounters": 0, "judged": 0, "violations": 0})
+            situation = str(e["situation"])
+            s = by.setdefault(situation, {"encounters": 0, "judged": 0, "compliant": 0})
+            judged = e["verdict"] in (VERDICT_COMPLIANT, VERDICT_VIOLATION)
+            compliant = e["verdict"] == VERDICT_COMPLIANT
             for d in (s, total):
                 d["encounters"] += 1
-                if e["verdict"] != VERDICT_UNDECIDED:
-                    d["judged"] += 1
-                if e["verdict"] == VERDICT_VIOLATION:
-                    d["violations"] += 1
+                d["judged"] += judged
+                d["compliant"] += compliant
+            total["violations"] += e["verdict"] == VERDICT_VIOLATION
+            total["undecided"] += situation == UNDECIDED_SITUATION
+            if judged and _safe(e, bands):
+                safe["judged"] += 1
+                safe["compliant"] += compliant
 
-    def rate(d):
-        return dict(d, compliance_rate=None if d["judged"] == 0 else 1.0 - d["violations"] / d["judged"])
+    def ratio(a, b):
+        return None if b == 0 else a / b
 
-    return dict(rate(total), by_situation={k: rate(v) for k, v in sorted(by.items())})
+    out = dict(total, compliance_rate=ratio(total["compliant"], total["judged"]),
+               undecided_rate=ratio(total["undecided"], total["encounters"]),
+               safe_compliance_rate=ratio(safe["compliant"], safe["judged"]), safe_judged=safe["judged"])
+    out["by_situation"] = {k: dict(v, compliance_rate=ratio(v["compliant"], v["judged"]))
+                           for k, v in sorted(by.items())}
+    return out
 
 
-def aggregate(rows: list[dict], *, n_boot: int = 2000, seed: int = 0) -> dict:
+def aggregate(rows: list[dict], *, n_boot: int = 2000, seed: int = 0,
+              bands: PassingBands | None = None) -> dict:
     """Summary of result rows (:meth:`AgentResult.to_dict`): mean score with a 95 % stratified bootstrap interval
     over episodes, overall and per family (an episode's score is the mean of its agents'); success, collision,
-    grounding and time-out rates over agents, overall and per family; minimum-distance and minimum-DCPA statistics;
-    COLREG compliance (1 - violations / judged encounters) overall and per situation; counts.  Deterministic."""
+    grounding, near-miss and time-out rates over agents, overall and per family; the achieved minimum hull
+    clearance (median and 5th percentile, and its full statistics) and minimum-DCPA statistics; COLREG
+    compliance overall, per situation and among safe encounters (graded by ``bands``, default the score's),
+    and the undecided rate; counts.  Deterministic."""
+    bands = DEFAULT_PARAMS.bands if bands is None else bands
     rows = list(rows)
     eps = episode_scores(rows)
     by_family: dict[str, list[float]] = {}
@@ -437,18 +540,19 @@ def aggregate(rows: list[dict], *, n_boot: int = 2000, seed: int = 0) -> dict:
         "score": score,
         "counts": {"rows": len(rows), "episodes": len(eps), "scenarios": len({k[0] for k in eps}),
                    "families": len(families)},
-        "min_distance_L": _distance_stats(rows, "min_distance_L"),
+        "clearance": _clearance_summary(rows),
+        "min_clearance_L": _distance_stats(rows, "min_clearance_L"),
         "min_dcpa_L": _distance_stats(rows, "min_dcpa_L"),
         "near_misses": int(sum(int(r.get("near_misses", 0)) for r in rows)),
-        "colreg": _colreg_stats(rows),
+        "colreg": _colreg_stats(rows, bands),
     }
     out.update(_rates(rows))
     out["per_family"] = {}
     for f in families:
         fr = [r for r in rows if r["family"] == f]
-        out["per_family"][f] = dict(score=score["per_family"][f], **_rates(fr),
-                                    min_distance_L=_distance_stats(fr, "min_distance_L"),
-                                    colreg=_colreg_stats(fr))
+        out["per_family"][f] = dict(score=score["per_family"][f], **_rates(fr), clearance=_clearance_summary(fr),
+                                    min_clearance_L=_distance_stats(fr, "min_clearance_L"),
+                                    colreg=_colreg_stats(fr, bands))
     return out
 
 

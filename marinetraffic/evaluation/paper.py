@@ -23,7 +23,7 @@ the figures.
 
 Minimum clearance: the smallest distance between the agent ship's hull outline (to scale, as the collision check
 sees it) and any static obstacle, land polygon or other ship (hull or circle) over the samples of the episode in
-which the agent is in the water, 0 on contact, the same measurement as the metrics' ``min_distance_L``
+which the agent is in the water, 0 on contact, the same measurement as the metrics' ``min_clearance_L``
 (:mod:`.clearance`).  A ship that leaves the episode at a step is still counted at that step's sample (where it
 touched, if it collided).  The area boundary is not part of it (the episode record does not keep it; no paper case
 has one).
