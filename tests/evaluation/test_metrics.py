@@ -12,6 +12,8 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from marinetraffic.evaluation import metrics
+from marinetraffic.evaluation.clearance import DEFAULT_BANDS, PassingBands
+from marinetraffic.evaluation.score import ScoreParams
 from marinetraffic.evaluation.metrics import DEFAULT_PARAMS, evaluate_record, record_from_tracks
 from marinetraffic.evaluation.record import EpisodeRecord
 from marinetraffic.gnc.risk import cpa, cpa_relative
@@ -60,7 +62,7 @@ def test_straight_run_to_the_goal():
     assert r.path_efficiency == 1.0 and r.time_efficiency == 1.0
     assert r.cross_track_rms_L == pytest.approx(0.0, abs=1e-12)
     assert r.rudder_effort == 0.0 and r.rudder_reversals == 0
-    assert r.min_distance_L is None and r.min_dcpa_L is None and r.near_misses == 0
+    assert r.min_clearance_L is None and r.min_dcpa_L is None and r.near_misses == 0
     assert r.colreg_encounters == 0 and r.colreg_violations == 0
     assert r.score == pytest.approx(100.0)
 
@@ -92,8 +94,11 @@ def test_constant_offset_rms_is_the_offset():
     assert r.end == "time_limit" and not r.success and r.time_to_goal_s is None
     left = math.hypot(20 - 12.0, 1.0)
     assert r.route_completion == pytest.approx((20 - left) / 20)
-    assert r.score_terms["P_timeout"] == 0.7
     assert r.score_terms["R"] == pytest.approx((20 - left) / 20)
+    # A failure is graded in the failure band: failure_cap x R x Q (Q < 1 here: 1 L off the track).
+    cap = DEFAULT_PARAMS.score.failure_cap
+    assert r.score_terms["B"] == pytest.approx(cap * r.route_completion * r.score_terms["Q"])
+    assert r.score == pytest.approx(100 * r.score_terms["B"])
 
 
 def test_legs_of_a_square_route_and_completion():
@@ -144,18 +149,19 @@ def test_known_passing_distance_hull_clearance_dcpa_and_near_miss():
     rec = two_ships(own, tgt)
     (r,) = evaluate_record(rec)
     assert r.min_dcpa_L == pytest.approx(3.0)
-    assert r.min_distance_L == pytest.approx((3 * L - B) / L)  # side by side: beam/2 + beam/2 between centres
-    assert r.min_distance_by_body_L == {"target": pytest.approx((3 * L - B) / L)}
+    assert r.min_clearance_L == pytest.approx((3 * L - B) / L)  # side by side: beam/2 + beam/2 between centres
+    assert r.min_clearance_by_body_L == {"target": pytest.approx((3 * L - B) / L)}
     assert r.near_misses == 0
-    d_pref = DEFAULT_PARAMS.score.preferred_distance_L
-    assert r.score_terms["Q_cpa"] == pytest.approx(min(1.0, r.min_distance_L / d_pref))
+    # 2.86 L: in the "acceptable" band, credit linear from 0.8 at 2 L to 1 at 4 L
+    assert r.score_terms["P_clearance"] == pytest.approx(0.8 + 0.2 * (r.min_clearance_L - 2.0) / 2.0)
 
     # The same at 0.8 L: one near miss (one approach, however many samples it lasts below 1 L).
     tgt = run(np.full(n, 180.0), 1.0, start_L=(12.0, 0.8))
     (r,) = evaluate_record(two_ships(own, tgt))
-    assert r.min_distance_L == pytest.approx((0.8 * L - B) / L)
+    assert r.min_clearance_L == pytest.approx((0.8 * L - B) / L)
     assert r.near_misses == 1
     assert r.score_terms["P_near_miss"] == pytest.approx(0.6)
+    assert r.score_terms["P_clearance"] == pytest.approx(0.25 + 0.25 * r.min_clearance_L)  # near-miss band
 
 
 def two_ships(own, tgt, *, own_end=None, target_radius=None, circles=()):
@@ -184,7 +190,7 @@ def test_static_circle_distance_and_dcpa():
     (r,) = evaluate_record(rec)
     assert r.min_dcpa_L == pytest.approx(3.0)  # 4 L from the centre, less the radius
     # Hull side at B/2 to starboard; the closest point of the circle is 3 L from the track.
-    assert r.min_distance_by_body_L["circle[0]"] == pytest.approx((3 * L - B / 2) / L, abs=2e-3)
+    assert r.min_clearance_by_body_L["circle[0]"] == pytest.approx((3 * L - B / 2) / L, abs=2e-3)
 
 
 def test_collision_and_grounding_endings():
@@ -220,16 +226,19 @@ def test_rows_are_json_and_survive_a_saved_record(tmp_path):
     assert json.dumps([r.to_dict() for r in evaluate_record(again)], allow_nan=False) == text
     row = rows[0]
     for key in ("agent", "scenario_id", "family", "seed", "end", "success", "collision", "grounding", "collided_with",
-                "min_distance_L", "min_dcpa_L", "time_to_goal_s", "path_length_ratio", "cross_track_rms_L",
+                "min_clearance_L", "min_clearance_by_body_L", "min_dcpa_L", "time_to_goal_s", "path_length_ratio",
+                "cross_track_rms_L", "encounter_share", "violation_severities",
                 "rudder_effort", "rudder_reversals", "near_misses", "colreg_encounters", "colreg_violations", "colreg",
                 "score", "score_terms", "score_version", "metrics_version"):
         assert key in row
-    assert row["score_version"] == metrics.SCORE_VERSION
+    assert row["score_version"] == metrics.SCORE_VERSION == "2" and row["metrics_version"] == "2"
+    assert "min_distance_L" not in row and "min_distance_by_body_L" not in row
 
 
 def test_params_are_validated():
-    with pytest.raises(ValueError):
+    with pytest.raises(TypeError):  # the near-miss threshold belongs to the passing bands, not to the metrics
         metrics.EvaluationParams(near_miss_L=0.0)
+    assert metrics.EvaluationParams().near_miss_L == DEFAULT_BANDS.near_miss_L
     with pytest.raises(ValueError):
         metrics.EvaluationParams(near_miss_rearm=0.5)
     assert metrics.EvaluationParams().as_dict()["compliance"]["colregs"]["version"] == "1"
@@ -285,13 +294,99 @@ def test_static_bodies_are_named_as_the_env_names_them():
     record = run_episode(scenario, load_policy("los-pid"), 0)
     assert record.static_names == list(scenario.sample(0).static_names) == ["side-1", "side-2", "side-3", "side-4"]
     (r,) = evaluate_record(record)
-    assert set(r.min_distance_by_body_L) == set(record.static_names)
+    assert set(r.min_clearance_by_body_L) == set(record.static_names)
     # One measurement: the paper table's minimum clearance is the metrics' minimum distance, to the same body.
     nearest = clearance.min_clearance(record, r.agent)
-    assert nearest.distance_m / L == pytest.approx(r.min_distance_L, rel=1e-12)
-    assert r.min_distance_by_body_L[nearest.body] == pytest.approx(r.min_distance_L, rel=1e-12)
+    assert nearest.distance_m / L == pytest.approx(r.min_clearance_L, rel=1e-12)
+    assert r.min_clearance_by_body_L[nearest.body] == pytest.approx(r.min_clearance_L, rel=1e-12)
     # A record that does not carry the names (an older file) falls back to the unnamed form of the same rule.
     meta = {k: v for k, v in record.meta.items() if k != "static_names"}
     older = EpisodeRecord(**{**{f: getattr(record, f) for f in EpisodeRecord.__dataclass_fields__
                                 if f != "_cache"}, "meta": meta})
     assert older.static_names == ["circle[0]", "circle[1]", "circle[2]", "circle[3]"]
+
+
+# ---- v2: encounter windows, severities, the bands' near-miss edge ---------------------------------------------
+
+class FakeEncounter:
+    """Stands in for a compliance EncounterResult: the metrics read only these attributes."""
+
+    def __init__(self, start_step, end_step, verdict="compliant", severity=0.0, target="target"):
+        self.start_step, self.end_step, self.verdict, self.severity, self.target = (start_step, end_step, verdict,
+                                                                                     severity, target)
+
+    def to_dict(self):
+        return {"target": self.target, "situation": "head-on", "verdict": self.verdict,
+                "start_step": self.start_step, "end_step": self.end_step}
+
+
+def detour():
+    """North along the track at 1 U; between samples 20 and 40 the ship sails 2 L off to starboard (a side step
+    out at 45 deg, straight on, and back), then on along the track to a time limit at sample 70."""
+    heading = [0.0] * 20 + [45.0] * 10 + [0.0] * 4 + [-45.0] * 10 + [0.0] * 27
+    return run(heading, 1.0)
+
+
+def test_tracking_and_efficiency_are_measured_outside_the_encounter_windows(monkeypatch):
+    pos, vel, psi = detour()
+    rec = single(pos, vel, psi, [(0, 0), (100, 0)], end="time_limit")
+    (plain,) = evaluate_record(rec)
+    assert plain.colreg_encounters == 0 and plain.encounter_share == 0.0
+    off = np.abs(pos[:, 1]) / L
+    assert plain.cross_track_rms_L == pytest.approx(np.sqrt(np.mean(off ** 2)), rel=1e-9)
+    assert plain.path_efficiency < 0.95
+
+    # The same track with an encounter window over the side step: tracking only sees the samples outside it,
+    # where the ship is on the track, and the detour's extra length is not charged.
+    window = FakeEncounter(19, 45)
+    monkeypatch.setattr(metrics, "encounters", lambda record, agent, params: [window])
+    (r,) = evaluate_record(rec)
+    outside = np.ones(len(psi), dtype=bool)
+    outside[19:46] = False
+    assert r.encounter_share == pytest.approx(27 / 71)
+    assert r.cross_track_rms_L == pytest.approx(np.sqrt(np.mean(off[outside] ** 2)), abs=1e-12)
+    assert r.cross_track_rms_L < 1e-9 < plain.cross_track_rms_L
+    assert r.path_efficiency == pytest.approx(1.0) and r.time_efficiency == pytest.approx(1.0)
+    assert r.score_terms["Q_tracking"] > plain.score_terms["Q_tracking"]
+    assert r.route_completion == plain.route_completion  # progress over the whole episode, windows or not
+    assert r.colreg[0]["min_clearance_L"] is None  # no such body in this record
+
+    # An unfinished encounter runs to the end: nothing is outside after its start.
+    monkeypatch.setattr(metrics, "encounters", lambda record, agent, params: [FakeEncounter(19, None)])
+    (u,) = evaluate_record(rec)
+    assert u.encounter_share == pytest.approx(52 / 71)
+    assert u.cross_track_rms_L == pytest.approx(0.0, abs=1e-12)
+
+
+def test_windows_and_efficiency_helpers():
+    inside = metrics._in_windows([FakeEncounter(2, 3), FakeEncounter(6, None)], 8)
+    assert inside.tolist() == [False, False, True, True, False, False, True, True, True]
+    assert metrics._efficiencies(np.zeros(0), np.zeros(0), np.zeros(0), 1.0) == (1.0, 1.0)  # nothing to measure
+    assert metrics._efficiencies(np.zeros(3), np.zeros(3), np.ones(3), 1.0) == (0.0, 0.0)  # not moving
+    assert metrics._efficiencies(np.array([1.0, 1.0]), np.array([1.0, 3.0]), np.array([1.0, 3.0]), 2.0) == \
+        pytest.approx((0.5, 0.25))
+
+
+def test_violation_severities_reach_the_score(monkeypatch):
+    pos, vel, psi = run(np.zeros(66), 1.0)
+    rec = single(pos, vel, psi, [(0, 0), (20, 0)])
+    found = [FakeEncounter(5, 20, "violation", 0.2), FakeEncounter(25, 40, "compliant"),
+             FakeEncounter(45, 60, "violation", 1.0)]
+    monkeypatch.setattr(metrics, "encounters", lambda record, agent, params: found)
+    (r,) = evaluate_record(rec)
+    assert r.colreg_encounters == 3 and r.colreg_violations == 2 and r.violation_severities == [0.2, 1.0]
+    assert r.score_terms["P_colreg"] == pytest.approx(0.7 ** 1.2)
+    assert r.score == pytest.approx(100 * 0.7 ** 1.2)  # a straight success otherwise perfect
+
+
+def test_near_misses_come_from_the_passing_bands():
+    n = 41
+    own = run(np.zeros(n), 1.0)
+    tgt = run(np.full(n, 180.0), 1.0, start_L=(12.0, 0.8))  # 0.66 L of hull clearance abeam
+    rec = two_ships(own, tgt)
+    assert evaluate_record(rec)[0].near_misses == 1
+    tighter = metrics.EvaluationParams(score=ScoreParams(bands=PassingBands(near_miss_L=0.5)))
+    assert tighter.near_miss_L == 0.5
+    (r,) = evaluate_record(rec, tighter)
+    assert r.near_misses == 0 and r.score_terms["P_near_miss"] == 1.0
+    assert r.colreg and r.colreg[0]["min_clearance_L"] == pytest.approx(r.min_clearance_L)

@@ -1,0 +1,217 @@
+"""Score sensitivity table: does the score order policies as a mariner would?
+
+    python benchmarks/score_sensitivity.py [--workers 2] [--work DIR] [--rescore] [--no-docs]
+
+Evaluates SB-MPC with ``safety_distance_L`` 0.5, 2 (default) and 4, LOS-PID, hold-rudder at 0 and 35 deg of
+rudder (circling) and random on the public suite (``leaderboard/suites/public-v1.yaml``) with
+:func:`marinetraffic.evaluation.runner.evaluate`, keeping every episode record in ``--work`` (default
+``/tmp/marinetraffic-score-sensitivity``, never the repository).  The table is then computed from those records
+by the current metrics and score code, so ``--rescore`` re-grades existing records without simulating again
+(a score change needs no new episodes; a simulation change needs a fresh ``--work``).  It prints the table, says
+whether the expected order holds (SB-MPC 4 > default > 0.5, circling and random the two lowest), and writes it
+into ``docs/scoring.md`` between the sensitivity markers with the commit, the versions and the load average.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:  # the worker processes import the factories below by "benchmarks.score_sensitivity"
+    sys.path.insert(0, str(ROOT))
+
+BEGIN = "<!-- sensitivity:begin -->"
+END = "<!-- sensitivity:end -->"
+SUITE = "public-v1"
+MODULE = "benchmarks.score_sensitivity"
+
+
+# ---- the policies: module-level factories, so that spawned workers can build them by "module:factory" ----------
+
+def _sbmpc(safety_distance_L: float):
+    from marinetraffic.gnc.avoidance import SbMpcParams
+    from marinetraffic.policies import load_policy
+
+    return load_policy("sbmpc", params=SbMpcParams(safety_distance_L=safety_distance_L))
+
+
+def sbmpc_tight():
+    return _sbmpc(0.5)
+
+
+def sbmpc_default():
+    from marinetraffic.policies import load_policy
+
+    return load_policy("sbmpc")
+
+
+def sbmpc_wide():
+    return _sbmpc(4.0)
+
+
+def los_pid():
+    from marinetraffic.policies import load_policy
+
+    return load_policy("los-pid")
+
+
+def hold_rudder_0():
+    from marinetraffic.policies import load_policy
+
+    return load_policy("hold-rudder", rudder_deg=0.0)
+
+
+def hold_rudder_35():
+    from marinetraffic.policies import load_policy
+
+    return load_policy("hold-rudder", rudder_deg=35.0)
+
+
+def random_rudder():
+    from marinetraffic.policies import load_policy
+
+    return load_policy("random")
+
+
+POLICIES = (  # (label in the table, factory name)
+    ("sbmpc safety_distance_L=4", "sbmpc_wide"),
+    ("sbmpc (default, 2)", "sbmpc_default"),
+    ("sbmpc safety_distance_L=0.5", "sbmpc_tight"),
+    ("los-pid", "los_pid"),
+    ("hold-rudder rudder_deg=0", "hold_rudder_0"),
+    ("hold-rudder rudder_deg=35 (circling)", "hold_rudder_35"),
+    ("random", "random_rudder"),
+)
+
+
+# ---- running and grading ---------------------------------------------------------------------------------------
+
+def run(work: Path, workers: int, rescore: bool) -> dict[str, float]:
+    """Evaluate every policy whose result is missing (or all unless ``rescore``); wall times in seconds."""
+    from marinetraffic.evaluation import runner
+
+    work.mkdir(parents=True, exist_ok=True)
+    times = {}
+    for _, factory in POLICIES:
+        out = work / f"{factory}.json"
+        if rescore and out.exists():
+            continue
+        started = time.perf_counter()
+        runner.evaluate(f"{MODULE}:{factory}", SUITE, out=out, workers=workers,
+                        backend="process" if workers > 1 else "serial", resume=True,
+                        progress=lambda o, done, total, f=factory: print(f"  {f}: {done}/{total}", end="\r",
+                                                                          file=sys.stderr))
+        times[factory] = time.perf_counter() - started
+        print(f"{factory}: {times[factory]:.0f} s", file=sys.stderr)
+    return times
+
+
+def grade(work: Path) -> dict[str, dict]:
+    """The aggregate of each policy, recomputed from its saved records by the current code."""
+    from marinetraffic.evaluation import metrics, runner
+    from marinetraffic.evaluation.record import EpisodeRecord
+    from marinetraffic.evaluation.suites import load_suite
+
+    episodes = load_suite(SUITE).episodes()
+    out = {}
+    for _, factory in POLICIES:
+        records = runner.default_records_dir(work / f"{factory}.json")
+        rows = []
+        for e in episodes:
+            path = runner.record_path(records, e.scenario_id, e.seed)
+            if not path.exists():
+                raise SystemExit(f"{path}: missing record; run without --rescore")
+            rows += [r.to_dict() for r in metrics.evaluate_record(EpisodeRecord.load(path))]
+        out[factory] = metrics.aggregate(rows)
+    return out
+
+
+def _pct(x) -> str:
+    return "-" if x is None else f"{100 * x:.0f} %"
+
+
+def _num(x, digits=2) -> str:
+    return "-" if x is None else f"{x:.{digits}f}"
+
+
+def table(aggs: dict[str, dict]) -> str:
+    lines = ["| policy | score [95 % CI] | success | collision | near miss | median clearance (L) | "
+             "p05 clearance (L) | COLREG compliance | safe compliance |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for label, factory in POLICIES:
+        a = aggs[factory]
+        lo, hi = a["score"]["ci95"]
+        c = a["colreg"]
+        lines.append(f"| {label} | {a['score']['mean']:.1f} [{lo:.1f}, {hi:.1f}] | {_pct(a['success_rate'])} | "
+                     f"{_pct(a['collision_rate'])} | {_pct(a['near_miss_rate'])} | "
+                     f"{_num(a['clearance']['median_L'])} | {_num(a['clearance']['p05_L'])} | "
+                     f"{_pct(c['compliance_rate'])} ({c['compliant']}/{c['judged']}) | "
+                     f"{_pct(c['safe_compliance_rate'])} |")
+    return "\n".join(lines)
+
+
+def order_problems(aggs: dict[str, dict]) -> list[str]:
+    """What breaks the mariner's order: wide > default > tight SB-MPC, circling and random the two lowest."""
+    s = {f: aggs[f]["score"]["mean"] for _, f in POLICIES}
+    problems = []
+    if not s["sbmpc_wide"] > s["sbmpc_default"] > s["sbmpc_tight"]:
+        problems.append("SB-MPC is not ordered safety_distance_L 4 > 2 > 0.5")
+    bottom = sorted(s, key=s.get)[:2]
+    if set(bottom) != {"hold_rudder_35", "random_rudder"}:
+        problems.append(f"the two lowest are {bottom}, not circling and random")
+    return problems
+
+
+def write_docs(block: str) -> None:
+    from marinetraffic.files import atomic_write_bytes
+
+    path = ROOT / "docs" / "scoring.md"
+    text = path.read_text(encoding="utf-8")
+    if text.count(BEGIN) != 1 or text.count(END) != 1 or text.index(BEGIN) > text.index(END):
+        raise SystemExit(f"{path}: needs exactly one {BEGIN} ... {END} pair")
+    head, rest = text.split(BEGIN)
+    _, tail = rest.split(END)
+    atomic_write_bytes(path, (head + BEGIN + "\n" + block + "\n" + END + tail).encode("utf-8"))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--workers", type=int, default=1)
+    parser.add_argument("--work", type=Path, default=Path("/tmp/marinetraffic-score-sensitivity"))
+    parser.add_argument("--rescore", action="store_true", help="grade existing records; simulate only what is missing")
+    parser.add_argument("--no-docs", action="store_true", help="print only; leave docs/scoring.md alone")
+    args = parser.parse_args()
+
+    from marinetraffic import provenance
+    from marinetraffic.evaluation import metrics
+
+    load_before = os.getloadavg()
+    run(args.work, args.workers, args.rescore)
+    aggs = grade(args.work)
+    load_after = os.getloadavg()
+    commit, dirty = provenance.git_commit()
+    first = aggs[POLICIES[0][1]]
+    problems = order_problems(aggs)
+    block = "\n".join([
+        f"Generated by `python benchmarks/score_sensitivity.py` on suite {SUITE} ({first['counts']['rows']} agent "
+        f"results per policy): score version {metrics.SCORE_VERSION}, metrics {metrics.METRICS_VERSION}, compliance "
+        f"{first['compliance_version']}, classification {first['colreg_version']}; commit "
+        f"{(commit or 'unknown')[:12]}{' (dirty)' if dirty else ''}; load average "
+        f"{load_before[0]:.2f} before, {load_after[0]:.2f} after (1 min, {os.cpu_count()} CPUs).",
+        "",
+        table(aggs),
+        "",
+        "Order as a mariner would (SB-MPC 4 > 2 > 0.5, circling and random at the bottom): "
+        + ("holds." if not problems else "DOES NOT HOLD: " + "; ".join(problems) + "."),
+    ])
+    print(block)
+    if not args.no_docs:
+        write_docs(block)
+
+
+if __name__ == "__main__":
+    main()
