@@ -295,7 +295,7 @@ def _evaluate_agent(record: EpisodeRecord, agent: str, params: EvaluationParams)
         near += _count_approaches(col, params.near_miss_L, params.near_miss_rearm)
     min_clearance = min(by_body.values()) if by_body else None
     min_dcpa = _min_dcpa(record, own, params)
-    colreg = [dict(e.to_dict(), min_clearance_L=_window_clearance(d, bodies.names, e, last)) for e in enc]
+    colreg = [_encounter_row(e, d, bodies.names, last) for e in enc]
 
     time_to_goal = float(t[ending["step"]] - t[0]) if success and ending.get("step") is not None else None
     score, terms = episode_score(success=success, collision=collided, grounding=grounding,
@@ -352,6 +352,15 @@ def _efficiencies(progress: np.ndarray, sailed: np.ndarray, dt: np.ndarray, spee
     path = min(1.0, max(0.0, gained / length)) if length > 0.0 else 0.0
     time = min(1.0, max(0.0, (gained / speed) / duration)) if duration > 0.0 else 0.0
     return path, time
+
+
+def _encounter_row(e, d_L: np.ndarray, names: list[str], last: int) -> dict:
+    """The encounter's dict with its ``min_clearance_L`` (the compliance's own when it reports one, compliance v2;
+    otherwise measured here over the window), which grades it safe or not in :func:`aggregate`."""
+    row = e.to_dict()
+    if "min_clearance_L" not in row:
+        row["min_clearance_L"] = _window_clearance(d_L, names, e, last)
+    return row
 
 
 def _window_clearance(d_L: np.ndarray, names: list[str], e, last: int) -> float | None:
