@@ -27,6 +27,7 @@ if str(ROOT) not in sys.path:  # the worker processes import the factories below
 BEGIN = "<!-- sensitivity:begin -->"
 END = "<!-- sensitivity:end -->"
 SUITE = "public-v1"
+BASELINE = "sbmpc_default"  # the paired differences are taken against it
 MODULE = "benchmarks.score_sensitivity"
 
 
@@ -110,14 +111,15 @@ def run(work: Path, workers: int, rescore: bool) -> dict[str, float]:
     return times
 
 
-def grade(work: Path) -> dict[str, dict]:
-    """The aggregate of each policy, recomputed from its saved records by the current code."""
+def grade(work: Path) -> tuple[dict[str, dict], dict[str, dict]]:
+    """The aggregate of each policy and its paired difference to the default SB-MPC on the same episodes,
+    recomputed from its saved records by the current code."""
     from marinetraffic.evaluation import metrics, runner
     from marinetraffic.evaluation.record import EpisodeRecord
     from marinetraffic.evaluation.suites import load_suite
 
     episodes = load_suite(SUITE).episodes()
-    out = {}
+    out, rows_of = {}, {}
     for _, factory in POLICIES:
         records = runner.default_records_dir(work / f"{factory}.json")
         rows = []
@@ -127,7 +129,9 @@ def grade(work: Path) -> dict[str, dict]:
                 raise SystemExit(f"{path}: missing record; run without --rescore")
             rows += [r.to_dict() for r in metrics.evaluate_record(EpisodeRecord.load(path))]
         out[factory] = metrics.aggregate(rows)
-    return out
+        rows_of[factory] = rows
+    paired = {f: metrics.paired_difference(rows_of[f], rows_of[BASELINE]) for f in rows_of}
+    return out, paired
 
 
 def _pct(x) -> str:
@@ -138,15 +142,18 @@ def _num(x, digits=2) -> str:
     return "-" if x is None else f"{x:.{digits}f}"
 
 
-def table(aggs: dict[str, dict]) -> str:
-    lines = ["| policy | score [95 % CI] | success | collision | near miss | median clearance (L) | "
-             "p05 clearance (L) | COLREG compliance | safe compliance |",
-             "|---|---|---|---|---|---|---|---|---|"]
+def table(aggs: dict[str, dict], paired: dict[str, dict]) -> str:
+    lines = ["| policy | score [95 % CI] | vs default SB-MPC, paired [95 % CI] | success | collision | near miss | "
+             "median clearance (L) | p05 clearance (L) | COLREG compliance | safe compliance |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for label, factory in POLICIES:
         a = aggs[factory]
         lo, hi = a["score"]["ci95"]
         c = a["colreg"]
-        lines.append(f"| {label} | {a['score']['mean']:.1f} [{lo:.1f}, {hi:.1f}] | {_pct(a['success_rate'])} | "
+        d = paired[factory]
+        delta = "-" if factory == BASELINE else f"{d['mean']:+.1f} [{d['ci95'][0]:+.1f}, {d['ci95'][1]:+.1f}]"
+        lines.append(f"| {label} | {a['score']['mean']:.1f} [{lo:.1f}, {hi:.1f}] | {delta} | "
+                     f"{_pct(a['success_rate'])} | "
                      f"{_pct(a['collision_rate'])} | {_pct(a['near_miss_rate'])} | "
                      f"{_num(a['clearance']['median_L'])} | {_num(a['clearance']['p05_L'])} | "
                      f"{_pct(c['compliance_rate'])} ({c['compliant']}/{c['judged']}) | "
@@ -191,7 +198,7 @@ def main() -> None:
 
     load_before = os.getloadavg()
     run(args.work, args.workers, args.rescore)
-    aggs = grade(args.work)
+    aggs, paired = grade(args.work)
     load_after = os.getloadavg()
     commit, dirty = provenance.git_commit()
     first = aggs[POLICIES[0][1]]
@@ -203,7 +210,7 @@ def main() -> None:
         f"{(commit or 'unknown')[:12]}{' (dirty)' if dirty else ''}; load average "
         f"{load_before[0]:.2f} before, {load_after[0]:.2f} after (1 min, {os.cpu_count()} CPUs).",
         "",
-        table(aggs),
+        table(aggs, paired),
         "",
         "Order as a mariner would (SB-MPC 4 > 2 > 0.5, circling and random at the bottom): "
         + ("holds." if not problems else "DOES NOT HOLD: " + "; ".join(problems) + "."),
