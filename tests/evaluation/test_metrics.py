@@ -390,3 +390,21 @@ def test_near_misses_come_from_the_passing_bands():
     (r,) = evaluate_record(rec, tighter)
     assert r.near_misses == 0 and r.score_terms["P_near_miss"] == 1.0
     assert r.colreg and r.colreg[0]["min_clearance_L"] == pytest.approx(r.min_clearance_L)
+
+
+def test_encounter_clearance_is_the_compliance_figure_when_it_reports_one(monkeypatch):
+    n = 41
+    own = run(np.zeros(n), 1.0)
+    tgt = run(np.full(n, 180.0), 1.0, start_L=(12.0, 3.0))
+    rec = two_ships(own, tgt)
+
+    class Reporting(FakeEncounter):
+        def to_dict(self):
+            return dict(super().to_dict(), min_clearance_L=1.25)
+
+    monkeypatch.setattr(metrics, "encounters", lambda record, agent, params: [Reporting(0, 40), FakeEncounter(0, 10)])
+    (r,) = evaluate_record(rec)
+    assert r.colreg[0]["min_clearance_L"] == 1.25  # one owner: compliance's own measurement is kept
+    # measured here over samples 0..10 only: the ships are still 6 L apart along the track at sample 10
+    d = np.hypot(*(own[0][:11] - tgt[0][:11]).T) / L
+    assert r.colreg[1]["min_clearance_L"] > d.min() - 1.01 > r.min_clearance_L  # two hull half-diagonals
