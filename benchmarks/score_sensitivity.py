@@ -131,7 +131,27 @@ def grade(work: Path) -> tuple[dict[str, dict], dict[str, dict]]:
         out[factory] = metrics.aggregate(rows)
         rows_of[factory] = rows
     paired = {f: metrics.paired_difference(rows_of[f], rows_of[BASELINE]) for f in rows_of}
+    for f in rows_of:  # the same comparison on the episodes that ended alike: the score's grading of safety alone
+        alike = _same_endings(rows_of[f], rows_of[BASELINE])
+        paired[f]["alike"] = metrics.paired_difference([r for r in rows_of[f] if _episode(r) in alike],
+                                                       [r for r in rows_of[BASELINE] if _episode(r) in alike])
     return out, paired
+
+
+def _episode(row: dict) -> tuple[str, int]:
+    return str(row["scenario_id"]), int(row["seed"])
+
+
+def _same_endings(rows: list[dict], baseline: list[dict]) -> set[tuple[str, int]]:
+    """Episodes in which every agent ended the same way (goal, collision, wandering, time limit) in both."""
+    def endings(rs):
+        out: dict[tuple[str, int], list] = {}
+        for r in rs:
+            out.setdefault(_episode(r), []).append((r["agent"], r["end"]))
+        return {k: sorted(v) for k, v in out.items()}
+
+    mine, base = endings(rows), endings(baseline)
+    return {k for k in mine if base.get(k) == mine[k]}
 
 
 def _pct(x) -> str:
@@ -142,17 +162,25 @@ def _num(x, digits=2) -> str:
     return "-" if x is None else f"{x:.{digits}f}"
 
 
+def _delta(d: dict) -> str:
+    if d["mean"] is None:
+        return "-"
+    return f"{d['mean']:+.1f} [{d['ci95'][0]:+.1f}, {d['ci95'][1]:+.1f}]"
+
+
 def table(aggs: dict[str, dict], paired: dict[str, dict]) -> str:
-    lines = ["| policy | score [95 % CI] | vs default SB-MPC, paired [95 % CI] | success | collision | near miss | "
-             "median clearance (L) | p05 clearance (L) | COLREG compliance | safe compliance |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| policy | score [95 % CI] | vs default SB-MPC, paired [95 % CI] | same endings only: episodes, paired "
+             "[95 % CI] | success | collision | near miss | median clearance (L) | p05 clearance (L) | "
+             "COLREG compliance | safe compliance |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for label, factory in POLICIES:
         a = aggs[factory]
         lo, hi = a["score"]["ci95"]
         c = a["colreg"]
         d = paired[factory]
-        delta = "-" if factory == BASELINE else f"{d['mean']:+.1f} [{d['ci95'][0]:+.1f}, {d['ci95'][1]:+.1f}]"
-        lines.append(f"| {label} | {a['score']['mean']:.1f} [{lo:.1f}, {hi:.1f}] | {delta} | "
+        delta = "-" if factory == BASELINE else _delta(d)
+        alike = "-" if factory == BASELINE else f"{d['alike']['matched']}: {_delta(d['alike'])}"
+        lines.append(f"| {label} | {a['score']['mean']:.1f} [{lo:.1f}, {hi:.1f}] | {delta} | {alike} | "
                      f"{_pct(a['success_rate'])} | "
                      f"{_pct(a['collision_rate'])} | {_pct(a['near_miss_rate'])} | "
                      f"{_num(a['clearance']['median_L'])} | {_num(a['clearance']['p05_L'])} | "
