@@ -319,10 +319,11 @@ def _evaluate_agent(record: EpisodeRecord, agent: str, params: EvaluationParams)
 
 
 def _severity(e) -> float:
-    """The severity of a violating encounter: its worst violation (compliance v2's ``severity``).  Compliance
-    version 1 grades nothing, so one of its violations counts as severity 1."""
+    """The severity of a violating encounter: its worst violation (compliance v2's ``severity``).  A violation
+    without a graded severity (compliance version 1 grades nothing; a failed check with no Violation) counts as
+    severity 1."""
     s = getattr(e, "severity", None)
-    return 1.0 if s is None else float(s)
+    return float(s) if s else 1.0
 
 
 def _in_windows(enc, last: int) -> np.ndarray:

@@ -371,7 +371,7 @@ def test_violation_severities_reach_the_score(monkeypatch):
     pos, vel, psi = run(np.zeros(66), 1.0)
     rec = single(pos, vel, psi, [(0, 0), (20, 0)])
     found = [FakeEncounter(5, 20, "violation", 0.2), FakeEncounter(25, 40, "compliant"),
-             FakeEncounter(45, 60, "violation", 1.0)]
+             FakeEncounter(45, 60, "violation", 0.0)]  # a violation with no graded severity counts fully
     monkeypatch.setattr(metrics, "encounters", lambda record, agent, params: found)
     (r,) = evaluate_record(rec)
     assert r.colreg_encounters == 3 and r.colreg_violations == 2 and r.violation_severities == [0.2, 1.0]
