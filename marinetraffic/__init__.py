@@ -15,35 +15,16 @@ installed, so that ``gymnasium.make`` finds them.
 
 from __future__ import annotations
 
-import hashlib
 import importlib.util
-import os
-import sys
-from pathlib import Path
 
 __version__ = "0.1.0"
 
 
 def _numba_cache_dir() -> None:
-    """Give numba's on-disk cache a folder per version of this package's sources.
+    """numba's cache for this package: keyed per kernel module, with a notice when it is cold (:mod:`._jitcache`)."""
+    from . import _jitcache
 
-    numba invalidates a cached kernel only when the file that defines it changes, but several kernels here inline
-    kernels of other modules (the world step inlines guidance, control and dynamics; the sensing kernel inlines
-    risk), so an edit to one of those would leave a stale compiled kernel.  Keying the cache folder by a digest of
-    every source file makes any change a fresh cache.  An explicit NUMBA_CACHE_DIR is respected.
-    """
-    if os.environ.get("NUMBA_CACHE_DIR"):
-        return
-    root = Path(__file__).resolve().parent
-    digest = hashlib.sha1()
-    for path in sorted(root.rglob("*.py")):
-        digest.update(path.relative_to(root).as_posix().encode())
-        digest.update(path.read_bytes())
-    base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
-    folder = str(base / "marinetraffic" / "numba" / f"{__version__}-{digest.hexdigest()[:16]}")
-    os.environ["NUMBA_CACHE_DIR"] = folder
-    if "numba" in sys.modules:  # imported before us: its config has been read already
-        sys.modules["numba"].config.CACHE_DIR = folder
+    _jitcache.configure()
 
 
 _numba_cache_dir()
@@ -72,17 +53,13 @@ def env(scenario, **kwargs):
 
 
 def _register_gymnasium() -> None:
-    # Gymnasium has no plugin discovery any more, so ids must be registered on import, the way highway-env does.
-    # Registration only imports gymnasium's registry (and the wrapper module, which imports nothing heavier).
+    # Gymnasium has no plugin discovery any more, so ids must be registered on import, the way highway-env does
+    # (:mod:`.gym_ids`: one id per single-agent library scenario, read from a small cache file).
     if importlib.util.find_spec("gymnasium") is None or importlib.util.find_spec("pettingzoo") is None:
         return
-    import gymnasium
+    from . import gym_ids
 
-    for env_id, kwargs in (("marinetraffic/PaperStatic-v0", {"scenario": PAPER_STATIC_SCENARIO}),
-                           ("marinetraffic/PaperDynamic-v0", {"scenario": PAPER_DYNAMIC_SCENARIO}),
-                           ("marinetraffic/Scenario-v0", {})):
-        if env_id not in gymnasium.envs.registration.registry:
-            gymnasium.register(id=env_id, entry_point="marinetraffic.envs.single:SingleShipEnv", kwargs=kwargs)
+    gym_ids.register_all()
 
 
 _register_gymnasium()

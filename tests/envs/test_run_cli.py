@@ -32,7 +32,7 @@ def test_png_of_a_whole_episode(tmp_path):
     with Image.open(out) as image:
         assert image.size[0] > 400 and image.size[1] > 400
     assert "12 step(s)" in result.stdout
-    assert "own" in result.stdout and "running" in result.stdout  # stopped by --max-steps, still under way
+    assert "own" in result.stdout and "unfinished" in result.stdout  # stopped by --max-steps, still under way
     assert f"wrote {out}" in result.stdout
     assert not _leftovers(tmp_path)
 
@@ -101,4 +101,6 @@ def test_bad_output_suffix_and_folder(tmp_path, capsys):
 def test_mp4_without_imageio_ffmpeg_names_the_package(tmp_path, capsys, monkeypatch):
     monkeypatch.setitem(sys.modules, "imageio_ffmpeg", None)  # import now raises ImportError
     assert main(["run", SCENARIO, "--policy", "random", "--out", str(tmp_path / "run.mp4")]) == 2
-    assert "pip install imageio-ffmpeg" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "pip install 'marinetraffic[video]'" in err and "imageio_ffmpeg" in err
+    assert err.startswith("marinetraffic run: error: ") and len(err.strip().splitlines()) == 1
