@@ -25,6 +25,7 @@ from .compile import compile_instance
 from .errors import Problem, ScenarioError, format_field
 from .quantities import Expr
 from .schema import FORMAT_VERSION, HeadingExpr, PointExpr, ScenarioFile, UnitsSpec, allowed_keys, model_at
+from ..confined import shown_cell
 from .tracks import RawTrack, TrackError, read_track
 
 ID_PATTERN = re.compile(r"^[a-z0-9]+(?:-[a-z0-9]+)*-v[1-9][0-9]*$")
@@ -324,11 +325,12 @@ def _read_track(v, index, loc, base: Path, fail, tracks) -> None:
     spec = v.track
     file = Path(spec.file)
     if file.suffix.lower() != ".csv":
-        fail(loc + ("track", "file"), f"a track is a .csv file, got '{spec.file}'")
+        fail(loc + ("track", "file"), f"a track is a .csv file, got {shown_cell(spec.file)}")
         return
     full = file if file.is_absolute() else base / file
     try:
-        raw = read_track(full)
+        # Only inside the scenario's folder or the library (whose files share ../tracks/): see confined.py.
+        raw = read_track(full, roots=(base, scenario_library()))
     except TrackError as exc:
         fail(loc + ("track", "file"), str(exc))
         return

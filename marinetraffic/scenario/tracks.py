@@ -30,9 +30,14 @@ from pathlib import Path
 
 import numpy as np
 
+from ..confined import ConfinedError, read_confined, shown_cell
+
 WGS84_A_M = 6378137.0
 WGS84_F = 1.0 / 298.257223563
 MAX_ROWS = 1_000_000
+MAX_BYTES = 64 * 1024 * 1024  # a million rows of about 60 characters
+MAX_LINE_CHARS = 4096
+MAX_VALUE = 1e12  # |seconds| and |metres|; far beyond any real track, far below float overflow
 
 
 class TrackError(ValueError):
@@ -70,52 +75,67 @@ def _parse_time(text: str) -> float:
     return stamp.timestamp()
 
 
-def read_track(path: Path) -> RawTrack:
-    """Read and check a track CSV file (see the module docstring)."""
+def read_track(path: Path, roots=None) -> RawTrack:
+    """Read and check a track CSV file (see the module docstring).  ``roots``: the folders the file's real path
+    must lie in (:func:`marinetraffic.confined.read_confined`; default: the file's own folder).  Errors name the
+    file and line and quote at most the offending cell, never a line of the file."""
+    path = Path(path)
     try:
-        data = path.read_bytes()
-    except OSError as exc:
-        raise TrackError(f"cannot read track file '{path}': {exc.strerror or exc}") from None
+        data = read_confined(path, roots if roots is not None else [path.parent], MAX_BYTES, "track file")
+    except ConfinedError as exc:
+        raise TrackError(str(exc)) from None
     try:
         text = data.decode("utf-8-sig")
-    except UnicodeDecodeError:
-        raise TrackError(f"track file '{path.name}' is not UTF-8 text") from None
+    except UnicodeDecodeError as exc:
+        raise TrackError(f"track file '{path.name}' is not UTF-8 text (byte {exc.start})") from None
+    if "\x00" in text:
+        raise TrackError(f"track file '{path.name}' holds NUL characters (a binary file?)")
     lines = [(n, line) for n, line in enumerate(text.splitlines(), start=1)
              if line.strip() and not line.lstrip().startswith("#")]
     if not lines:
         raise TrackError(f"track file '{path.name}' has no header")
+    if len(lines) - 1 > MAX_ROWS:
+        raise TrackError(f"track file '{path.name}' has more than {MAX_ROWS} rows")
     header_no, header_line = lines[0]
-    header = [h.strip() for h in next(csv.reader(io.StringIO(header_line)))]
+    header = [h.strip() for h in _cells(path, header_no, header_line)]
+    for k, name in enumerate(header):
+        if name in header[:k]:
+            raise TrackError(f"{path.name}:{header_no}: column {shown_cell(name)} appears twice in the header")
     if "t_s" in header:
         time_col, time_kind = header.index("t_s"), "seconds"
     elif "timestamp" in header:
         time_col, time_kind = header.index("timestamp"), "iso"
     else:
-        raise TrackError(f"{path.name}:{header_no}: the header needs a time column 't_s' or 'timestamp', "
-                         f"got {header}")
+        raise TrackError(f"{path.name}:{header_no}: the header (of {len(header)} columns) needs a time column "
+                         "'t_s' or 'timestamp'")
     if "lat_deg" in header and "lon_deg" in header:
         kind, cols = "latlon", (header.index("lat_deg"), header.index("lon_deg"))
     elif "x_m" in header and "y_m" in header:
         kind, cols = "xy", (header.index("x_m"), header.index("y_m"))
     else:
-        raise TrackError(f"{path.name}:{header_no}: the header needs position columns lat_deg, lon_deg or x_m, "
-                         f"y_m, got {header}")
-    if len(lines) - 1 > MAX_ROWS:
-        raise TrackError(f"track file '{path.name}' has more than {MAX_ROWS} rows")
+        raise TrackError(f"{path.name}:{header_no}: the header (of {len(header)} columns) needs position columns "
+                         "lat_deg, lon_deg or x_m, y_m")
+    names = ("time", header[cols[0]], header[cols[1]])
     times, first, second = [], [], []
     for line_no, line in lines[1:]:
-        row = next(csv.reader(io.StringIO(line)))
+        row = _cells(path, line_no, line)
         if len(row) != len(header):
             raise TrackError(f"{path.name}:{line_no}: expected {len(header)} columns, got {len(row)}")
-        try:
-            t = float(row[time_col]) if time_kind == "seconds" else _parse_time(row[time_col])
-            a, b = float(row[cols[0]]), float(row[cols[1]])
-        except ValueError:
-            raise TrackError(f"{path.name}:{line_no}: not a number or time in {row}") from None
-        if not (math.isfinite(t) and math.isfinite(a) and math.isfinite(b)):
-            raise TrackError(f"{path.name}:{line_no}: non-finite value in {row}")
+        values = []
+        for which, col in zip(names, (time_col, cols[0], cols[1])):
+            cell = row[col]
+            try:
+                value = _parse_time(cell) if (col == time_col and time_kind == "iso") else float(cell)
+            except (ValueError, OverflowError):
+                raise TrackError(f"{path.name}:{line_no}: {which} {shown_cell(cell)} is not a "
+                                 f"{'time' if col == time_col and time_kind == 'iso' else 'number'}") from None
+            if not math.isfinite(value) or abs(value) > MAX_VALUE:
+                raise TrackError(f"{path.name}:{line_no}: {which} {shown_cell(cell)} is non-finite or of "
+                                 f"magnitude above {MAX_VALUE:g}")
+            values.append(value)
+        t, a, b = values
         if kind == "latlon" and not (-90.0 < a < 90.0 and -180.0 <= b <= 360.0):
-            raise TrackError(f"{path.name}:{line_no}: latitude/longitude out of range: {a}, {b}")
+            raise TrackError(f"{path.name}:{line_no}: latitude/longitude out of range: {a:.6g}, {b:.6g}")
         if times and t <= times[-1]:
             raise TrackError(f"{path.name}:{line_no}: times must increase strictly ({t:g} after {times[-1]:g})")
         times.append(t)
@@ -128,6 +148,16 @@ def read_track(path: Path) -> RawTrack:
     if kind == "latlon":
         a, b = np.radians(a), np.radians(b)
     return RawTrack(t, kind, a, b, hashlib.sha256(data).hexdigest())
+
+
+def _cells(path: Path, line_no: int, line: str) -> list[str]:
+    """One CSV line's cells; a csv error becomes a TrackError naming the line (and not quoting it)."""
+    if len(line) > MAX_LINE_CHARS:
+        raise TrackError(f"{path.name}:{line_no}: the line is longer than {MAX_LINE_CHARS} characters")
+    try:
+        return next(csv.reader(io.StringIO(line)))
+    except csv.Error as exc:
+        raise TrackError(f"{path.name}:{line_no}: not a CSV line ({str(exc).split(':')[0][:60]})") from None
 
 
 def to_local(track: RawTrack, origin_rad: tuple[float, float] | None) -> tuple[np.ndarray, np.ndarray]:
