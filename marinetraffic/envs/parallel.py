@@ -215,6 +215,7 @@ class MarineTrafficEnv(ParallelEnv):
 
     def reset(self, seed: int | None = None, options: dict | None = None):
         if seed is not None:
+            check_seed(seed)
             # default_rng(seed) costs ~50 us: made only when a reset without a seed needs it.
             self._seed_rng = None
             self._seed_rng_seed = seed
@@ -347,6 +348,9 @@ class MarineTrafficEnv(ParallelEnv):
         if self.world is None:
             raise RuntimeError("call reset() before step()")
         live = self.agents
+        if not live:
+            # Gymnasium and PettingZoo: an episode that is over stays over until reset (the world must not move).
+            raise RuntimeError("the episode is over (every agent has finished): call reset() before step()")
         self._act(live, actions)
         hit = self._simulate()
         observations = self._observe(live)
@@ -362,19 +366,44 @@ class MarineTrafficEnv(ParallelEnv):
 
     def rudder_command_rad(self, action) -> float:
         """The rudder command (rad, negative = port) that ``action`` stands for in this env's action mode; raises
-        ``ValueError`` for an action outside the action space."""
+        ``ValueError`` for an action outside the action space (nothing is rounded or cut to fit: a Discrete action is
+        an integer, not a float or a bool or a string; a continuous action is one finite number, a scalar or a
+        1-element array, clipped to +-35 deg as documented)."""
+        kind = type(action)
         if self.action_mode == ACTION_PAPER:
-            index = int(action)
-            if not 0 <= index < len(PAPER_RUDDER_DEG):
-                raise ValueError(f"action {action!r} outside Discrete({len(PAPER_RUDDER_DEG)})")
-            return _PAPER_RUDDER_RAD[index]
-        value = float(np.asarray(action, dtype=np.float64).reshape(-1)[0])
+            # The common cases first (a plain int, a numpy integer from Discrete.sample or an argmax): cheap checks.
+            if kind is int or (kind is not bool and isinstance(action, np.integer)):
+                if 0 <= action < len(PAPER_RUDDER_DEG):
+                    return _PAPER_RUDDER_RAD[action]
+            elif (kind is np.ndarray and action.shape == () and np.issubdtype(action.dtype, np.integer)
+                  and 0 <= int(action) < len(PAPER_RUDDER_DEG)):
+                return _PAPER_RUDDER_RAD[int(action)]
+            raise ValueError(f"action {_shown_action(action)} is not in the action space Discrete("
+                             f"{len(PAPER_RUDDER_DEG)}): give an integer 0..{len(PAPER_RUDDER_DEG) - 1} (rudder "
+                             f"{', '.join(f'{d:g}' for d in PAPER_RUDDER_DEG)} deg)")
+        if kind is float or (kind is not bool and isinstance(action, (int, np.floating, np.integer))):
+            value = float(action)
+        elif kind is np.ndarray and action.size == 1 and action.ndim <= 1 and action.dtype.kind in "fiu":
+            value = float(action.reshape(-1)[0])
+        elif kind in (list, tuple) and len(action) == 1 and type(action[0]) is not bool \
+                and isinstance(action[0], (int, float, np.integer, np.floating)):
+            value = float(action[0])
+        else:
+            raise ValueError(f"action {_shown_action(action)} is not in the action space Box(-35, 35, (1,)): give "
+                             "one rudder command in degrees (a number or a 1-element array)")
         if not math.isfinite(value):
-            raise ValueError(f"rudder command must be finite, got {action!r}")
+            raise ValueError(f"rudder command must be finite, got {_shown_action(action)}")
         return math.radians(min(max(value, -35.0), 35.0))
 
     def _act(self, live: list[str], actions: dict[str, Any]) -> None:
         """Act: every live agent's action into its rudder command (held over the step)."""
+        if not isinstance(actions, Mapping):
+            raise TypeError(f"step() takes a dict of actions keyed by agent name, got {type(actions).__name__}")
+        if len(actions) > len(live):
+            unknown = [a for a in actions if a not in self._index]
+            if unknown:
+                raise ValueError(f"actions for unknown agents {_shown_action(unknown)}; the agents are "
+                                 f"{self.possible_agents}")
         index = self._index
         rudder = self._rudder
         for a in live:
@@ -382,7 +411,10 @@ class MarineTrafficEnv(ParallelEnv):
                 action = actions[a]
             except KeyError:
                 raise KeyError(f"no action for live agent {a!r}") from None
-            rudder[index[a]] = self.rudder_command_rad(action)
+            try:
+                rudder[index[a]] = self.rudder_command_rad(action)
+            except ValueError as exc:
+                raise ValueError(f"agent {a!r}: {exc}") from None
 
     def _simulate(self) -> dict[int, list]:
         """Simulate: the world moves every ship one decision step and advances every route; the agents' contacts,
@@ -831,6 +863,20 @@ class NavState:
     def __repr__(self) -> str:
         return (f"NavState(position_m={self.position_m}, heading_rad={self.heading_rad:.4f}, "
                 f"leg_index={self.leg_index}, t_s={self.t_s:.1f})")
+
+
+def check_seed(seed) -> int:
+    """A reset seed must be a non-negative integer (a float is not silently truncated, a bool is not 0 or 1)."""
+    if type(seed) is bool or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed must be a non-negative integer or None, got {_shown_action(seed)}")
+    return int(seed)
+
+
+def _shown_action(value) -> str:
+    """A value for an error message: its repr cut to 60 characters, and its type."""
+    text = repr(value)
+    text = text if len(text) <= 60 else text[:57] + "..."
+    return f"{text} ({type(value).__name__})"
 
 
 def parallel_env(scenario, **kwargs) -> MarineTrafficEnv:

@@ -11,7 +11,7 @@ from __future__ import annotations
 import gymnasium
 
 from .. import PAPER_STATIC_SCENARIO
-from .parallel import MarineTrafficEnv
+from .parallel import MarineTrafficEnv, check_seed
 
 
 class SingleShipEnv(gymnasium.Env):
@@ -32,6 +32,8 @@ class SingleShipEnv(gymnasium.Env):
         self.action_space = self.parallel.action_space(self.agent)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
+        if seed is not None:
+            check_seed(seed)  # before Gymnasium's own seeding, which would take 1.5 or True
         super().reset(seed=seed)
         observations, infos = self.parallel.reset(seed=seed, options=options)
         return observations[self.agent], infos[self.agent]
