@@ -34,12 +34,14 @@ from __future__ import annotations
 import datetime
 import os
 import pickle
+import stat
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import torch
 
+from marinetraffic.confined import shown_cell
 from marinetraffic.files import atomic_path
 
 from .config import DQNConfig
@@ -54,6 +56,15 @@ REQUIRED = ("format", "format_version", "kind", "config", "observation", "observ
             "action", "action_size", "seed", "episode", "model")
 TRAINING_REQUIRED = ("target_model", "optimizer", "replay", "rng", "counters", "history")
 SHIPPED_DIR = Path(__file__).resolve().parent / "checkpoints"
+# Bounds checked before torch reads a byte of tensor data (issue 15 items 4 and 13): a shipped policy is about
+# 80 KB and a training checkpoint with a full 100 000-transition replay buffer about 10 MB.
+MAX_FILE_BYTES = 256 * 1024 * 1024
+MAX_MEMBERS = 4096
+MAX_OBSERVATION_SIZE = 256
+MAX_LAYERS = 8
+MAX_WIDTH = 4096
+MAX_PARAMETERS = 16_000_000  # 64 MB of float32 weights
+MAX_NAME_CHARS = 64
 
 
 class CheckpointError(ValueError):
@@ -143,9 +154,14 @@ def shipped_names() -> list[str]:
 
 def _sniff(path: Path) -> None:
     """Refuse by content what torch.load would refuse with an obscure message."""
-    size = path.stat().st_size
+    info = path.stat()
+    if not stat.S_ISREG(info.st_mode):
+        raise CheckpointError(path, "it is not a regular file (a device, FIFO or socket)")
+    size = info.st_size
     if size == 0:
         raise CheckpointError(path, "the file is empty")
+    if size > MAX_FILE_BYTES:
+        raise CheckpointError(path, f"it is {size} bytes, above the limit of {MAX_FILE_BYTES} bytes")
     with open(path, "rb") as fh:
         head = fh.read(64)
     stripped = head.lstrip()
@@ -157,6 +173,8 @@ def _sniff(path: Path) -> None:
         raise CheckpointError(path, f"it is not a torch.save zip archive (starts with {head[:8]!r})")
     try:
         with zipfile.ZipFile(path) as zf:
+            members = zf.infolist()
+            _check_members(path, members, size)  # before testzip, which would inflate every member
             names = zf.namelist()
             bad = zf.testzip()
     except zipfile.BadZipFile as exc:
@@ -170,6 +188,26 @@ def _sniff(path: Path) -> None:
         raise CheckpointError(path, "it is a zip archive but not one written by torch.save (no data.pkl)")
 
 
+def _check_members(path: Path, members, archive_size: int) -> None:
+    """torch.save writes stored (uncompressed) members, so no member can be larger than the archive: a deflated
+    or oversized member (a zip bomb riding along) is refused by its declared sizes, before anything is inflated."""
+    if len(members) > MAX_MEMBERS:
+        raise CheckpointError(path, f"the archive has {len(members)} members, above the limit of {MAX_MEMBERS}")
+    total = 0
+    for member in members:
+        shown = shown_cell(member.filename)
+        if member.compress_type != zipfile.ZIP_STORED:
+            raise CheckpointError(path, f"archive member {shown} is compressed; torch.save stores members "
+                                        "uncompressed")
+        if member.file_size > archive_size or member.compress_size > archive_size:
+            raise CheckpointError(path, f"archive member {shown} declares {member.file_size} bytes, more than the "
+                                        f"{archive_size}-byte archive holds")
+        total += member.file_size
+    if total > archive_size:
+        raise CheckpointError(path, f"the archive's members declare {total} bytes, more than the {archive_size}-byte "
+                                    "archive holds")
+
+
 def load_checkpoint(path: str | os.PathLike, *, kind: str | None = None) -> Checkpoint:
     """Read and validate a checkpoint (a shipped name or a path); ``kind`` requires ``policy`` or ``training``."""
     path = resolve(path)
@@ -177,7 +215,8 @@ def load_checkpoint(path: str | os.PathLike, *, kind: str | None = None) -> Chec
         raise CheckpointError(path, "it is a directory")
     _sniff(path)
     try:
-        data = torch.load(path, map_location="cpu", weights_only=True)
+        # mmap: tensors stay views of the (size-checked) file until the header and shapes below are validated.
+        data = torch.load(path, map_location="cpu", weights_only=True, mmap=True)
     except pickle.UnpicklingError as exc:
         first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         raise CheckpointError(path, f"it holds objects that weights_only loading refuses to build ({first})") \
@@ -192,7 +231,7 @@ def load_checkpoint(path: str | os.PathLike, *, kind: str | None = None) -> Chec
             else ""
         raise CheckpointError(path, f"its format tag is {tag!r}, expected {FORMAT!r}{hint}")
     version = data.get("format_version")
-    if not isinstance(version, int) or version < 1:
+    if type(version) is not int or version < 1:
         raise CheckpointError(path, f"invalid format_version {version!r}")
     if version > FORMAT_VERSION:
         raise CheckpointError(path, f"format version {version} is newer than this code reads ({FORMAT_VERSION}); "
@@ -217,26 +256,90 @@ def load_checkpoint(path: str | os.PathLike, *, kind: str | None = None) -> Chec
             raise CheckpointError(path, f"a training checkpoint without {missing}")
     try:
         config = DQNConfig.from_dict(data["config"])
-    except (TypeError, ValueError) as exc:
-        raise CheckpointError(path, f"invalid config ({exc})") from None
-    for key in ("observation_size", "action_size", "seed", "episode"):
-        if not isinstance(data[key], int) or data[key] < 0:
-            raise CheckpointError(path, f"field {key!r} must be a non-negative int, got {data[key]!r}")
-    if len(data["observation_names"]) != data["observation_size"]:
-        raise CheckpointError(path, "observation_names and observation_size disagree")
+    except (TypeError, ValueError, OverflowError) as exc:
+        raise CheckpointError(path, f"invalid config ({str(exc)[:200]})") from None
+    _check_header(path, data, config)
     ckpt = Checkpoint(str(path), data, config)
-    model = data["model"]
-    if not isinstance(model, dict) or not all(isinstance(v, torch.Tensor) for v in model.values()):
-        raise CheckpointError(path, "field 'model' is not a state dict of tensors")
-    try:
-        expected = _network(config, ckpt.observation_size, ckpt.action_size, data["observation_names"])
-    except ValueError as exc:
-        raise CheckpointError(path, str(exc)) from None
-    want = {k: tuple(v.shape) for k, v in expected.state_dict().items()}
+    want = expected_shapes(config, ckpt.observation_size, ckpt.action_size)
+    for field in ("model",) + (("target_model",) if data["kind"] == KIND_TRAINING and "target_model" in data
+                               else ()):
+        _check_weights(path, field, data[field], want)
+    return ckpt
+
+
+def _plain_int(value, low: int, high: int) -> bool:
+    return type(value) is int and low <= value <= high
+
+
+def _check_header(path: Path, data: dict, config: DQNConfig) -> None:
+    """Every field that shapes the network or its behaviour, checked (and bounded) before any network is built."""
+    from marinetraffic.envs.observations import OBSERVATION_MODES
+    from marinetraffic.envs.parallel import ACTION_PAPER, PAPER_RUDDER_DEG
+
+    for key, high in (("seed", 2**64), ("episode", 10**9)):
+        if not _plain_int(data[key], 0, high):
+            raise CheckpointError(path, f"field {key!r} must be an int in [0, {high}], got {_shown(data[key])}")
+    if not _plain_int(data["observation_size"], 1, MAX_OBSERVATION_SIZE):
+        raise CheckpointError(path, f"field 'observation_size' must be an int in [1, {MAX_OBSERVATION_SIZE}], got "
+                                    f"{_shown(data['observation_size'])}")
+    names = data["observation_names"]
+    if (not isinstance(names, list) or len(names) != data["observation_size"]
+            or not all(isinstance(n, str) and 0 < len(n) <= MAX_NAME_CHARS for n in names)):
+        raise CheckpointError(path, "observation_names must be a list of observation_size names")
+    if data["observation"] not in OBSERVATION_MODES or data["observation"] != config.observation:
+        raise CheckpointError(path, f"observation mode {_shown(data['observation'])} is not the configured "
+                                    f"{_shown(config.observation)} (one of {OBSERVATION_MODES})")
+    # A DQN's outputs are the paper's discrete rudder commands: any other action mode would make its argmax mean
+    # something else (argmax 0-4 read as 0-4 deg of rudder), so no other is accepted.
+    if data["action"] != ACTION_PAPER or config.action != ACTION_PAPER:
+        raise CheckpointError(path, f"action mode {_shown(data['action'])} (config {_shown(config.action)}): a DQN "
+                                    f"checkpoint acts with the {ACTION_PAPER!r} discrete rudder commands only")
+    if data["action_size"] != len(PAPER_RUDDER_DEG):
+        raise CheckpointError(path, f"field 'action_size' must be {len(PAPER_RUDDER_DEG)} (the paper's rudder "
+                                    f"commands), got {_shown(data['action_size'])}")
+    if config.scale_observations:
+        try:
+            input_scale_for(names)
+        except ValueError as exc:
+            raise CheckpointError(path, str(exc)[:200]) from None
+
+
+def expected_shapes(config: DQNConfig, obs_size: int, n_actions: int) -> dict[str, tuple[int, ...]]:
+    """The state-dict shapes of :class:`QNetwork` for a configuration, computed without building it."""
+    sizes = [obs_size, *config.hidden, n_actions]
+    shapes: dict[str, tuple[int, ...]] = {}
+    if config.scale_observations:
+        shapes["input_scale"] = (obs_size,)
+    for i, (a, b) in enumerate(zip(sizes[:-1], sizes[1:])):
+        shapes[f"layers.{i}.weight"] = (b, a)
+        shapes[f"layers.{i}.bias"] = (b,)
+    return shapes
+
+
+def _check_weights(path: Path, field: str, model, want: dict) -> None:
+    if not isinstance(model, dict) or not all(isinstance(k, str) and isinstance(v, torch.Tensor)
+                                              for k, v in model.items()):
+        raise CheckpointError(path, f"field {field!r} is not a state dict of tensors")
     have = {k: tuple(v.shape) for k, v in model.items()}
     if want != have:
-        raise CheckpointError(path, f"the weights do not match the configured network: expected {want}, got {have}")
+        shown = {shown_cell(k): v for k, v in list(have.items())[:12]}
+        raise CheckpointError(path, f"the weights in {field!r} do not match the configured network: expected {want}, "
+                                    f"got {shown}")
     for k, v in model.items():
+        if v.dtype != torch.float32:
+            raise CheckpointError(path, f"weight {k!r} in {field!r} is {v.dtype}, not float32")
         if not torch.isfinite(v).all():
-            raise CheckpointError(path, f"weight {k!r} holds non-finite values")
-    return ckpt
+            raise CheckpointError(path, f"weight {k!r} in {field!r} holds non-finite values")
+
+
+def behaviour_fields(ckpt: Checkpoint) -> dict:
+    """Everything besides the weights that changes what a checkpoint's policy does; the policy version is a digest
+    of these and the weights, so that two checkpoints that act differently never share a version."""
+    c = ckpt.config
+    return {"action": ckpt.data["action"], "action_size": ckpt.action_size, "observation": ckpt.data["observation"],
+            "observation_names": list(ckpt.data["observation_names"]), "hidden": list(c.hidden),
+            "activation": c.activation, "scale_observations": c.scale_observations}
+
+
+def _shown(value) -> str:
+    return shown_cell(repr(value), 60)

@@ -64,6 +64,10 @@ class DQNConfig:
     deviations: tuple[str, ...] = ()
 
     def __post_init__(self):
+        _check_types(self)
+        if not 1 <= len(self.hidden) <= MAX_LAYERS or not all(1 <= w <= MAX_WIDTH for w in self.hidden):
+            raise ValueError(f"hidden must be 1 to {MAX_LAYERS} layer widths, each in [1, {MAX_WIDTH}], got "
+                             f"{list(self.hidden)[:MAX_LAYERS + 1]}")
         if self.episodes < 1:
             raise ValueError(f"episodes must be >= 1, got {self.episodes}")
         if self.activation not in ACTIVATIONS:
@@ -129,6 +133,34 @@ class DQNConfig:
 
     def replace(self, **changes) -> "DQNConfig":
         return dataclasses.replace(self, **changes)
+
+
+MAX_LAYERS = 8
+MAX_WIDTH = 4096  # 8 layers of 4096: 134 M parameters at most; a checkpoint's own size bounds it far lower
+
+
+_NULLABLE = {"epsilon_episodes": int, "grad_clip": float, "eval_scenario": str}
+
+
+def _check_types(config: "DQNConfig") -> None:
+    """Each field of the type its default has (bools are not ints, a float is not an int), so that a checkpoint's
+    config cannot smuggle in a tensor, a string or ``True`` where a number belongs."""
+    for f in dataclasses.fields(config):
+        value = getattr(config, f.name)
+        default = f.default
+        wanted = _NULLABLE.get(f.name) if default is None or f.name in _NULLABLE else type(default)
+        if f.default is dataclasses.MISSING:
+            wanted = {"name": str, "scenario": str, "episodes": int}[f.name]
+        if value is None and f.name in _NULLABLE:
+            continue
+        if wanted is float:
+            ok = type(value) in (int, float) and value == value and abs(value) < 1e300
+        elif wanted is tuple:
+            ok = type(value) is tuple and all(type(v) is (str if f.name == "deviations" else int) for v in value)
+        else:
+            ok = type(value) is wanted
+        if not ok:
+            raise ValueError(f"config field {f.name!r} must be {wanted.__name__}, got {type(value).__name__}")
 
 
 ACTIVATIONS = ("tanh", "relu")

@@ -13,11 +13,12 @@ privileged: it reads only observations, never ``infos``.
 from __future__ import annotations
 
 import hashlib
+import json
 import os
 
 import numpy as np
 
-from .checkpoint import load_checkpoint
+from .checkpoint import behaviour_fields, load_checkpoint
 from .network import NumpyMirror
 
 
@@ -35,8 +36,14 @@ class DQNPolicy:
         for key in sorted(ckpt.data["model"]):
             digest.update(ckpt.data["model"][key].numpy().tobytes())
         self.weights_sha256 = digest.hexdigest()
-        # Version: the checkpoint format and a digest of the weights, so that results name the exact network.
-        self.version = f"{ckpt.data['format_version']}+{self.weights_sha256[:10]}"
+        # Version: the checkpoint format and a digest of the weights *and* of every other field that changes what
+        # the policy does (action and observation modes, observation order, activation, ...; checkpoint.
+        # behaviour_fields), so that results name the exact behaviour: two checkpoints with the same weights but,
+        # say, another activation never share a version.
+        behaviour = hashlib.sha256(self.weights_sha256.encode())
+        behaviour.update(json.dumps(behaviour_fields(ckpt), sort_keys=True, separators=(",", ":")).encode())
+        self.behaviour_sha256 = behaviour.hexdigest()
+        self.version = f"{ckpt.data['format_version']}+{self.behaviour_sha256[:10]}"
         self.action = ckpt.data["action"]
         self.observation_size = ckpt.observation_size
         # Ask the env for the vector the network was trained on: "paper" alone would give 7 values wherever

@@ -383,15 +383,24 @@ class Trainer:
             self.target_network.load_state_dict(data["target_model"])
             self.optimizer.load_state_dict(data["optimizer"])
             self.replay.load_state_dict(data["replay"])
-        except (KeyError, ValueError, RuntimeError) as exc:
-            raise CheckpointError(path, f"its training state does not fit this trainer ({exc})") from None
-        self.explore_rng.bit_generator.state = data["rng"]["explore"]
-        self.replay_rng.bit_generator.state = data["rng"]["replay"]
+            self.explore_rng.bit_generator.state = data["rng"]["explore"]
+            self.replay_rng.bit_generator.state = data["rng"]["replay"]
+            counters = data["counters"]
+            env_steps, gradient_steps = counters["env_steps"], counters["gradient_steps"]
+            wall_s = float(counters["wall_s"])
+            if not (type(env_steps) is int and type(gradient_steps) is int and 0 <= gradient_steps <= env_steps
+                    and wall_s >= 0.0 and math.isfinite(wall_s)):
+                raise ValueError("invalid counters")
+            history = data["history"]
+            if not isinstance(history, list):
+                raise ValueError("the history is not a list of rows")
+            history = [dict(row) for row in history]
+        except (KeyError, ValueError, RuntimeError, TypeError, IndexError, AttributeError) as exc:
+            raise CheckpointError(path, f"its training state does not fit this trainer "
+                                        f"({type(exc).__name__}: {str(exc)[:200]})") from None
         self.episode = ckpt.episode
-        self.env_steps = int(data["counters"]["env_steps"])
-        self.gradient_steps = int(data["counters"]["gradient_steps"])
-        self.wall_s = float(data["counters"]["wall_s"])
-        self.history = [dict(row) for row in data["history"]]
+        self.env_steps, self.gradient_steps, self.wall_s = env_steps, gradient_steps, wall_s
+        self.history = history
         self._rewrite_log()
 
     # ---- logs -----------------------------------------------------------------------------------------------------
@@ -529,8 +538,12 @@ def cli_main(argv: list[str] | None = None) -> int:
         print(f"error: {out} already holds a run; pass --resume to continue it or choose another --out",
               file=sys.stderr)
         return 2
-    trainer = Trainer(config, seed=args.seed, out=out, episodes=args.episodes, resume=args.resume,
-                      tensorboard=args.tensorboard)
+    try:
+        trainer = Trainer(config, seed=args.seed, out=out, episodes=args.episodes, resume=args.resume,
+                          tensorboard=args.tensorboard)
+    except (CheckpointError, FileNotFoundError) as exc:  # a bad or missing last.pt: the reason, not a traceback
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
     total = trainer.config.episodes
     bar = None
     if not args.no_progress:
