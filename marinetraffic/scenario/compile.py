@@ -26,6 +26,7 @@ import numpy as np
 
 from .. import geometry
 from ..sim.vessels import CATALOGUE
+from . import bounds
 from . import compiled as c
 from . import generate
 from .errors import Problem, ScenarioError, format_field
@@ -54,26 +55,46 @@ class _Context:
         suffix = f" (sample with seed {self.seed})" if self.seed is not None and self.rng is not None else ""
         self.problems.append(Problem(message + suffix, self.path, line, column, format_field(loc)))
 
-    def q(self, expr: Expr, loc, sign: str | None = None) -> float:
+    def q(self, expr: Expr, loc, sign: str | None = None, high: float | None = None, what: str = "",
+          unit: str = "", low: float | None = None) -> float:
+        """The SI value of ``expr``; ``sign`` and the bounds [``low``, ``high``] (:mod:`.bounds`) are checked on the
+        value drawn, so a distribution cannot draw past them either."""
         try:
             value = expr.resolve(self.ref, self.rng)
             if not math.isfinite(value):
                 raise QuantityError(f"the value is not finite ({value})")
             check_sign(value, sign, f"{value:.6g} (SI) drawn from {type(expr).__name__.lower()}")
-        except QuantityError as exc:
+        except (QuantityError, OverflowError, ValueError) as exc:
             self.fail(loc, str(exc))
+            return math.nan
+        if high is not None and value > high or low is not None and value < low:
+            limits = f"[{low:g}, {high:g}]" if low is not None and high is not None else (
+                f"at most {high:g}" if high is not None else f"at least {low:g}")
+            self.fail(loc, f"{what or 'the value'} {value:.6g}{unit and ' ' + unit} is out of bounds: "
+                           f"{limits}{unit and ' ' + unit} (marinetraffic.scenario.bounds)")
             return math.nan
         return value
 
+    def coordinate(self, expr: Expr, loc) -> float:
+        return self.q(expr, loc, None, bounds.MAX_COORDINATE_M, "coordinate", "m", -bounds.MAX_COORDINATE_M)
+
+    def distance(self, expr: Expr, loc, sign: str = "nonnegative", high: float = bounds.MAX_DISTANCE_M,
+                 what: str = "distance") -> float:
+        return self.q(expr, loc, sign, high, what, "m")
+
+    def angle(self, expr: Expr, loc) -> float:
+        limit = math.radians(bounds.MAX_ANGLE_DEG)
+        return self.q(expr, loc, None, limit, "angle (rad)", "", -limit)
+
     def point(self, p: PointExpr, loc) -> tuple[float, float]:
         if p.kind == "xy":
-            return self.q(p.a, loc), self.q(p.b, loc)
-        r, b = self.q(p.a, loc, "nonnegative"), self.q(p.b, loc)
+            return self.coordinate(p.a, loc), self.coordinate(p.b, loc)
+        r, b = self.distance(p.a, loc, high=bounds.MAX_COORDINATE_M, what="range"), self.angle(p.b, loc)
         return r * math.cos(b), r * math.sin(b)
 
     def heading(self, h: HeadingExpr, loc, x: float, y: float) -> float:
         if h.angle is not None:
-            return float(geometry.ssa(self.q(h.angle, loc)))
+            return float(geometry.ssa(self.angle(h.angle, loc)))
         tx, ty = self.point(h.towards, loc + ("towards",))
         if math.hypot(tx - x, ty - y) == 0.0:
             self.fail(loc, "heading towards the ship's own position is undefined")
@@ -95,17 +116,24 @@ def compile_instance(spec: ScenarioFile, *, scenario_id: str, family: str, conte
         wind_seq, waves_seq = np.random.SeedSequence(0).spawn(4)[2:]
     ctx = _Context(ref, file_rng, locate, path, seed, [])
 
-    dt_s = ctx.q(spec.time.step, ("time", "step"), "positive")
-    max_substep_s = ctx.q(spec.time.max_substep, ("time", "max_substep"), "positive")
+    dt_s = ctx.q(spec.time.step, ("time", "step"), "positive", bounds.MAX_STEP_S, "time step", "s")
+    max_substep_s = ctx.q(spec.time.max_substep, ("time", "max_substep"), "positive",
+                          bounds.MAX_SUBSTEP_ND * ref_vessel.time_scale_s, "largest sub-step", "s")
+    _check_substeps(ctx, spec, dt_s, max_substep_s / ref_vessel.time_scale_s)
 
     t = spec.termination
-    success_m = ctx.q(t.success_radius, ("termination", "success_radius"), "positive")
-    waypoint_m = (ctx.q(t.waypoint_radius, ("termination", "waypoint_radius"), "positive")
+    success_m = ctx.distance(t.success_radius, ("termination", "success_radius"), "positive", what="radius")
+    waypoint_m = (ctx.distance(t.waypoint_radius, ("termination", "waypoint_radius"), "positive", what="radius")
                   if t.waypoint_radius is not None else success_m)
-    safety_m = ctx.q(t.safety_radius, ("termination", "safety_radius"), "nonnegative")
+    safety_m = ctx.distance(t.safety_radius, ("termination", "safety_radius"), what="radius")
     if t.time_limit is not None:
         limit_s = ctx.q(t.time_limit, ("termination", "time_limit"), "positive")
-        max_steps = max(1, math.ceil(limit_s / dt_s - 1e-9)) if math.isfinite(limit_s / dt_s) else 1
+        steps = limit_s / dt_s
+        if math.isfinite(steps) and steps > bounds.MAX_EPISODE_STEPS:
+            ctx.fail(("termination", "time_limit"), f"time limit {limit_s:.6g} s is {steps:.6g} steps of "
+                                                    f"{dt_s:.6g} s, above {bounds.MAX_EPISODE_STEPS} steps")
+        max_steps = max(1, math.ceil(steps - 1e-9)) if math.isfinite(steps) and steps <= bounds.MAX_EPISODE_STEPS \
+            else 1
     else:
         max_steps = t.max_steps if t.max_steps is not None else DEFAULT_MAX_STEPS
     termination = c.Termination(success_m, waypoint_m, safety_m, t.wandering, int(max_steps))
@@ -113,8 +141,9 @@ def compile_instance(spec: ScenarioFile, *, scenario_id: str, family: str, conte
     env = spec.environment
     current = (0.0, 0.0)
     if env.current is not None:
-        speed = ctx.q(env.current.speed, ("environment", "current", "speed"), "nonnegative")
-        towards = ctx.q(env.current.towards, ("environment", "current", "towards"))
+        speed = ctx.q(env.current.speed, ("environment", "current", "speed"), "nonnegative",
+                      bounds.MAX_CURRENT_MPS, "current", "m/s")
+        towards = ctx.angle(env.current.towards, ("environment", "current", "towards"))
         current = (speed * math.cos(towards), speed * math.sin(towards))
     wind = waves = None
     if env.wind is not None:
@@ -122,7 +151,7 @@ def compile_instance(spec: ScenarioFile, *, scenario_id: str, family: str, conte
         speed = ctx.q(env.wind.speed, loc + ("speed",), "nonnegative")
         if speed > MAX_WIND_MPS:
             ctx.fail(loc + ("speed",), f"mean wind {speed:.4g} m/s is above {MAX_WIND_MPS:g} m/s")
-        wind = c.WindSpec(speed, float(geometry.ssa(ctx.q(env.wind.from_, loc + ("from",)))), bool(env.wind.gusts),
+        wind = c.WindSpec(speed, float(geometry.ssa(ctx.angle(env.wind.from_, loc + ("from",)))), bool(env.wind.gusts),
                           _child_seed(wind_seq))
     if env.waves is not None:
         loc = ("environment", "waves")
@@ -138,7 +167,7 @@ def compile_instance(spec: ScenarioFile, *, scenario_id: str, family: str, conte
                      f"sea state too steep: 2 pi Hs / (g Tp^2) = {2.0 * math.pi * hs / (9.81 * tp * tp):.3g} is above "
                      f"1/15 (Hs {hs:.3g} m needs a peak period of at least "
                      f"{math.sqrt(2.0 * math.pi * hs / (9.81 * MAX_STEEPNESS)):.3g} s)")
-        waves = c.WavesSpec(hs, tp, float(geometry.ssa(ctx.q(env.waves.from_, loc + ("from",)))),
+        waves = c.WavesSpec(hs, tp, float(geometry.ssa(ctx.angle(env.waves.from_, loc + ("from",)))),
                             _child_seed(waves_seq))
     boundary = None
     if env.boundary is not None:
@@ -152,7 +181,7 @@ def compile_instance(spec: ScenarioFile, *, scenario_id: str, family: str, conte
         loc = ("obstacles", i)
         if ob.circle is not None:
             x, y = ctx.point(ob.circle.centre, loc + ("circle", "centre"))
-            r = ctx.q(ob.circle.radius, loc + ("circle", "radius"), "positive")
+            r = ctx.distance(ob.circle.radius, loc + ("circle", "radius"), "positive", what="radius")
             circles.append(c.CircleObstacle(x, y, r, ob.name or ""))
             circle_locs.append(loc)
         else:
@@ -178,14 +207,17 @@ def compile_instance(spec: ScenarioFile, *, scenario_id: str, family: str, conte
         vessels.append(_vessel(ctx, v, loc, tracks.get(i)))
         vessel_locs.append(loc)
 
-    rewards = c.Rewards(**{name: ctx.q(getattr(spec.rewards, name), ("rewards", name))
+    rewards = c.Rewards(**{name: _reward(ctx, name, getattr(spec.rewards, name))
                            for name in type(spec.rewards).model_fields})
     s = spec.sensing
     sensing = c.Sensing(
-        detection_range_m=(ctx.q(s.detection_range, ("sensing", "detection_range"), "positive")
+        detection_range_m=(ctx.distance(s.detection_range, ("sensing", "detection_range"), "positive",
+                                        what="detection range")
                            if s.detection_range is not None else math.inf),
-        position_noise_m=ctx.q(s.position_noise, ("sensing", "position_noise"), "nonnegative"),
-        velocity_noise_mps=ctx.q(s.velocity_noise, ("sensing", "velocity_noise"), "nonnegative"),
+        position_noise_m=ctx.distance(s.position_noise, ("sensing", "position_noise"),
+                                      high=bounds.MAX_POSITION_NOISE_M, what="position noise"),
+        velocity_noise_mps=ctx.q(s.velocity_noise, ("sensing", "velocity_noise"), "nonnegative",
+                                 bounds.MAX_VELOCITY_NOISE_MPS, "velocity noise", "m/s"),
     )
 
     if not ctx.problems:
@@ -202,6 +234,45 @@ def compile_instance(spec: ScenarioFile, *, scenario_id: str, family: str, conte
         termination=termination, rewards=rewards, sensing=sensing, tags=tuple(spec.tags),
         reference_ship=reference_ship, wind=wind, waves=waves,
     )
+
+
+_DIVISORS = ("cross_track_scale_L2", "distance_divisor_L")
+
+
+def _reward(ctx: _Context, name: str, expr: Expr) -> float:
+    loc = ("rewards", name)
+    if name in _DIVISORS:  # divides a distance: a zero made a ZeroDivisionError at reset
+        return ctx.q(expr, loc, "positive", bounds.MAX_REWARD, name, "", bounds.MIN_DIVISOR)
+    if name == "course_gain":  # an exponent's gain: negative or huge overflows exp()
+        return ctx.q(expr, loc, "nonnegative", bounds.MAX_COURSE_GAIN, name)
+    return ctx.q(expr, loc, None, bounds.MAX_REWARD, name, "", -bounds.MAX_REWARD)
+
+
+def _check_substeps(ctx: _Context, spec: ScenarioFile, dt_s: float, max_substep_nd: float) -> None:
+    """Each ship is sub-stepped at most max_substep_nd of its *own* L/U: the shortest time scale among the ship types
+    the file can use sets the most sub-steps per decision step."""
+    if not (math.isfinite(dt_s) and math.isfinite(max_substep_nd) and max_substep_nd > 0):
+        return
+    types = {v.type for v in spec.vessels}
+    chosen = spec.generator.chosen() if spec.generator is not None else None
+    if chosen is not None:
+        types |= {getattr(chosen[1], "type", "kcs"), getattr(chosen[1], "obstacle_type", "kcs")}
+    scale_s = min(CATALOGUE[name].time_scale_s for name in types) if types else ctx.ref.length_m / ctx.ref.speed_mps
+    substeps = dt_s / (max_substep_nd * scale_s)
+    if substeps > bounds.MAX_SUBSTEPS_PER_STEP:
+        ctx.fail(("time", "max_substep"), f"a {dt_s:.6g} s step in sub-steps of at most {max_substep_nd:.3g} L/U is "
+                                          f"{math.ceil(substeps - 1e-9)} sub-steps per step, above "
+                                          f"{bounds.MAX_SUBSTEPS_PER_STEP}: raise max_substep or shorten the step")
+
+
+def _speed(ctx: _Context, expr: Expr, loc, vessel_type: str, control: str) -> float:
+    """A start speed: MMG ships up to MAX_SHIP_SPEED_U of their own design speed, kinematic ones up to
+    MAX_KINEMATIC_SPEED_MPS."""
+    if control in (c.CONTROL_AGENT, c.CONTROL_AUTOPILOT):
+        design = CATALOGUE[vessel_type].design_speed_mps
+        return ctx.q(expr, loc, "nonnegative", bounds.MAX_SHIP_SPEED_U * design,
+                     f"speed (at most {bounds.MAX_SHIP_SPEED_U:g} x the {vessel_type} design speed)", "m/s")
+    return ctx.q(expr, loc, "nonnegative", bounds.MAX_KINEMATIC_SPEED_MPS, "speed", "m/s")
 
 
 def _child_seed(seq: np.random.SeedSequence) -> int:
@@ -226,62 +297,89 @@ def _vessel(ctx: _Context, v, loc, track: RawTrack | None) -> c.VesselSpec:
     if v.control == c.CONTROL_REPLAY:
         origin = None
         if v.track.origin is not None:
-            origin = (ctx.q(v.track.origin.lat, loc + ("track", "origin", "lat")),
-                      ctx.q(v.track.origin.lon, loc + ("track", "origin", "lon")))
-        start_s = ctx.q(v.track.start, loc + ("track", "start"))
+            lat, lon = math.radians(bounds.MAX_ORIGIN_LATITUDE_DEG), math.radians(bounds.MAX_ORIGIN_LONGITUDE_DEG)
+            origin = (ctx.q(v.track.origin.lat, loc + ("track", "origin", "lat"), None, lat, "latitude (rad)", "",
+                            -lat),
+                      ctx.q(v.track.origin.lon, loc + ("track", "origin", "lon"), None, lon, "longitude (rad)", "",
+                            -lon))
+        start_s = ctx.q(v.track.start, loc + ("track", "start"), None, bounds.MAX_TRACK_START_S, "track start", "s",
+                        -bounds.MAX_TRACK_START_S)
+        if not math.isfinite(start_s):
+            start_s = 0.0  # already reported
         if origin is not None and not all(map(math.isfinite, origin)):
             origin = (0.0, 0.0)  # already reported; keep going to find further problems
         x_m, y_m = to_local(track, origin)
+        reach = bounds.MAX_TRACK_RANGE_M if track.kind == "latlon" else bounds.MAX_COORDINATE_M
+        far = float(max(np.max(np.abs(x_m)), np.max(np.abs(y_m))))
+        if not far <= reach:
+            ctx.fail(loc + ("track",), f"the track reaches {far:.4g} m from the frame's origin, beyond "
+                                       f"{reach:g} m" + (" (is the origin right?)" if track.kind == "latlon" else ""))
+            x_m, y_m = np.zeros_like(x_m), np.zeros_like(y_m)
         t_s = track.t_s - start_s
         x, y, course, speed = pose_at(t_s, x_m, y_m, 0.0)
-        radius = ctx.q(v.radius, loc + ("radius",), "nonnegative") if v.radius is not None else None
+        radius = ctx.distance(v.radius, loc + ("radius",), what="radius") if v.radius is not None else None
         replay = c.ReplayTrack(c._frozen_array(t_s), c._frozen_array(x_m), c._frozen_array(y_m))
         return c.VesselSpec(name=v.name, type=v.type, control=v.control, x_m=x, y_m=y, psi_rad=course,
                             speed_mps=speed, route_m=c._frozen_array([], (2,)), radius_m=radius, replay=replay)
     x, y = ctx.point(v.position, loc + ("position",))
     psi = ctx.heading(v.heading, loc + ("heading",), x, y)
-    speed = ctx.q(v.speed, loc + ("speed",), "nonnegative")
+    speed = _speed(ctx, v.speed, loc + ("speed",), v.type, v.control)
     route = [ctx.point(p, loc + ("route", k)) for k, p in enumerate(v.route)]
-    radius = ctx.q(v.radius, loc + ("radius",), "nonnegative") if v.radius is not None else None
+    radius = ctx.distance(v.radius, loc + ("radius",), what="radius") if v.radius is not None else None
     return c.VesselSpec(name=v.name, type=v.type, control=v.control, x_m=x, y_m=y, psi_rad=psi, speed_mps=speed,
                         route_m=c._frozen_array(route, (2,)), avoid=bool(v.avoid), radius_m=radius)
 
 
 def _run_generator(key: str, params, ref: Reference, success_m: float, rng) -> generate.Generated:
     L, U = ref.length_m, ref.speed_mps
+    D = bounds.MAX_DISTANCE_M
 
-    def si(expr):
-        return expr.resolve(ref, None)
+    def si(expr, high: float, what: str, unit: str):
+        value = expr.resolve(ref, None)
+        if not value <= high:
+            raise generate.GeneratorError(f"{what} {expr} ({value:.6g} {unit}) is above the bound {high:.6g} {unit} "
+                                          "(marinetraffic.scenario.bounds)")
+        return value
 
-    def pair(r):
-        low, high = si(r[0]), si(r[1])
-        if low > high:
+    def pair(r, high: float = D, what: str = "distance", unit: str = "m"):
+        low, high_end = si(r[0], high, what, unit), si(r[1], high, what, unit)
+        if low > high_end:
             raise generate.GeneratorError(f"range [{r[0]}, {r[1]}] has its low end above its high end")
-        return (low, high)
+        return (low, high_end)
+
+    def ship_speed(vessel_type: str) -> float:
+        return bounds.MAX_SHIP_SPEED_U * CATALOGUE[vessel_type].design_speed_mps
 
     if key == "paper-static":
         p = generate.PaperStatic(
-            length_m=L, name=params.name, type=params.type, speed_mps=si(params.speed),
+            length_m=L, name=params.name, type=params.type,
+            speed_mps=si(params.speed, ship_speed(params.type), "speed", "m/s"),
             distance_m=pair(params.distance), on_line_probability=params.on_line_probability,
-            line_fraction=pair(params.line_fraction), circle_fraction=pair(params.circle_fraction),
-            obstacle_radius_m=pair(params.obstacle_radius), start_clearance_m=si(params.start_clearance),
+            line_fraction=pair(params.line_fraction, 1.0, "fraction", ""),
+            circle_fraction=pair(params.circle_fraction, 1.0, "fraction", ""),
+            obstacle_radius_m=pair(params.obstacle_radius), start_clearance_m=si(params.start_clearance, D,
+                                                                                   "clearance", "m"),
             success_radius_m=success_m)
         return generate.paper_static(rng, p)
     if key == "paper-dynamic":
         if params.count[0] > params.count[1]:
             raise generate.GeneratorError(f"count {params.count} has its low end above its high end")
         p = generate.PaperDynamic(
-            length_m=L, name=params.name, type=params.type, speed_mps=si(params.speed),
+            length_m=L, name=params.name, type=params.type,
+            speed_mps=si(params.speed, ship_speed(params.type), "speed", "m/s"),
             distance_m=pair(params.distance), count=tuple(params.count),
-            obstacle_distance_m=pair(params.obstacle_distance), obstacle_speed_mps=pair(params.obstacle_speed),
+            obstacle_distance_m=pair(params.obstacle_distance),
+            obstacle_speed_mps=pair(params.obstacle_speed, bounds.MAX_KINEMATIC_SPEED_MPS, "obstacle speed", "m/s"),
             obstacle_radius_m=pair(params.obstacle_radius), obstacle_type=params.obstacle_type,
-            separation_m=si(params.separation))
+            separation_m=si(params.separation, D, "separation", "m"))
         return generate.paper_dynamic(rng, p)
     p = generate.MultiCrossing(
         length_m=L, count=params.count, type=params.type, name_prefix=params.name_prefix,
-        speed_mps=pair(params.speed), arrival_time_s=pair(params.arrival_time),
-        timing_spread=params.timing_spread, course_jitter=params.course_jitter, aim_spread_m=si(params.aim_spread),
-        min_separation_m=si(params.min_separation))
+        speed_mps=pair(params.speed, ship_speed(params.type), "speed", "m/s"),
+        arrival_time_s=pair(params.arrival_time, bounds.MAX_TIME_S, "arrival time", "s"),
+        timing_spread=params.timing_spread, course_jitter=params.course_jitter,
+        aim_spread_m=si(params.aim_spread, D, "aim spread", "m"),
+        min_separation_m=si(params.min_separation, D, "separation", "m"))
     return generate.multi_crossing(rng, p)
 
 

@@ -33,6 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import units
+from .bounds import MAX_MAGNITUDE
 
 DIMENSIONS = ("length", "speed", "angle", "time", "number")
 
@@ -59,6 +60,7 @@ ARTICLE = {"length": "a length", "speed": "a speed", "angle": "an angle", "time"
 
 _QUANTITY = re.compile(r"^\s*([+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?)\s*([A-Za-z/']+)?\s*$")
 _DISTRIBUTIONS = ("uniform", "normal", "choice")
+_YAML11_EXPONENT = re.compile(r"^[+-]?(?:\d+|\d*\.\d+|\d+\.)[eE][+-]?\d+$")  # a float to YAML 1.2, text to 1.1
 
 
 class QuantityError(ValueError):
@@ -216,6 +218,7 @@ def _parse(raw, dimension: str, default_unit: str | None) -> Expr:
     if isinstance(raw, (int, float)):
         if not math.isfinite(raw):
             raise QuantityError(f"{_expected(dimension)}, got a non-finite number {raw}")
+        _check_magnitude(raw, _shown(raw))
         if dimension == "number":
             return Fixed(float(raw), None, dimension)
         if default_unit is None:
@@ -228,9 +231,14 @@ def _parse(raw, dimension: str, default_unit: str | None) -> Expr:
         value, unit = float(match.group(1)), match.group(2)
         if not math.isfinite(value):
             raise QuantityError(f"{_expected(dimension)}, got a non-finite number in {_shown(raw)}")
+        _check_magnitude(value, _shown(raw))
         if dimension == "number":
             if unit is not None:
                 raise QuantityError(f"expected a plain number, got {_shown(raw)}")
+            if _YAML11_EXPONENT.match(raw):
+                # YAML 1.1 (PyYAML's safe loader) reads 1e3 as text: a float needs a '.' and a signed exponent.
+                raise QuantityError(f"expected a number, got {_shown(raw)}, which YAML reads as text; write it "
+                                    f"as {value:.6g} or in the form 1.0e+3")
             raise QuantityError(f"expected a number, got the string {_shown(raw)} (remove the quotes)")
         if unit is None:
             if default_unit is None:
@@ -270,14 +278,20 @@ def _parse(raw, dimension: str, default_unit: str | None) -> Expr:
             w = raw["weights"]
             if (not isinstance(w, list) or len(w) != len(options)
                     or not all(isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
-                               and x >= 0 for x in w) or sum(w) <= 0):
-                raise QuantityError(f"choice: weights must be {len(options)} numbers >= 0 with a positive sum, "
-                                    f"got {_shown(w)}")
+                               and 0 <= x <= MAX_MAGNITUDE for x in w) or sum(w) <= 0):
+                raise QuantityError(f"choice: weights must be {len(options)} numbers in [0, {MAX_MAGNITUDE:g}] "
+                                    f"with a positive sum, got {_shown(w)}")
             weights = tuple(float(x) for x in w)
         return Choice(options, weights, dimension)
     if isinstance(raw, list):
         raise QuantityError(f"{_expected(dimension)}, got a list; write a range as {{uniform: [low, high]}}")
     raise QuantityError(f"{_expected(dimension)}, got {_shown(raw)}")
+
+
+def _check_magnitude(value: float, shown: str) -> None:
+    if abs(value) > MAX_MAGNITUDE:
+        raise QuantityError(f"{shown} is too large: numbers in a scenario file are at most {MAX_MAGNITUDE:g} in "
+                            "magnitude (see marinetraffic.scenario.bounds)")
 
 
 def _pair(args, form: str, dimension: str, default_unit: str | None) -> tuple[Expr, Expr]:
