@@ -92,6 +92,10 @@ class EntrySpec(_Closed):
             raise ValueError("give either 'seeds: [...]' or 'count: N'")
         if self.first_seed is not None and self.count is None:
             raise ValueError("'first_seed' goes with 'count'")
+        if self.first_seed is not None and self.first_seed + self.count > TRAINING_SEED_FLOOR:
+            # The seeds first_seed .. first_seed + count - 1 must stay below the training range (>= 2**62).
+            raise ValueError(f"seeds first_seed .. first_seed + count - 1 must be below 2**62 (training seeds are "
+                             f">= 2**62), got first_seed {self.first_seed} with count {self.count}")
         return self
 
 

@@ -400,6 +400,7 @@ def _shown_L(d_m: float, ref: Reference) -> str:
 
 def _check_geometry(ctx, vessels, vessel_locs, circles, circle_locs, polygons, polygon_locs, land, boundary,
                     termination, spec) -> None:
+    from shapely import STRtree
     from shapely.geometry import Point, Polygon
 
     ref = ctx.ref
@@ -411,6 +412,10 @@ def _check_geometry(ctx, vessels, vessel_locs, circles, circle_locs, polygons, p
                        + [(Polygon(p.vertices_m), f"land environment.land[{i}]", ("environment", "land", i))
                           for i, p in enumerate(land)])
     area = Polygon(boundary.vertices_m) if boundary is not None else None
+
+    # Broad phase (issue 15: a 10 000-ship file took 23 s with every pair tested): an STR tree over the obstacles
+    # and one over the start shapes, so that only shapes whose bounding boxes meet are tested exactly.
+    obstacle_tree = STRtree([shape for shape, _, _ in obstacle_shapes])
 
     # Routes: every leg longer than the radius that ends it, waypoints in open water.
     for v, loc in zip(vessels, vessel_locs):
@@ -427,24 +432,28 @@ def _check_geometry(ctx, vessels, vessel_locs, circles, circle_locs, polygons, p
                 ctx.fail(wloc, f"waypoint {k} of '{v.name}' is {_shown_L(gap, ref)} from {previous_name}, within "
                                f"the {which} ({_shown_L(radius, ref)})")
             point = Point(wx, wy)
-            for shape, name, _ in obstacle_shapes:
-                if shape.contains(point):
-                    ctx.fail(wloc, f"waypoint {k} of '{v.name}' lies inside {name}")
+            for j in sorted(obstacle_tree.query(point, predicate="within")):
+                ctx.fail(wloc, f"waypoint {k} of '{v.name}' lies inside {obstacle_shapes[j][1]}")
             if area is not None and not area.contains(point):
                 ctx.fail(wloc, f"waypoint {k} of '{v.name}' lies outside the boundary")
             previous, previous_name = (wx, wy), f"waypoint {k}"
 
     # Start positions: no ship touches another ship, an obstacle or land; all inside the boundary.
     shapes = [vessel_shape(v) for v in vessels]
+    ship_tree = STRtree(shapes)
+    earlier: dict[int, list[int]] = {}
+    if shapes:
+        pairs = ship_tree.query(shapes, predicate="intersects")  # (2, k): [i, j] with shapes i and j touching
+        for i, j in zip(pairs[0].tolist(), pairs[1].tolist()):
+            if j < i:
+                earlier.setdefault(i, []).append(j)
     for i, (v, loc, shape) in enumerate(zip(vessels, vessel_locs, shapes)):
         ploc = loc + ("position",) if loc[0] == "vessels" and v.control != c.CONTROL_REPLAY else loc
-        for j in range(i):
-            if shape.intersects(shapes[j]):
-                ctx.fail(ploc, f"the start of '{v.name}' overlaps the start of '{vessels[j].name}' "
-                               f"({_shown_L(math.hypot(v.x_m - vessels[j].x_m, v.y_m - vessels[j].y_m), ref)} "
-                               "apart, hull outlines or radii intersect)")
-        for obstacle, name, _ in obstacle_shapes:
-            if shape.intersects(obstacle):
-                ctx.fail(ploc, f"the start of '{v.name}' overlaps {name}")
+        for j in sorted(earlier.get(i, ())):
+            ctx.fail(ploc, f"the start of '{v.name}' overlaps the start of '{vessels[j].name}' "
+                           f"({_shown_L(math.hypot(v.x_m - vessels[j].x_m, v.y_m - vessels[j].y_m), ref)} "
+                           "apart, hull outlines or radii intersect)")
+        for j in sorted(obstacle_tree.query(shape, predicate="intersects")):
+            ctx.fail(ploc, f"the start of '{v.name}' overlaps {obstacle_shapes[j][1]}")
         if area is not None and not area.contains(shape):
             ctx.fail(ploc, f"the start of '{v.name}' is not inside the boundary")

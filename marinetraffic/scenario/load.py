@@ -50,6 +50,7 @@ class Scenario:
     spec: ScenarioFile = field(repr=False)
     _marks: dict = field(repr=False, default_factory=dict)
     _tracks: dict = field(repr=False, default_factory=dict)
+    _fixed: dict = field(repr=False, default_factory=dict)  # a fixed file's one (immutable) instance, compiled once
 
     @property
     def vessel_count(self) -> str:
@@ -75,11 +76,17 @@ class Scenario:
             seed = int(seed)
         if not self.is_random:
             seed = None  # nothing to draw: every seed gives the same instance
+            if "instance" in self._fixed:  # instances are frozen: a reset need not compile (and check) again
+                return self._fixed["instance"]
         elif seed is None:
             seed = int(np.random.SeedSequence().entropy)
-        return compile_instance(self.spec, scenario_id=self.id, family=self.family, content_hash=self.content_hash,
-                                reference_ship=self.reference_ship, tracks=self._tracks, seed=seed,
-                                random=self.is_random, locate=self.locate, path=self.path)
+        instance = compile_instance(self.spec, scenario_id=self.id, family=self.family,
+                                    content_hash=self.content_hash, reference_ship=self.reference_ship,
+                                    tracks=self._tracks, seed=seed, random=self.is_random, locate=self.locate,
+                                    path=self.path)
+        if not self.is_random:
+            self._fixed["instance"] = instance
+        return instance
 
 
 def _locate(marks: dict, loc) -> tuple[int | None, int | None]:

@@ -243,7 +243,8 @@ class TerminationSpec(Closed):
     waypoint_radius: PositiveLength | None = None  # default: the success radius
     safety_radius: NonNegativeLength = Fixed(0.0, "m", "length")  # 0: collision is hull contact
     wandering: bool = True  # the paper's eq. (11)
-    max_steps: int | None = Field(default=None, ge=1, le=1_000_000)
+    # strict: `max_steps: true` was a 1-step episode, 2.5 was 2
+    max_steps: Annotated[int, Field(strict=True, ge=1, le=1_000_000)] | None = None
     time_limit: PositiveTime | None = None  # alternative to max_steps: ceil(time_limit / step)
 
 
@@ -282,7 +283,7 @@ class _ShipParams(Closed):
 
 class PaperStaticParams(_ShipParams):
     distance: LengthRange = (Fixed(8.0, "L", "length"), Fixed(18.0, "L", "length"))
-    on_line_probability: Annotated[float, Field(ge=0.0, le=1.0)] = 0.6
+    on_line_probability: Annotated[float, Field(strict=True, ge=0.0, le=1.0)] = 0.6
     line_fraction: NumberRange = (Fixed(0.25, None, "number"), Fixed(0.75, None, "number"))
     circle_fraction: NumberRange = (Fixed(0.25, None, "number"), Fixed(0.75, None, "number"))
     obstacle_radius: LengthRange = (Fixed(0.25, "L", "length"), Fixed(1.0, "L", "length"))
@@ -291,7 +292,7 @@ class PaperStaticParams(_ShipParams):
 
 class PaperDynamicParams(_ShipParams):
     distance: LengthRange = (Fixed(8.0, "L", "length"), Fixed(18.0, "L", "length"))
-    count: Annotated[list[Annotated[int, Field(ge=0, le=32)]], Field(min_length=2, max_length=2)] = [1, 4]
+    count: Annotated[list[Annotated[int, Field(strict=True, ge=0, le=32)]], Field(min_length=2, max_length=2)] = [1, 4]
     obstacle_distance: LengthRange = (Fixed(5.0, "L", "length"), Fixed(20.0, "L", "length"))
     obstacle_speed: SpeedRange = (Fixed(0.0, "U", "speed"), Fixed(1.67, "U", "speed"))
     obstacle_radius: LengthRange = (Fixed(0.0, "L", "length"), Fixed(1.0, "L", "length"))
@@ -305,13 +306,13 @@ class PaperDynamicParams(_ShipParams):
 
 
 class MultiCrossingParams(Closed):
-    count: Annotated[int, Field(ge=2, le=12)] = 4
+    count: Annotated[int, Field(strict=True, ge=2, le=12)] = 4
     type: str = "kcs"
     name_prefix: Name = "ship"
     speed: SpeedRange = (Fixed(0.7, "U", "speed"), Fixed(1.0, "U", "speed"))
     arrival_time: TimeRange = (Fixed(12.0, "L/U", "time"), Fixed(20.0, "L/U", "time"))
-    timing_spread: Annotated[float, Field(ge=0.0, le=0.5)] = 0.15
-    course_jitter: Annotated[float, Field(ge=0.0, le=0.5)] = 0.25
+    timing_spread: Annotated[float, Field(strict=True, ge=0.0, le=0.5)] = 0.15
+    course_jitter: Annotated[float, Field(strict=True, ge=0.0, le=0.5)] = 0.25
     aim_spread: NonNegativeLength = Fixed(2.0, "L", "length")
     min_separation: NonNegativeLength = Fixed(3.0, "L", "length")
 
@@ -347,7 +348,7 @@ class ScenarioFile(Closed):
     tags: list[Name] = []
     units: UnitsSpec | None = None
     reference_ship: str | None = None
-    eval_seeds: list[Annotated[int, Field(ge=0, le=2**63 - 1)]] = []
+    eval_seeds: list[Annotated[int, Field(strict=True, ge=0, le=2**63 - 1)]] = []
     time: TimeSpec = TimeSpec()
     environment: EnvironmentSpec = EnvironmentSpec()
     obstacles: list[ObstacleSpec] = []
