@@ -9,11 +9,11 @@ import zipfile
 import pytest
 import torch
 
-from baselines.dqn import checkpoint as ck
-from baselines.dqn import config as cfgmod
-from baselines.dqn.checkpoint import CheckpointError, load_checkpoint
-from baselines.dqn.policy import DQNPolicy
-from baselines.dqn.train import TRAINING_CHECKPOINT, Trainer, cli_main
+from marinetraffic.baselines.dqn import checkpoint as ck
+from marinetraffic.baselines.dqn import config as cfgmod
+from marinetraffic.baselines.dqn.checkpoint import CheckpointError, load_checkpoint
+from marinetraffic.baselines.dqn.policy import DQNPolicy
+from marinetraffic.baselines.dqn.train import TRAINING_CHECKPOINT, Trainer, cli_main
 
 SMALL = cfgmod.PAPER_STATIC.replace(name="hostile-small", episodes=2, batch_size=16, learning_starts=16,
                                     buffer_size=200, sync_every=2, train_every=10)
