@@ -25,7 +25,11 @@ from one (``kind="training"``) is refused with that reason.
 :func:`load_checkpoint` refuses, with the reason, anything that is not such a file: a missing or empty file, JSON,
 a Stable-Baselines3 zip, a zip or pickle that is not a ``torch.save`` archive, a truncated archive, a pickle with
 objects ``weights_only`` will not build, a foreign dict, a newer format version, missing fields, or weights whose
-shapes do not match the stored configuration.  Writes are atomic (:func:`marinetraffic.files.atomic_path`), so an
+shapes do not match the stored configuration.  The checks that bound memory come first (issue 15): a regular file of
+at most ``MAX_FILE_BYTES``, zip members stored and no larger than the archive, then the header and config (types,
+sizes, layer widths) and the expected weight shapes, computed without building a network; tensors are
+memory-mapped until then.  Only the ``paper`` action mode loads: a DQN's argmax is a discrete rudder command.
+Writes are atomic (:func:`marinetraffic.files.atomic_path`), so an
 interrupted save never leaves a half-written checkpoint behind.
 """
 

@@ -11,10 +11,14 @@ m/s); significant height at most ``MAX_HS_M``, peak period in ``PEAK_PERIOD_RANG
 steepness 2 pi Hs / (g Tp^2) at most ``MAX_STEEPNESS`` (1/15, the limit of DNV-RP-C205 sec. 3.5.5 for short
 periods; steeper seas break).
 
+Every quantity is held to the hard bounds of :mod:`.bounds` (coordinates, distances, speeds, angles, time step and
+sub-steps, rewards, noise, track origins), on every sample, so that what validates runs without NaN, hang or crash.
+
 Checks that need numbers (and so run on every sample): waypoints closer than the success or waypoint radius to the
 previous waypoint or the start, waypoints inside obstacles or land or outside the boundary, invalid polygons, and
 overlapping start positions (hull outlines from :func:`marinetraffic.geometry.hull_outline`, or circles of the
-ship's ``radius``, against each other, static obstacles and land; and starts outside the boundary).
+ship's ``radius``, against each other, static obstacles and land; and starts outside the boundary).  The pair tests
+go through shapely STR trees (a broad phase), so a fleet of n ships costs about n log n, not n^2.
 """
 
 from __future__ import annotations

@@ -16,6 +16,11 @@ e.g. Hofmann-Wellenhof et al., GNSS, Section 10.2.1).  The error stays below 1 m
 mid latitudes, far less than a ship's length: keep the origin near the scene.
 
 The ship follows the track by linear interpolation in time and is held at the last position afterwards.
+
+Reading (issue 15): the file's real path must lie inside the scenario's folder or the scenario library, it must be a
+regular file of at most ``MAX_BYTES`` (:mod:`marinetraffic.confined`), and errors quote at most the offending cell
+(:func:`marinetraffic.confined.shown_cell`), never a line: a scenario is untrusted input and its track could be a
+link to a file with secrets in it.
 """
 
 from __future__ import annotations
