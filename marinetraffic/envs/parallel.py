@@ -397,7 +397,7 @@ class MarineTrafficEnv(ParallelEnv):
 
     def _act(self, live: list[str], actions: dict[str, Any]) -> None:
         """Act: every live agent's action into its rudder command (held over the step)."""
-        if not isinstance(actions, Mapping):
+        if type(actions) is not dict and not isinstance(actions, Mapping):
             raise TypeError(f"step() takes a dict of actions keyed by agent name, got {type(actions).__name__}")
         if len(actions) > len(live):
             unknown = [a for a in actions if a not in self._index]

@@ -86,9 +86,13 @@ class _Context:
                  what: str = "distance") -> float:
         return self.q(expr, loc, sign, high, what, "m")
 
-    def angle(self, expr: Expr, loc) -> float:
-        limit = math.radians(bounds.MAX_ANGLE_DEG)
-        return self.q(expr, loc, None, limit, "angle (rad)", "", -limit)
+    def angle(self, expr: Expr, loc, limit_deg: float = bounds.MAX_ANGLE_DEG, what: str = "angle") -> float:
+        value = self.q(expr, loc)
+        if math.isfinite(value) and abs(value) > math.radians(limit_deg):
+            self.fail(loc, f"{what} {math.degrees(value):.6g} deg is out of bounds: [{-limit_deg:g}, {limit_deg:g}] "
+                           "deg (marinetraffic.scenario.bounds)")
+            return math.nan
+        return value
 
     def point(self, p: PointExpr, loc) -> tuple[float, float]:
         if p.kind == "xy":
@@ -301,11 +305,10 @@ def _vessel(ctx: _Context, v, loc, track: RawTrack | None) -> c.VesselSpec:
     if v.control == c.CONTROL_REPLAY:
         origin = None
         if v.track.origin is not None:
-            lat, lon = math.radians(bounds.MAX_ORIGIN_LATITUDE_DEG), math.radians(bounds.MAX_ORIGIN_LONGITUDE_DEG)
-            origin = (ctx.q(v.track.origin.lat, loc + ("track", "origin", "lat"), None, lat, "latitude (rad)", "",
-                            -lat),
-                      ctx.q(v.track.origin.lon, loc + ("track", "origin", "lon"), None, lon, "longitude (rad)", "",
-                            -lon))
+            origin = (ctx.angle(v.track.origin.lat, loc + ("track", "origin", "lat"), bounds.MAX_ORIGIN_LATITUDE_DEG,
+                                "origin latitude"),
+                      ctx.angle(v.track.origin.lon, loc + ("track", "origin", "lon"),
+                                bounds.MAX_ORIGIN_LONGITUDE_DEG, "origin longitude"))
         start_s = ctx.q(v.track.start, loc + ("track", "start"), None, bounds.MAX_TRACK_START_S, "track start", "s",
                         -bounds.MAX_TRACK_START_S)
         if not math.isfinite(start_s):
