@@ -407,7 +407,6 @@ def _shown_L(d_m: float, ref: Reference) -> str:
 
 def _check_geometry(ctx, vessels, vessel_locs, circles, circle_locs, polygons, polygon_locs, land, boundary,
                     termination, spec) -> None:
-    from shapely import STRtree
     from shapely.geometry import Point, Polygon
 
     ref = ctx.ref
@@ -422,7 +421,9 @@ def _check_geometry(ctx, vessels, vessel_locs, circles, circle_locs, polygons, p
 
     # Broad phase (issue 15: a 10 000-ship file took 23 s with every pair tested): an STR tree over the obstacles
     # and one over the start shapes, so that only shapes whose bounding boxes meet are tested exactly.
-    obstacle_tree = STRtree([shape for shape, _, _ in obstacle_shapes])
+    # Small scenes (the paper's: one ship, one obstacle, reset thousands of times in training) test directly: a
+    # tree's build and query cost more than the few exact tests.
+    obstacle_tree = _Index([shape for shape, _, _ in obstacle_shapes])
 
     # Routes: every leg longer than the radius that ends it, waypoints in open water.
     for v, loc in zip(vessels, vessel_locs):
@@ -439,7 +440,7 @@ def _check_geometry(ctx, vessels, vessel_locs, circles, circle_locs, polygons, p
                 ctx.fail(wloc, f"waypoint {k} of '{v.name}' is {_shown_L(gap, ref)} from {previous_name}, within "
                                f"the {which} ({_shown_L(radius, ref)})")
             point = Point(wx, wy)
-            for j in sorted(obstacle_tree.query(point, predicate="within")):
+            for j in obstacle_tree.query(point, predicate="within"):
                 ctx.fail(wloc, f"waypoint {k} of '{v.name}' lies inside {obstacle_shapes[j][1]}")
             if area is not None and not area.contains(point):
                 ctx.fail(wloc, f"waypoint {k} of '{v.name}' lies outside the boundary")
@@ -447,20 +448,47 @@ def _check_geometry(ctx, vessels, vessel_locs, circles, circle_locs, polygons, p
 
     # Start positions: no ship touches another ship, an obstacle or land; all inside the boundary.
     shapes = [vessel_shape(v) for v in vessels]
-    ship_tree = STRtree(shapes)
     earlier: dict[int, list[int]] = {}
-    if shapes:
-        pairs = ship_tree.query(shapes, predicate="intersects")  # (2, k): [i, j] with shapes i and j touching
-        for i, j in zip(pairs[0].tolist(), pairs[1].tolist()):
-            if j < i:
-                earlier.setdefault(i, []).append(j)
+    for i, j in _Index(shapes).touching_pairs():
+        earlier.setdefault(i, []).append(j)
     for i, (v, loc, shape) in enumerate(zip(vessels, vessel_locs, shapes)):
         ploc = loc + ("position",) if loc[0] == "vessels" and v.control != c.CONTROL_REPLAY else loc
         for j in sorted(earlier.get(i, ())):
             ctx.fail(ploc, f"the start of '{v.name}' overlaps the start of '{vessels[j].name}' "
                            f"({_shown_L(math.hypot(v.x_m - vessels[j].x_m, v.y_m - vessels[j].y_m), ref)} "
                            "apart, hull outlines or radii intersect)")
-        for j in sorted(obstacle_tree.query(shape, predicate="intersects")):
+        for j in obstacle_tree.query(shape, predicate="intersects"):
             ctx.fail(ploc, f"the start of '{v.name}' overlaps {obstacle_shapes[j][1]}")
         if area is not None and not area.contains(shape):
             ctx.fail(ploc, f"the start of '{v.name}' is not inside the boundary")
+
+
+class _Index:
+    """Which of a list of shapes a shape meets: an STR tree (shapely) for many, direct tests for a few (the results
+    are the same; the exact predicate decides either way)."""
+
+    DIRECT = 24  # at most this many shapes: test each one
+
+    def __init__(self, shapes):
+        self.shapes = shapes
+        self.tree = None
+        if len(shapes) > self.DIRECT:
+            from shapely import STRtree
+
+            self.tree = STRtree(shapes)
+
+    def query(self, shape, predicate: str) -> list[int]:
+        """Indices k (ascending) with ``predicate(shape, shapes[k])``: "intersects" or "within"."""
+        if self.tree is not None:
+            return sorted(self.tree.query(shape, predicate=predicate).tolist())
+        if predicate == "within":
+            return [k for k, other in enumerate(self.shapes) if other.contains(shape)]
+        return [k for k, other in enumerate(self.shapes) if shape.intersects(other)]
+
+    def touching_pairs(self) -> list[tuple[int, int]]:
+        """Every pair (i, j), j < i, of shapes that intersect, in order of i then j."""
+        if self.tree is None:
+            return [(i, j) for i in range(len(self.shapes)) for j in range(i)
+                    if self.shapes[i].intersects(self.shapes[j])]
+        pairs = self.tree.query(self.shapes, predicate="intersects")  # (2, k): shapes [0][m] and [1][m] touch
+        return sorted((i, j) for i, j in zip(pairs[0].tolist(), pairs[1].tolist()) if j < i)
