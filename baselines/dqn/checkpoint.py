@@ -43,10 +43,11 @@ import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
-import torch
-
 from marinetraffic.confined import shown_cell
+from marinetraffic.extras import require
 from marinetraffic.files import atomic_path
+
+torch = require("torch", "the DQN baseline")
 
 from .config import DQNConfig
 from .network import QNetwork, input_scale_for
