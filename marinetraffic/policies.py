@@ -142,6 +142,12 @@ def load_policy(spec: str, **options) -> Policy:
         if not options or "argument" not in str(exc):
             raise
         raise PolicyError(f"policy {spec!r}: {_options_text(factory, options, exc)}") from None
+    except PolicyError:
+        raise
+    except (ValueError, FileNotFoundError) as exc:
+        # A factory's own refusal of what it was given (e.g. the DQN's CheckpointError for a bad checkpoint file):
+        # its reason, as the PolicyError that evaluate and run report without a traceback.
+        raise PolicyError(f"policy {spec!r}: {exc}") from exc
     missing = [a for a in ("name", "version", "observation", "action", "privileged", "reset", "act")
                if not hasattr(policy, a)]
     if missing:

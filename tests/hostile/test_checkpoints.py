@@ -199,3 +199,17 @@ def test_train_resume_cli_reports_a_bad_last_pt_without_a_traceback(tmp_path, ca
     code = cli_main(["--config", "static", "--out", str(tmp_path), "--resume", "--no-progress"])
     err = capsys.readouterr().err
     assert code == 2 and "not a usable marinetraffic DQN checkpoint" in err and "Traceback" not in err
+
+
+@pytest.mark.parametrize("content", [b"garbage", b"PK\x03\x04broken"])
+def test_run_and_load_policy_report_a_bad_checkpoint_without_a_traceback(tmp_path, capsys, content):
+    from marinetraffic.cli import main
+    from marinetraffic.policies import PolicyError, load_policy
+
+    bad = tmp_path / "bad.pt"
+    bad.write_bytes(content)
+    with pytest.raises(PolicyError, match="not a usable marinetraffic DQN checkpoint"):
+        load_policy("dqn", checkpoint=str(bad))
+    code = main(["run", "head-on-v1", "--policy", "dqn", "--policy-option", f"checkpoint={bad}"])
+    err = capsys.readouterr().err
+    assert code == 2 and "not a usable marinetraffic DQN checkpoint" in err and "Traceback" not in err
