@@ -25,6 +25,7 @@ from .compile import compile_instance
 from .errors import Problem, ScenarioError, format_field
 from .quantities import Expr
 from .schema import FORMAT_VERSION, HeadingExpr, PointExpr, ScenarioFile, UnitsSpec, allowed_keys, model_at
+from ..confined import shown_cell
 from .tracks import RawTrack, TrackError, read_track
 
 ID_PATTERN = re.compile(r"^[a-z0-9]+(?:-[a-z0-9]+)*-v[1-9][0-9]*$")
@@ -49,6 +50,7 @@ class Scenario:
     spec: ScenarioFile = field(repr=False)
     _marks: dict = field(repr=False, default_factory=dict)
     _tracks: dict = field(repr=False, default_factory=dict)
+    _fixed: dict = field(repr=False, default_factory=dict)  # a fixed file's one (immutable) instance, compiled once
 
     @property
     def vessel_count(self) -> str:
@@ -74,11 +76,17 @@ class Scenario:
             seed = int(seed)
         if not self.is_random:
             seed = None  # nothing to draw: every seed gives the same instance
+            if "instance" in self._fixed:  # instances are frozen: a reset need not compile (and check) again
+                return self._fixed["instance"]
         elif seed is None:
             seed = int(np.random.SeedSequence().entropy)
-        return compile_instance(self.spec, scenario_id=self.id, family=self.family, content_hash=self.content_hash,
-                                reference_ship=self.reference_ship, tracks=self._tracks, seed=seed,
-                                random=self.is_random, locate=self.locate, path=self.path)
+        instance = compile_instance(self.spec, scenario_id=self.id, family=self.family,
+                                    content_hash=self.content_hash, reference_ship=self.reference_ship,
+                                    tracks=self._tracks, seed=seed, random=self.is_random, locate=self.locate,
+                                    path=self.path)
+        if not self.is_random:
+            self._fixed["instance"] = instance
+        return instance
 
 
 def _locate(marks: dict, loc) -> tuple[int | None, int | None]:
@@ -329,11 +337,12 @@ def _read_track(v, index, loc, base: Path, fail, tracks) -> None:
     spec = v.track
     file = Path(spec.file)
     if file.suffix.lower() != ".csv":
-        fail(loc + ("track", "file"), f"a track is a .csv file, got '{spec.file}'")
+        fail(loc + ("track", "file"), f"a track is a .csv file, got {shown_cell(spec.file)}")
         return
     full = file if file.is_absolute() else base / file
     try:
-        raw = read_track(full)
+        # Only inside the scenario's folder or the library (whose files share ../tracks/): see confined.py.
+        raw = read_track(full, roots=(base, scenario_library()))
     except TrackError as exc:
         fail(loc + ("track", "file"), str(exc))
         return
