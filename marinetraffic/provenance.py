@@ -11,6 +11,15 @@ OUTPUT_FOLDERS = ("leaderboard/results",)
 """Folders of generated outputs: rewriting them does not make the code that produced them dirty."""
 
 
+def inside_checkout(path) -> bool:
+    """Whether ``path`` (resolved, symlinks followed) lies in the git checkout the package runs from (False for a
+    wheel install, which has no checkout).  Held-out records must not: they would enter the repository."""
+    if not (_CHECKOUT / ".git").exists():
+        return False
+    resolved = Path(path).resolve()
+    return resolved == _CHECKOUT or _CHECKOUT in resolved.parents
+
+
 def git_commit() -> tuple[str | None, bool | None]:
     """(commit, dirty) of the source checkout the package runs from, or (None, None) outside a git checkout (a
     wheel install) or when git is missing.  ``dirty`` ignores untracked files and :data:`OUTPUT_FOLDERS`."""

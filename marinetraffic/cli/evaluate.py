@@ -4,9 +4,10 @@
                            [--workers N] [--backend serial|process|ray] [--salt S] [--resume] [--records DIR]
                            [--no-progress]
 
-A progress bar (episodes done, success so far, ETA) goes to stderr and a summary to stdout.  The held-out suite's
-salt can also come from the environment variable ``MARINETRAFFIC_SALT`` (so that it stays out of shell history and
-process lists).  Ctrl-C keeps the episodes done in ``FILE.json.partial``; ``--resume`` continues from it.  Exit
+A progress bar (episodes done, success so far, ETA) goes to stderr and a summary to stdout.  A held-out suite's
+salt comes from the environment variable ``MARINETRAFFIC_SALT`` (preferred: a ``--salt`` argument shows in ``ps``
+and in shell history).  A held-out result holds aggregates only; its rows, records and checkpoint are kept only
+when ``--records DIR`` names a folder outside the source checkout.  Ctrl-C keeps the episodes done in ``FILE.json.partial``; ``--resume`` continues from it.  Exit
 codes: 0 done, 2 bad input (unknown policy or suite, a held-out suite without its salt, a checkpoint of another
 run), 130 interrupted.
 """
@@ -27,18 +28,20 @@ def register(subparsers) -> None:
     parser.add_argument("--policy", required=True, metavar="NAME",
                         help="a registered policy (random, los-pid, sbmpc, dqn-static, ...) or module:factory")
     parser.add_argument("--suite", required=True, metavar="SUITE",
-                        help="a suite name (public-v1, heldout-v1) or a suite YAML file")
+                        help="a suite name (public-v1, heldout-v2) or a suite YAML file")
     parser.add_argument("--out", required=True, metavar="FILE.json", help="the result file to write")
     parser.add_argument("--workers", type=int, default=None, metavar="N",
                         help="parallel episodes (default: the number of CPUs; 1 for --backend serial)")
     parser.add_argument("--backend", choices=("serial", "process", "ray"), default="process",
                         help="where episodes run: this process, local worker processes (default), or Ray")
     parser.add_argument("--salt", default=None, metavar="S",
-                        help=f"the maintainers' salt of a held-out suite (or set {SALT_ENV})")
+                        help=f"the maintainers' salt of a held-out suite; prefer the environment variable "
+                             f"{SALT_ENV} (arguments show in process lists)")
     parser.add_argument("--resume", action="store_true",
                         help="continue from FILE.json.partial (or a finished FILE.json): skip episodes done")
     parser.add_argument("--records", default=None, metavar="DIR",
-                        help="where episode records (.npz) go (default: FILE.records/ next to the output)")
+                        help="where episode records (.npz) go (default: FILE.records/ next to the output; "
+                             "held-out suites: none unless DIR, outside the source checkout, is given)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.set_defaults(handler=_evaluate)
 
@@ -107,8 +110,8 @@ def _evaluate(args) -> int:
     agg = result.aggregate
     score = agg["score"]
     ci = score.get("ci95") or [float("nan"), float("nan")]
-    print(f"{result.policy.name} v{result.policy.version} on {result.suite.name}: {len(result.episodes)} episodes, "
-          f"{len(result.rows)} agent ships")
+    print(f"{result.policy.name} v{result.policy.version} on {result.suite.name}: {result.episode_count} episodes, "
+          f"{agg['counts']['rows']} agent ships" + (" (held out: aggregates only)" if result.is_heldout else ""))
     print(f"score {score['mean']:.1f} [{ci[0]:.1f}, {ci[1]:.1f}]  success {100 * agg['success_rate']:.0f} %  "
           f"collision {100 * agg['collision_rate']:.0f} %")
     for family, block in sorted(score.get("per_family", {}).items()):

@@ -39,6 +39,7 @@ result has changed since.
 from __future__ import annotations
 
 import argparse
+import functools
 import hashlib
 import json
 import sys
@@ -344,6 +345,13 @@ def compute(cases=None) -> dict:
 def fingerprint() -> str:
     """The behaviour fingerprint: one digest over every golden case, computed by the code that is running."""
     return compute()["fingerprint"]
+
+
+@functools.lru_cache(maxsize=1)
+def behaviour_fingerprint() -> str:
+    """:func:`fingerprint`, computed once per process: what every result records and what ``leaderboard check``
+    compares every result with (the code cannot change under a running process, so once is enough)."""
+    return fingerprint()
 
 
 # ---- the command line ---------------------------------------------------------------------------------------------

@@ -15,9 +15,12 @@ elsewhere.  Every text taken from a result is escaped.  The output is determinis
 byte-identical files (no clock, sorted inputs, fixed number formatting).  :func:`fmt`, :func:`fmt_percent`,
 :func:`fmt_interval` and :func:`shown_families` format numbers for the README and the page alike.
 
-:func:`check` lists the problems that make a result unfit for the board: it does not validate, its suite or a
-scenario changed since it was computed (content hashes), it was scored with another score version, its aggregate
-does not follow from its rows, or its file name is not ``<policy>.<suite>.json``.
+:func:`check` lists the problems that make a result unfit for the board: it does not validate (a format 1 file:
+re-evaluate), its suite or a scenario changed since it was computed (content hashes), it was scored with another
+score or metrics version, its behaviour fingerprint is not the one the running code computes (the simulation
+changed since: :func:`.golden.behaviour_fingerprint`, recomputed once per check), its aggregate does not follow from
+its rows, or its file name is not ``<policy>.<suite>.json``.  A held-out result carries no rows: it is checked by
+schema, versions, suite hash, scenario hashes, fingerprint and the episode count its aggregate reports.
 """
 
 from __future__ import annotations
@@ -89,14 +92,14 @@ def _column(result: ResultFile, baseline: ResultFile | None) -> Column:
     for name, block in sorted((_get(agg, "score", "per_family") or {}).items()):
         families[name] = _interval(block)
     delta = None
-    if baseline is not None:
+    if baseline is not None and result.rows and baseline.rows:  # held-out results have no rows to pair
         diff = metrics.paired_difference(result.row_dicts(), baseline.row_dicts(), n_boot=2000, seed=0)
         delta = _interval(diff) if diff.get("matched") else None
     return Column(
         suite=result.suite.name, score=_interval(_get(agg, "score")), families=families,
         success=_num(_get(agg, "success_rate")), collision=_num(_get(agg, "collision_rate")),
         min_cpa_L=_num(_get(agg, "min_dcpa_L", "median")), compliance=_num(_get(agg, "colreg", "compliance_rate")),
-        episodes=len(result.episodes), delta=delta)
+        episodes=result.episode_count, delta=delta)
 
 
 # ---- collecting ---------------------------------------------------------------------------------------------------
@@ -290,7 +293,7 @@ LEGEND = ("Score: mean [95 % bootstrap interval]; family columns: mean public sc
 def _suites_md(loaded: list[tuple[Path, ResultFile]]) -> str:
     seen = {}
     for _, r in loaded:
-        seen.setdefault(r.suite.name, (r.suite, len(r.episodes), len(r.scenarios)))
+        seen.setdefault(r.suite.name, (r.suite, r.episode_count, len(r.scenarios)))
     if not seen:
         return "No results yet."
     lines = ["| Suite | Split | Episodes | Scenarios | Content hash | Salt (sha256) |", "|:---|:---|---:|---:|:---|:---|"]
@@ -316,7 +319,7 @@ def _sources_md(loaded: list[tuple[Path, ResultFile]]) -> str:
 
 def _reproduce(suites: dict) -> str:
     public = suites.get("public") or "public-v1"
-    heldout = suites.get("heldout") or "heldout-v1"
+    heldout = suites.get("heldout") or "heldout-v2"
     lines = [f"marinetraffic evaluate --policy {p} --suite {public} --out leaderboard/results/{p}.{public}.json"
              for p in ("random", "los-pid", "sbmpc", "dqn-static", "dqn-dynamic")]
     lines.append(f"MARINETRAFFIC_SALT=... marinetraffic evaluate --policy NAME --suite {heldout} "
@@ -370,11 +373,13 @@ def check(results_dir: str | Path | None = None) -> tuple[int, list[str]]:
     """(number of result files, problems).  No problems: every result is fit for the board."""
     from .. import scenario as scenario_module
     from . import metrics
+    from .golden import behaviour_fingerprint
     from .results import _finite
     from .suites import SuiteError, load_suite
 
     results_dir = Path(results_dir) if results_dir is not None else leaderboard_folder() / "results"
     loaded, problems = load_results(results_dir)
+    running_fingerprint = behaviour_fingerprint() if loaded else None
     current_hashes: dict[str, str | None] = {}
     suites: dict = {}
     owners: dict[tuple, str] = {}
@@ -390,6 +395,16 @@ def check(results_dir: str | Path | None = None) -> tuple[int, list[str]]:
         if r.score_version != metrics.SCORE_VERSION:
             problems.append(f"{where}: scored with score version {r.score_version}; this marinetraffic scores "
                             f"version {metrics.SCORE_VERSION}: re-evaluate")
+        if r.metrics_version != metrics.METRICS_VERSION:
+            problems.append(f"{where}: metrics version {r.metrics_version}; this marinetraffic computes version "
+                            f"{metrics.METRICS_VERSION}: re-evaluate")
+        for name in ("score_version", "metrics_version"):
+            if r.aggregate.get(name) != getattr(r, name):
+                problems.append(f"{where}: its aggregate's {name} is not the result's")
+        if r.behaviour_fingerprint != running_fingerprint:
+            problems.append(f"{where}: behaviour fingerprint {r.behaviour_fingerprint[:12]} differs from this "
+                            f"code's {running_fingerprint[:12]}: the simulation changed since the result was "
+                            "computed; re-evaluate")
         if r.suite.name not in suites:
             try:
                 suites[r.suite.name] = load_suite(r.suite.name)
@@ -401,17 +416,19 @@ def check(results_dir: str | Path | None = None) -> tuple[int, list[str]]:
             if suite.content_hash != r.suite.content_hash:
                 problems.append(f"{where}: suite {r.suite.name} changed since this result was computed (content "
                                 f"hash {r.suite.content_hash[:12]}, now {suite.content_hash[:12]})")
+            elif suite.split != r.suite.split:
+                problems.append(f"{where}: says suite {r.suite.name} is {r.suite.split}; it is {suite.split}")
             elif suite.split == "public":
                 planned = [(e.scenario_id, e.seed) for e in suite.episodes()]
                 if planned != [(e.scenario_id, e.seed) for e in r.episodes]:
                     problems.append(f"{where}: its episodes are not those of suite {r.suite.name}")
             else:
-                counts = {e.scenario_id: (e.count or len(e.seeds or ())) for e in suite.entries}
-                got: dict[str, int] = {}
-                for e in r.episodes:
-                    got[e.scenario_id] = got.get(e.scenario_id, 0) + 1
-                if got != counts:
-                    problems.append(f"{where}: its episodes do not match the entries of suite {r.suite.name}")
+                counts = suite.episode_counts()
+                if sorted(r.scenarios) != sorted(counts):
+                    problems.append(f"{where}: its scenarios are not those of suite {r.suite.name}")
+                if r.episode_count != sum(counts.values()):
+                    problems.append(f"{where}: its aggregate counts {r.episode_count} episodes; suite "
+                                    f"{r.suite.name} has {sum(counts.values())}")
         for scenario_id, info in sorted(r.scenarios.items()):
             if scenario_id not in current_hashes:
                 try:
@@ -424,6 +441,8 @@ def check(results_dir: str | Path | None = None) -> tuple[int, list[str]]:
             elif now != info.content_hash:
                 problems.append(f"{where}: scenario {scenario_id} changed since this result was computed (content "
                                 f"hash {info.content_hash[:12]}, now {now[:12]}): re-evaluate")
+        if r.is_heldout:
+            continue  # no rows: the aggregate cannot be recomputed (that is the point of holding them out)
         again = _finite(metrics.aggregate(r.row_dicts(), n_boot=2000, seed=0))
         if json.dumps(again, sort_keys=True) != json.dumps(_finite(r.aggregate), sort_keys=True):
             problems.append(f"{where}: its aggregate does not follow from its rows")

@@ -1,12 +1,20 @@
 """Result files: one JSON file per (policy, suite), validated by a closed pydantic model.
 
 A result carries everything the leaderboard shows and everything needed to audit it: the package version and git
-commit that computed it, the score and metrics versions, the suite (name, version, split, its hash, and for a
+commit that computed it, the behaviour fingerprint of that code (:func:`marinetraffic.evaluation.golden.fingerprint`,
+the golden-rollout digest: ``leaderboard check`` recomputes it and refuses a result whose simulation has changed
+since), the score and metrics versions, the suite (name, version, split, its hash, and for a
 held-out suite only sha256 of the salt), every scenario's content hash and family, the episodes (scenario, seed),
 the policy (name, version, whether it is privileged), one row per agent ship and episode
 (:meth:`marinetraffic.evaluation.metrics.AgentResult.to_dict`), the aggregate
 (:func:`marinetraffic.evaluation.metrics.aggregate`) and small downsampled trajectories of a few scenarios, so that
 the page builder needs JSON only and never runs anything.
+
+Format 2 (0.2).  ``behaviour_fingerprint`` is required.  A held-out result (``suite.split == "heldout"``) carries
+aggregates only: no ``episodes`` (seeds), no ``rows``, no ``thumbnails``; its ``aggregate`` is computed from the
+rows in memory, and ``aggregate.counts`` says how many episodes and rows it summarises.  A public result carries
+all three as in format 1.  Format 1 files (no fingerprint; held-out results that publish their seeds) are refused
+with the advice to re-evaluate.
 
 The JSON schema exported from :class:`ResultFile` is committed as ``leaderboard/result.schema.json``
 (:func:`json_schema`; a test regenerates and compares it).  :func:`load_result` refuses a malformed file with the
@@ -29,7 +37,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 from ..files import atomic_write_text
 
 RESULT_FORMAT = "marinetraffic-result"
-RESULT_FORMAT_VERSION = 1
+RESULT_FORMAT_VERSION = 2
 MAX_RESULT_BYTES = 50_000_000
 THUMBNAIL_POINTS = 48
 """Samples kept per ship trajectory in a thumbnail (enough for a 200 px drawing)."""
@@ -122,17 +130,21 @@ class ResultFile(_Closed):
     """One policy evaluated on one suite."""
 
     format: Literal["marinetraffic-result"] = RESULT_FORMAT
-    format_version: Literal[1] = RESULT_FORMAT_VERSION
+    format_version: Literal[2] = RESULT_FORMAT_VERSION
     package_version: str
     git_commit: str | None = Field(default=None, pattern=r"^[0-9a-f]{40}$")
     git_dirty: bool | None = None
+    behaviour_fingerprint: str = Field(pattern=_SHA256, description="the golden-rollout digest of the code that "
+                                                                     "computed the result")
     score_version: str
     metrics_version: str
     suite: SuiteInfo
     policy: PolicyInfo
-    scenarios: dict[str, ScenarioInfo]
-    episodes: list[EpisodeInfo] = Field(min_length=1)
-    rows: list[ResultRow] = Field(min_length=1)
+    scenarios: dict[str, ScenarioInfo] = Field(min_length=1)
+    episodes: list[EpisodeInfo] | None = Field(default=None, min_length=1,
+                                               description="public results only: every (scenario, seed)")
+    rows: list[ResultRow] | None = Field(default=None, min_length=1,
+                                         description="public results only: one row per agent ship and episode")
     aggregate: dict[str, Any]
     thumbnails: list[Thumbnail] = Field(default_factory=list, max_length=16)
     run: RunInfo
@@ -141,6 +153,14 @@ class ResultFile(_Closed):
     def _consistent(self):
         if (self.suite.split == "heldout") != (self.suite.salt_sha256 is not None):
             raise ValueError("suite.salt_sha256 is required for a held-out suite and forbidden for a public one")
+        if self.suite.split == "heldout":
+            published = [k for k, v in (("episodes", self.episodes), ("rows", self.rows),
+                                        ("thumbnails", self.thumbnails)) if v]
+            if published:
+                raise ValueError(f"a held-out result carries aggregates only: remove {', '.join(published)}")
+            return self
+        if self.episodes is None or self.rows is None:
+            raise ValueError("a public result lists its episodes and rows")
         episodes = [(e.scenario_id, e.seed) for e in self.episodes]
         if len(set(episodes)) != len(episodes):
             raise ValueError("episodes lists a (scenario, seed) pair twice")
@@ -169,7 +189,20 @@ class ResultFile(_Closed):
         return self
 
     def row_dicts(self) -> list[dict]:
-        return [row.model_dump(mode="json") for row in self.rows]
+        """The rows as dicts; none for a held-out result."""
+        return [row.model_dump(mode="json") for row in self.rows or ()]
+
+    @property
+    def is_heldout(self) -> bool:
+        return self.suite.split == "heldout"
+
+    @property
+    def episode_count(self) -> int:
+        """Episodes the result summarises (a held-out result's from its aggregate's counts)."""
+        if self.episodes is not None:
+            return len(self.episodes)
+        count = (self.aggregate.get("counts") or {}).get("episodes")
+        return count if isinstance(count, int) and not isinstance(count, bool) else 0
 
 
 # ---- reading and writing ------------------------------------------------------------------------------------------
@@ -235,6 +268,10 @@ def parse_result(text: str | bytes, source: str = "<result>") -> ResultFile:
     if data.get("format") != RESULT_FORMAT:
         raise ResultError(f"{source}: not a marinetraffic result (format {data.get('format')!r})")
     if data.get("format_version") != RESULT_FORMAT_VERSION:
+        if data.get("format_version") == 1:
+            raise ResultError(f"{source}: result format version 1 (no behaviour fingerprint; held-out results "
+                              f"published their seeds); this marinetraffic reads version {RESULT_FORMAT_VERSION}: "
+                              "re-evaluate the policy")
         raise ResultError(f"{source}: result format version {data.get('format_version')!r}; this marinetraffic "
                           f"reads version {RESULT_FORMAT_VERSION}")
     try:

@@ -19,6 +19,16 @@ rewritten atomically after each episode; ``resume=True`` skips the episodes it h
 the same suite, salt, policy and code versions), and an interruption (Ctrl-C, a crash) leaves it valid.  The
 result is written atomically and the checkpoint removed.  The library never prints: pass ``progress`` to be told
 of each finished episode.
+
+Every result records the behaviour fingerprint of the code that ran it (:func:`.golden.behaviour_fingerprint`,
+computed once per process before the first episode; it is part of the checkpoint's identity, so a resume across a
+change of the simulation is refused).
+
+Held-out suites (split ``heldout``) keep their episodes secret: the result carries aggregates only (no rows, no
+seeds, no thumbnails), their scenario variants are drawn in the workers (:mod:`marinetraffic.scenario.variants`),
+and the full rows, records and checkpoint exist only in memory unless ``records_dir`` names a folder outside the
+source checkout (then the records go there and the checkpoint beside them, as ``checkpoint.json``, so that
+``resume`` works).
 """
 
 from __future__ import annotations
@@ -54,6 +64,7 @@ class Task:
     content_hash: str
     records_dir: str | None
     thumbnail: bool
+    variant: bool = False  # play the salted variant keyed by the seed (held-out suites)
 
 
 # ---- the worker side ----------------------------------------------------------------------------------------------
@@ -91,6 +102,10 @@ def play(task: Task) -> dict:
     from .results import _finite, thumbnail
 
     scenario = _scenario(task.scenario_id)
+    if task.variant:
+        from ..scenario.variants import VariantScenario
+
+        scenario = VariantScenario(scenario, task.seed)
     if scenario.content_hash != task.content_hash:
         raise RunnerError(f"scenario {task.scenario_id} changed while the evaluation was running (its content "
                           "hash differs from the one the run started with)")
@@ -177,6 +192,10 @@ def default_records_dir(out: str | os.PathLike) -> Path:
     return out.with_name(out.stem + ".records")
 
 
+HELDOUT_CHECKPOINT = "checkpoint.json"
+"""A held-out run's checkpoint, in its records folder (outside the checkout) when one is named."""
+
+
 def plan(suite, salt: str | None = None):
     """The episodes of a suite and the library scenarios they use: ``(episodes, {id: Scenario})``."""
     from .. import scenario as scenario_module
@@ -199,9 +218,10 @@ def evaluate(policy: str, suite, *, out: str | os.PathLike, workers: int = 1, ba
     Raises :class:`RunnerError`, :class:`~.suites.SuiteError` or :class:`~marinetraffic.policies.PolicyError`
     for bad input."""
     from .. import __version__
+    from ..files import atomic_write_bytes
     from ..policies import load_policy
     from . import metrics
-    from ..files import atomic_write_bytes
+    from .golden import behaviour_fingerprint
     from .results import ResultFile, save_result
     from .suites import Suite, load_suite, salt_digest
 
@@ -214,11 +234,24 @@ def evaluate(policy: str, suite, *, out: str | os.PathLike, workers: int = 1, ba
     episodes, scenarios = plan(suite, salt)
     policy_object = load_policy(policy)
     out = Path(out)
-    records = Path(records_dir) if records_dir is not None else default_records_dir(out)
+    heldout = suite.split == "heldout"
+    if heldout:
+        records = Path(records_dir) if records_dir is not None else None
+        if records is not None and provenance.inside_checkout(records):
+            raise RunnerError(f"{records}: held-out records hold every secret seed and episode; name a folder "
+                              "outside the source checkout (or none: then they stay in memory)")
+        checkpoint = records / HELDOUT_CHECKPOINT if records is not None else None
+        if resume and checkpoint is None:
+            raise RunnerError("a held-out run keeps its checkpoint only beside records outside the checkout: "
+                              "give --records DIR to resume")
+    else:
+        records = Path(records_dir) if records_dir is not None else default_records_dir(out)
+        checkpoint = checkpoint_path(out)
     thumbs = {}
-    for episode in episodes:  # the first episode of each thumbnail scenario
+    for episode in episodes:  # the first episode of each thumbnail scenario (held-out suites have none)
         if episode.scenario_id in suite.thumbnails and episode.scenario_id not in thumbs:
             thumbs[episode.scenario_id] = episode.seed
+    fingerprint = behaviour_fingerprint()
 
     identity = {
         "suite": {"name": suite.name, "content_hash": suite.content_hash,
@@ -227,15 +260,17 @@ def evaluate(policy: str, suite, *, out: str | os.PathLike, workers: int = 1, ba
         "package_version": __version__, "score_version": metrics.SCORE_VERSION,
         "metrics_version": metrics.METRICS_VERSION,
         "scenarios": {sid: s.content_hash for sid, s in sorted(scenarios.items())},
+        "behaviour_fingerprint": fingerprint,
     }
-    checkpoint = checkpoint_path(out)
     done: dict[str, dict] = {}
-    if resume and checkpoint.exists():
+    if resume and checkpoint is not None and checkpoint.exists():
         done = _read_checkpoint(checkpoint, identity)
-    elif resume and out.exists():
+    elif resume and out.exists() and not heldout:
         done = _done_from_result(out, identity)
 
     def save_checkpoint() -> None:
+        if checkpoint is None:
+            return
         data = {"format": CHECKPOINT_FORMAT, "format_version": CHECKPOINT_VERSION, "identity": identity,
                 "done": done}
         atomic_write_bytes(checkpoint, json.dumps(data, sort_keys=True, allow_nan=False).encode("utf-8"))
@@ -248,7 +283,7 @@ def evaluate(policy: str, suite, *, out: str | os.PathLike, workers: int = 1, ba
             if progress is not None:
                 progress(done[episode.key], count, total)
     tasks = [Task(policy, e.scenario_id, e.seed, scenarios[e.scenario_id].content_hash,
-                  str(records) if records is not None else None, thumbs.get(e.scenario_id) == e.seed)
+                  str(records) if records is not None else None, thumbs.get(e.scenario_id) == e.seed, e.variant)
              for e in episodes if e.key not in done]
     started = time.perf_counter()
     if tasks:
@@ -266,14 +301,16 @@ def evaluate(policy: str, suite, *, out: str | os.PathLike, workers: int = 1, ba
     result = ResultFile(
         package_version=__version__, git_commit=commit, git_dirty=dirty,
         score_version=metrics.SCORE_VERSION, metrics_version=metrics.METRICS_VERSION,
+        behaviour_fingerprint=fingerprint,
         suite={"name": suite.name, "version": suite.version, "split": suite.split,
                "content_hash": suite.content_hash, "salt_sha256": salt_digest(salt) if salt else None},
         policy={"spec": policy, "name": policy_object.name, "version": str(policy_object.version),
                 "privileged": bool(policy_object.privileged), "observation": policy_object.observation,
                 "action": policy_object.action},
         scenarios={sid: {"family": s.family, "content_hash": s.content_hash} for sid, s in sorted(scenarios.items())},
-        episodes=[{"scenario_id": e.scenario_id, "seed": e.seed} for e in episodes],
-        rows=rows,
+        # held-out: aggregates only (the rows and seeds stay in memory, or in the records outside the checkout)
+        episodes=None if heldout else [{"scenario_id": e.scenario_id, "seed": e.seed} for e in episodes],
+        rows=None if heldout else rows,
         aggregate=metrics.aggregate(rows, n_boot=N_BOOT, seed=0),
         thumbnails=[done[f"{sid}@{seed}"]["thumbnail"] for sid, seed in thumbs.items()
                     if done[f"{sid}@{seed}"].get("thumbnail") is not None],
@@ -281,10 +318,11 @@ def evaluate(policy: str, suite, *, out: str | os.PathLike, workers: int = 1, ba
              "python": platform.python_version(), "platform": sys.platform},
     )
     save_result(result, out)
-    try:
-        checkpoint.unlink()
-    except FileNotFoundError:
-        pass
+    if checkpoint is not None:
+        try:
+            checkpoint.unlink()
+        except FileNotFoundError:
+            pass
     return result
 
 
@@ -319,6 +357,7 @@ def _done_from_result(out: Path, identity: dict) -> dict[str, dict]:
             and result.package_version == identity["package_version"]
             and result.score_version == identity["score_version"]
             and result.metrics_version == identity["metrics_version"]
+            and result.behaviour_fingerprint == identity["behaviour_fingerprint"]
             and {k: v.content_hash for k, v in result.scenarios.items()} == identity["scenarios"])
     if not same:
         return {}

@@ -9,13 +9,18 @@ A suite is a YAML file (``leaderboard/suites/NAME.yaml``) with a closed schema::
     entries:
       - {scenario: head-on-v1, seeds: [0]}          # explicit seeds
       - {scenario: paper-static-v1, count: 10}      # a random scenario: `count` seeds
+      - {scenario: imazu-13-v1, variants: 2}        # held-out only: 2 salted variants of a fixed scenario
 
 The suite's seeds take precedence over a scenario file's own ``eval_seeds`` (issue 6).  Seeds of ``count``
 entries are, on the public split, ``first_seed + i`` (default ``first_seed`` :data:`PUBLIC_SEED_BASE` =
 1 000 000, the DQN baseline's held-out evaluation range, disjoint from its training seeds >= 2**62); on the held-out
 split they are derived from a secret salt that only the leaderboard maintainers hold (:func:`heldout_seed`, a
 sha256 of ``salt | suite | scenario | i`` mapped into [10**12, 2 * 10**12), disjoint from both), and a result
-records only :func:`salt_digest`.  This follows the hidden-test-set practice of CARLA and nuPlan and MetaDrive's
+records only :func:`salt_digest`.  A held-out ``variants: N`` entry plays N salted variants of a fixed scenario
+(:mod:`marinetraffic.scenario.variants`: the whole scene rotated, starts and speeds perturbed within small bounds,
+every pair's COLREG situation kept), each keyed by its held-out seed, so a variant follows from (salt, suite,
+scenario, index); a fixed scenario would otherwise be the same episode as on the public split.  A held-out suite
+shows no thumbnails (its results carry aggregates only).  This follows the hidden-test-set practice of CARLA and nuPlan and MetaDrive's
 disjoint train/test seed ranges (see ``reference/scoring.md``).
 
 Every error names the file, line and column, through the scenario loader's marked YAML reader
@@ -72,6 +77,8 @@ class EntrySpec(_Closed):
     scenario: str = Field(description="a library scenario id (name-vN)")
     seeds: list[int] | None = Field(default=None, description="explicit episode seeds")
     count: int | None = Field(default=None, ge=1, le=100_000, description="number of seeds (random scenarios)")
+    variants: int | None = Field(default=None, ge=1, le=10_000,
+                                 description="held-out suites: number of salted variants of a fixed scenario")
     first_seed: int | None = Field(default=None, ge=0, description="first seed of a public count entry")
 
     @field_validator("seeds")
@@ -88,8 +95,8 @@ class EntrySpec(_Closed):
 
     @model_validator(mode="after")
     def _one_source(self):
-        if (self.seeds is None) == (self.count is None):
-            raise ValueError("give either 'seeds: [...]' or 'count: N'")
+        if sum(x is not None for x in (self.seeds, self.count, self.variants)) != 1:
+            raise ValueError("give one of 'seeds: [...]', 'count: N' or 'variants: N'")
         if self.first_seed is not None and self.count is None:
             raise ValueError("'first_seed' goes with 'count'")
         return self
@@ -115,10 +122,12 @@ class SuiteFile(_Closed):
 
 @dataclass(frozen=True)
 class Episode:
-    """One episode of a suite: a scenario and a seed (the env reset seed and the policy's seed)."""
+    """One episode of a suite: a scenario and a seed (the env reset seed and the policy's seed); ``variant``: the
+    scenario is played as the salted variant keyed by the seed (:class:`marinetraffic.scenario.variants.VariantScenario`)."""
 
     scenario_id: str
     seed: int
+    variant: bool = False
 
     @property
     def key(self) -> str:
@@ -131,6 +140,11 @@ class SuiteEntry:
     seeds: tuple[int, ...] | None
     count: int | None
     first_seed: int
+    variants: int | None = None
+
+    @property
+    def episode_count(self) -> int:
+        return len(self.seeds) if self.seeds is not None else (self.count or self.variants or 0)
 
 
 @dataclass(frozen=True)
@@ -153,11 +167,15 @@ class Suite:
     def scenario_ids(self) -> list[str]:
         return [e.scenario_id for e in self.entries]
 
+    def episode_counts(self) -> dict[str, int]:
+        """Episodes per scenario (known without the salt)."""
+        return {e.scenario_id: e.episode_count for e in self.entries}
+
     def episodes(self, salt: str | None = None) -> list[Episode]:
         """Every episode in suite order.  A held-out suite needs the maintainers' ``salt``."""
         if self.split == "heldout" and not salt:
             raise SuiteError(f"suite '{self.name}' is held out: its seeds come from the maintainers' salt "
-                             "(--salt S); public suites need none", path=self.path)
+                             "(set MARINETRAFFIC_SALT); public suites need none", path=self.path)
         if self.split == "public" and salt:
             raise SuiteError(f"suite '{self.name}' is public: it takes no salt", path=self.path)
         episodes = []
@@ -165,10 +183,11 @@ class Suite:
             if entry.seeds is not None:
                 seeds = entry.seeds
             elif self.split == "heldout":
-                seeds = tuple(heldout_seed(salt, self.name, entry.scenario_id, i) for i in range(entry.count))
+                n = entry.count if entry.count is not None else entry.variants
+                seeds = tuple(heldout_seed(salt, self.name, entry.scenario_id, i) for i in range(n))
             else:
                 seeds = tuple(entry.first_seed + i for i in range(entry.count))
-            episodes.extend(Episode(entry.scenario_id, int(s)) for s in seeds)
+            episodes.extend(Episode(entry.scenario_id, int(s), entry.variants is not None) for s in seeds)
         return episodes
 
 
@@ -251,6 +270,12 @@ def loads_suite(text: str, path: str | Path | None = None, *, check_scenarios: b
                                                              "(seeds are derived from the maintainers' salt)"))
         if spec.split == "heldout" and entry.first_seed is not None:
             problems.append(problem(("entries", i, "first_seed"), "a held-out suite derives its seeds from the salt"))
+        if spec.split == "public" and entry.variants is not None:
+            problems.append(problem(("entries", i, "variants"), "salted variants are for held-out suites; a public "
+                                                                "suite lists the fixed scenario with 'seeds: [0]'"))
+    if spec.split == "heldout" and spec.thumbnails:
+        problems.append(problem(("thumbnails",), "a held-out suite shows no thumbnails (its results carry "
+                                                 "aggregates only)"))
     if check_scenarios:
         _check_scenarios(spec, problem, problems)
     for j, scenario_id in enumerate(spec.thumbnails):
@@ -259,11 +284,15 @@ def loads_suite(text: str, path: str | Path | None = None, *, check_scenarios: b
     if problems:
         raise SuiteError(problems=problems)
 
-    canonical = json.dumps(spec.model_dump(mode="json"), sort_keys=True, separators=(",", ":"))
+    data = spec.model_dump(mode="json")
+    for entry in data["entries"]:
+        if entry["variants"] is None:
+            del entry["variants"]  # suites without variants keep the hash they had before the key existed
+    canonical = json.dumps(data, sort_keys=True, separators=(",", ":"))
     return Suite(
         name=spec.name, split=spec.split, description=spec.description.strip(),
         entries=tuple(SuiteEntry(e.scenario, tuple(e.seeds) if e.seeds is not None else None, e.count,
-                                 e.first_seed if e.first_seed is not None else PUBLIC_SEED_BASE)
+                                 e.first_seed if e.first_seed is not None else PUBLIC_SEED_BASE, e.variants)
                       for e in spec.entries),
         thumbnails=tuple(spec.thumbnails),
         content_hash=hashlib.sha256(_SUITE_HASH_SALT + canonical.encode()).hexdigest(),
@@ -283,7 +312,11 @@ def _check_scenarios(spec: SuiteFile, problem, problems: list[Problem]) -> None:
         if entry.count is not None and not _is_random(entry.scenario):
             problems.append(problem(("entries", i, "count"),
                                     f"scenario '{entry.scenario}' has no randomness: every seed gives the same "
-                                    "episode; list the seeds explicitly (e.g. 'seeds: [0]')"))
+                                    "episode; list the seeds explicitly (e.g. 'seeds: [0]')"
+                                    + (" or use 'variants: N'" if spec.split == "heldout" else "")))
+        if entry.variants is not None and _is_random(entry.scenario):
+            problems.append(problem(("entries", i, "variants"),
+                                    f"scenario '{entry.scenario}' is random: give 'count: N' salted seeds"))
 
 
 @lru_cache(maxsize=None)

@@ -67,14 +67,14 @@ def test_built_in_suites_load_and_public_seeds_are_disjoint_from_training():
     random_seeds = [e.seed for e in episodes if library[e.scenario_id].is_random]
     assert random_seeds and min(random_seeds) >= PUBLIC_SEED_BASE and max(random_seeds) < TRAINING_SEED_FLOOR
     assert len({e.key for e in episodes}) == len(episodes)
-    heldout = load_suite("heldout-v1")
+    heldout = load_suite("heldout-v2")
     assert heldout.split == "heldout"
     with pytest.raises(SuiteError, match="salt"):
         heldout.episodes()
 
 
 def test_heldout_seeds_come_from_the_salt_only():
-    suite = load_suite("heldout-v1")
+    suite = load_suite("heldout-v2")
     a = suite.episodes("salt-a")
     assert a == suite.episodes("salt-a")  # deterministic
     b = suite.episodes("salt-b")
@@ -83,7 +83,7 @@ def test_heldout_seeds_come_from_the_salt_only():
     public_seeds = {e.seed for e in load_suite("public-v1").episodes()}
     for e in a:
         assert HELDOUT_SEED_BASE <= e.seed < TRAINING_SEED_FLOOR and e.seed not in public_seeds
-    assert heldout_seed("s", "heldout-v1", "paper-static-v1", 0) != heldout_seed("s", "heldout-v1",
+    assert heldout_seed("s", "heldout-v2", "paper-static-v1", 0) != heldout_seed("s", "heldout-v2",
                                                                                 "paper-static-v1", 1)
     digest = salt_digest("salt-a")
     assert len(digest) == 64 and "salt-a" not in digest and digest != salt_digest("salt-b")
@@ -107,7 +107,7 @@ def test_heldout_seeds_come_from_the_salt_only():
     ("name: bad-v1\nsplit: public\ndescription: x\nentries:\n  - {scenario: head-on-v1, seeds: [0, 0]}\n",
      ":5:", "duplicate seeds"),
     ("name: bad-v1\nsplit: public\ndescription: x\nentries:\n  - {scenario: head-on-v1}\n",
-     ":5:", "either 'seeds: [...]' or 'count: N'"),
+     ":5:", "one of 'seeds: [...]', 'count: N' or 'variants: N'"),
     ("name: bad-v1\nsplit: public\ndescription: x\nthumbnails: [square-v1]\nentries:\n"
      "  - {scenario: head-on-v1, seeds: [0]}\n", ":4:", "not in the suite"),
     ("name: bad-v1\nsplit: public\ndescription: x\nentries: [\n", ":", "invalid YAML"),
@@ -241,7 +241,7 @@ def test_cli_evaluate_writes_a_valid_result(tmp_path):
 
 def test_cli_evaluate_refuses_bad_input(tmp_path):
     out = tmp_path / "x.json"
-    no_salt = _cli("evaluate", "--policy", "random", "--suite", "heldout-v1", "--out", str(out),
+    no_salt = _cli("evaluate", "--policy", "random", "--suite", "heldout-v2", "--out", str(out),
                    env={k: v for k, v in os.environ.items() if k != "MARINETRAFFIC_SALT"})
     assert no_salt.returncode == 2 and "salt" in no_salt.stderr
     unknown = _cli("evaluate", "--policy", "no-such-policy", "--suite", "public-v1", "--out", str(out))

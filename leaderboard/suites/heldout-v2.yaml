@@ -1,0 +1,60 @@
+# The held-out evaluation suite, version 2: the composition of public-v1, episode for episode, so that its column
+# is comparable with the public one, on what a policy cannot have seen.  Every fixed scenario is played as one
+# salted variant (marinetraffic/scenario/variants.py: the whole scene rotated about the centroid of the starts,
+# starts moved by at most 0.5 L and initial speeds scaled by at most +-5 %, every pair's COLREG situation at t = 0
+# kept; no mirroring), the four training distributions on salted seeds.  Seeds and variants come from the
+# maintainers' salt (MARINETRAFFIC_SALT=... marinetraffic evaluate --suite heldout-v2); results publish the salt's
+# sha256 and aggregates only.  Changing anything here changes the suite's hash: make a heldout-v3 instead.
+name: heldout-v2
+split: heldout
+description: Salted variants of every fixed public scenario and the four training distributions on salted seeds.
+entries:
+  # paper (Fig. 5-7 and the dynamic encounters)
+  - {scenario: dynamic-1-v1, variants: 1}
+  - {scenario: dynamic-2-v1, variants: 1}
+  - {scenario: dynamic-3-v1, variants: 1}
+  - {scenario: dynamic-4-v1, variants: 1}
+  - {scenario: square-v1, variants: 1}
+  - {scenario: static-line-1-v1, variants: 1}
+  - {scenario: static-line-2-v1, variants: 1}
+  - {scenario: static-line-3-v1, variants: 1}
+  - {scenario: static-path-1-v1, variants: 1}
+  - {scenario: static-path-2-v1, variants: 1}
+  # colregs
+  - {scenario: being-overtaken-v1, variants: 1}
+  - {scenario: crossing-give-way-v1, variants: 1}
+  - {scenario: crossing-stand-on-v1, variants: 1}
+  - {scenario: head-on-v1, variants: 1}
+  - {scenario: overtaking-v1, variants: 1}
+  - {scenario: replay-crossing-v1, variants: 1}
+  # imazu (the 22 cases)
+  - {scenario: imazu-01-v1, variants: 1}
+  - {scenario: imazu-02-v1, variants: 1}
+  - {scenario: imazu-03-v1, variants: 1}
+  - {scenario: imazu-04-v1, variants: 1}
+  - {scenario: imazu-05-v1, variants: 1}
+  - {scenario: imazu-06-v1, variants: 1}
+  - {scenario: imazu-07-v1, variants: 1}
+  - {scenario: imazu-08-v1, variants: 1}
+  - {scenario: imazu-09-v1, variants: 1}
+  - {scenario: imazu-10-v1, variants: 1}
+  - {scenario: imazu-11-v1, variants: 1}
+  - {scenario: imazu-12-v1, variants: 1}
+  - {scenario: imazu-13-v1, variants: 1}
+  - {scenario: imazu-14-v1, variants: 1}
+  - {scenario: imazu-15-v1, variants: 1}
+  - {scenario: imazu-16-v1, variants: 1}
+  - {scenario: imazu-17-v1, variants: 1}
+  - {scenario: imazu-18-v1, variants: 1}
+  - {scenario: imazu-19-v1, variants: 1}
+  - {scenario: imazu-20-v1, variants: 1}
+  - {scenario: imazu-21-v1, variants: 1}
+  - {scenario: imazu-22-v1, variants: 1}
+  # multi-agent
+  - {scenario: four-way-crossing-v1, variants: 1}
+  - {scenario: narrow-channel-v1, variants: 1}
+  # training distributions, on salted seeds
+  - {scenario: paper-static-v1, count: 20}
+  - {scenario: paper-dynamic-v1, count: 20}
+  - {scenario: crossing-random-v1, count: 20}
+  - {scenario: multi-crossing-v1, count: 10}
