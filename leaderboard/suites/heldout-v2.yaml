@@ -1,7 +1,8 @@
 # The held-out evaluation suite, version 2: the composition of public-v1, episode for episode, so that its column
 # is comparable with the public one, on what a policy cannot have seen.  Every fixed scenario is played as one
-# salted variant (marinetraffic/scenario/variants.py: the whole scene rotated about the centroid of the starts,
-# starts moved by at most 0.5 L and initial speeds scaled by at most +-5 %, every pair's COLREG situation at t = 0
+# salted variant (marinetraffic/scenario/variants.py: the whole scene rotated about the centroid of the starts;
+# initial speeds scaled by at most +-5 %, the starts of ships in an encounter moved along their headings so that
+# they still meet where they met, other starts moved by at most 0.5 L; every pair's COLREG situation at t = 0
 # kept; no mirroring), the four training distributions on salted seeds.  Seeds and variants come from the
 # maintainers' salt (MARINETRAFFIC_SALT=... marinetraffic evaluate --suite heldout-v2); results publish the salt's
 # sha256 and aggregates only.  Changing anything here changes the suite's hash: make a heldout-v3 instead.

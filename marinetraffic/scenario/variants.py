@@ -10,12 +10,15 @@ encounter moved in ways that leave its character alone:
   land, the area boundary, the current vector and the directions the wind and the waves come from.  Nothing a ship
   can sense depends on where north is, so a policy that reads only relative quantities meets the same episode
   rotated (tests: a rotated episode equals the original rotated, in calm water and in current and wind);
-* **start perturbations**, drawn before the rotation: each ship's start moved by an offset drawn uniformly from a
-  disc of radius :data:`START_OFFSET_L` (0.5 reference ship lengths; the Imazu starts are 10 L and more apart, the
-  COLREG encounters 16 L and more) and each moving ship's initial speed multiplied by a factor drawn uniformly
-  from [1 - :data:`SPEED_FACTOR_SPAN`, 1 + :data:`SPEED_FACTOR_SPAN`] (+-5 %).  Routes stay where they are (the
-  task is unchanged); replayed ships keep their recorded timing (their track is moved with their start, their
-  speed is the record's).
+* **speed and start perturbations**, drawn before the rotation.  Each moving ship's initial speed (which an MMG
+  ship's propeller then holds) is multiplied by a factor k drawn uniformly from [1 - :data:`SPEED_FACTOR_SPAN`,
+  1 + :data:`SPEED_FACTOR_SPAN`] (+-5 %).  A ship with a risk of collision at t = 0 has its start moved along its
+  heading by (1 - k) v T*, T* the earliest time to CPA of the scene's risky pairs, so that sailing straight it is
+  where it was at T* (an Imazu case still meets at its point: the encounter's geometry is kept, only the approach
+  differs, by at most 5 % of the distance run to it).  A ship in no risky pair (an agent among static obstacles)
+  has its start moved by an offset drawn uniformly from a disc of radius :data:`START_OFFSET_L` (0.5 reference
+  ship lengths) instead.  Routes stay where they are (the task is unchanged); replayed ships keep their recorded
+  track and timing.
 
 No mirroring: a reflection turns a starboard crossing into a port one and so swaps give-way and stand-on.  A draw
 is kept only if the starts stay valid (no start overlaps another ship, an obstacle or land; inside the boundary; each
@@ -51,8 +54,9 @@ MAX_DRAWS = 64
 @dataclass(frozen=True)
 class Variant:
     """What was drawn: the rotation (angle clockwise, as headings turn, about ``pivot_m``), the start offsets
-    (metres, per ship, in the original frame) and the speed factors (per ship); ``perturbed`` is False when only
-    the rotation could be used."""
+    (metres, per ship, in the original frame), the speed factors (per ship), the ships with a risk of collision at
+    t = 0 and the encounter time T* their starts keep; ``perturbed`` is False when only the rotation could be
+    used."""
 
     key: int
     angle_rad: float
@@ -60,6 +64,8 @@ class Variant:
     offsets_m: tuple[tuple[float, float], ...]
     speed_factors: tuple[float, ...]
     perturbed: bool
+    risky: frozenset = frozenset()
+    encounter_time_s: float = 0.0
 
 
 # ---- the transformations (pure) -----------------------------------------------------------------------------------
@@ -132,6 +138,11 @@ def perturb(instance: c.ScenarioInstance, offsets_m, speed_factors) -> c.Scenari
 def situations(instance: c.ScenarioInstance) -> dict[tuple[str, str], tuple[int, bool]]:
     """The COLREG situation of every ordered pair of ships at t = 0 (own ship, target) -> (situation code, risk
     gate), from the package's classifier with each own ship's length and design speed as units."""
+    return {pair: (code, risk) for pair, (code, risk, _) in _classified(instance).items()}
+
+
+def _classified(instance: c.ScenarioInstance) -> dict[tuple[str, str], tuple[int, bool, float]]:
+    """(situation code, risk gate, time to CPA in s) of every ordered pair of ships at t = 0."""
     from ..gnc import colregs
     from ..sim.vessels import CATALOGUE
 
@@ -149,7 +160,7 @@ def situations(instance: c.ScenarioInstance) -> dict[tuple[str, str], tuple[int,
         found = colregs.classify_many(pos[i], vel[i], psi[i], pos[others], vel[others], psi[others],
                                       length_m=hull.length_m, speed_mps=hull.design_speed_mps)
         for k, j in enumerate(others):
-            out[(own.name, ships[j].name)] = (int(found.code[k]), bool(found.risk[k]))
+            out[(own.name, ships[j].name)] = (int(found.code[k]), bool(found.risk[k]), float(found.tcpa_s[k]))
     return out
 
 
@@ -190,27 +201,43 @@ def draw(instance: c.ScenarioInstance, key: int) -> tuple[c.ScenarioInstance, Va
         raise ValueError(f"a variant key is a non-negative integer, got {key!r}")
     rng = np.random.default_rng([VARIANT_STREAM, int(key)])
     pivot = _pivot(instance)
-    reference = situations(instance)
-    n = len(instance.vessels)
+    classified = _classified(instance)
+    reference = {pair: (code, risk) for pair, (code, risk, _) in classified.items()}
+    risky = {name for pair, (_, risk, _) in classified.items() if risk for name in pair}
+    t_star = min((tcpa for _, risk, tcpa in classified.values() if risk), default=0.0)
+    ships = instance.vessels
+    n = len(ships)
     radius_m = START_OFFSET_L * instance.reference_length_m
     for _ in range(MAX_DRAWS):
         angle = float(rng.uniform(0.0, 2.0 * math.pi))
         r = radius_m * np.sqrt(rng.uniform(0.0, 1.0, n))  # uniform over the disc
         bearing = rng.uniform(0.0, 2.0 * math.pi, n)
-        offsets = tuple((float(a), float(b)) for a, b in zip(r * np.cos(bearing), r * np.sin(bearing)))
-        factors = tuple(float(f) for f in rng.uniform(1.0 - SPEED_FACTOR_SPAN, 1.0 + SPEED_FACTOR_SPAN, n))
+        drawn_k = rng.uniform(1.0 - SPEED_FACTOR_SPAN, 1.0 + SPEED_FACTOR_SPAN, n)
+        offsets, factors = [], []
+        for i, v in enumerate(ships):
+            k = 1.0 if v.replay is not None or v.speed_mps == 0.0 else float(drawn_k[i])
+            if v.name in risky:
+                if v.replay is not None:
+                    offsets.append((0.0, 0.0))  # its recorded track meets the others as recorded
+                else:  # along the heading: at T*, sailing straight, where it was
+                    back = (1.0 - k) * v.speed_mps * t_star
+                    offsets.append((back * math.cos(v.psi_rad), back * math.sin(v.psi_rad)))
+            else:
+                offsets.append((float(r[i] * math.cos(bearing[i])), float(r[i] * math.sin(bearing[i]))))
+            factors.append(k)
+        offsets, factors = tuple(offsets), tuple(factors)
         moved = perturb(instance, offsets, factors)
         if not starts_valid(moved) or situations(moved) != reference:
             continue
         turned = rotate(moved, angle, pivot)
         if situations(turned) == reference:
-            return turned, Variant(int(key), angle, pivot, offsets, factors, True)
+            return turned, Variant(int(key), angle, pivot, offsets, factors, True, frozenset(risky), t_star)
     still = ((0.0, 0.0),) * n
     for _ in range(MAX_DRAWS):
         angle = float(rng.uniform(0.0, 2.0 * math.pi))
         turned = rotate(instance, angle, pivot)
         if situations(turned) == reference:
-            return turned, Variant(int(key), angle, pivot, still, (1.0,) * n, False)
+            return turned, Variant(int(key), angle, pivot, still, (1.0,) * n, False, frozenset(risky), t_star)
     raise ValueError(f"scenario {instance.id}: no rotation of the scene keeps its COLREG situations "
                      f"({MAX_DRAWS} angles tried)")
 
