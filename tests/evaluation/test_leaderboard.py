@@ -169,3 +169,101 @@ def test_committed_leaderboard_is_built_from_the_committed_results():
         assert (folder / name).read_text(encoding="utf-8") == text, "run `marinetraffic leaderboard build`"
     count, problems = check(folder / "results")
     assert count == len(results) and problems == []
+
+
+# ---- format 2: fingerprints and held-out results (aggregates only) -------------------------------------------
+
+HELD = """\
+name: mini-held-v1
+split: heldout
+description: salted variants and a salted random episode
+entries:
+  - {scenario: static-line-1-v1, variants: 1}
+  - {scenario: dynamic-2-v1, variants: 1}
+  - {scenario: paper-static-v1, count: 2}
+"""
+TEST_SALT = "a-salt-made-up-for-the-tests"
+
+
+@pytest.fixture(scope="module")
+def held_board(board, tmp_path_factory):
+    """The public board and held-out results of two policies; both suites in the folder above."""
+    root = tmp_path_factory.mktemp("held")
+    (root / "mini-v1.yaml").write_text(MINI)
+    (root / "mini-held-v1.yaml").write_text(HELD)
+    folder = root / "results"
+    shutil.copytree(board, folder)
+    for policy in ("random", "los-pid"):
+        runner.evaluate(policy, root / "mini-held-v1.yaml", out=folder / f"{policy}.mini-held-v1.json",
+                        backend="serial", salt=TEST_SALT)
+    return folder
+
+
+@pytest.fixture
+def held_copy(held_board, tmp_path, monkeypatch):
+    folder = tmp_path / "results"
+    shutil.copytree(held_board, folder)
+    monkeypatch.setattr("marinetraffic.evaluation.suites.suite_folder", lambda: held_board.parent)
+    return folder
+
+
+def test_check_passes_on_heldout_results_and_build_shows_them(held_copy):
+    count, problems = check(held_copy)
+    assert count == 5 and problems == []
+    made, suites = leaderboard.entries(leaderboard.load_results(held_copy)[0])
+    assert suites == {"public": "mini-v1", "heldout": "mini-held-v1"}
+    by_name = {e.policy: e for e in made}
+    held = json.loads((held_copy / "los-pid.mini-held-v1.json").read_text())
+    assert by_name["los-pid"].heldout.score[0] == held["aggregate"]["score"]["mean"]
+    assert by_name["los-pid"].heldout.episodes == 4 and by_name["random"].heldout.delta is None
+    files = build_files(held_copy)
+    assert leaderboard.fmt_interval(by_name["los-pid"].heldout.score) in files["README.md"]
+
+
+def test_check_names_every_file_whose_fingerprint_differs(held_copy):
+    for name in ("random.mini-v1.json", "los-pid.mini-held-v1.json"):
+        _edit(held_copy / name, lambda d: d.update(behaviour_fingerprint="0" * 64))
+    _, problems = check(held_copy)
+    assert sorted(problems) == sorted(
+        f"{name}: behaviour fingerprint 000000000000 differs from this code's {problems[0].split('code')[1][3:15]}: "
+        "the simulation changed since the result was computed; re-evaluate"
+        for name in ("random.mini-v1.json", "los-pid.mini-held-v1.json"))
+
+
+def test_check_recomputes_the_fingerprint(held_copy, monkeypatch):
+    from marinetraffic.evaluation import golden
+
+    # the code that runs now plays the golden rollouts differently: every result was computed before that change
+    golden.behaviour_fingerprint.cache_clear()
+    monkeypatch.setattr(golden, "fingerprint", lambda: "f" * 64)
+    try:
+        _, problems = check(held_copy)
+    finally:
+        golden.behaviour_fingerprint.cache_clear()
+    assert len(problems) == 5 and all("differs from this code's ffffffffffff" in p for p in problems)
+    assert sorted(p.split(":")[0] for p in problems) == sorted(p.name for p in held_copy.glob("*.json"))
+
+
+def test_check_verifies_heldout_versions_counts_scenarios_and_suite(held_copy, tmp_path, monkeypatch):
+    _edit(held_copy / "los-pid.mini-held-v1.json", lambda d: d["aggregate"]["counts"].update(episodes=3))
+    _edit(held_copy / "random.mini-held-v1.json", lambda d: (d.update(metrics_version="0"),
+                                                             d["scenarios"].pop("dynamic-2-v1")))
+    _, problems = check(held_copy)
+    text = "\n".join(problems)
+    assert "los-pid.mini-held-v1.json: its aggregate counts 3 episodes; suite mini-held-v1 has 4" in text
+    assert "random.mini-held-v1.json: metrics version 0" in text
+    assert "random.mini-held-v1.json: its scenarios are not those of suite mini-held-v1" in text
+    suites = tmp_path / "suites"
+    suites.mkdir()
+    (suites / "mini-v1.yaml").write_text(MINI)
+    (suites / "mini-held-v1.yaml").write_text(HELD.replace("count: 2", "count: 3"))
+    monkeypatch.setattr("marinetraffic.evaluation.suites.suite_folder", lambda: suites)
+    _, problems = check(held_copy)
+    assert sum("suite mini-held-v1 changed since this result was computed" in p for p in problems) == 2
+
+
+def test_check_refuses_format_1_results_with_the_advice_to_re_evaluate(held_copy):
+    _edit(held_copy / "random.mini-v1.json", lambda d: (d.update(format_version=1), d.pop("behaviour_fingerprint")))
+    count, problems = check(held_copy)
+    assert count == 5 and len(problems) == 1
+    assert problems[0].startswith(str(held_copy / "random.mini-v1.json")) and problems[0].endswith("re-evaluate the policy")

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 
 import numpy as np
 import pytest
@@ -40,8 +41,9 @@ def test_committed_schema_is_current():
     committed = (leaderboard_folder() / "result.schema.json").read_text(encoding="utf-8")
     assert committed == results.json_schema_text(), "run `marinetraffic leaderboard schema`"
     schema = json.loads(committed)
-    assert {"suite", "policy", "rows", "aggregate", "scenarios", "episodes", "score_version",
-            "package_version"} <= set(schema["required"])
+    assert {"suite", "policy", "aggregate", "scenarios", "score_version", "package_version",
+            "behaviour_fingerprint"} <= set(schema["required"])
+    assert not {"rows", "episodes"} & set(schema["required"])  # held-out results carry neither
 
 
 def test_a_result_round_trips_byte_for_byte(made):
@@ -67,7 +69,10 @@ def _mutated(out, change):
 
 
 @pytest.mark.parametrize("change, reason", [
-    (lambda d: d.pop("rows"), "rows: Field required"),
+    (lambda d: d.pop("rows"), "a public result lists its episodes and rows"),
+    (lambda d: d.pop("episodes"), "a public result lists its episodes and rows"),
+    (lambda d: d.pop("behaviour_fingerprint"), "behaviour_fingerprint: Field required"),
+    (lambda d: d.update(behaviour_fingerprint="b785cc"), "behaviour_fingerprint"),
     (lambda d: d.update(surprise=1), "surprise: Extra inputs are not permitted"),
     (lambda d: d["rows"][0].update(score=101.0), "rows[0].score"),
     (lambda d: d["rows"][0].update(success="maybe"), "rows[0].success"),
@@ -81,7 +86,9 @@ def _mutated(out, change):
     (lambda d: d["scenarios"].pop("dynamic-2-v1"), "missing from scenarios"),
     (lambda d: d["suite"].update(content_hash="abc"), "suite.content_hash"),
     (lambda d: d.update(git_commit="not-a-commit"), "git_commit"),
-    (lambda d: d.update(format_version=2), "result format version 2"),
+    (lambda d: d.update(format_version=3), "result format version 3"),
+    (lambda d: d.update(format_version=1), "result format version 1 (no behaviour fingerprint; held-out results "
+                                           "published their seeds); this marinetraffic reads version 2: re-evaluate"),
     (lambda d: d.update(format="something-else"), "not a marinetraffic result"),
 ])
 def test_malformed_results_are_refused_with_the_reason(made, change, reason):
@@ -141,3 +148,80 @@ def test_thumbnails_are_small_and_end_where_the_ships_ended(made):
     pts = np.array([p for s in thumb.ships for p in s.xy_m])
     assert x0 <= pts[:, 0].min() and pts[:, 0].max() <= x1 and y0 <= pts[:, 1].min() and pts[:, 1].max() <= y1
     assert len(out.read_bytes()) < 200_000
+
+
+# ---- format 2: the behaviour fingerprint; held-out results carry aggregates only -------------------------------
+
+HELDOUT_MINI = """\
+name: mini-held-v1
+split: heldout
+description: two salted variants and one salted random episode
+entries:
+  - {scenario: static-line-1-v1, variants: 2}
+  - {scenario: paper-static-v1, count: 1}
+"""
+TEST_SALT = "not-the-real-salt-just-for-tests"
+
+
+@pytest.fixture(scope="module")
+def heldout_made(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("heldout")
+    (folder / "mini-held-v1.yaml").write_text(HELDOUT_MINI)
+    out = folder / "out" / "los-pid.mini-held-v1.json"
+    result = runner.evaluate("los-pid", folder / "mini-held-v1.yaml", out=out, backend="serial", salt=TEST_SALT)
+    return result, out, folder
+
+
+def test_every_result_records_the_fingerprint_of_the_running_code(made, heldout_made):
+    from marinetraffic.evaluation import golden
+
+    stored = json.loads((leaderboard_folder().parent / "tests" / "golden" / "rollouts.json").read_text())
+    assert made[0].behaviour_fingerprint == heldout_made[0].behaviour_fingerprint == stored["fingerprint"]
+    assert golden.behaviour_fingerprint() == stored["fingerprint"]
+
+
+def test_a_heldout_result_carries_aggregates_only(heldout_made):
+    from marinetraffic.evaluation.suites import load_suite, salt_digest
+
+    result, out, folder = heldout_made
+    text = out.read_text(encoding="utf-8")
+    assert result.rows is None and result.episodes is None and result.thumbnails == []
+    data = json.loads(text)
+    assert "rows" not in data or data["rows"] is None
+    assert data["aggregate"]["counts"] == {"rows": 3, "episodes": 3, "scenarios": 2, "families": 2}
+    assert result.episode_count == 3 and data["suite"]["salt_sha256"] == salt_digest(TEST_SALT)
+    seeds = [e.seed for e in load_suite(folder / "mini-held-v1.yaml").episodes(TEST_SALT)]
+    assert all(str(seed) not in text for seed in seeds) and TEST_SALT not in text
+    # nothing else was written: no records, no checkpoint, next to the output or anywhere in its folder
+    assert sorted(p.name for p in out.parent.iterdir()) == [out.name]
+    assert parse_result(text).aggregate == result.aggregate
+
+
+@pytest.mark.parametrize("change, reason", [
+    (lambda d: d.update(rows=[{"agent": "own", "scenario_id": "static-line-1-v1", "family": "paper", "seed": 1,
+                               "end": "goal", "success": True, "collision": False, "score": 90.0}]),
+     "a held-out result carries aggregates only: remove rows"),
+    (lambda d: d.update(episodes=[{"scenario_id": "static-line-1-v1", "seed": 1}]), "remove episodes"),
+    (lambda d: d["suite"].update(salt_sha256=None), "salt_sha256 is required"),
+])
+def test_a_heldout_result_that_publishes_episodes_is_refused(heldout_made, change, reason):
+    _, out, _ = heldout_made
+    with pytest.raises(ResultError, match=re.escape(reason)):
+        parse_result(_mutated(out, change), "bad.json")
+
+
+def test_heldout_records_go_only_outside_the_checkout(heldout_made, tmp_path):
+    _, _, folder = heldout_made
+    suite = folder / "mini-held-v1.yaml"
+    inside = leaderboard_folder() / "results" / "secret.records"
+    with pytest.raises(runner.RunnerError, match="outside the source checkout"):
+        runner.evaluate("los-pid", suite, out=tmp_path / "a.json", backend="serial", salt=TEST_SALT,
+                        records_dir=inside)
+    assert not inside.exists()
+    with pytest.raises(runner.RunnerError, match="give --records DIR to resume"):
+        runner.evaluate("los-pid", suite, out=tmp_path / "a.json", backend="serial", salt=TEST_SALT, resume=True)
+    outside = tmp_path / "records"
+    result = runner.evaluate("los-pid", suite, out=tmp_path / "b.json", backend="serial", salt=TEST_SALT,
+                             records_dir=outside)
+    assert len(list(outside.rglob("*.npz"))) == 3 and not (outside / runner.HELDOUT_CHECKPOINT).exists()
+    assert result.aggregate == heldout_made[0].aggregate
