@@ -31,9 +31,9 @@ change of behaviour updates them in the same commit, with its reason in the comm
     python -m marinetraffic.evaluation.golden --write tests/golden/rollouts.json
 
 The same digests came out of version 0.1 (commit 141fcf2, before the package layout of 0.2) and of the refactored
-0.2 tree, whose trajectories differ from 0.1 by at most ~1e-11. Result files are to record :func:`fingerprint` (the
-behaviour fingerprint of issue 10), so that ``leaderboard check`` can tell when the simulation that produced a
-result has changed since.
+0.2 tree, whose trajectories differ from 0.1 by at most ~1e-11. Result files record :func:`behaviour_fingerprint`
+(the behaviour fingerprint of issue 10, computed once per process), so that ``leaderboard check`` can tell when the
+simulation that produced a result has changed since.
 """
 
 from __future__ import annotations
