@@ -380,6 +380,7 @@ def check(results_dir: str | Path | None = None) -> tuple[int, list[str]]:
     results_dir = Path(results_dir) if results_dir is not None else leaderboard_folder() / "results"
     loaded, problems = load_results(results_dir)
     running_fingerprint = behaviour_fingerprint() if loaded else None
+    salts: dict[str, tuple[str | None, str]] = {}  # held-out suite -> (salt digest, first file with it)
     current_hashes: dict[str, str | None] = {}
     suites: dict = {}
     owners: dict[tuple, str] = {}
@@ -429,6 +430,10 @@ def check(results_dir: str | Path | None = None) -> tuple[int, list[str]]:
                 if r.episode_count != sum(counts.values()):
                     problems.append(f"{where}: its aggregate counts {r.episode_count} episodes; suite "
                                     f"{r.suite.name} has {sum(counts.values())}")
+                digest, first = salts.setdefault(r.suite.name, (r.suite.salt_sha256, where))
+                if digest != r.suite.salt_sha256:  # another salt: other episodes than the rest of the column
+                    problems.append(f"{where}: evaluated with another salt than {first} (salt sha256 "
+                                    f"{r.suite.salt_sha256[:12]}, not {digest[:12]})")
         for scenario_id, info in sorted(r.scenarios.items()):
             if scenario_id not in current_hashes:
                 try:

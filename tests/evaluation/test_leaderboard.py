@@ -253,6 +253,10 @@ def test_check_verifies_heldout_versions_counts_scenarios_and_suite(held_copy, t
     assert "los-pid.mini-held-v1.json: its aggregate counts 3 episodes; suite mini-held-v1 has 4" in text
     assert "random.mini-held-v1.json: metrics version 0" in text
     assert "random.mini-held-v1.json: its scenarios are not those of suite mini-held-v1" in text
+    _edit(held_copy / "random.mini-held-v1.json", lambda d: d["suite"].update(salt_sha256="a" * 64))
+    _, problems = check(held_copy)
+    assert ("random.mini-held-v1.json: evaluated with another salt than los-pid.mini-held-v1.json (salt sha256 "
+            "aaaaaaaaaaaa, not ") in "\n".join(problems)
     suites = tmp_path / "suites"
     suites.mkdir()
     (suites / "mini-v1.yaml").write_text(MINI)
