@@ -281,3 +281,19 @@ def test_cli_ctrl_c_leaves_a_valid_partial_file_and_resume_finishes(tmp_path):
     done = _cli(*args[3:], "--resume", env=env)
     assert done.returncode == 0, done.stderr
     assert len(load_result(out).episodes) == 5 and not partial.exists()
+
+
+def test_cli_evaluate_takes_the_salt_from_the_environment(tmp_path):
+    suite = tmp_path / "held-v1.yaml"
+    suite.write_text("name: held-v1\nsplit: heldout\ndescription: one variant\nentries:\n"
+                     "  - {scenario: static-line-1-v1, variants: 1}\n")
+    out = tmp_path / "res" / "random.held-v1.json"
+    env = {**os.environ, "MARINETRAFFIC_SALT": "made-up-test-salt"}
+    done = _cli("evaluate", "--policy", "random", "--suite", str(suite), "--backend", "serial", "--no-progress",
+                "--out", str(out), env=env)
+    assert done.returncode == 0, done.stderr
+    assert "1 episodes" in done.stdout and "aggregates only" in done.stdout
+    result = load_result(out)
+    assert result.suite.salt_sha256 == salt_digest("made-up-test-salt") and result.rows is None
+    assert sorted(p.name for p in out.parent.iterdir()) == [out.name]  # no records, no checkpoint
+    assert "made-up-test-salt" not in done.stdout + done.stderr + out.read_text()
