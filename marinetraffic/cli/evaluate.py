@@ -66,8 +66,11 @@ def _evaluate(args) -> int:
     salt = args.salt if args.salt is not None else os.environ.get(SALT_ENV) if suite.split == "heldout" else None
     workers = args.workers if args.workers is not None else (1 if args.backend == "serial" else os.cpu_count() or 1)
     out = Path(args.out)
-    checkpoint = runner.checkpoint_path(out)
-    if checkpoint.exists() and not args.resume:
+    if suite.split == "heldout":  # its checkpoint holds secret episodes: only beside records outside the checkout
+        checkpoint = Path(args.records) / runner.HELDOUT_CHECKPOINT if args.records is not None else None
+    else:
+        checkpoint = runner.checkpoint_path(out)
+    if checkpoint is not None and checkpoint.exists() and not args.resume:
         print(f"note: {checkpoint} holds an earlier partial run; starting afresh (use --resume to continue it)",
               file=sys.stderr)
 
@@ -98,8 +101,12 @@ def _evaluate(args) -> int:
     except KeyboardInterrupt:
         if bar is not None:
             bar.close()
-        print(f"interrupted: the episodes done are kept in {checkpoint}; rerun with --resume to continue",
-              file=sys.stderr)
+        if checkpoint is None:
+            print("interrupted: nothing kept (a held-out run keeps its episodes only with --records DIR outside "
+                  "the source checkout)", file=sys.stderr)
+        else:
+            print(f"interrupted: the episodes done are kept in {checkpoint}; rerun with --resume to continue",
+                  file=sys.stderr)
         return 130
     except (SuiteError, PolicyError, runner.RunnerError) as exc:
         if bar is not None:
