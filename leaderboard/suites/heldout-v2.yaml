@@ -1,14 +1,16 @@
-# The held-out evaluation suite, version 2: the composition of public-v1, episode for episode, so that its column
+# The held-out evaluation suite, version 2: the composition of public-v2, episode for episode, so that its column
 # is comparable with the public one, on what a policy cannot have seen.  Every fixed scenario is played as one
 # salted variant (marinetraffic/scenario/variants.py: the whole scene rotated about the centroid of the starts;
 # initial speeds scaled by at most +-5 %, the starts of ships in an encounter moved along their headings so that
 # they still meet where they met, other starts moved by at most 0.5 L; every pair's COLREG situation at t = 0
-# kept; no mirroring), the four training distributions on salted seeds.  Seeds and variants come from the
-# maintainers' salt (MARINETRAFFIC_SALT=... marinetraffic evaluate --suite heldout-v2); results publish the salt's
-# sha256 and aggregates only.  Changing anything here changes the suite's hash: make a heldout-v3 instead.
+# kept; no mirroring), the random scenarios (the training distributions, the gusting weather) on salted seeds.
+# Seeds and variants come from the maintainers' salt (MARINETRAFFIC_SALT=... marinetraffic evaluate --suite
+# heldout-v2); results publish the salt's sha256 and aggregates only.  Changing anything here changes the suite's
+# hash: make a heldout-v3 instead.
 name: heldout-v2
 split: heldout
-description: Salted variants of every fixed public scenario and the four training distributions on salted seeds.
+description: >-
+  Salted variants of every fixed public-v2 scenario, and its random scenarios on salted seeds.
 entries:
   # paper (Fig. 5-7 and the dynamic encounters)
   - {scenario: dynamic-1-v1, variants: 1}
@@ -22,11 +24,11 @@ entries:
   - {scenario: static-path-1-v1, variants: 1}
   - {scenario: static-path-2-v1, variants: 1}
   # colregs
-  - {scenario: being-overtaken-v1, variants: 1}
+  - {scenario: being-overtaken-v2, variants: 1}
   - {scenario: crossing-give-way-v1, variants: 1}
   - {scenario: crossing-stand-on-v1, variants: 1}
   - {scenario: head-on-v1, variants: 1}
-  - {scenario: overtaking-v1, variants: 1}
+  - {scenario: overtaking-v2, variants: 1}
   - {scenario: replay-crossing-v1, variants: 1}
   # imazu (the 22 cases)
   - {scenario: imazu-01-v1, variants: 1}
@@ -53,9 +55,13 @@ entries:
   - {scenario: imazu-22-v1, variants: 1}
   # multi-agent
   - {scenario: four-way-crossing-v1, variants: 1}
-  - {scenario: narrow-channel-v1, variants: 1}
+  - {scenario: narrow-channel-v2, variants: 1}
+  # weather (issue 12)
+  - {scenario: crossing-beam-wind-v1, count: 5}
+  - {scenario: head-on-head-seas-v1, variants: 1}
+  - {scenario: square-wind-current-v1, count: 5}
   # training distributions, on salted seeds
   - {scenario: paper-static-v1, count: 20}
   - {scenario: paper-dynamic-v1, count: 20}
-  - {scenario: crossing-random-v1, count: 20}
-  - {scenario: multi-crossing-v1, count: 10}
+  - {scenario: crossing-random-v2, count: 20}
+  - {scenario: multi-crossing-v2, count: 10}

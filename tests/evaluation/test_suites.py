@@ -17,17 +17,18 @@ PUBLIC_V1_HASH = "5d8af77d1e9b7563c5fe19187f48ba717db11e1af48522b417d047fd633bfb
 
 
 def test_heldout_v2_has_the_public_composition_on_salted_episodes():
-    public, heldout = load_suite("public-v1"), load_suite("heldout-v2")
+    public, heldout = load_suite("public-v2"), load_suite("heldout-v2")
     assert heldout.split == "heldout" and heldout.thumbnails == ()
     assert public.episode_counts() == heldout.episode_counts()
     families = {s.id: s.family for s in scenario.library()}
-    assert {families[i] for i in heldout.scenario_ids} == {"paper", "colregs", "imazu", "multi", "training"}
+    assert {families[i] for i in heldout.scenario_ids} == {"paper", "colregs", "imazu", "multi", "weather",
+                                                            "training"}
     for entry in heldout.entries:
         random = scenario.load(entry.scenario_id).is_random
         assert (entry.count is not None) == random and (entry.variants is not None) == (not random)
     episodes = heldout.episodes("made-up-salt")
     public_seeds = {e.seed for e in public.episodes()}
-    assert len(episodes) == 110 and not {e.seed for e in episodes} & public_seeds
+    assert len(episodes) == 121 and not {e.seed for e in episodes} & public_seeds
     assert {e.scenario_id for e in episodes if e.variant} == {e.scenario_id for e in heldout.entries
                                                               if e.variants is not None}
 
