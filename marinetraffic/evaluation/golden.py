@@ -31,14 +31,15 @@ change of behaviour updates them in the same commit, with its reason in the comm
     python -m marinetraffic.evaluation.golden --write tests/golden/rollouts.json
 
 The same digests came out of version 0.1 (commit 141fcf2, before the package layout of 0.2) and of the refactored
-0.2 tree, whose trajectories differ from 0.1 by at most ~1e-11. Result files are to record :func:`fingerprint` (the
-behaviour fingerprint of issue 10), so that ``leaderboard check`` can tell when the simulation that produced a
-result has changed since.
+0.2 tree, whose trajectories differ from 0.1 by at most ~1e-11. Result files record :func:`behaviour_fingerprint`
+(the behaviour fingerprint of issue 10, computed once per process), so that ``leaderboard check`` can tell when the
+simulation that produced a result has changed since.
 """
 
 from __future__ import annotations
 
 import argparse
+import functools
 import hashlib
 import json
 import sys
@@ -345,6 +346,13 @@ def compute(cases=None) -> dict:
 def fingerprint() -> str:
     """The behaviour fingerprint: one digest over every golden case, computed by the code that is running."""
     return compute()["fingerprint"]
+
+
+@functools.lru_cache(maxsize=1)
+def behaviour_fingerprint() -> str:
+    """:func:`fingerprint`, computed once per process: what every result records and what ``leaderboard check``
+    compares every result with (the code cannot change under a running process, so once is enough)."""
+    return fingerprint()
 
 
 # ---- the command line ---------------------------------------------------------------------------------------------

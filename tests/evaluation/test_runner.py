@@ -69,7 +69,7 @@ def test_built_in_suites_load_and_public_seeds_are_disjoint_from_training():
     random_seeds = [e.seed for e in episodes if library[e.scenario_id].is_random]
     assert random_seeds and min(random_seeds) >= PUBLIC_SEED_BASE and max(random_seeds) < TRAINING_SEED_FLOOR
     assert len({e.key for e in episodes}) == len(episodes)
-    heldout = load_suite("heldout-v1")
+    heldout = load_suite("heldout-v2")
     assert heldout.split == "heldout"
     with pytest.raises(SuiteError, match="salt"):
         heldout.episodes()
@@ -113,7 +113,7 @@ def test_public_v2_is_public_v1_with_the_newest_versions_and_the_weather():
 
 
 def test_heldout_seeds_come_from_the_salt_only():
-    suite = load_suite("heldout-v1")
+    suite = load_suite("heldout-v2")
     a = suite.episodes("salt-a")
     assert a == suite.episodes("salt-a")  # deterministic
     b = suite.episodes("salt-b")
@@ -122,7 +122,7 @@ def test_heldout_seeds_come_from_the_salt_only():
     public_seeds = {e.seed for e in load_suite("public-v1").episodes()}
     for e in a:
         assert HELDOUT_SEED_BASE <= e.seed < TRAINING_SEED_FLOOR and e.seed not in public_seeds
-    assert heldout_seed("s", "heldout-v1", "paper-static-v1", 0) != heldout_seed("s", "heldout-v1",
+    assert heldout_seed("s", "heldout-v2", "paper-static-v1", 0) != heldout_seed("s", "heldout-v2",
                                                                                 "paper-static-v1", 1)
     digest = salt_digest("salt-a")
     assert len(digest) == 64 and "salt-a" not in digest and digest != salt_digest("salt-b")
@@ -146,7 +146,7 @@ def test_heldout_seeds_come_from_the_salt_only():
     ("name: bad-v1\nsplit: public\ndescription: x\nentries:\n  - {scenario: head-on-v1, seeds: [0, 0]}\n",
      ":5:", "duplicate seeds"),
     ("name: bad-v1\nsplit: public\ndescription: x\nentries:\n  - {scenario: head-on-v1}\n",
-     ":5:", "either 'seeds: [...]' or 'count: N'"),
+     ":5:", "one of 'seeds: [...]', 'count: N' or 'variants: N'"),
     ("name: bad-v1\nsplit: public\ndescription: x\nthumbnails: [square-v1]\nentries:\n"
      "  - {scenario: head-on-v1, seeds: [0]}\n", ":4:", "not in the suite"),
     ("name: bad-v1\nsplit: public\ndescription: x\nentries: [\n", ":", "invalid YAML"),
@@ -280,7 +280,7 @@ def test_cli_evaluate_writes_a_valid_result(tmp_path):
 
 def test_cli_evaluate_refuses_bad_input(tmp_path):
     out = tmp_path / "x.json"
-    no_salt = _cli("evaluate", "--policy", "random", "--suite", "heldout-v1", "--out", str(out),
+    no_salt = _cli("evaluate", "--policy", "random", "--suite", "heldout-v2", "--out", str(out),
                    env={k: v for k, v in os.environ.items() if k != "MARINETRAFFIC_SALT"})
     assert no_salt.returncode == 2 and "salt" in no_salt.stderr
     unknown = _cli("evaluate", "--policy", "no-such-policy", "--suite", "public-v1", "--out", str(out))
@@ -322,6 +322,20 @@ def test_cli_ctrl_c_leaves_a_valid_partial_file_and_resume_finishes(tmp_path):
     assert len(load_result(out).episodes) == 5 and not partial.exists()
 
 
+def test_cli_evaluate_takes_the_salt_from_the_environment(tmp_path):
+    suite = tmp_path / "held-v1.yaml"
+    suite.write_text("name: held-v1\nsplit: heldout\ndescription: one variant\nentries:\n"
+                     "  - {scenario: static-line-1-v1, variants: 1}\n")
+    out = tmp_path / "res" / "random.held-v1.json"
+    env = {**os.environ, "MARINETRAFFIC_SALT": "made-up-test-salt"}
+    done = _cli("evaluate", "--policy", "random", "--suite", str(suite), "--backend", "serial", "--no-progress",
+                "--out", str(out), env=env)
+    assert done.returncode == 0, done.stderr
+    assert "1 episodes" in done.stdout and "aggregates only" in done.stdout
+    result = load_result(out)
+    assert result.suite.salt_sha256 == salt_digest("made-up-test-salt") and result.rows is None
+    assert sorted(p.name for p in out.parent.iterdir()) == [out.name]  # no records, no checkpoint
+    assert "made-up-test-salt" not in done.stdout + done.stderr + out.read_text()
 def test_the_newest_built_in_suite_of_a_family():
     from marinetraffic.evaluation import leaderboard
     from marinetraffic.evaluation.suites import newest_suite
