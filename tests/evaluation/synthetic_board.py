@@ -75,7 +75,7 @@ def result_dict(policy: str, level: float, *, suite: str = "public-v2", split: s
     data = {
         "format": results.RESULT_FORMAT, "format_version": results.RESULT_FORMAT_VERSION,
         "package_version": "0.2.0", "git_commit": "0" * 40, "git_dirty": False, "score_version": "2",
-        "metrics_version": "2",
+        "metrics_version": "2", "behaviour_fingerprint": _sha("behaviour"),
         "suite": {"name": suite, "version": int(suite.rsplit("-v", 1)[1]), "split": split,
                   "content_hash": _sha(suite), "salt_sha256": _sha("salt") if split == "heldout" else None},
         "policy": {"spec": policy, "name": policy, "version": version, "privileged": policy == "sbmpc",
@@ -84,6 +84,9 @@ def result_dict(policy: str, level: float, *, suite: str = "public-v2", split: s
         "episodes": [{"scenario_id": s, "seed": seed} for s, seed in episodes],
         "rows": rows, "aggregate": aggregate_v2(level, score_v2=score_v2), "thumbnails": thumbs,
         "run": {"backend": "serial", "workers": 1, "wall_time_s": 1.0, "python": "3.11", "platform": "test"}}
+    if split == "heldout":  # aggregates only (format 2)
+        for key in ("rows", "episodes", "thumbnails"):
+            data.pop(key)
     return json.loads(results.dumps(data))
 
 
