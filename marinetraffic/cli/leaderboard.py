@@ -1,7 +1,10 @@
 """``marinetraffic leaderboard``: build, check and describe the leaderboard.
 
-    marinetraffic leaderboard build  [--results DIR] [--out DIR]   # README.md and index.html from the results
-    marinetraffic leaderboard check  [--results DIR]               # exit 1 with the reasons when a result is unfit
+    marinetraffic leaderboard build  [--dir D] [--results DIR] [--out DIR]  # check, then README.md, index.html, cards
+    marinetraffic leaderboard check  [--dir D] [--results DIR]              # exit 1 with the reasons when unfit
+
+The board is ``./leaderboard`` of the working directory unless ``--dir`` names another (never the installed
+package's folder).
     marinetraffic leaderboard schema [--out FILE] [--check]        # the result files' JSON schema
 
 ``build`` and ``check`` read JSON only: they never import or run a submitted policy.  Exit codes: 0 fine, 1 a
@@ -9,6 +12,8 @@ result is refused (or the schema file is stale), 2 bad input.
 """
 
 from __future__ import annotations
+
+import argparse
 
 import sys
 from pathlib import Path
@@ -19,13 +24,22 @@ def register(subparsers) -> None:
                                    description="Build README.md and index.html from leaderboard results, or check "
                                                "the results.")
     sub = parser.add_subparsers(dest="action", metavar="ACTION", required=True)
-    build = sub.add_parser("build", help="regenerate leaderboard/README.md and leaderboard/index.html")
-    build.add_argument("--results", default=None, metavar="DIR", help="result files (default: leaderboard/results)")
-    build.add_argument("--out", default=None, metavar="DIR", help="where README.md and index.html go "
-                                                                  "(default: leaderboard/)")
+    build = sub.add_parser(
+        "build", help="check the results, then regenerate the board's README.md, index.html and cards",
+        description="Check every result (as `check` does), then write README.md, index.html and the description "
+                    "pages. If any result fails, nothing is written and the exit code is 1.",
+        epilog="examples:\n  marinetraffic leaderboard build                 # ./leaderboard (results in "
+               "./leaderboard/results)\n  marinetraffic leaderboard build --dir my-board  # my-board/results -> "
+               "my-board/", formatter_class=argparse.RawDescriptionHelpFormatter)
+    _board_flags(build, out=True)
     build.set_defaults(handler=_build)
-    check = sub.add_parser("check", help="validate the results against the schema, the suites and the scenarios")
-    check.add_argument("--results", default=None, metavar="DIR", help="result files (default: leaderboard/results)")
+    check = sub.add_parser(
+        "check", help="validate the results against the schema, the suites, the scenarios and the simulation",
+        description="Exit 1 with the reasons when a result is unfit for the board (schema, versions, suite and "
+                    "scenario hashes, behaviour fingerprint, aggregates), or when there are no result files.",
+        epilog="examples:\n  marinetraffic leaderboard check\n  marinetraffic leaderboard check --results "
+               "results/", formatter_class=argparse.RawDescriptionHelpFormatter)
+    _board_flags(check, out=False)
     check.set_defaults(handler=_check)
     schema = sub.add_parser("schema", help="write (or check) the JSON schema of result files")
     schema.add_argument("--out", default=None, metavar="FILE",
@@ -34,11 +48,20 @@ def register(subparsers) -> None:
     schema.set_defaults(handler=_schema)
 
 
+def _board_flags(parser, out: bool) -> None:
+    parser.add_argument("--dir", default="leaderboard", metavar="D",
+                        help="the board's folder: results from D/results" + (", files written to D" if out else "")
+                             + " (default: ./leaderboard)")
+    parser.add_argument("--results", default=None, metavar="DIR", help="result files (default: D/results)")
+    if out:
+        parser.add_argument("--out", default=None, metavar="DIR", help="where the files go (default: D)")
+
+
 def _build(args) -> int:
     from ..evaluation import leaderboard
 
     try:
-        written = leaderboard.build(args.results, args.out)
+        written = leaderboard.build(args.results, args.out, folder=args.dir)
     except leaderboard.LeaderboardError as exc:
         print(f"marinetraffic leaderboard build: refused:\n{exc}", file=sys.stderr)
         return 1
@@ -50,7 +73,8 @@ def _build(args) -> int:
 def _check(args) -> int:
     from ..evaluation import leaderboard
 
-    count, problems = leaderboard.check(args.results)
+    results = Path(args.results) if args.results else Path(args.dir) / "results"
+    count, problems = leaderboard.check(results)
     for problem in problems:
         print(problem, file=sys.stderr)
     if problems:

@@ -502,16 +502,31 @@ def build_files(results_dir: Path) -> dict[str, str]:
     return files
 
 
-def build(results_dir: str | Path | None = None, out_dir: str | Path | None = None) -> list[Path]:
+def default_folder() -> Path:
+    """The board a command works on when none is named: ``./leaderboard`` of the working directory (a checkout's
+    root), never the installed package's folder."""
+    return Path.cwd() / "leaderboard"
+
+
+def build(results_dir: str | Path | None = None, out_dir: str | Path | None = None, *,
+          folder: str | Path | None = None, verify: bool = True) -> list[Path]:
     """Regenerate README.md, index.html and the entries' description pages (atomically), remove description pages
-    of entries no longer on the board; return the paths written."""
+    of entries no longer on the board; return the paths written.  ``folder`` (default :func:`default_folder`)
+    holds ``results/`` and receives the files unless ``results_dir`` / ``out_dir`` say otherwise.  With ``verify``
+    (the default) the results must first pass :func:`check`: if any fails, nothing is written
+    (:class:`LeaderboardError` lists the problems)."""
     from ..files import atomic_write_text
 
-    base = leaderboard_folder()
+    base = Path(folder) if folder is not None else default_folder()
     results_dir = Path(results_dir) if results_dir is not None else base / "results"
     out_dir = Path(out_dir) if out_dir is not None else base
+    if verify:
+        count, problems = check(results_dir)
+        if problems:
+            raise LeaderboardError("\n".join(problems))
+    files = build_files(results_dir)  # everything rendered before the first byte is written
     written = []
-    for name, text in build_files(results_dir).items():
+    for name, text in files.items():
         written.append(atomic_write_text(out_dir / name, text))
     # a description page whose entry has left the board would be a stale link target: the folder is the build's own
     for page in sorted((out_dir / "cards").glob("*.html")):
@@ -521,14 +536,19 @@ def build(results_dir: str | Path | None = None, out_dir: str | Path | None = No
 
 
 def check(results_dir: str | Path | None = None) -> tuple[int, list[str]]:
-    """(number of result files, problems).  No problems: every result is fit for the board."""
+    """(number of result files, problems).  No problems: every result is fit for the board.  A missing folder, or
+    one without result files, is a problem (it would build an empty board)."""
     from .. import scenario as scenario_module
     from . import metrics
     from .golden import behaviour_fingerprint
     from .results import _finite
     from .suites import SuiteError, load_suite
 
-    results_dir = Path(results_dir) if results_dir is not None else leaderboard_folder() / "results"
+    results_dir = Path(results_dir) if results_dir is not None else default_folder() / "results"
+    if not results_dir.is_dir():
+        return 0, [f"{results_dir}: no such folder (run from a checkout's root, or name the board with --dir)"]
+    if not any(results_dir.glob("*.json")):
+        return 0, [f"{results_dir}: no result files (*.json)"]
     loaded, problems = load_results(results_dir)
     running_fingerprint = behaviour_fingerprint() if loaded else None
     salts: dict[str, tuple[str | None, str]] = {}  # held-out suite -> (salt digest, first file with it)

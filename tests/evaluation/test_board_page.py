@@ -97,7 +97,7 @@ def test_per_scenario_lines_follow_the_rows(board):
 def test_every_entry_links_to_a_description_page_that_exists(board, tmp_path):
     write_result(board, result_dict("my policy <x>", 0.3))
     out = tmp_path / "out"
-    written = build(board, out)
+    written = build(board, out, verify=False)
     assert {p.relative_to(out).as_posix() for p in written} == {
         "README.md", "index.html", *(card_file_name(n, "1") for n in
                                      ("sbmpc", "los-pid", "random", "dqn-static", "my policy <x>"))}
@@ -115,7 +115,7 @@ def test_every_entry_links_to_a_description_page_that_exists(board, tmp_path):
     assert "ships no description" in mine and "<x>" not in mine and "&lt;x&gt;" in mine
     (board / "random.public-v2.json").unlink()
     (board / "random.heldout-v2.json").unlink()
-    build(board, out)  # an entry that left the board leaves no description page behind
+    build(board, out, verify=False)  # an entry that left the board leaves no description page behind
     assert sorted(p.name for p in (out / "cards").iterdir()) == sorted(
         card_file_name(n, "1").removeprefix("cards/") for n in ("sbmpc", "los-pid", "dqn-static", "my policy <x>"))
     for text in (los, dqn, mine):
@@ -124,8 +124,8 @@ def test_every_entry_links_to_a_description_page_that_exists(board, tmp_path):
 
 
 def test_builds_are_byte_identical(board, tmp_path):
-    first = build(board, tmp_path / "a")
-    second = build(board, tmp_path / "b")
+    first = build(board, tmp_path / "a", verify=False)
+    second = build(board, tmp_path / "b", verify=False)
     assert [p.read_bytes() for p in first] == [p.read_bytes() for p in second]
     for path in first:  # nothing to fetch from elsewhere, in the page or the description pages
         text = path.read_text().replace('xmlns="http://www.w3.org/2000/svg"', "")

@@ -50,7 +50,7 @@ def page(tmp_path_factory):
     suite.write_text(MINI)
     for policy in ("random", "los-pid", "hold-rudder"):
         runner.evaluate(policy, suite, out=root / "results" / f"{policy}.mini-v1.json", backend="serial")
-    leaderboard.build(root / "results", root)
+    leaderboard.build(root / "results", root, verify=False)  # a test suite: rendering only
     return root / "index.html"
 
 
@@ -131,7 +131,7 @@ def board_page(tmp_path_factory):
     from synthetic_board import write_board
 
     root = tmp_path_factory.mktemp("board")
-    leaderboard.build(write_board(root / "results"), root)
+    leaderboard.build(write_board(root / "results"), root, verify=False)
     return root / "index.html"
 
 

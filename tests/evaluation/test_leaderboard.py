@@ -60,7 +60,7 @@ def test_build_is_deterministic_and_ranked(board, tmp_path):
     other = tmp_path / "elsewhere"
     shutil.copytree(board, other)
     assert build_files(other) == first
-    written = build(board, tmp_path / "out")
+    written = build(board, tmp_path / "out", verify=False)  # results of a test suite: rendering only
     out = tmp_path / "out"
     assert {p.relative_to(out).as_posix(): p.read_text(encoding="utf-8") for p in written} == first
     scores = {}
@@ -273,3 +273,33 @@ def test_check_refuses_format_1_results_with_the_advice_to_re_evaluate(held_copy
     count, problems = check(held_copy)
     assert count == 5 and len(problems) == 1
     assert problems[0].startswith(str(held_copy / "random.mini-v1.json")) and problems[0].endswith("re-evaluate the policy")
+
+
+def test_build_refuses_and_writes_nothing_when_check_fails(tmp_path):
+    # a result of a suite that is not in the library fails `check`, so `build` (which verifies first) writes nothing
+    board = tmp_path / "board"
+    (board / "results").mkdir(parents=True)
+    suite = tmp_path / "mini-v1.yaml"
+    suite.write_text(MINI)
+    runner.evaluate("hold-rudder", suite, out=board / "results" / "hold-rudder.mini-v1.json", backend="serial")
+    with pytest.raises(leaderboard.LeaderboardError, match="no suite 'mini-v1'"):
+        leaderboard.build(folder=board)
+    assert sorted(p.name for p in board.iterdir()) == ["results"]
+
+
+def test_check_of_a_missing_or_empty_folder_fails(tmp_path):
+    count, problems = check(tmp_path / "nowhere")
+    assert count == 0 and "no such folder" in problems[0]
+    (tmp_path / "empty").mkdir()
+    count, problems = check(tmp_path / "empty")
+    assert count == 0 and "no result files" in problems[0]
+
+
+def test_the_cli_works_on_dot_leaderboard_or_dir_never_the_package(tmp_path):
+    cli = [sys.executable, "-m", "marinetraffic.cli", "leaderboard"]
+    done = subprocess.run(cli + ["check"], cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 1 and done.stderr.startswith("leaderboard/results: no such folder")
+    done = subprocess.run(cli + ["build", "--dir", "board"], cwd=tmp_path, capture_output=True, text=True,
+                          timeout=120)
+    assert done.returncode == 1 and "board/results: no such folder" in done.stderr
+    assert not (tmp_path / "board").exists()
