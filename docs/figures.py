@@ -138,6 +138,17 @@ def _replace_block(path: Path, marker: str, body: str) -> None:
     atomic_write_text(path, f"{head}{begin}\n{body}\n{end}{tail}")
 
 
+def readme_leaderboard() -> None:
+    """The project README's leaderboard summary, from the committed results (``leaderboard.summary_md``)."""
+    from marinetraffic.evaluation.leaderboard import summary_md
+
+    _replace_block(ROOT / "README.md", "leaderboard-summary", summary_md(ROOT / "leaderboard" / "results"))
+
+
+TABLES = {"readme-leaderboard": readme_leaderboard}
+"""Text blocks regenerated like the pictures (between ``<!-- NAME:begin/end -->`` markers)."""
+
+
 FIGURES = (
     Figure("quickstart_imazu14.png", "README quick start: Imazu case 14 steered by SB-MPC",
            _cli("run", "imazu-14-v1", "--policy", "sbmpc", "--no-progress", "--out")),
@@ -171,7 +182,10 @@ def main(argv: list[str] | None = None) -> int:
     if args.list:
         for f in FIGURES:
             print(f"{f.file:32s} {getattr(f.make, 'command', f.make.__name__)}")
+        for name, f in TABLES.items():
+            print(f"{name:32s} {f.__doc__.splitlines()[0]}")
         return 0
+    figures = {**figures, **{name: Figure(name, "a text block", lambda _out, f=f: f()) for name, f in TABLES.items()}}
     unknown = [n for n in args.names if n not in figures]
     if unknown:
         import difflib
