@@ -77,9 +77,10 @@ ROLE_OVERTAKEN_ACTING = 7  # being overtaken, the overtaking ship has not acted 
 # Own ship's role from the legacy sector code (index colregs.SECTOR_SITUATIONS): the one place where the two meet.
 ROLE_OF_SITUATION = np.array([ROLE_NONE, ROLE_OVERTAKING, ROLE_OVERTAKEN, ROLE_HEAD_ON, ROLE_GIVE_WAY, ROLE_STAND_ON],
                              dtype=np.int64)
-ROLE_NAMES = {ROLE_NONE: "none", ROLE_HEAD_ON: "head-on", ROLE_GIVE_WAY: "crossing give-way",
-              ROLE_STAND_ON: "crossing stand-on", ROLE_OVERTAKING: "overtaking", ROLE_OVERTAKEN: "overtaken",
-              ROLE_STAND_ON_ACTING: "crossing stand-on, acting", ROLE_OVERTAKEN_ACTING: "overtaken, acting"}
+# The shared situation names of colregs.Situation (one set of names everywhere); "acting": Rule 17(a)(ii)/(b).
+ROLE_NAMES = {ROLE_NONE: "none", ROLE_HEAD_ON: "head-on", ROLE_GIVE_WAY: "crossing-give-way",
+              ROLE_STAND_ON: "crossing-stand-on", ROLE_OVERTAKING: "overtaking", ROLE_OVERTAKEN: "being-overtaken",
+              ROLE_STAND_ON_ACTING: "crossing-stand-on (acting)", ROLE_OVERTAKEN_ACTING: "being-overtaken (acting)"}
 
 _HALF_PI = 0.5 * math.pi
 
