@@ -2,26 +2,33 @@
 
     marinetraffic evaluate --policy NAME|module:factory --suite NAME|FILE.yaml --out FILE.json
                            [--workers N] [--backend serial|process|ray] [--salt S] [--resume] [--records DIR]
-                           [--no-progress]
+                           [--episode-timeout S] [--no-progress]
 
 A progress bar (episodes done, success so far, ETA) goes to stderr and a summary to stdout.  A held-out suite's
 salt comes from the environment variable ``MARINETRAFFIC_SALT`` (preferred: a ``--salt`` argument shows in ``ps``
 and in shell history).  A held-out result holds aggregates only; its rows, records and checkpoint are kept only
 when ``--records DIR`` names a folder outside the source checkout.  Ctrl-C keeps the episodes done in ``FILE.json.partial``; ``--resume`` continues from it.  Exit
 codes: 0 done, 2 bad input (unknown policy or suite, a held-out suite without its salt, a checkpoint of another
-run), 130 interrupted.
+run, an output path that cannot be written or that another evaluation is writing), 3 the policy failed in an
+episode ("policy P failed on scenario S seed N at step K: ..."; the finished episodes are kept for --resume),
+130 interrupted.
 """
 
 from __future__ import annotations
 
+import argparse
+import math
 import os
 import sys
 from pathlib import Path
+
+from ..evaluation.faults import DEFAULT_EPISODE_TIMEOUT_S
 
 from ._common import HELP_FORMAT, add_policy_option, examples, fail, out_suffix_problem, parse_policy_options
 
 SALT_ENV = "MARINETRAFFIC_SALT"
 PROG = "marinetraffic evaluate"
+POLICY_FAILED = 3
 
 
 def register(subparsers) -> None:
@@ -40,8 +47,12 @@ def register(subparsers) -> None:
     parser.add_argument("--suite", required=True, metavar="SUITE",
                         help="a suite name (public-v1, heldout-v2) or a suite YAML file")
     parser.add_argument("--out", required=True, metavar="FILE.json", help="the result file to write")
-    parser.add_argument("--workers", type=int, default=None, metavar="N",
-                        help="parallel episodes (default: the number of CPUs; 1 for --backend serial)")
+    parser.add_argument("--workers", type=_positive_int, default=None, metavar="N",
+                        help="parallel episodes (default: the number of CPUs; 1 for --backend serial); at most the "
+                             "episodes to play and the CPUs")
+    parser.add_argument("--episode-timeout", type=_positive_seconds, default=DEFAULT_EPISODE_TIMEOUT_S, metavar="S",
+                        help="end the run when one episode takes longer than S seconds (default "
+                             f"{DEFAULT_EPISODE_TIMEOUT_S:g}; serial and process backends, and Ray where it can)")
     parser.add_argument("--backend", choices=("serial", "process", "ray"), default="process",
                         help="where episodes run: this process, local worker processes (default), or Ray")
     parser.add_argument("--salt", default=None, metavar="S",
@@ -60,15 +71,39 @@ def _error(message: str) -> int:
     return fail(PROG, message)
 
 
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
+    return value
+
+
+def _positive_seconds(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number of seconds, got {text!r}") from None
+    if not (value > 0 and math.isfinite(value)):
+        raise argparse.ArgumentTypeError(f"must be a positive number of seconds, got {text!r}")
+    return value
+
+
 def _evaluate(args) -> int:
     from ..evaluation import runner
+    from ..evaluation.faults import EpisodeFailure
+    from ..evaluation.outputs import output_problem
     from ..evaluation.suites import SuiteError, load_suite
+    from ..evaluation.workers import usable_cpus
     from ..policies import PolicyError
 
     # module:factory policies in the working directory import like `python -m` would find them
     if os.getcwd() not in sys.path:
         sys.path.insert(0, os.getcwd())
     problem = out_suffix_problem("--out", args.out, (".json",), folder_must_exist=False)  # the writer makes it
+    problem = problem or output_problem(args.out)  # before anything is loaded or simulated
     if problem:
         return _error(problem)
     try:
@@ -80,7 +115,7 @@ def _evaluate(args) -> int:
     except SuiteError as exc:
         return _error(str(exc))
     salt = args.salt if args.salt is not None else os.environ.get(SALT_ENV) if suite.split == "heldout" else None
-    workers = args.workers if args.workers is not None else (1 if args.backend == "serial" else os.cpu_count() or 1)
+    workers = args.workers if args.workers is not None else (1 if args.backend == "serial" else usable_cpus())
     out = Path(args.out)
     if suite.split == "heldout":  # its checkpoint holds secret episodes: only beside records outside the checkout
         checkpoint = Path(args.records) / runner.HELDOUT_CHECKPOINT if args.records is not None else None
@@ -119,7 +154,8 @@ def _evaluate(args) -> int:
     try:
         result = runner.evaluate(args.policy, suite, out=out, workers=workers, backend=args.backend, salt=salt,
                                  resume=args.resume, records_dir=args.records, progress=progress,
-                                 policy_options=options)
+                                 policy_options=options, episode_timeout_s=args.episode_timeout,
+                                 notice=lambda text: print(f"note: {text}", file=sys.stderr))
     except KeyboardInterrupt:
         if bar is not None:
             bar.close()
@@ -130,6 +166,14 @@ def _evaluate(args) -> int:
             print(f"interrupted: the episodes done are kept in {checkpoint}; rerun with --resume to continue",
                   file=sys.stderr)
         return 130
+    except EpisodeFailure as exc:
+        if bar is not None:
+            bar.close()
+        _error(str(exc))
+        if checkpoint is not None and checkpoint.exists():
+            print(f"the episodes finished are kept in {checkpoint}; fix the policy and rerun with --resume",
+                  file=sys.stderr)
+        return POLICY_FAILED
     except (SuiteError, PolicyError, runner.RunnerError) as exc:
         if bar is not None:
             bar.close()
@@ -145,5 +189,5 @@ def _evaluate(args) -> int:
           f"collision {100 * agg['collision_rate']:.0f} %")
     for family, block in sorted(score.get("per_family", {}).items()):
         print(f"  {family:10s} {block['mean']:6.1f}  ({block['n']} episodes)")
-    print(f"wrote {out} in {result.run.wall_time_s:.1f} s ({args.backend}, {workers} worker(s))")
+    print(f"wrote {out} in {result.run.wall_time_s:.1f} s ({args.backend}, {result.run.workers} worker(s))")
     return 0

@@ -33,6 +33,7 @@ source checkout (then the records go there and the checkpoint beside them, as ``
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import platform
@@ -43,10 +44,14 @@ from pathlib import Path
 from typing import Callable, Iterable
 
 from .. import provenance
+from ..files import atomic_write_bytes
+from .faults import (DEFAULT_EPISODE_TIMEOUT_S, HARD_DEADLINE_FACTOR, HARD_DEADLINE_MARGIN_S, EpisodeFailure,
+                     describe, guarded_episode)
+from .workers import bind_to_parent
 
 BACKENDS = ("serial", "process", "ray")
 CHECKPOINT_FORMAT = "marinetraffic-evaluation-checkpoint"
-CHECKPOINT_VERSION = 1
+CHECKPOINT_VERSION = 2  # 2: record digests and the digest of the finished episodes (:mod:`.resume`)
 N_BOOT = 2000
 
 
@@ -66,6 +71,7 @@ class Task:
     records_dir: str | None
     thumbnail: bool
     variant: bool = False  # play the salted variant keyed by the seed (held-out suites)
+    timeout_s: float | None = None  # the per-episode time limit (:mod:`.faults`); None: none
 
 
 # ---- the worker side ----------------------------------------------------------------------------------------------
@@ -111,19 +117,32 @@ def play(task: Task) -> dict:
     if scenario.content_hash != task.content_hash:
         raise RunnerError(f"scenario {task.scenario_id} changed while the evaluation was running (its content "
                           "hash differs from the one the run started with)")
-    record = run_episode(scenario, _policy(task.policy_spec, task.policy_options), task.seed)
+    try:
+        policy = _policy(task.policy_spec, task.policy_options)
+    except (Exception, SystemExit) as exc:
+        raise EpisodeFailure(task.policy_spec, None, None, None, f"cannot be built: {describe(exc)}") from None
+    record = guarded_episode(lambda watched: run_episode(scenario, watched, task.seed), policy,
+                             task.policy_spec, task.scenario_id, task.seed, task.timeout_s)
+    outcome = {"scenario_id": task.scenario_id, "seed": int(task.seed)}
     if task.records_dir is not None:
-        record.save(record_path(task.records_dir, task.scenario_id, task.seed))
+        data = record.to_bytes()
+        atomic_write_bytes(record_path(task.records_dir, task.scenario_id, task.seed), data)
+        outcome["record_sha256"] = hashlib.sha256(data).hexdigest()  # what --resume checks the file against
     rows = [_finite(r.to_dict()) for r in metrics.evaluate_record(record)]
-    return {"scenario_id": task.scenario_id, "seed": int(task.seed), "rows": rows,
-            "thumbnail": thumbnail(record) if task.thumbnail else None}
+    return {**outcome, "rows": rows, "thumbnail": thumbnail(record) if task.thumbnail else None}
 
 
-def _warm_up(policy_spec: str, policy_options: tuple = ()) -> None:
-    """Worker initialiser: import the env and build the policy before the first task (loads numba caches)."""
+def _warm_up(policy_spec: str, policy_options: tuple = (), parent_pid: int | None = None) -> None:
+    """Worker initialiser: end with the parent (:func:`.workers.bind_to_parent`), import the env and build the
+    policy before the first task (loads numba caches).  A policy that cannot be built fails its first task."""
+    if parent_pid is not None:
+        bind_to_parent(parent_pid)
     from ..envs import parallel  # noqa: F401
 
-    _policy(policy_spec, policy_options)
+    try:
+        _policy(policy_spec, policy_options)
+    except (Exception, SystemExit):
+        pass  # play() builds it again and reports why it cannot
 
 
 # ---- backends -----------------------------------------------------------------------------------------------------
@@ -137,20 +156,53 @@ def _run_process(tasks: list[Task], workers: int) -> Iterable[dict]:
     import multiprocessing
     from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
+    from concurrent.futures.process import BrokenProcessPool
+
     context = multiprocessing.get_context("spawn")
     executor = ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_warm_up,
-                                   initargs=(tasks[0].policy_spec, tasks[0].policy_options))
+                                   initargs=(tasks[0].policy_spec, tasks[0].policy_options, os.getpid()))
+    limit = tasks[0].timeout_s
+    hard_deadline = HARD_DEADLINE_FACTOR * limit + HARD_DEADLINE_MARGIN_S if limit else None
+    failure: BaseException | None = None
+    kill = False
     try:
         # Keep at most 2 tasks per worker in flight, so that an interruption loses little work.
         queue = list(reversed(tasks))
-        running = set()
+        running: dict = {}  # future -> (task, when it was handed to the pool)
         while queue or running:
             while queue and len(running) < 2 * workers:
-                running.add(executor.submit(play, queue.pop()))
-            done, running = wait(running, return_when=FIRST_COMPLETED)
+                task = queue.pop()
+                running[executor.submit(play, task)] = (task, time.monotonic())
+            done, _ = wait(running, timeout=5.0 if hard_deadline else None, return_when=FIRST_COMPLETED)
+            if hard_deadline:
+                late = [t for t, since in running.values() if time.monotonic() - since > hard_deadline]
+                if late:
+                    kill = True  # a worker stuck where its own alarm cannot reach (in C code): end the pool
+                    task = late[0]
+                    raise EpisodeFailure(task.policy_spec, task.scenario_id, task.seed, None,
+                                         f"the episode did not finish within {limit:g} s (--episode-timeout) and "
+                                         "its worker did not respond; the workers were stopped")
             for future in sorted(done, key=id):
-                yield future.result()
+                task, _since = running.pop(future)
+                try:
+                    yield future.result()
+                except EpisodeFailure as exc:
+                    failure = failure or exc  # let the other running episodes finish and be kept, then report
+                    queue.clear()
+                except BrokenProcessPool:
+                    kill = True
+                    playing = sorted({f"{t.scenario_id} seed {t.seed}" for t, _ in running.values()}
+                                     | {f"{task.scenario_id} seed {task.seed}"})
+                    raise EpisodeFailure(task.policy_spec, None, None, None,
+                                         "a worker process died abruptly (killed, out of memory, or the policy "
+                                         "ended it with os._exit or a crash) while playing "
+                                         + ("one of " if len(playing) > 1 else "") + ", ".join(playing)) from None
+        if failure is not None:
+            raise failure
     finally:
+        if kill:
+            for process in list((getattr(executor, "_processes", None) or {}).values()):
+                process.kill()
         executor.shutdown(wait=True, cancel_futures=True)
 
 
@@ -169,13 +221,31 @@ def _run_ray(tasks: list[Task], workers: int) -> Iterable[dict]:
     remote_play = ray.remote(num_cpus=1, max_retries=0)(play)
     queue = list(reversed(tasks))
     running: list = []
+    owner: dict = {}  # ref -> task
     try:
         while queue or running:
             while queue and len(running) < 2 * workers:
-                running.append(remote_play.remote(queue.pop()))
+                task = queue.pop()
+                ref = remote_play.remote(task)
+                owner[ref] = task
+                running.append(ref)
             done, running = ray.wait(running, num_returns=1)
             for ref in done:
-                yield ray.get(ref)
+                task = owner.pop(ref)
+                try:
+                    yield ray.get(ref)
+                except ray.exceptions.RayTaskError as exc:  # the task raised: report the cause, not Ray's trace
+                    cause = getattr(exc, "cause", None)
+                    if isinstance(cause, EpisodeFailure):
+                        raise EpisodeFailure(cause.policy, cause.scenario_id, cause.seed, cause.step,
+                                             cause.reason) from None
+                    if isinstance(cause, RunnerError):
+                        raise RunnerError(str(cause)) from None
+                    raise EpisodeFailure(task.policy_spec, task.scenario_id, task.seed, None,
+                                         describe(cause) if cause is not None else str(exc)) from None
+                except ray.exceptions.RayError as exc:  # a worker that died (WorkerCrashedError) and the like
+                    raise EpisodeFailure(task.policy_spec, task.scenario_id, task.seed, None,
+                                         f"its Ray worker failed ({type(exc).__name__})") from None
     finally:
         for ref in running:
             ray.cancel(ref, force=True)
@@ -214,27 +284,35 @@ def plan(suite, salt: str | None = None):
 
 def evaluate(policy: str, suite, *, out: str | os.PathLike, workers: int = 1, backend: str = "process",
              salt: str | None = None, resume: bool = False, records_dir: str | os.PathLike | None = None,
-             progress: Callable[[dict, int, int], None] | None = None, policy_options: dict | None = None):
+             progress: Callable[[dict, int, int], None] | None = None, policy_options: dict | None = None,
+             episode_timeout_s: float | None = DEFAULT_EPISODE_TIMEOUT_S,
+             notice: Callable[[str], None] | None = None):
     """Evaluate ``policy`` (registered name or ``module:factory``) on ``suite`` (a name, a path or a loaded
     :class:`~.suites.Suite`), write the result to ``out`` and return it (:class:`~.results.ResultFile`).
 
     ``policy_options`` are keyword options for the policy factory (``--policy-option``), recorded in the result's
     policy block.  ``progress(outcome, done, total)`` is called after each episode (also once per episode skipped on resume).
+    ``episode_timeout_s`` limits each episode (:mod:`.faults`; None: no limit); ``notice(text)`` is told what a
+    resume had to play again.  ``workers`` is capped by the episodes to play and the CPUs
+    (:func:`.workers.bounded_workers`); the result records the number used.  The output paths are checked before
+    anything runs and locked for the run (:mod:`.outputs`).
     Raises :class:`RunnerError`, :class:`~.suites.SuiteError` or :class:`~marinetraffic.policies.PolicyError`
-    for bad input."""
-    from .. import __version__
-    from ..files import atomic_write_bytes
+    for bad input, and :class:`.faults.EpisodeFailure` when the policy fails in an episode (the finished episodes
+    stay in the checkpoint, for ``resume``)."""
     from ..policies import load_policy
-    from . import metrics
-    from .golden import behaviour_fingerprint
-    from .results import ResultFile, save_result
-    from .suites import Suite, load_suite, salt_digest
+    from .outputs import OutputBusy, OutputLock, output_problem
+    from .suites import Suite, load_suite
 
     if backend not in BACKENDS:
         raise RunnerError(f"unknown backend {backend!r}; choose one of {', '.join(BACKENDS)}")
     if int(workers) < 1:
         raise RunnerError(f"workers must be at least 1, got {workers}")
     workers = int(workers)
+    if episode_timeout_s is not None and not episode_timeout_s > 0:
+        raise RunnerError(f"the episode timeout must be a positive number of seconds, got {episode_timeout_s}")
+    problem = output_problem(out, records_dir)  # before anything is loaded or simulated
+    if problem:
+        raise RunnerError(problem)
     suite = suite if isinstance(suite, Suite) else load_suite(suite)
     episodes, scenarios = plan(suite, salt)
     options = dict(sorted((policy_options or {}).items()))
@@ -253,6 +331,28 @@ def evaluate(policy: str, suite, *, out: str | os.PathLike, workers: int = 1, ba
     else:
         records = Path(records_dir) if records_dir is not None else default_records_dir(out)
         checkpoint = checkpoint_path(out)
+    problem = output_problem(out, records, checkpoint)
+    if problem:
+        raise RunnerError(problem)
+    try:
+        with OutputLock(out, records):
+            return _evaluate_locked(policy, suite, episodes, scenarios, options, policy_object, out, heldout, records,
+                                    checkpoint, resume, progress, workers, backend, salt, episode_timeout_s, notice)
+    except OutputBusy as exc:
+        raise RunnerError(str(exc)) from None
+
+
+def _evaluate_locked(policy, suite, episodes, scenarios, options, policy_object, out, heldout, records, checkpoint,
+                     resume, progress, workers, backend, salt, episode_timeout_s, notice):
+    """:func:`evaluate` once its input is checked and its outputs are locked."""
+    from .. import __version__
+    from . import metrics
+    from .golden import behaviour_fingerprint
+    from .resume import done_digest
+    from .results import ResultFile, save_result
+    from .suites import salt_digest
+    from .workers import bounded_workers
+
     thumbs = {}
     for episode in episodes:  # the first episode of each thumbnail scenario (held-out suites have none)
         if episode.scenario_id in suite.thumbnails and episode.scenario_id not in thumbs:
@@ -270,16 +370,20 @@ def evaluate(policy: str, suite, *, out: str | os.PathLike, workers: int = 1, ba
         "behaviour_fingerprint": fingerprint,
     }
     done: dict[str, dict] = {}
+    again = 0
     if resume and checkpoint is not None and checkpoint.exists():
-        done = _read_checkpoint(checkpoint, identity)
+        done, again = _read_checkpoint(checkpoint, identity, records)
     elif resume and out.exists() and not heldout:
-        done = _done_from_result(out, identity)
+        done, again = _done_from_result(out, identity, records, thumbs)
+    if again and notice is not None:
+        notice(f"{again} finished episode(s) have no record matching the checkpoint (deleted or changed): "
+               "playing them again")
 
     def save_checkpoint() -> None:
         if checkpoint is None:
             return
         data = {"format": CHECKPOINT_FORMAT, "format_version": CHECKPOINT_VERSION, "identity": identity,
-                "done": done}
+                "done": done, "done_sha256": done_digest(done)}
         atomic_write_bytes(checkpoint, json.dumps(data, sort_keys=True, allow_nan=False).encode("utf-8"))
 
     total = len(episodes)
@@ -290,8 +394,10 @@ def evaluate(policy: str, suite, *, out: str | os.PathLike, workers: int = 1, ba
             if progress is not None:
                 progress(done[episode.key], count, total)
     tasks = [Task(policy, tuple(options.items()), e.scenario_id, e.seed, scenarios[e.scenario_id].content_hash,
-                  str(records) if records is not None else None, thumbs.get(e.scenario_id) == e.seed, e.variant)
+                  str(records) if records is not None else None, thumbs.get(e.scenario_id) == e.seed, e.variant,
+                  episode_timeout_s)
              for e in episodes if e.key not in done]
+    workers = bounded_workers(workers, backend, len(tasks))
     started = time.perf_counter()
     if tasks:
         save_checkpoint()
@@ -333,29 +439,42 @@ def evaluate(policy: str, suite, *, out: str | os.PathLike, workers: int = 1, ba
     return result
 
 
-def _read_checkpoint(path: Path, identity: dict) -> dict[str, dict]:
+def _read_checkpoint(path: Path, identity: dict, records) -> tuple[dict[str, dict], int]:
+    """The finished episodes a checkpoint holds that can be reused, and how many must be played again
+    (:func:`.resume.verified_checkpoint`)."""
+    from .resume import ResumeError, verified_checkpoint
+
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, ValueError) as exc:
         raise RunnerError(f"{path}: unreadable checkpoint ({exc}); delete it to start afresh") from None
-    if not isinstance(data, dict) or data.get("format") != CHECKPOINT_FORMAT \
-            or data.get("format_version") != CHECKPOINT_VERSION or not isinstance(data.get("done"), dict):
+    if not isinstance(data, dict) or data.get("format") != CHECKPOINT_FORMAT or not isinstance(data.get("done"), dict):
         raise RunnerError(f"{path}: not a marinetraffic evaluation checkpoint; delete it to start afresh")
+    if data.get("format_version") != CHECKPOINT_VERSION:
+        raise RunnerError(f"{path}: checkpoint format version {data.get('format_version')!r} (this marinetraffic "
+                          f"writes version {CHECKPOINT_VERSION}, with record digests); delete it to start afresh")
     if data.get("identity") != identity:
         differs = sorted(k for k in identity if data.get("identity", {}).get(k) != identity[k])
         raise RunnerError(f"{path}: the checkpoint belongs to another run (different {', '.join(differs)}); "
                           "delete it or run without --resume")
-    return data["done"]
+    try:
+        return verified_checkpoint(data["done"], data.get("done_sha256"), path, records, record_path)
+    except (ResumeError, KeyError, TypeError) as exc:
+        if isinstance(exc, ResumeError):
+            raise RunnerError(str(exc)) from None
+        raise RunnerError(f"{path}: malformed checkpoint; delete it to start afresh") from None
 
 
-def _done_from_result(out: Path, identity: dict) -> dict[str, dict]:
-    """Resuming a finished run: take its rows when the result is of the same run, else start afresh."""
+def _done_from_result(out: Path, identity: dict, records, thumbs: dict) -> tuple[dict[str, dict], int]:
+    """Resuming a finished run of the same run: its episodes rebuilt from their records
+    (:func:`.resume.from_records`), else start afresh."""
     from .results import ResultError, load_result
+    from .resume import ResumeError, from_records
 
     try:
         result = load_result(out)
     except ResultError:
-        return {}
+        return {}, 0
     same = (result.suite.name == identity["suite"]["name"]
             and result.suite.content_hash == identity["suite"]["content_hash"]
             and result.suite.salt_sha256 == identity["suite"]["salt_sha256"]
@@ -368,11 +487,8 @@ def _done_from_result(out: Path, identity: dict) -> dict[str, dict]:
             and result.behaviour_fingerprint == identity["behaviour_fingerprint"]
             and {k: v.content_hash for k, v in result.scenarios.items()} == identity["scenarios"])
     if not same:
-        return {}
-    thumbs = {(t.scenario_id, t.seed): t.model_dump(mode="json") for t in result.thumbnails}
-    done: dict[str, dict] = {}
-    for row in result.row_dicts():
-        key = f"{row['scenario_id']}@{row['seed']}"
-        done.setdefault(key, {"scenario_id": row["scenario_id"], "seed": row["seed"], "rows": [],
-                              "thumbnail": thumbs.get((row["scenario_id"], row["seed"]))})["rows"].append(row)
-    return done
+        return {}, 0
+    try:
+        return from_records(result, identity, records, record_path, thumbs)
+    except ResumeError as exc:
+        raise RunnerError(f"{out}: {exc}") from None
