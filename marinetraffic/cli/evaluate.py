@@ -94,7 +94,7 @@ def _positive_seconds(text: str) -> float:
 def _evaluate(args) -> int:
     from ..evaluation import runner
     from ..evaluation.faults import EpisodeFailure
-    from ..evaluation.outputs import output_problem
+    from ..evaluation.outputs import OutputBusy, OutputLock, output_problem
     from ..evaluation.suites import SuiteError, load_suite
     from ..evaluation.workers import usable_cpus
     from ..policies import PolicyError
@@ -106,6 +106,11 @@ def _evaluate(args) -> int:
     problem = problem or output_problem(args.out)  # before anything is loaded or simulated
     if problem:
         return _error(problem)
+    try:  # another run on this --out: say so at once (the runner holds the lock for the run itself)
+        with OutputLock(args.out):
+            pass
+    except OutputBusy as exc:
+        return _error(str(exc))
     try:
         options = parse_policy_options(args.policy_option)
     except ValueError as exc:

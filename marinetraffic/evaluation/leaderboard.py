@@ -295,8 +295,32 @@ def fmt_interval(triple, digits: int = 1, signed: bool = False) -> str:
     return text
 
 
-def _md(text: str) -> str:
-    return str(text).replace("\\", "\\\\").replace("|", "\\|").replace("<", "&lt;").replace("\n", " ")
+def _one_line(text) -> str:
+    """``text`` on one line of printable characters (newlines and tabs become spaces, control characters go)."""
+    return "".join(c if c.isprintable() else " " if c.isspace() else "" for c in str(text))
+
+
+_MD_ESCAPES = {c: "\\" + c for c in "\\`*_[]|~$&!#:@"}
+_MD_ESCAPES.update({"<": "&lt;", ">": "&gt;"})
+_AUTOLINKS = re.compile(r"(?i)(://|www\.)")
+
+
+def _md(text) -> str:
+    """A text from a result as plain Markdown text in a table cell: every character that could open a link, an
+    image, HTML, emphasis, a code span, math or a new cell is escaped (``[x](mailto:...)`` and ``![](https:...)``
+    show as typed), and the URL and ``www.`` shapes that GitHub links by themselves are broken by escapes."""
+    text = "".join(_MD_ESCAPES.get(c, c) for c in _one_line(text))
+    return _AUTOLINKS.sub(lambda m: m.group(0).replace("/", "\\/").replace(".", "\\."), text)
+
+
+def _code(text) -> str:
+    """A text from a result as a Markdown code span in a table cell: shown literally (no link, HTML or autolink
+    is read inside one); the fence is longer than any run of backticks in the text, and ``|`` is escaped, which a
+    GitHub table needs even inside code."""
+    text = _one_line(text).replace("|", "\\|")
+    fence = "`" * (max((len(run) for run in re.findall(r"`+", text)), default=0) + 1)
+    pad = " " if text.startswith("`") or text.endswith("`") or not text.strip() else ""
+    return f"{fence}{pad}{text}{pad}{fence}"
 
 
 def shown_families(entries_: list[Entry]) -> list[str]:
@@ -413,7 +437,7 @@ def summary_md(results_dir: str | Path) -> str:
              "| collision | median clearance (L) | COLREG compliant |", "|---|---|---|---|---|---|---|"]
     for e in made:
         p = e.public
-        lines.append(f"| `{_md(e.policy)}` | {fmt_interval(p.score) if p else '–'} | "
+        lines.append(f"| {_code(e.policy)} | {fmt_interval(p.score) if p else '–'} | "
                      f"{fmt(e.heldout.score[0]) if e.heldout else '–'} | {fmt_percent(p.success if p else None)} | "
                      f"{fmt_percent(p.collision if p else None)} | {fmt(p.clearance_median_L if p else None, 2)} | "
                      f"{fmt_percent(p.compliance if p else None)} |")
@@ -423,7 +447,7 @@ def summary_md(results_dir: str | Path) -> str:
 def _families_md(entries_: list[Entry], families: list[str]) -> str:
     if not families:
         return ""
-    lines = ["| Policy | " + " | ".join(families) + " |", "|:---|" + "---:|" * len(families)]
+    lines = ["| Policy | " + " | ".join(_md(f) for f in families) + " |", "|:---|" + "---:|" * len(families)]
     for e in entries_:
         if e.public is not None:
             lines.append(f"| {_md(e.policy)} v{_md(e.version)} | "
@@ -464,9 +488,9 @@ def _sources_md(loaded: list[tuple[Path, ResultFile]]) -> str:
              "|:---|:---|:---|:---|:---|:---|:---|:---|"]
     for path, r in loaded:
         commit = (r.git_commit[:10] + ("+dirty" if r.git_dirty else "")) if r.git_commit else "–"
-        lines.append(f"| `{_md(path.name)}` | {_md(r.policy.name)} v{_md(r.policy.version)} | {_md(r.suite.name)} | "
+        lines.append(f"| {_code(path.name)} | {_md(r.policy.name)} v{_md(r.policy.version)} | {_md(r.suite.name)} | "
                      f"{_md(r.package_version)} | {commit} | {_md(r.score_version)} | "
-                     + (f"`{_md(fingerprint(r)[:16])}`" if fingerprint(r) else "–")
+                     + (_code(fingerprint(r)[:16]) if fingerprint(r) else "–")
                      + f" | {'yes' if r.policy.privileged else 'no'} |")
     return "\n".join(lines)
 
@@ -639,7 +663,11 @@ def check(results_dir: str | Path | None = None) -> tuple[int, list[str]]:
                                 f"hash {info.content_hash[:12]}, now {now[:12]}): re-evaluate")
         if r.is_heldout:
             continue  # no rows: the aggregate cannot be recomputed (that is the point of holding them out)
-        again = _finite(metrics.aggregate(r.row_dicts(), n_boot=2000, seed=0))
+        try:
+            again = _finite(metrics.aggregate(r.row_dicts(), n_boot=2000, seed=0))
+        except (KeyError, TypeError, ValueError) as exc:  # a submitted row without a field the aggregate reads
+            problems.append(f"{where}: its rows cannot be aggregated ({type(exc).__name__}: {str(exc)[:60]})")
+            continue
         if json.dumps(again, sort_keys=True) != json.dumps(_finite(r.aggregate), sort_keys=True):
             problems.append(f"{where}: its aggregate does not follow from its rows")
     return len(list(results_dir.glob("*.json"))), problems

@@ -81,7 +81,9 @@ def describe(policy: str, spec: str) -> Description:
     """The description marinetraffic ships for a policy (by its name, or the spec it was evaluated with)."""
     sections, sources = [], []
     registered = {ep.name: ep.value for ep in metadata.entry_points(group=ENTRY_POINT_GROUP)}
-    for package in MODEL_CARD_PACKAGES:
+    # a submitted name is not a path: "../../x" would publish any .md file of the building machine
+    plain_name = re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9_+-]*(?:\.[A-Za-z0-9_+-]+)*", policy) is not None
+    for package in MODEL_CARD_PACKAGES if plain_name else ():
         folder = _package_dir(package)
         card = folder / "checkpoints" / f"{policy}.md" if folder is not None else None
         if card is not None and card.is_file():
