@@ -20,6 +20,12 @@ the same suite, salt, policy and code versions), and an interruption (Ctrl-C, a 
 result is written atomically and the checkpoint removed.  The library never prints: pass ``progress`` to be told
 of each finished episode.
 
+Guards of a run, each in its own module: the output paths are checked before anything runs and locked for the
+run (:mod:`.outputs`); a policy that fails, exits or overruns ``episode_timeout_s`` ends the run with an
+:class:`.faults.EpisodeFailure` naming the scenario, seed and step (:mod:`.faults`); local workers are bounded by
+the episodes and CPUs and end with their parent (:mod:`.workers`); ``resume`` verifies the records and the
+checkpoint it reuses (:mod:`.resume`).
+
 Every result records the behaviour fingerprint of the code that ran it (:func:`.golden.behaviour_fingerprint`,
 computed once per process before the first episode; it is part of the checkpoint's identity, so a resume across a
 change of the simulation is refused).
