@@ -255,6 +255,11 @@ def _run_ray(tasks: list[Task], workers: int) -> Iterable[dict]:
     finally:
         for ref in running:
             ray.cancel(ref, force=True)
+        for ref in running:  # collect them: Ray prints the traceback of every failed task nobody retrieved
+            try:
+                ray.get(ref, timeout=10)
+            except Exception:  # noqa: BLE001 - cancelled or failed: already reported, or beside the point
+                pass
 
 
 _BACKENDS: dict[str, Callable] = {"serial": _run_serial, "process": _run_process, "ray": _run_ray}

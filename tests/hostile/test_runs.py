@@ -58,6 +58,7 @@ def _no_traceback(done):
 FAULTS = [  # (factory, backend, what the message must say)
     ("raises", "serial", "scenario static-line-1-v1 seed 0 at step 3: it raised RuntimeError: the planner lost"),
     ("raises", "process", "scenario static-line-1-v1 seed 0 at step 3: it raised RuntimeError: the planner lost"),
+    ("raises", "ray", "at step 3: it raised RuntimeError: the planner lost"),  # (used to be Ray's RayTaskError)
     ("exits", "serial", "at step 2: the policy called sys.exit(0)"),
     ("exits", "process", "at step 2: the policy called sys.exit(0)"),
     ("nan_action", "serial", "at step 1: its actions were refused"),
@@ -69,6 +70,8 @@ FAULTS = [  # (factory, backend, what the message must say)
 
 @pytest.mark.parametrize("factory, backend, says", FAULTS)
 def test_a_failing_policy_is_named_with_its_episode_and_exits_3(suite_file, tmp_path, factory, backend, says):
+    if backend == "ray":
+        pytest.importorskip("ray")
     out = tmp_path / "out" / "r.json"
     done = _evaluate("--policy", f"faulty_policies:{factory}", "--suite", str(suite_file), "--backend", backend,
                      "--workers", "2", "--out", str(out))
