@@ -45,12 +45,12 @@ def _paper_overview(out: Path) -> None:
     """``marinetraffic reproduce paper``: the overview figure and docs/paper_results.md (its results.md)."""
     with tempfile.TemporaryDirectory() as tmp:
         subprocess.run([sys.executable, "-m", "marinetraffic.cli", "reproduce", "paper", "--out", tmp,
-                        "--no-progress"], check=True, cwd=ROOT, stdout=subprocess.DEVNULL)
+                        "--compare", "--no-progress"], check=True, cwd=ROOT, stdout=subprocess.DEVNULL)
         shutil.copyfile(Path(tmp) / "paper_overview.png", out)
         shutil.copyfile(Path(tmp) / "results.md", ROOT / "docs" / "paper_results.md")
 
 
-_paper_overview.command = "marinetraffic reproduce paper --out DIR"  # type: ignore[attr-defined]
+_paper_overview.command = "marinetraffic reproduce paper --compare --out DIR"  # type: ignore[attr-defined]
 
 
 WEATHER_HULLS = ("kcs-mmg-standard", "kvlcc2")
@@ -195,7 +195,7 @@ def main(argv: list[str] | None = None) -> int:
     IMAGES.mkdir(parents=True, exist_ok=True)
     for name in args.names or list(figures):
         out = IMAGES / name
-        print(f"making {out.relative_to(ROOT)}", file=sys.stderr)
+        print(f"making {name if name in TABLES else out.relative_to(ROOT)}", file=sys.stderr)
         figures[name].make(out)
     return 0
 
