@@ -3,6 +3,11 @@
     marinetraffic evaluate --policy NAME|module:factory --suite NAME|FILE.yaml --out FILE.json
                            [--workers N] [--backend serial|process|ray] [--salt S] [--resume] [--records DIR]
                            [--no-progress]
+    marinetraffic evaluate --policy NAME --scenario FILE_OR_ID [--seeds 0-99 | 0,3,7] [--out FILE.json] ...
+
+The second form (:mod:`marinetraffic.evaluation.adhoc`) scores a policy on one scenario of your own (or of the
+library): an ``adhoc`` result, written to ``<policy>.<scenario-id>.json`` unless ``--out`` says otherwise, that
+``leaderboard check`` validates and the leaderboard never shows.
 
 A progress bar (episodes done, success so far, ETA) goes to stderr and a summary to stdout.  A held-out suite's
 salt comes from the environment variable ``MARINETRAFFIC_SALT`` (preferred: a ``--salt`` argument shows in ``ps``
@@ -33,13 +38,22 @@ def register(subparsers) -> None:
                         "marinetraffic evaluate --policy sbmpc --policy-option safety_distance_L=3 --suite "
                         "public-v1 --out sbmpc-3L.public-v1.json --workers 2",
                         "marinetraffic evaluate --policy mypkg.agent:make --suite my-suite.yaml --out mine.json "
-                        "--resume"))
+                        "--resume",
+                        "marinetraffic evaluate --policy sbmpc --scenario my-scenario-v1.yaml --seeds 0-9"))
     parser.add_argument("--policy", required=True, metavar="NAME",
                         help="a registered policy (random, los-pid, sbmpc, dqn-static, ...) or module:factory")
     add_policy_option(parser)
-    parser.add_argument("--suite", required=True, metavar="SUITE",
-                        help="a suite name (public-v1, heldout-v2) or a suite YAML file")
-    parser.add_argument("--out", required=True, metavar="FILE.json", help="the result file to write")
+    what = parser.add_mutually_exclusive_group(required=True)
+    what.add_argument("--suite", metavar="SUITE",
+                      help="a suite name (public-v1, heldout-v2) or a suite YAML file (split: adhoc for your own "
+                           "scenario files)")
+    what.add_argument("--scenario", metavar="FILE_OR_ID",
+                      help="evaluate on one scenario file (or library id) instead of a suite: an adhoc result")
+    parser.add_argument("--seeds", default=None, metavar="0-99|0,3,7",
+                        help="with --scenario: the seeds (default: the file's eval_seeds, else 0)")
+    parser.add_argument("--out", default=None, metavar="FILE.json",
+                        help="the result file to write (required with --suite; with --scenario default "
+                             "<policy>.<scenario-id>.json)")
     parser.add_argument("--workers", type=int, default=None, metavar="N",
                         help="parallel episodes (default: the number of CPUs; 1 for --backend serial)")
     parser.add_argument("--backend", choices=("serial", "process", "ray"), default="process",
@@ -60,6 +74,25 @@ def _error(message: str) -> int:
     return fail(PROG, message)
 
 
+def _direct_suite(scenario: str, seeds: str | None):
+    from ..evaluation import adhoc
+    from ..evaluation.suites import SuiteError
+
+    try:
+        chosen = adhoc.parse_seeds(seeds) if seeds is not None else None
+    except ValueError as exc:
+        raise SuiteError(str(exc)) from None
+    return adhoc.direct_suite(scenario, chosen)
+
+
+def _default_out(policy: str, options: dict, suite) -> str:
+    """``<policy>.<scenario-id>.json`` in the working directory, named by the policy's own name as check wants."""
+    from ..evaluation import adhoc
+    from ..policies import load_policy
+
+    return adhoc.result_file_name(load_policy(policy, **options).name, suite)
+
+
 def _evaluate(args) -> int:
     from ..evaluation import runner
     from ..evaluation.suites import SuiteError, load_suite
@@ -68,17 +101,27 @@ def _evaluate(args) -> int:
     # module:factory policies in the working directory import like `python -m` would find them
     if os.getcwd() not in sys.path:
         sys.path.insert(0, os.getcwd())
-    problem = out_suffix_problem("--out", args.out, (".json",), folder_must_exist=False)  # the writer makes it
-    if problem:
-        return _error(problem)
+    if args.suite is not None and args.out is None:
+        return _error("--out FILE.json is required with --suite")
+    if args.seeds is not None and args.scenario is None:
+        return _error("--seeds goes with --scenario (a suite names its own seeds)")
+    if args.out is not None:
+        problem = out_suffix_problem("--out", args.out, (".json",), folder_must_exist=False)  # the writer makes it
+        if problem:
+            return _error(problem)
     try:
         options = parse_policy_options(args.policy_option)
     except ValueError as exc:
         return _error(str(exc))
     try:
-        suite = load_suite(args.suite)
+        suite = load_suite(args.suite) if args.suite is not None else _direct_suite(args.scenario, args.seeds)
     except SuiteError as exc:
         return _error(str(exc))
+    if args.out is None:
+        try:
+            args.out = _default_out(args.policy, options, suite)
+        except PolicyError as exc:
+            return _error(str(exc))
     salt = args.salt if args.salt is not None else os.environ.get(SALT_ENV) if suite.split == "heldout" else None
     workers = args.workers if args.workers is not None else (1 if args.backend == "serial" else os.cpu_count() or 1)
     out = Path(args.out)

@@ -28,7 +28,10 @@ re-evaluate), its suite or a scenario changed since it was computed (content has
 score or metrics version, its behaviour fingerprint is not the one the running code computes (the simulation
 changed since: :func:`.golden.behaviour_fingerprint`, recomputed once per check), its aggregate does not follow from
 its rows, or its file name is not ``<policy>.<suite>.json``.  A held-out result carries no rows: it is checked by
-schema, versions, suite hash, scenario hashes, fingerprint and the episode count its aggregate reports.
+schema, versions, suite hash, scenario hashes, fingerprint and the episode count its aggregate reports.  An adhoc
+result (:mod:`.adhoc`: an author's own suite or ``evaluate --scenario``) is checked as a public one, except that its
+suite is nobody's library suite and its scenario files are compared by hash where they can be reached; the board
+(:func:`on_board`) never shows it.
 """
 
 from __future__ import annotations
@@ -226,6 +229,12 @@ def load_results(results_dir: Path) -> tuple[list[tuple[Path, ResultFile]], list
     return loaded, problems
 
 
+def on_board(loaded: list[tuple[Path, ResultFile]]) -> list[tuple[Path, ResultFile]]:
+    """The results the board shows: every one but the adhoc results (a scenario author's own suite or scenario,
+    which ``check`` validates and the board never publishes)."""
+    return [(path, r) for path, r in loaded if r.suite.split != "adhoc"]
+
+
 def _newest(results: list[ResultFile], split: str) -> str | None:
     names = sorted({r.suite.name for r in results if r.suite.split == split},
                    key=lambda n: (n.rsplit("-v", 1)[0], int(n.rsplit("-v", 1)[1])))
@@ -408,6 +417,7 @@ def summary_md(results_dir: str | Path) -> str:
     loaded, problems = load_results(Path(results_dir))
     if problems:
         raise LeaderboardError("\n".join(problems))
+    loaded = on_board(loaded)
     made, suites = entries(loaded)
     lines = [f"| policy | public score ({suites.get('public')}) | held-out score ({suites.get('heldout')}) | success "
              "| collision | median clearance (L) | COLREG compliant |", "|---|---|---|---|---|---|---|"]
@@ -508,6 +518,7 @@ def build_files(results_dir: Path) -> dict[str, str]:
     loaded, problems = load_results(results_dir)
     if problems:
         raise LeaderboardError("\n".join(problems))
+    loaded = on_board(loaded)
     from ..viz.leaderboard_page import render_html
 
     from ..viz.policy_cards import describe, render_card
@@ -559,7 +570,7 @@ def check(results_dir: str | Path | None = None) -> tuple[int, list[str]]:
     """(number of result files, problems).  No problems: every result is fit for the board.  A missing folder, or
     one without result files, is a problem (it would build an empty board)."""
     from .. import scenario as scenario_module
-    from . import metrics
+    from . import adhoc, metrics
     from .golden import behaviour_fingerprint
     from .results import _finite
     from .suites import SuiteError, load_suite
@@ -578,9 +589,12 @@ def check(results_dir: str | Path | None = None) -> tuple[int, list[str]]:
     for path, r in loaded:
         where = path.name
         expected = result_file_name(r.policy.name, r.suite.name)
-        if path.name != expected:
+        own = r.suite.split == adhoc.ADHOC  # an author's own suite: checked against its scenarios, not a library suite
+        if own:
+            problems.extend(adhoc.problems(path, r))
+        elif path.name != expected:
             problems.append(f"{where}: should be named {expected} (policy.suite.json)")
-        key = (r.policy.name, r.suite.name)
+        key = (r.policy.name, adhoc.expected_stem(r.suite.name, r.scenarios) if own else r.suite.name)
         if key in owners:
             problems.append(f"{where}: a second result for {r.policy.name} on {r.suite.name} (also {owners[key]})")
         owners.setdefault(key, where)
@@ -597,13 +611,13 @@ def check(results_dir: str | Path | None = None) -> tuple[int, list[str]]:
             problems.append(f"{where}: behaviour fingerprint {r.behaviour_fingerprint[:12]} differs from this "
                             f"code's {running_fingerprint[:12]}: the simulation changed since the result was "
                             "computed; re-evaluate")
-        if r.suite.name not in suites:
+        if not own and r.suite.name not in suites:
             try:
                 suites[r.suite.name] = load_suite(r.suite.name)
             except SuiteError as exc:
                 suites[r.suite.name] = None
                 problems.append(f"{where}: suite {r.suite.name}: {exc}")
-        suite = suites[r.suite.name]
+        suite = None if own else suites[r.suite.name]
         if suite is not None:
             if suite.content_hash != r.suite.content_hash:
                 problems.append(f"{where}: suite {r.suite.name} changed since this result was computed (content "
@@ -625,7 +639,7 @@ def check(results_dir: str | Path | None = None) -> tuple[int, list[str]]:
                 if digest != r.suite.salt_sha256:  # another salt: other episodes than the rest of the column
                     problems.append(f"{where}: evaluated with another salt than {first} (salt sha256 "
                                     f"{r.suite.salt_sha256[:12]}, not {digest[:12]})")
-        for scenario_id, info in sorted(r.scenarios.items()):
+        for scenario_id, info in [] if own else sorted(r.scenarios.items()):
             if scenario_id not in current_hashes:
                 try:
                     current_hashes[scenario_id] = scenario_module.load(scenario_id).content_hash

@@ -13,7 +13,9 @@ the page builder needs JSON only and never runs anything.
 Format 2 (0.2).  ``behaviour_fingerprint`` is required.  A held-out result (``suite.split == "heldout"``) carries
 aggregates only: no ``episodes`` (seeds), no ``rows``, no ``thumbnails``; its ``aggregate`` is computed from the
 rows in memory, and ``aggregate.counts`` says how many episodes and rows it summarises.  A public result carries
-all three as in format 1.  Format 1 files (no fingerprint; held-out results that publish their seeds) are refused
+all three as in format 1.  An adhoc result (``suite.split == "adhoc"``, :mod:`.adhoc`) is a public one that the
+leaderboard never shows: a scenario author's own suite or ``evaluate --scenario``; its scenarios may be files
+(``scenarios.<id>.file``, relative to the result's folder), each with its content hash.  Format 1 files (no fingerprint; held-out results that publish their seeds) are refused
 with the advice to re-evaluate.
 
 The JSON schema exported from :class:`ResultFile` is committed as ``leaderboard/result.schema.json``
@@ -54,9 +56,11 @@ class _Closed(BaseModel):
 
 
 class SuiteInfo(_Closed):
-    name: str = Field(pattern=r"^[a-z0-9]+(?:-[a-z0-9]+)*-v[1-9][0-9]*$")
+    name: str = Field(pattern=r"^(?:adhoc|[a-z0-9]+(?:-[a-z0-9]+)*-v[1-9][0-9]*)$",
+                      description="the suite's name; 'adhoc' for `evaluate --scenario` (no suite file)")
     version: int = Field(ge=1)
-    split: Literal["public", "heldout"]
+    split: Literal["public", "heldout", "adhoc"] = Field(
+        description="adhoc: a scenario author's own evaluation (never on the leaderboard)")
     content_hash: str = Field(pattern=_SHA256, description="sha256 of the suite file's canonical content")
     salt_sha256: str | None = Field(default=None, pattern=_SHA256,
                                     description="held-out suites: sha256 identifying the maintainers' salt")
@@ -76,6 +80,10 @@ class PolicyInfo(_Closed):
 class ScenarioInfo(_Closed):
     family: str
     content_hash: str = Field(pattern=_SHA256)
+    # left out when absent, so that a public result's bytes are those of a reader without the field
+    file: str | None = Field(default=None, max_length=1000, exclude_if=lambda v: v is None,
+                             description="adhoc results: the scenario file played, relative to the result file's "
+                                         "folder (absent: the library scenario of that id)")
 
 
 class EpisodeInfo(_Closed):
@@ -166,6 +174,9 @@ class ResultFile(_Closed):
 
     @model_validator(mode="after")
     def _consistent(self):
+        if self.suite.split != "adhoc" and (self.suite.name == "adhoc"
+                                            or any(s.file is not None for s in self.scenarios.values())):
+            raise ValueError("only an adhoc result is named 'adhoc' or plays scenario files")
         if (self.suite.split == "heldout") != (self.suite.salt_sha256 is not None):
             raise ValueError("suite.salt_sha256 is required for a held-out suite and forbidden for a public one")
         if self.suite.split == "heldout":

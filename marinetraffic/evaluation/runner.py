@@ -66,6 +66,7 @@ class Task:
     records_dir: str | None
     thumbnail: bool
     variant: bool = False  # play the salted variant keyed by the seed (held-out suites)
+    scenario_file: str | None = None  # adhoc suites: the scenario file to play instead of the library's id
 
 
 # ---- the worker side ----------------------------------------------------------------------------------------------
@@ -83,12 +84,13 @@ def _policy(spec: str, options: tuple = ()):
     return _POLICIES[key]
 
 
-def _scenario(scenario_id: str):
-    if scenario_id not in _SCENARIOS:
+def _scenario(scenario_id: str, scenario_file: str | None = None):
+    key = scenario_file or scenario_id
+    if key not in _SCENARIOS:
         from .. import scenario
 
-        _SCENARIOS[scenario_id] = scenario.load(scenario_id)
-    return _SCENARIOS[scenario_id]
+        _SCENARIOS[key] = scenario.load(Path(scenario_file) if scenario_file else scenario_id)
+    return _SCENARIOS[key]
 
 
 def record_path(records_dir: str | os.PathLike, scenario_id: str, seed: int) -> Path:
@@ -103,7 +105,7 @@ def play(task: Task) -> dict:
     from .record import run_episode
     from .results import _finite, thumbnail
 
-    scenario = _scenario(task.scenario_id)
+    scenario = _scenario(task.scenario_id, task.scenario_file)
     if task.variant:
         from ..scenario.variants import VariantScenario
 
@@ -208,7 +210,8 @@ def plan(suite, salt: str | None = None):
     scenarios = {}
     for episode in episodes:
         if episode.scenario_id not in scenarios:
-            scenarios[episode.scenario_id] = scenario_module.load(episode.scenario_id)
+            source = Path(episode.scenario_file) if episode.scenario_file else episode.scenario_id
+            scenarios[episode.scenario_id] = scenario_module.load(source)
     return episodes, scenarios
 
 
@@ -225,7 +228,7 @@ def evaluate(policy: str, suite, *, out: str | os.PathLike, workers: int = 1, ba
     from .. import __version__
     from ..files import atomic_write_bytes
     from ..policies import load_policy
-    from . import metrics
+    from . import adhoc, metrics
     from .golden import behaviour_fingerprint
     from .results import ResultFile, save_result
     from .suites import Suite, load_suite, salt_digest
@@ -290,7 +293,8 @@ def evaluate(policy: str, suite, *, out: str | os.PathLike, workers: int = 1, ba
             if progress is not None:
                 progress(done[episode.key], count, total)
     tasks = [Task(policy, tuple(options.items()), e.scenario_id, e.seed, scenarios[e.scenario_id].content_hash,
-                  str(records) if records is not None else None, thumbs.get(e.scenario_id) == e.seed, e.variant)
+                  str(records) if records is not None else None, thumbs.get(e.scenario_id) == e.seed, e.variant,
+                  e.scenario_file)
              for e in episodes if e.key not in done]
     started = time.perf_counter()
     if tasks:
@@ -304,6 +308,7 @@ def evaluate(policy: str, suite, *, out: str | os.PathLike, workers: int = 1, ba
     wall_time_s = time.perf_counter() - started
 
     rows = [row for e in episodes for row in done[e.key]["rows"]]
+    files = adhoc.scenario_files(suite, out)  # adhoc suites: where each scenario file lies, seen from the result
     commit, dirty = provenance.git_commit()
     result = ResultFile(
         package_version=__version__, git_commit=commit, git_dirty=dirty,
@@ -314,7 +319,8 @@ def evaluate(policy: str, suite, *, out: str | os.PathLike, workers: int = 1, ba
         policy={"spec": policy, "name": policy_object.name, "version": str(policy_object.version),
                 "privileged": bool(policy_object.privileged), "observation": policy_object.observation,
                 "action": policy_object.action, "options": options},
-        scenarios={sid: {"family": s.family, "content_hash": s.content_hash} for sid, s in sorted(scenarios.items())},
+        scenarios={sid: {"family": s.family, "content_hash": s.content_hash,
+                         **({"file": files[sid]} if sid in files else {})} for sid, s in sorted(scenarios.items())},
         # held-out: aggregates only (the rows and seeds stay in memory, or in the records outside the checkout)
         episodes=None if heldout else [{"scenario_id": e.scenario_id, "seed": e.seed} for e in episodes],
         rows=None if heldout else rows,

@@ -11,6 +11,11 @@ A suite is a YAML file (``leaderboard/suites/NAME.yaml``) with a closed schema::
       - {scenario: paper-static-v1, count: 10}      # a random scenario: `count` seeds
       - {scenario: imazu-13-v1, variants: 2}        # held-out only: 2 salted variants of a fixed scenario
 
+A third split, ``adhoc``, is for scenario authors (:mod:`.adhoc`): its entries may also be scenario files (a path
+ending in ``.yaml``/``.yml``, relative to the suite file), its name need not be its file's stem, and its results
+never go on the leaderboard (``leaderboard check`` validates them, ``build`` leaves them out).  Seeds are drawn as
+on the public split.  Library suites (``leaderboard/suites``) are public or held out, and named as their file.
+
 The suite's seeds take precedence over a scenario file's own ``eval_seeds`` (issue 6).  Seeds of ``count``
 entries are, on the public split, ``first_seed + i`` (default ``first_seed`` :data:`PUBLIC_SEED_BASE` =
 1 000 000, the DQN baseline's held-out evaluation range, disjoint from its training seeds >= 2**62); on the held-out
@@ -74,7 +79,8 @@ class _Closed(BaseModel):
 
 
 class EntrySpec(_Closed):
-    scenario: str = Field(description="a library scenario id (name-vN)")
+    scenario: str = Field(description="a library scenario id (name-vN); in an adhoc suite also a scenario file "
+                                      "(.yaml/.yml, relative to the suite file)")
     seeds: list[int] | None = Field(default=None, description="explicit episode seeds")
     count: int | None = Field(default=None, ge=1, le=100_000, description="number of seeds (random scenarios)")
     variants: int | None = Field(default=None, ge=1, le=10_000,
@@ -109,7 +115,7 @@ class EntrySpec(_Closed):
 class SuiteFile(_Closed):
     format_version: Literal[1] = SUITE_FORMAT_VERSION
     name: str
-    split: Literal["public", "heldout"]
+    split: Literal["public", "heldout", "adhoc"]
     description: str
     thumbnails: list[str] = Field(default_factory=list, max_length=8)
     entries: list[EntrySpec] = Field(min_length=1)
@@ -132,6 +138,7 @@ class Episode:
     scenario_id: str
     seed: int
     variant: bool = False
+    scenario_file: str | None = None  # adhoc suites: the scenario file played (absolute), not the library's id
 
     @property
     def key(self) -> str:
@@ -145,6 +152,7 @@ class SuiteEntry:
     count: int | None
     first_seed: int
     variants: int | None = None
+    scenario_file: str | None = None  # adhoc suites: the scenario's file (absolute path), else a library id
 
     @property
     def episode_count(self) -> int:
@@ -165,7 +173,8 @@ class Suite:
 
     @property
     def version(self) -> int:
-        return int(self.name.rsplit("-v", 1)[1])
+        # the direct form's suite is named `adhoc`, without a version: its results say version 1
+        return int(self.name.rsplit("-v", 1)[1]) if "-v" in self.name else 1
 
     @property
     def scenario_ids(self) -> list[str]:
@@ -180,8 +189,8 @@ class Suite:
         if self.split == "heldout" and not salt:
             raise SuiteError(f"suite '{self.name}' is held out: its seeds come from the maintainers' salt "
                              "(set MARINETRAFFIC_SALT); public suites need none", path=self.path)
-        if self.split == "public" and salt:
-            raise SuiteError(f"suite '{self.name}' is public: it takes no salt", path=self.path)
+        if self.split != "heldout" and salt:
+            raise SuiteError(f"suite '{self.name}' is {self.split}: it takes no salt", path=self.path)
         episodes = []
         for entry in self.entries:
             if entry.seeds is not None:
@@ -191,7 +200,8 @@ class Suite:
                 seeds = tuple(heldout_seed(salt, self.name, entry.scenario_id, i) for i in range(n))
             else:
                 seeds = tuple(entry.first_seed + i for i in range(entry.count))
-            episodes.extend(Episode(entry.scenario_id, int(s), entry.variants is not None) for s in seeds)
+            episodes.extend(Episode(entry.scenario_id, int(s), entry.variants is not None, entry.scenario_file)
+                            for s in seeds)
         return episodes
 
 
@@ -260,10 +270,18 @@ def loads_suite(text: str, path: str | Path | None = None, *, check_scenarios: b
         raise SuiteError(problems=unique) from None
 
     problems: list[Problem] = []
-    if path is not None and path.stem != spec.name:
+    # Suites bound for the leaderboard are named as their file; an adhoc suite is its author's (any file name).
+    if path is not None and path.stem != spec.name and spec.split != "adhoc":
         problems.append(problem(("name",), f"the name '{spec.name}' must match the file name '{path.stem}'"))
+    if spec.split == "adhoc" and path is not None and _in_library(path):
+        problems.append(problem(("split",), "a library suite is 'public' or 'heldout'; 'adhoc' is for suites of "
+                                            "your own, outside leaderboard/suites"))
     seen: dict[str, int] = {}
     for i, entry in enumerate(spec.entries):
+        if is_scenario_file(entry.scenario) and spec.split != "adhoc":
+            problems.append(problem(("entries", i, "scenario"),
+                                    f"'{entry.scenario}' is a scenario file: a suite of scenario files is ad hoc "
+                                    "(its results never go on the leaderboard): write 'split: adhoc'"))
         if entry.scenario in seen:
             problems.append(problem(("entries", i, "scenario"),
                                     f"scenario '{entry.scenario}' is already listed in entries[{seen[entry.scenario]}]"
@@ -274,16 +292,19 @@ def loads_suite(text: str, path: str | Path | None = None, *, check_scenarios: b
                                                              "(seeds are derived from the maintainers' salt)"))
         if spec.split == "heldout" and entry.first_seed is not None:
             problems.append(problem(("entries", i, "first_seed"), "a held-out suite derives its seeds from the salt"))
-        if spec.split == "public" and entry.variants is not None:
-            problems.append(problem(("entries", i, "variants"), "salted variants are for held-out suites; a public "
-                                                                "suite lists the fixed scenario with 'seeds: [0]'"))
+        if spec.split != "heldout" and entry.variants is not None:
+            problems.append(problem(("entries", i, "variants"), f"salted variants are for held-out suites; a "
+                                                                f"{spec.split} suite lists the fixed scenario with "
+                                                                "'seeds: [0]'"))
     if spec.split == "heldout" and spec.thumbnails:
         problems.append(problem(("thumbnails",), "a held-out suite shows no thumbnails (its results carry "
                                                  "aggregates only)"))
+    files: dict[int, tuple[str, str]] = {}  # entry index -> (scenario id, absolute file) of file entries
     if check_scenarios:
-        _check_scenarios(spec, problem, problems)
+        files = _check_scenarios(spec, problem, problems, path)
+    ids = {sid for sid, _ in files.values()}
     for j, scenario_id in enumerate(spec.thumbnails):
-        if scenario_id not in seen:
+        if scenario_id not in seen and scenario_id not in ids:
             problems.append(problem(("thumbnails", j), f"thumbnail scenario '{scenario_id}' is not in the suite"))
     if problems:
         raise SuiteError(problems=problems)
@@ -295,19 +316,71 @@ def loads_suite(text: str, path: str | Path | None = None, *, check_scenarios: b
     canonical = json.dumps(data, sort_keys=True, separators=(",", ":"))
     return Suite(
         name=spec.name, split=spec.split, description=spec.description.strip(),
-        entries=tuple(SuiteEntry(e.scenario, tuple(e.seeds) if e.seeds is not None else None, e.count,
-                                 e.first_seed if e.first_seed is not None else PUBLIC_SEED_BASE, e.variants)
-                      for e in spec.entries),
+        entries=tuple(SuiteEntry(files[i][0] if i in files else e.scenario,
+                                 tuple(e.seeds) if e.seeds is not None else None, e.count,
+                                 e.first_seed if e.first_seed is not None else PUBLIC_SEED_BASE, e.variants,
+                                 files[i][1] if i in files else None)
+                      for i, e in enumerate(spec.entries)),
         thumbnails=tuple(spec.thumbnails),
         content_hash=hashlib.sha256(_SUITE_HASH_SALT + canonical.encode()).hexdigest(),
         path=path)
 
 
-def _check_scenarios(spec: SuiteFile, problem, problems: list[Problem]) -> None:
+def is_scenario_file(text: str) -> bool:
+    """A suite entry (or ``--scenario``) that names a file rather than a library id."""
+    return Path(text).suffix in (".yaml", ".yml") or "/" in text or "\\" in text
+
+
+def _in_library(path: Path) -> bool:
+    try:
+        return path.resolve().parent == suite_folder().resolve()
+    except FileNotFoundError:
+        return False
+
+
+def _check_file_entry(spec: SuiteFile, i: int, entry: EntrySpec, problem, problems: list[Problem],
+                      path: Path | None) -> tuple[str, str] | None:
+    """Load a file entry of an adhoc suite (relative to the suite's folder): its (scenario id, absolute path)."""
+    from .. import scenario as scenario_module
+
+    file = Path(entry.scenario)
+    if not file.is_absolute():
+        file = (path.parent if path is not None else Path.cwd()) / file
+    try:
+        loaded = scenario_module.load(file)
+    except ScenarioError as exc:
+        problems.append(problem(("entries", i, "scenario"), f"scenario file '{entry.scenario}' is invalid:"))
+        problems.extend(exc.problems)  # each names the scenario file, its line and field
+        return None
+    if entry.count is not None and not loaded.is_random:
+        problems.append(problem(("entries", i, "count"), f"scenario '{loaded.id}' ({entry.scenario}) has no "
+                                                         "randomness: list the seeds explicitly (e.g. 'seeds: [0]')"))
+    return loaded.id, str(file.resolve())
+
+
+def _check_scenarios(spec: SuiteFile, problem, problems: list[Problem],
+                     path: Path | None = None) -> dict[int, tuple[str, str]]:
     from .. import scenario as scenario_module
 
     known = set(scenario_module.library_ids())
+    files: dict[int, tuple[str, str]] = {}
+    played: dict[str, int] = {}  # scenario id -> first entry: a file and a library id may not share an id
     for i, entry in enumerate(spec.entries):
+        if spec.split == "adhoc" and is_scenario_file(entry.scenario):
+            found = _check_file_entry(spec, i, entry, problem, problems, path)
+            if found is not None:
+                files[i] = found
+                if found[0] in played and spec.entries[played[found[0]]].scenario != entry.scenario:
+                    problems.append(problem(("entries", i, "scenario"),
+                                            f"scenario id '{found[0]}' is also played by entries[{played[found[0]]}]:"
+                                            " results name scenarios by id, so each id may appear once"))
+                played.setdefault(found[0], i)
+            continue
+        if entry.scenario in played and entry.scenario not in {e.scenario for e in spec.entries[:i]}:
+            problems.append(problem(("entries", i, "scenario"),
+                                    f"scenario id '{entry.scenario}' is also played by entries[{played[entry.scenario]}]"
+                                    ": results name scenarios by id, so each id may appear once"))
+        played.setdefault(entry.scenario, i)
         if entry.scenario not in known:
             close = difflib.get_close_matches(entry.scenario, sorted(known), n=2)
             hint = f"; did you mean {', '.join(close)}?" if close else "; `marinetraffic scenario list` shows them"
@@ -321,6 +394,7 @@ def _check_scenarios(spec: SuiteFile, problem, problems: list[Problem]) -> None:
         if entry.variants is not None and _is_random(entry.scenario):
             problems.append(problem(("entries", i, "variants"),
                                     f"scenario '{entry.scenario}' is random: give 'count: N' salted seeds"))
+    return files
 
 
 @lru_cache(maxsize=None)
