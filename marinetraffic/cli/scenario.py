@@ -1,6 +1,7 @@
 """``marinetraffic scenario``: validate scenario files, list the library, draw a scenario.
 
-    marinetraffic scenario validate FILE_OR_ID...   # exit 1 and the messages on bad files; no args: the library
+    marinetraffic scenario validate FILE_OR_ID... [--samples N]  # exit 1 and the messages on bad files; no
+                                                   # args: the library; a random file also on N more seeds
     marinetraffic scenario list [--family F]
     marinetraffic scenario show ID|FILE [--seed S] --out FILE.png [--dpi N] [--unit L|m|nmi]
 """
@@ -12,6 +13,17 @@ import sys
 from ._common import HELP_FORMAT, examples, fail, out_suffix_problem
 
 SHOW_FORMATS = (".png", ".svg", ".pdf")
+VALIDATE_SAMPLES = 50
+PUBLIC_FIRST_SEED = 1_000_000  # suites.PUBLIC_SEED_BASE (a test keeps the two equal; help text needs no import)
+
+
+def sample_seeds(n: int) -> list[int]:
+    """The seeds `validate` draws beyond a file's eval_seeds: the first of the seeds users try (0, 1, ...) and
+    the first of those a public suite's ``count`` entry plays (1 000 000, ...), half each."""
+    from ..evaluation.suites import PUBLIC_SEED_BASE
+
+    low = (n + 1) // 2
+    return list(range(low)) + [PUBLIC_SEED_BASE + i for i in range(n - low)]
 
 
 def register(subparsers) -> None:
@@ -29,6 +41,10 @@ def register(subparsers) -> None:
                         "marinetraffic scenario validate head-on-v1 crossing-v1"))
     validate.add_argument("files", nargs="*", metavar="FILE",
                           help="scenario files or library ids (default: the whole library)")
+    validate.add_argument("--samples", type=int, default=VALIDATE_SAMPLES, metavar="N",
+                          help=f"a random file is also drawn on N seeds beyond its eval_seeds (default "
+                               f"{VALIDATE_SAMPLES}: the first N/2 of 0, 1, ... and of a public suite's "
+                               f"{PUBLIC_FIRST_SEED}, ...); any that cannot be drawn is named; 0: none")
     validate.set_defaults(handler=_validate, _prog="marinetraffic scenario validate")
 
     listing = sub.add_parser(
@@ -87,8 +103,12 @@ def service_speed_warnings(scenario) -> list[str]:
 
 def _validate(args) -> int:
     from ..scenario import ScenarioError, library_files, load
+    from ..scenario.sampling import describe, failing_seeds
 
+    if args.samples < 0:
+        return fail("marinetraffic scenario validate", f"--samples must be 0 or more, got {args.samples}")
     targets = args.files or [str(p) for p in library_files()]
+    extra = sample_seeds(args.samples)
     bad = 0
     for target in targets:
         try:
@@ -97,7 +117,13 @@ def _validate(args) -> int:
             bad += 1
             print(exc, file=sys.stderr)
             continue
-        kind = "random" if scenario.is_random else "fixed"
+        seeds = [s for s in extra if s not in scenario.eval_seeds]
+        failed = failing_seeds(scenario, seeds)
+        if failed:
+            bad += 1
+            print(describe(scenario, failed, len(seeds)), file=sys.stderr)
+            continue
+        kind = f"random, {len(seeds)} more seeds drawn" if scenario.is_random else "fixed"
         print(f"ok  {target}  ({scenario.id}, {kind}, sha256 {scenario.content_hash[:12]})")
         for line in service_speed_warnings(scenario):
             print(f"warning  {target}: {line}", file=sys.stderr)

@@ -22,6 +22,7 @@ import os
 import re
 from pathlib import Path
 
+from ..scenario.sampling import describe, failing_seeds
 from .suites import PUBLIC_SEED_BASE, TRAINING_SEED_FLOOR, Suite, SuiteEntry, SuiteError
 
 ADHOC = "adhoc"
@@ -68,6 +69,9 @@ def direct_suite(scenario: str, seeds: tuple[int, ...] | None = None) -> Suite:
     except scenario_module.ScenarioError as exc:
         raise SuiteError(problems=exc.problems) from None
     chosen = tuple(seeds) if seeds else (loaded.eval_seeds or (0,))
+    failed = failing_seeds(loaded, chosen)
+    if failed:  # refused before the first episode rather than at the reset that raises
+        raise SuiteError(describe(loaded, failed, len(chosen)))
     # a file of the library is its scenario id; any other file is recorded, so that `check` can compare its hash
     file = str(loaded.path.resolve()) if loaded.path is not None and not _in_scenario_library(loaded.path) else None
     # The suite's identity: what is played (the scenario's content, not where it lies) on which seeds.

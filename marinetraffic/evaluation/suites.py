@@ -355,6 +355,14 @@ def _check_file_entry(spec: SuiteFile, i: int, entry: EntrySpec, problem, proble
     if entry.count is not None and not loaded.is_random:
         problems.append(problem(("entries", i, "count"), f"scenario '{loaded.id}' ({entry.scenario}) has no "
                                                          "randomness: list the seeds explicitly (e.g. 'seeds: [0]')"))
+    elif entry.count is not None or entry.seeds is not None:  # an author's file: every seed it will play, drawn now
+        from ..scenario.sampling import describe, failing_seeds
+
+        first = entry.first_seed if entry.first_seed is not None else PUBLIC_SEED_BASE
+        seeds = entry.seeds if entry.seeds is not None else range(first, first + entry.count)
+        failed = failing_seeds(loaded, seeds)
+        if failed:
+            problems.append(problem(("entries", i, "scenario"), describe(loaded, failed, len(seeds))))
     return loaded.id, str(file.resolve())
 
 
