@@ -384,6 +384,8 @@ def _check_scenarios(spec: SuiteFile, problem, problems: list[Problem],
                                             " results name scenarios by id, so each id may appear once"))
                 played.setdefault(found[0], i)
             continue
+        if is_scenario_file(entry.scenario):
+            continue  # a file in a public or held-out suite: reported with the advice to make it adhoc
         if entry.scenario in played and entry.scenario not in {e.scenario for e in spec.entries[:i]}:
             problems.append(problem(("entries", i, "scenario"),
                                     f"scenario id '{entry.scenario}' is also played by entries[{played[entry.scenario]}]"

@@ -140,7 +140,7 @@ def test_heldout_seeds_come_from_the_salt_only():
     ("name: bad-v1\nsplit: heldout\ndescription: x\nentries:\n  - {scenario: paper-static-v1, seeds: [1]}\n",
      ":5:", "publishes no seeds"),
     ("name: bad-v1\nsplit: secret\ndescription: x\nentries:\n  - {scenario: head-on-v1, seeds: [0]}\n",
-     ":2:", "'public' or 'heldout'"),
+     ":2:", "'public', 'heldout' or 'adhoc'"),
     ("name: other-v1\nsplit: public\ndescription: x\nentries:\n  - {scenario: head-on-v1, seeds: [0]}\n",
      ":1:", "must match the file name"),
     ("name: bad-v1\nsplit: public\ndescription: x\nentries:\n  - {scenario: head-on-v1, seeds: [0, 0]}\n",
