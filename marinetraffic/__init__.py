@@ -29,7 +29,7 @@ def _numba_cache_dir() -> None:
 
 _numba_cache_dir()
 
-__all__ = ["__version__", "env", "parallel_env"]
+__all__ = ["__version__", "black_death", "env", "parallel_env"]
 
 PAPER_STATIC_SCENARIO = "paper-static-v1"
 """The scenario id of the paper's static-obstacle training distribution (``marinetraffic/PaperStatic-v0``)."""
@@ -50,6 +50,14 @@ def env(scenario, **kwargs):
     from .envs.parallel import env as make
 
     return make(scenario, **kwargs)
+
+
+def black_death(parallel):
+    """A parallel env whose finished agents stay until the episode ends (zero observations, no-op actions), for
+    SuperSuit's vector envs: :mod:`marinetraffic.envs.black_death`."""
+    from .envs.black_death import black_death as wrap
+
+    return wrap(parallel)
 
 
 def _register_gymnasium() -> None:
