@@ -32,7 +32,8 @@ PROG = "marinetraffic evaluate"
 def register(subparsers) -> None:
     parser = subparsers.add_parser(
         "evaluate", help="evaluate a policy on a suite and write its leaderboard result (.json)",
-        description="Play every episode of SUITE with POLICY, score it and write one result file.",
+        description="Play every episode of SUITE (or of one SCENARIO on --seeds) with POLICY, score it and write one "
+                    "result file.",
         formatter_class=HELP_FORMAT,
         epilog=examples("marinetraffic evaluate --policy los-pid --suite public-v1 --out los-pid.public-v1.json",
                         "marinetraffic evaluate --policy sbmpc --policy-option safety_distance_L=3 --suite "
