@@ -77,6 +77,7 @@ class Task:
     records_dir: str | None
     thumbnail: bool
     variant: bool = False  # play the salted variant keyed by the seed (held-out suites)
+    scenario_file: str | None = None  # adhoc suites: the scenario file to play instead of the library's id
     timeout_s: float | None = None  # the per-episode time limit (:mod:`.faults`); None: none
 
 
@@ -95,12 +96,13 @@ def _policy(spec: str, options: tuple = ()):
     return _POLICIES[key]
 
 
-def _scenario(scenario_id: str):
-    if scenario_id not in _SCENARIOS:
+def _scenario(scenario_id: str, scenario_file: str | None = None):
+    key = scenario_file or scenario_id
+    if key not in _SCENARIOS:
         from .. import scenario
 
-        _SCENARIOS[scenario_id] = scenario.load(scenario_id)
-    return _SCENARIOS[scenario_id]
+        _SCENARIOS[key] = scenario.load(Path(scenario_file) if scenario_file else scenario_id)
+    return _SCENARIOS[key]
 
 
 def record_path(records_dir: str | os.PathLike, scenario_id: str, seed: int) -> Path:
@@ -115,7 +117,7 @@ def play(task: Task) -> dict:
     from .record import run_episode
     from .results import _finite, thumbnail
 
-    scenario = _scenario(task.scenario_id)
+    scenario = _scenario(task.scenario_id, task.scenario_file)
     if task.variant:
         from ..scenario.variants import VariantScenario
 
@@ -289,7 +291,8 @@ def plan(suite, salt: str | None = None):
     scenarios = {}
     for episode in episodes:
         if episode.scenario_id not in scenarios:
-            scenarios[episode.scenario_id] = scenario_module.load(episode.scenario_id)
+            source = Path(episode.scenario_file) if episode.scenario_file else episode.scenario_id
+            scenarios[episode.scenario_id] = scenario_module.load(source)
     return episodes, scenarios
 
 
@@ -357,7 +360,7 @@ def _evaluate_locked(policy, suite, episodes, scenarios, options, policy_object,
                      resume, progress, workers, backend, salt, episode_timeout_s, notice):
     """:func:`evaluate` once its input is checked and its outputs are locked."""
     from .. import __version__
-    from . import metrics
+    from . import adhoc, metrics
     from .golden import behaviour_fingerprint
     from .resume import done_digest
     from .results import ResultFile, save_result
@@ -406,7 +409,7 @@ def _evaluate_locked(policy, suite, episodes, scenarios, options, policy_object,
                 progress(done[episode.key], count, total)
     tasks = [Task(policy, tuple(options.items()), e.scenario_id, e.seed, scenarios[e.scenario_id].content_hash,
                   str(records) if records is not None else None, thumbs.get(e.scenario_id) == e.seed, e.variant,
-                  episode_timeout_s)
+                  e.scenario_file, episode_timeout_s)
              for e in episodes if e.key not in done]
     workers = bounded_workers(workers, backend, len(tasks))
     started = time.perf_counter()
@@ -421,6 +424,7 @@ def _evaluate_locked(policy, suite, episodes, scenarios, options, policy_object,
     wall_time_s = time.perf_counter() - started
 
     rows = [row for e in episodes for row in done[e.key]["rows"]]
+    files = adhoc.scenario_files(suite, out)  # adhoc suites: where each scenario file lies, seen from the result
     commit, dirty = provenance.git_commit()
     result = ResultFile(
         package_version=__version__, git_commit=commit, git_dirty=dirty,
@@ -431,7 +435,8 @@ def _evaluate_locked(policy, suite, episodes, scenarios, options, policy_object,
         policy={"spec": policy, "name": policy_object.name, "version": str(policy_object.version),
                 "privileged": bool(policy_object.privileged), "observation": policy_object.observation,
                 "action": policy_object.action, "options": options},
-        scenarios={sid: {"family": s.family, "content_hash": s.content_hash} for sid, s in sorted(scenarios.items())},
+        scenarios={sid: {"family": s.family, "content_hash": s.content_hash,
+                         **({"file": files[sid]} if sid in files else {})} for sid, s in sorted(scenarios.items())},
         # held-out: aggregates only (the rows and seeds stay in memory, or in the records outside the checkout)
         episodes=None if heldout else [{"scenario_id": e.scenario_id, "seed": e.seed} for e in episodes],
         rows=None if heldout else rows,
