@@ -317,16 +317,10 @@ def readme_sentence(figures: dict) -> str:
 def write_readme(figures: dict) -> None:
     from pathlib import Path
 
-    from marinetraffic.files import atomic_write_text
+    from marinetraffic.files import replace_marked_block
 
-    path = Path(__file__).resolve().parents[1] / "README.md"
-    text = path.read_text(encoding="utf-8")
-    begin, end = "<!-- env-speed:begin -->", "<!-- env-speed:end -->"
-    head, found, rest = text.partition(begin)
-    _, found_end, tail = rest.partition(end)
-    if not (found and found_end):
-        raise SystemExit(f"{path}: no {begin} ... {end} block")
-    atomic_write_text(path, f"{head}{begin}{readme_sentence(figures)}{end}{tail}")
+    path = replace_marked_block(Path(__file__).resolve().parents[1] / "README.md", "env-speed",
+                                readme_sentence(figures))
     print(f"wrote the figures into {path}")
 
 

@@ -24,8 +24,7 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:  # the worker processes import the factories below by "benchmarks.score_sensitivity"
     sys.path.insert(0, str(ROOT))
 
-BEGIN = "<!-- sensitivity:begin -->"
-END = "<!-- sensitivity:end -->"
+MARKER = "sensitivity"  # docs/scoring.md's <!-- sensitivity:begin --> ... <!-- sensitivity:end -->
 SUITE = "public-v2"  # the current public suite (public-v1 with the scenarios issue 12 changed, and weather)
 BASELINE = "sbmpc_default"  # the paired differences are taken against it
 MODULE = "benchmarks.score_sensitivity"
@@ -202,15 +201,9 @@ def order_problems(aggs: dict[str, dict]) -> list[str]:
 
 
 def write_docs(block: str) -> None:
-    from marinetraffic.files import atomic_write_bytes
+    from marinetraffic.files import replace_marked_block
 
-    path = ROOT / "docs" / "scoring.md"
-    text = path.read_text(encoding="utf-8")
-    if text.count(BEGIN) != 1 or text.count(END) != 1 or text.index(BEGIN) > text.index(END):
-        raise SystemExit(f"{path}: needs exactly one {BEGIN} ... {END} pair")
-    head, rest = text.split(BEGIN)
-    _, tail = rest.split(END)
-    atomic_write_bytes(path, (head + BEGIN + "\n" + block + "\n" + END + tail).encode("utf-8"))
+    replace_marked_block(ROOT / "docs" / "scoring.md", MARKER, f"\n{block}\n")
 
 
 def main() -> None:

@@ -126,16 +126,10 @@ _ship_overview.command = "python docs/figures.py ships_overview.png (maneuvers.s
 
 
 def _replace_block(path: Path, marker: str, body: str) -> None:
-    """Replace the text between ``<!-- MARKER:begin -->`` and ``<!-- MARKER:end -->`` in ``path`` (atomically)."""
-    from marinetraffic.files import atomic_write_text
+    """The block between ``<!-- MARKER:begin/end -->`` in ``path``, on lines of its own."""
+    from marinetraffic.files import replace_marked_block
 
-    text = path.read_text(encoding="utf-8")
-    begin, end = f"<!-- {marker}:begin -->", f"<!-- {marker}:end -->"
-    head, found, rest = text.partition(begin)
-    _, found_end, tail = rest.partition(end)
-    if not (found and found_end):
-        raise SystemExit(f"{path}: no {begin} ... {end} block")
-    atomic_write_text(path, f"{head}{begin}\n{body}\n{end}{tail}")
+    replace_marked_block(path, marker, f"\n{body}\n")
 
 
 def readme_leaderboard() -> None:

@@ -54,3 +54,18 @@ def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> Path:
 def atomic_write_text(path: str | os.PathLike, text: str) -> Path:
     """Write ``text`` (UTF-8) to ``path`` atomically; returns the path."""
     return atomic_write_bytes(path, text.encode("utf-8"))
+
+
+def replace_marked_block(path: str | os.PathLike, marker: str, body: str) -> Path:
+    """Replace what stands between ``<!-- MARKER:begin -->`` and ``<!-- MARKER:end -->`` in the text file ``path``
+    with ``body`` (exactly, so a caller that wants the block on lines of its own passes the newlines), atomically:
+    how scripts regenerate a table or a sentence inside a hand-written page.  ``ValueError`` unless the file has
+    exactly one such pair, in order."""
+    path = Path(path)
+    text = path.read_text(encoding="utf-8")
+    begin, end = f"<!-- {marker}:begin -->", f"<!-- {marker}:end -->"
+    if text.count(begin) != 1 or text.count(end) != 1 or text.index(begin) > text.index(end):
+        raise ValueError(f"{path}: needs exactly one {begin} ... {end} pair")
+    head, rest = text.split(begin)
+    _, tail = rest.split(end)
+    return atomic_write_text(path, f"{head}{begin}{body}{end}{tail}")

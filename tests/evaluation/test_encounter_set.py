@@ -5,16 +5,15 @@ are what generate.py builds."""
 
 from __future__ import annotations
 
-import csv
 import importlib.util
 import sys
 from pathlib import Path
 
-import numpy as np
 import pytest
 import yaml
 
 from marinetraffic.evaluation import compliance
+from marinetraffic.evaluation.tracklog import TrackLogError, read_tracklog
 from marinetraffic.evaluation.tracks import ShipTrack
 
 HERE = Path(__file__).resolve().parent / "encounters"
@@ -22,26 +21,8 @@ LABELS = yaml.safe_load((HERE / "labels.yaml").read_text())["encounters"]
 
 
 def load_log(path: Path) -> list[ShipTrack]:
-    """A small, test-local reader of the trajectory-log CSV (t_s, ship, x_m, y_m, heading_deg, speed_mps,
-    length_m) for these files, whose ships share one time base: velocities from position differences, the
-    reference speed U the median speed over ground."""
-    rows: dict[str, list[dict]] = {}
-    with path.open(newline="") as f:
-        for line, r in enumerate(csv.DictReader(f), start=2):
-            try:
-                rows.setdefault(r["ship"], []).append({k: float(r[k]) for k in
-                                                       ("t_s", "x_m", "y_m", "heading_deg", "speed_mps", "length_m")})
-            except (KeyError, ValueError, TypeError) as e:
-                raise ValueError(f"{path}:{line}: bad row ({e})") from None
-    out = []
-    for name, rs in rows.items():
-        t = np.array([r["t_s"] for r in rs])
-        pos = np.array([[r["x_m"], r["y_m"]] for r in rs])
-        out.append(ShipTrack(name=name, length_m=rs[0]["length_m"],
-                             speed_mps=float(np.median([r["speed_mps"] for r in rs])), t_s=t, pos_m=pos,
-                             vel_mps=np.gradient(pos, t, axis=0),
-                             heading_rad=np.radians([r["heading_deg"] for r in rs]), present=np.ones(t.size, bool)))
-    return out
+    """A labelled trajectory log, read by the package's own reader of the format (one owner of the CSV)."""
+    return read_tracklog(path)
 
 
 def _judged(name: str) -> list[dict]:
@@ -107,5 +88,5 @@ def test_the_csvs_are_what_the_generator_builds(tmp_path, monkeypatch):
 def test_a_bad_row_names_the_file_and_line(tmp_path):
     bad = tmp_path / "bad.csv"
     bad.write_text("t_s,ship,x_m,y_m,heading_deg,speed_mps,length_m\n0,a,0,0,0,1,230\n1,a,x,0,0,1,230\n")
-    with pytest.raises(ValueError, match=r"bad.csv:3"):
+    with pytest.raises(TrackLogError, match=r"bad.csv:3"):
         load_log(bad)
