@@ -25,7 +25,12 @@ MAX_SHOWN = 40
 
 
 class ConfinedError(ValueError):
-    """A file that may not or cannot be read; the message names the file as given, never its content."""
+    """A file that may not or cannot be read; the message names the file as given, never its content.  ``reason``
+    is the message without the file's name, for callers that name the file their own way."""
+
+    def __init__(self, message: str, reason: str | None = None):
+        super().__init__(message)
+        self.reason = message if reason is None else reason
 
 
 def shown_cell(text: str, limit: int = MAX_SHOWN) -> str:
@@ -72,18 +77,33 @@ def read_confined(path: str | os.PathLike, roots: Iterable[str | os.PathLike], m
     """The bytes of ``path``, a regular file of at most ``max_bytes`` inside one of ``roots`` (see the module
     docstring); any refusal is a :class:`ConfinedError`."""
     given = Path(path)
-    real = resolve_confined(given, roots, what)
+    return read_regular(resolve_confined(given, roots, what), max_bytes, what, shown=given)
+
+
+def read_regular(path: str | os.PathLike, max_bytes: int, what: str = "file", shown=None) -> bytes:
+    """The bytes of ``path`` if it is a regular file of at most ``max_bytes``: opened without blocking (a FIFO or a
+    device is refused by the type of what was opened, so it cannot hang the reader or be swapped in after a
+    check), read no further than the limit.  Any refusal is a :class:`ConfinedError` naming ``shown`` (default
+    ``path``)."""
+    given = Path(path) if shown is None else Path(shown)
+
+    def refuse(reason: str, message: str) -> ConfinedError:
+        return ConfinedError(message, reason)
+
     flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_NOCTTY", 0) | getattr(os, "O_BINARY", 0)
     try:
-        fd = os.open(real, flags)
+        fd = os.open(path, flags)
     except OSError as exc:
-        raise ConfinedError(f"cannot read {what} '{given}': {exc.strerror or type(exc).__name__}") from None
+        why = exc.strerror or type(exc).__name__
+        raise refuse(f"cannot read ({why})", f"cannot read {what} '{given}': {why}") from None
     try:
         info = os.fstat(fd)
         if not stat.S_ISREG(info.st_mode):
-            raise ConfinedError(f"{what} '{given}' is not a regular file (a folder, device, FIFO or socket)")
+            raise refuse("not a regular file (a folder, device, FIFO or socket)",
+                         f"{what} '{given}' is not a regular file (a folder, device, FIFO or socket)")
         if info.st_size > max_bytes:
-            raise ConfinedError(f"{what} '{given}' is {info.st_size} bytes, above the limit of {max_bytes} bytes")
+            raise refuse(f"larger than {max_bytes} bytes, the limit of a {what}",
+                         f"{what} '{given}' is {info.st_size} bytes, above the limit of {max_bytes} bytes")
         chunks, total = [], 0
         while total <= max_bytes:
             chunk = os.read(fd, min(1 << 20, max_bytes + 1 - total))
@@ -92,9 +112,11 @@ def read_confined(path: str | os.PathLike, roots: Iterable[str | os.PathLike], m
             chunks.append(chunk)
             total += len(chunk)
     except OSError as exc:
-        raise ConfinedError(f"cannot read {what} '{given}': {exc.strerror or type(exc).__name__}") from None
+        why = exc.strerror or type(exc).__name__
+        raise refuse(f"cannot read ({why})", f"cannot read {what} '{given}': {why}") from None
     finally:
         os.close(fd)
     if total > max_bytes:
-        raise ConfinedError(f"{what} '{given}' grew above the limit of {max_bytes} bytes while it was read")
+        raise refuse(f"larger than {max_bytes} bytes, the limit of a {what} (it grew while it was read)",
+                     f"{what} '{given}' grew above the limit of {max_bytes} bytes while it was read")
     return b"".join(chunks)

@@ -54,13 +54,13 @@ import difflib
 import io
 import math
 import os
-import stat
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from .. import geometry
+from ..confined import ConfinedError, read_regular, shown_cell
 from ..files import atomic_write_text
 from ..scenario.tracks import geodetic_to_local
 from ..sim.vessels import KCS
@@ -146,11 +146,8 @@ def write_tracklog(record, path: str | os.PathLike) -> Path:
 # ---- reading ------------------------------------------------------------------------------------------------------
 
 def _quote(cell: str) -> str:
-    """The offending cell, made safe to print: non-printable characters as '?', at most QUOTE_CHARS characters."""
-    text = "".join(ch if ch.isprintable() else "?" for ch in cell)
-    if len(text) > QUOTE_CHARS:
-        text = text[:QUOTE_CHARS - 3] + "..."
-    return f"'{text}'"
+    """The offending cell, made safe to print (:func:`marinetraffic.confined.shown_cell`)."""
+    return shown_cell(cell, QUOTE_CHARS)
 
 
 @dataclass
@@ -178,20 +175,9 @@ class _Reader:
 
     def text(self, path: Path) -> str:
         try:
-            info = os.stat(path)
-        except OSError as exc:
-            self.fail(f"cannot read ({exc.strerror or type(exc).__name__})")
-        if not stat.S_ISREG(info.st_mode):
-            self.fail("not a regular file")
-        if info.st_size > MAX_BYTES:
-            self.fail(f"larger than {MAX_BYTES} bytes, the limit of a trajectory log")
-        try:
-            with open(path, "rb") as handle:
-                data = handle.read(MAX_BYTES + 1)
-        except OSError as exc:
-            self.fail(f"cannot read ({exc.strerror or type(exc).__name__})")
-        if len(data) > MAX_BYTES:  # it grew since the stat
-            self.fail(f"larger than {MAX_BYTES} bytes, the limit of a trajectory log")
+            data = read_regular(path, MAX_BYTES, "trajectory log")
+        except ConfinedError as exc:
+            self.fail(exc.reason)
         try:
             text = data.decode("utf-8-sig")
         except UnicodeDecodeError as exc:

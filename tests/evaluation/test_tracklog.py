@@ -251,7 +251,7 @@ def test_files_that_are_not_regular_text_are_refused(tmp_path, monkeypatch):
         fifo = tmp_path / "pipe.csv"
         os.mkfifo(fifo)
         with pytest.raises(TrackLogError, match="not a regular file"):
-            read_tracklog(fifo)  # refused by its type, never opened (opening a FIFO would block)
+            read_tracklog(fifo)  # refused by its type (opened without blocking, never read)
     path = write(tmp_path, HEADER + ROW)
     monkeypatch.setattr(tracklog, "MAX_BYTES", 32)
     with pytest.raises(TrackLogError, match="larger than"):
