@@ -171,10 +171,11 @@ def _run_process(tasks: list[Task], workers: int) -> Iterable[dict]:
                                    initargs=(tasks[0].policy_spec, tasks[0].policy_options, os.getpid()))
     limit = tasks[0].timeout_s
     hard_deadline = HARD_DEADLINE_FACTOR * limit + HARD_DEADLINE_MARGIN_S if limit else None
-    failure: BaseException | None = None
+    failures: dict[int, EpisodeFailure] = {}  # suite position -> failure
     kill = False
     try:
         # Keep at most 2 tasks per worker in flight, so that an interruption loses little work.
+        position = {id(task): i for i, task in enumerate(tasks)}
         queue = list(reversed(tasks))
         running: dict = {}  # future -> (task, when it was handed to the pool)
         while queue or running:
@@ -195,7 +196,9 @@ def _run_process(tasks: list[Task], workers: int) -> Iterable[dict]:
                 try:
                     yield future.result()
                 except EpisodeFailure as exc:
-                    failure = failure or exc  # let the other running episodes finish and be kept, then report
+                    # let the other running episodes finish and be kept, then report the first failure in suite
+                    # order (not in order of completion, which the scheduler decides), as the serial backend would
+                    failures[position[id(task)]] = exc
                     queue.clear()
                 except BrokenProcessPool:
                     kill = True
@@ -205,8 +208,8 @@ def _run_process(tasks: list[Task], workers: int) -> Iterable[dict]:
                                          "a worker process died abruptly (killed, out of memory, or the policy "
                                          "ended it with os._exit or a crash) while playing "
                                          + ("one of " if len(playing) > 1 else "") + ", ".join(playing)) from None
-        if failure is not None:
-            raise failure
+        if failures:
+            raise failures[min(failures)]
     finally:
         if kill:
             for process in list((getattr(executor, "_processes", None) or {}).values()):
