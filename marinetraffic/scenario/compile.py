@@ -145,7 +145,8 @@ def compile_instance(spec: ScenarioFile, *, scenario_id: str, family: str, conte
             else 1
     else:
         max_steps = t.max_steps if t.max_steps is not None else DEFAULT_MAX_STEPS
-    termination = c.Termination(success_m, waypoint_m, safety_m, t.wandering, int(max_steps))
+    acceptance = t.waypoint_acceptance or ("paper" if spec.format_version == 1 else "along-track")
+    termination = c.Termination(success_m, waypoint_m, safety_m, t.wandering, int(max_steps), acceptance)
 
     env = spec.environment
     current = (0.0, 0.0)
@@ -217,7 +218,7 @@ def compile_instance(spec: ScenarioFile, *, scenario_id: str, family: str, conte
 
     for i, v in enumerate(spec.vessels):
         loc = ("vessels", i)
-        vessels.append(_vessel(ctx, v, loc, tracks.get(i)))
+        vessels.append(_vessel(ctx, v, loc, tracks.get(i), spec.format_version))
         vessel_locs.append(loc)
 
     rewards = c.Rewards(**{name: _reward(ctx, name, getattr(spec.rewards, name))
@@ -306,7 +307,17 @@ def _polygon(ctx: _Context, points, loc) -> np.ndarray:
     return c._frozen_array(vertices, (2,))
 
 
-def _vessel(ctx: _Context, v, loc, track: RawTrack | None) -> c.VesselSpec:
+def _avoid_model(avoid, spec_format: int) -> str:
+    """The encounter behaviour a ship's ``avoid`` stands for: ``true`` is the planner of the file's format (format 1
+    files keep the version-1 planner, bit for bit), ``false`` or absent holds course and speed."""
+    if avoid is None or avoid is False:
+        return "none"
+    if avoid is True:
+        return "sbmpc-v1" if spec_format == 1 else "sbmpc"
+    return avoid.model
+
+
+def _vessel(ctx: _Context, v, loc, track: RawTrack | None, spec_format: int) -> c.VesselSpec:
     if v.control == c.CONTROL_REPLAY:
         origin = None
         if v.track.origin is not None:
@@ -339,7 +350,8 @@ def _vessel(ctx: _Context, v, loc, track: RawTrack | None) -> c.VesselSpec:
     route = [ctx.point(p, loc + ("route", k)) for k, p in enumerate(v.route)]
     radius = ctx.distance(v.radius, loc + ("radius",), what="radius") if v.radius is not None else None
     return c.VesselSpec(name=v.name, type=v.type, control=v.control, x_m=x, y_m=y, psi_rad=psi, speed_mps=speed,
-                        route_m=c._frozen_array(route, (2,)), avoid=bool(v.avoid), radius_m=radius)
+                        route_m=c._frozen_array(route, (2,)), avoid_model=_avoid_model(v.avoid, spec_format),
+                        radius_m=radius)
 
 
 def _run_generator(key: str, params, ref: Reference, success_m: float, rng) -> generate.Generated:

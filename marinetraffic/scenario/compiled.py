@@ -54,9 +54,15 @@ class VesselSpec:
     psi_rad: float
     speed_mps: float
     route_m: np.ndarray  # (K, 2) waypoints, the last is the destination; (0, 2) for ships without a route
-    avoid: bool = False  # autopilot ships: use the COLREG-aware avoider on top of LOS-PID
+    # autopilot ships: the encounter behaviour on top of LOS-PID (schema.AVOID_MODELS; "none" holds course and speed)
+    avoid_model: str = "none"
     radius_m: float | None = None
     replay: ReplayTrack | None = None
+
+    @property
+    def avoid(self) -> bool:
+        """Whether the ship reacts to encounters at all (any model but ``none``)."""
+        return self.avoid_model != "none"
 
 
 @dataclass(frozen=True)
@@ -91,6 +97,7 @@ class Termination:
     safety_radius_m: float = 0.0  # 0: collision is hull contact; > 0: centre distance below this also counts
     wandering: bool = True  # the paper's eq. 11
     max_steps: int = 160
+    waypoint_acceptance: str = "paper"  # "paper" (0.5 L circle, eq. 11 per leg) or "along-track"
 
 
 @dataclass(frozen=True)

@@ -24,7 +24,7 @@ from . import generate
 from .compile import compile_instance
 from .errors import Problem, ScenarioError, format_field
 from .quantities import Expr
-from .schema import FORMAT_VERSION, HeadingExpr, PointExpr, ScenarioFile, UnitsSpec, allowed_keys, model_at
+from .schema import SUPPORTED_FORMATS, HeadingExpr, PointExpr, ScenarioFile, UnitsSpec, allowed_keys, model_at
 from ..confined import shown_cell
 from .tracks import RawTrack, TrackError, read_track
 
@@ -174,9 +174,10 @@ def loads(text: str, path: str | Path | None = None, *, base_dir: str | Path | N
         raise ScenarioError(problems=[problem((), "expected a mapping with id, description, vessels, ... at the "
                                                    f"top level, got {type(data).__name__}")])
     version = data.get("format_version")
-    if version is not None and version != FORMAT_VERSION:
+    if version is not None and (type(version) is not int or version not in SUPPORTED_FORMATS):
         raise ScenarioError(problems=[problem(("format_version",), f"unsupported format_version {version!r}; "
-                                                                   f"this marinetraffic reads {FORMAT_VERSION}")])
+                                                                   "this marinetraffic reads "
+                                                                   + " and ".join(map(str, SUPPORTED_FORMATS)))])
 
     defaults: dict[str, str] = {}
     raw_units = data.get("units")

@@ -17,7 +17,13 @@ from pydantic import BaseModel, ConfigDict, Field, PlainValidator, ValidationInf
 from ..sim.vessels import CATALOGUE
 from .quantities import Expr, Fixed, QuantityError, parse_quantity, parse_range
 
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
+"""The newest scenario format.  Format 1 files keep their old meaning exactly (the paper's waypoint rule, and
+``avoid: true`` as the version-1 SB-MPC planner); format 2 changes only defaults (along-track waypoint acceptance,
+``avoid: true`` as SB-MPC v2), so no existing file changes behaviour silently."""
+SUPPORTED_FORMATS = (1, 2)
+AVOID_MODELS = ("sbmpc", "sbmpc-v1", "none", "port-turn")
+WAYPOINT_ACCEPTANCE = ("paper", "along-track")
 
 
 def _default_unit(info: ValidationInfo, dimension: str) -> str | None:
@@ -213,6 +219,15 @@ class TrackSpec(Closed):
     start: Time = Fixed(0.0, "s", "time")  # track time (after its first row) at which the episode starts
 
 
+class AvoidSpec(Closed):
+    """How a scripted (autopilot) ship behaves in an encounter: ``sbmpc`` follows the rules (what ``avoid: true``
+    means in format 2), ``sbmpc-v1`` is the version-1 planner (``avoid: true`` in format 1), ``none`` holds course
+    and speed (tests an agent's Rule 17 duties; as ``avoid: false``), ``port-turn`` is a documented non-compliant
+    ship that turns to port."""
+
+    model: Literal["sbmpc", "sbmpc-v1", "none", "port-turn"]
+
+
 class VesselModel(Closed):
     name: Name
     type: str = "kcs"
@@ -221,7 +236,7 @@ class VesselModel(Closed):
     heading: Heading | None = None
     speed: Speed | None = None
     route: list[Point] = []
-    avoid: bool | None = None
+    avoid: bool | AvoidSpec | None = None
     radius: NonNegativeLength | None = None
     track: TrackSpec | None = None
 
@@ -246,6 +261,8 @@ class TerminationSpec(Closed):
     waypoint_radius: PositiveLength | None = None  # default: the success radius
     safety_radius: NonNegativeLength = Fixed(0.0, "m", "length")  # 0: collision is hull contact
     wandering: bool = True  # the paper's eq. (11)
+    # agents' leg switching and wandering: default "paper" in format 1, "along-track" in format 2
+    waypoint_acceptance: Literal["paper", "along-track"] | None = None
     # strict: `max_steps: true` was a 1-step episode, 2.5 was 2
     max_steps: Annotated[int, Field(strict=True, ge=1, le=1_000_000)] | None = None
     time_limit: PositiveTime | None = None  # alternative to max_steps: ceil(time_limit / step)
@@ -344,7 +361,7 @@ GENERATOR_NAMES = ("paper-static", "paper-dynamic", "multi-crossing")
 
 
 class ScenarioFile(Closed):
-    format_version: Literal[1]
+    format_version: Literal[1, 2]
     id: str
     description: str = Field(min_length=1)
     family: Name | None = None
