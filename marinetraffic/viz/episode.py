@@ -34,6 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import geometry
+from . import labels as labels_layout
 from . import scenario_chart
 from .colours import cr_colour, ship_colours
 
@@ -338,6 +339,9 @@ def _agent_overlay(snap) -> list[tuple]:
     return out
 
 
+TIME_MARK_FONTSIZE = 6.0
+
+
 def _time_marks(ax, env, marks: int = 4) -> None:
     """Dots at equal times along every wake, labelled in L/U on the agents' wakes: where the ships were at the same
     moment, which is what one reads an encounter by.  Wakes hold one point per step from the start (unless cut by
@@ -352,6 +356,8 @@ def _time_marks(ax, env, marks: int = 4) -> None:
     step_nd = inst.dt_s * inst.reference_speed_mps / inst.reference_length_m
     every = max(1, int(round(scenario_chart.nice_number(steps * step_nd / marks) / step_nd)))  # round L/U apart
     colours = ship_colours(world.controls)
+    dots, labels = [], []  # every dot (pixels); labels: (dot, text, colour), agents' first: they win a crowded spot
+    to_px = ax.transData.transform
     for i, name in enumerate(world.names):
         trail = np.asarray(snap.trails.get(name, ())).reshape(-1, 2)
         if len(trail) < 2 or len(trail) >= env.trail_length:
@@ -360,10 +366,23 @@ def _time_marks(ax, env, marks: int = 4) -> None:
         colour = colours[i]
         ax.plot(trail[idx, 1] * k, trail[idx, 0] * k, ls="none", marker="o", ms=3.5, color=colour, mec="black",
                 mew=0.4, zorder=12)
+        pixels = to_px(np.column_stack([trail[idx, 1] * k, trail[idx, 0] * k]))
+        dots.extend(pixels)
         if world.controls[i] == "agent" or world.n <= 4:
-            for j in idx:
-                ax.annotate(f"{j * step_nd:.3g}", xy=(trail[j, 1] * k, trail[j, 0] * k), xytext=(-4, 3),
-                            textcoords="offset points", ha="right", fontsize=6, color=colour, zorder=12)
+            first = world.controls[i] == "agent"
+            for j, px in zip(idx, pixels):
+                labels.append((not first, len(labels), px, f"{j * step_nd:.3g}", colour))
+    labels.sort(key=lambda item: item[:2])
+    dpi = ax.figure.dpi
+    sizes = [labels_layout.text_box_px(text, TIME_MARK_FONTSIZE, dpi) for *_, text, _ in labels]
+    corners = labels_layout.place([px for _, _, px, _, _ in labels], sizes, obstacles_px=dots)
+    for (_, _, px, text, colour), corner in zip(labels, corners):
+        if corner is None:
+            continue  # no free spot beside this dot: leave the number out rather than cover another
+        offset_pt = ((corner[0] - px[0]) * 72.0 / dpi, (corner[1] - px[1]) * 72.0 / dpi)
+        ax.annotate(text, xy=tuple(ax.transData.inverted().transform(px)), xytext=offset_pt,
+                    textcoords="offset points", ha="left", va="bottom", fontsize=TIME_MARK_FONTSIZE,
+                    color=colour, zorder=12)
     ax.text(0.02, 0.02, f"dots every {every * step_nd:.3g} L/U", transform=ax.transAxes, fontsize=6.5,
             ha="left", va="bottom", color="#444444", zorder=15)
 
