@@ -18,6 +18,7 @@ only; ``--scenarios ID,...`` limits the scenario pages (the tests use it).
 from __future__ import annotations
 
 import argparse
+import re
 import shutil
 import subprocess
 import sys
@@ -63,7 +64,55 @@ def _situations(instance) -> list[tuple[str, str, str, int | None]]:
     return rows
 
 
-def scenario_page(scenario, out_dir: Path) -> str:
+# ---- versions -----------------------------------------------------------------------------------------------------
+
+_VERSION_NOTE = re.compile(r"^#\s*v(\d+)\s*\(([^)]*)\):\s*(.*)$")
+
+
+def version_note(path: Path | None) -> str | None:
+    """The note a scenario file's header gives for its own version: the comment paragraph that starts
+    ``# vN (release, issue): what changed`` (up to a blank comment line or the first line of YAML)."""
+    if path is None:
+        return None
+    note: list[str] | None = None
+    for line in path.read_text(encoding="utf-8").splitlines():
+        if not line.startswith("#"):
+            break
+        text = line.lstrip("#").strip()
+        match = _VERSION_NOTE.match(line)
+        if match:
+            note = [f"({match.group(2)}) {match.group(3)}"]
+        elif note is not None:
+            if not text:
+                break
+            note.append(text)
+    return " ".join(note) if note else None
+
+
+def _base_and_version(scenario_id: str) -> tuple[str, int]:
+    base, _, version = scenario_id.rpartition("-v")
+    return (base, int(version)) if base and version.isdigit() else (scenario_id, 0)
+
+
+def versions_by_name(scenarios) -> dict[str, list]:
+    """Scenario name (the id without ``-vN``) -> its scenarios, oldest first."""
+    out: dict[str, list] = {}
+    for s in scenarios:
+        out.setdefault(_base_and_version(s.id)[0], []).append(s)
+    for group in out.values():
+        group.sort(key=lambda s: _base_and_version(s.id)[1])
+    return out
+
+
+def _version_rows(group, link) -> list[str]:
+    rows = []
+    for s in group:
+        note = (version_note(s.path) or ("first version" if s is group[0] else "-")).replace("|", "\\|")
+        rows.append(f"| {link(s.id)} | {note} |")
+    return rows
+
+
+def scenario_page(scenario, out_dir: Path, siblings=()) -> str:
     """Write ``<id>.md`` and ``<id>.png`` into ``out_dir``; return the page's one-line summary for the index."""
     from marinetraffic import units
     from marinetraffic.viz.scenario_chart import render
@@ -117,6 +166,10 @@ def scenario_page(scenario, out_dir: Path) -> str:
         lines += [f"| {a} | {b} | {s} | {r if r is not None else '-'} |" for a, b, s, r in situations]
     else:
         lines.append("No other moving ship: the rules of the road do not apply (static obstacles and land only).")
+    if len(siblings) > 1:
+        lines += ["", "## Versions", "", "Every `-vN` stays in the library unchanged; a change of episodes makes a new "
+                  "version.", "", "| id | what changed |", "|---|---|"]
+        lines += _version_rows(siblings, lambda i: f"**{i}**" if i == scenario.id else f"[{i}]({i}.md)")
     lines += ["", "## Try it", "", "```console",
               f"$ marinetraffic scenario show {scenario.id}{' --seed ' + str(seed) if scenario.is_random else ''} "
               f"--out {scenario.id}.png",
@@ -130,10 +183,13 @@ def scenario_pages(reference: Path, only: list[str] | None = None) -> None:
 
     out = reference / "scenarios"
     out.mkdir(parents=True, exist_ok=True)
-    scenarios = [s for s in library() if only is None or s.id in only]
+    everything = library()
+    scenarios = [s for s in everything if only is None or s.id in only]
+    names = versions_by_name(everything)
     by_family: dict[str, list] = {}
     for s in scenarios:
-        by_family.setdefault(s.family, []).append((s, scenario_page(s, out)))
+        siblings = names[_base_and_version(s.id)[0]]
+        by_family.setdefault(s.family, []).append((s, scenario_page(s, out, siblings)))
     lines = ["# Scenario library", "",
              f"{len(scenarios)} scenarios, generated from the library files by `docs/build_site.py`. How to write "
              "your own: [Writing scenarios](../../scenarios.md).", ""]
@@ -181,7 +237,25 @@ def env_page(reference: Path) -> None:
         lines += [f"Observation modes: {', '.join(f'`{m}`' for m in modes)}.", ""]
     lines += [_doc_block("marinetraffic.envs.observations"), "", _doc_block("marinetraffic.envs.rewards"), "",
               _doc_block("marinetraffic.envs.parallel")]
+    lines += version_history()
     (reference / "envs.md").write_text("\n".join(lines), encoding="utf-8")
+
+
+def version_history() -> list[str]:
+    """The envs' version history: a Gymnasium id's version is its scenario's ``-vN``; every scenario with more than
+    one version, with what each version changed (from the files' own header notes)."""
+    from marinetraffic.scenario import library
+
+    lines = ["", "## Version history", "",
+             "An id's version is its scenario's `-vN` (`marinetraffic/head-on-v1` plays `head-on-v1`). Old versions "
+             "stay registered and unchanged, so results stay reproducible; `gymnasium.make` of an older version "
+             "notes that a newer one exists. Package-wide changes (dynamics, observations, rewards) are in the "
+             "[changelog](changelog.md) and change the behaviour fingerprint, not the ids.", "",
+             "| id | what changed |", "|---|---|"]
+    for name, group in sorted(versions_by_name(library()).items()):
+        if len(group) > 1:
+            lines += _version_rows(group, lambda i: f"[{i}](scenarios/{i}.md)")
+    return lines
 
 
 def _space(space) -> str:

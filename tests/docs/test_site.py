@@ -48,6 +48,27 @@ def test_env_page_lists_every_registered_id(site, tmp_path):
     assert "Discrete(5)" in page and "\n  " not in page.split("## Observations")[0]  # one line per table row
 
 
+def test_version_history_lists_every_version_with_its_own_note(site, tmp_path):
+    from marinetraffic.scenario import library
+
+    site.env_page(tmp_path)
+    history = (tmp_path / "envs.md").read_text().split("## Version history")[1]
+    groups = site.versions_by_name(library())
+    several = {name: g for name, g in groups.items() if len(g) > 1}
+    assert "overtaking" in several  # overtaking-v1 and -v2 at least
+    for group in several.values():
+        for s in group:
+            assert f"[{s.id}](scenarios/{s.id}.md)" in history
+    row = next(line for line in history.splitlines() if line.startswith("| [overtaking-v2]"))
+    assert "(0.2, issue 12)" in row and "kcs-mmg-standard" in row  # the note from the file's own header
+    note = tmp_path / "x-v2.yaml"
+    note.write_text("# about\n#\n# v2 (0.3, issue 99): the target | is faster.\n#   More.\n#\n# Not the note.\n"
+                    "format_version: 2\n")
+    assert site.version_note(note) == "(0.3, issue 99) the target | is faster. More."
+    site.scenario_pages(tmp_path, ["overtaking-v1"])
+    assert "| **overtaking-v1** | first version |" in (tmp_path / "scenarios" / "overtaking-v1.md").read_text()
+
+
 def test_cli_page_has_every_subcommand(site, tmp_path):
     from marinetraffic.cli import build_parser
 
