@@ -73,15 +73,22 @@ class PerShip:
 
 
 def random_policy(*, action: str = "paper", observation: str = "paper") -> PerShip:
-    """Uniformly random rudder commands from the paper's five (or a uniform continuous rudder): the floor."""
-    from .envs.parallel import PAPER_RUDDER_DEG
+    """Uniformly random actions of the action mode: one of the paper's five rudder commands, a uniform continuous
+    rudder, or uniform over the space of the newer modes (issue 11): the floor."""
+    from .envs.parallel import (ACTION_CONTINUOUS_NORMALISED, ACTION_RUDDER_SPEED, ACTION_RUDDER_SPEED_DISCRETE,
+                                DISCRETE_SPEEDS, PAPER_RUDDER_DEG)
 
     policy: PerShip
 
     def decide(agent, observation_, info, state):
         if action == "paper":
             return int(policy.rng.integers(len(PAPER_RUDDER_DEG))), None
-        return np.array([policy.rng.uniform(-35.0, 35.0)], dtype=np.float32), None
+        if action == ACTION_RUDDER_SPEED_DISCRETE:
+            return int(policy.rng.integers(len(PAPER_RUDDER_DEG) * len(DISCRETE_SPEEDS))), None
+        if action in (ACTION_CONTINUOUS_NORMALISED, ACTION_RUDDER_SPEED):
+            size = 2 if action == ACTION_RUDDER_SPEED else 1
+            return policy.rng.uniform(-1.0, 1.0, size).astype(np.float32), None
+        return np.array([policy.rng.uniform(-35.0, 35.0)], dtype=np.float32), None  # ACTION_CONTINUOUS
 
     policy = PerShip(decide, name="random", version="1", observation=observation, action=action,
                      privileged=False)

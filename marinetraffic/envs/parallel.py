@@ -28,6 +28,8 @@ from pettingzoo import ParallelEnv
 
 from ..gnc import risk
 from ..scenario.compiled import CONTROL_CONSTANT, ScenarioInstance
+from ..sim import telegraph
+from ..sim.dynamics import C_N
 from ..sim.world import KIND_SHIP, World
 from . import observations as obs
 from . import rewards as rw
@@ -35,10 +37,22 @@ from .rewards import END_COLLISION, END_GOAL, END_TIME, END_WANDERING, ENDINGS  
 
 ACTION_PAPER = "paper"
 ACTION_CONTINUOUS = "continuous"
-ACTION_MODES = (ACTION_PAPER, ACTION_CONTINUOUS)
+ACTION_CONTINUOUS_NORMALISED = "continuous-normalised"
+ACTION_RUDDER_SPEED = "rudder+speed"
+ACTION_RUDDER_SPEED_DISCRETE = "rudder+speed-discrete"
+ACTION_MODES = (ACTION_PAPER, ACTION_CONTINUOUS, ACTION_CONTINUOUS_NORMALISED, ACTION_RUDDER_SPEED,
+                ACTION_RUDDER_SPEED_DISCRETE)
+SPEED_ACTION_MODES = (ACTION_RUDDER_SPEED, ACTION_RUDDER_SPEED_DISCRETE)
+"""The action modes with a propeller command beside the rudder."""
 PAPER_RUDDER_DEG = (-35.0, -20.0, 0.0, 20.0, 35.0)
 """The paper's five discrete rudder commands (Section 3.2); negative = port."""
+RUDDER_RANGE_DEG = 35.0
+"""The rudder command that a rudder fraction of 1 stands for (``continuous-normalised``, ``rudder+speed``)."""
+DISCRETE_SPEEDS = (0.0, -0.5, -1.0)
+"""The speed fractions of ``rudder+speed-discrete``'s speed index: 0 keep the design speed, 1 slow (half-way from
+the design speed to the lowest validated speed), 2 stop (the lowest validated speed)."""
 _PAPER_RUDDER_RAD = tuple(math.radians(d) for d in PAPER_RUDDER_DEG)
+_N_DISCRETE_SPEED = len(PAPER_RUDDER_DEG) * len(DISCRETE_SPEEDS)
 _NO_TERMS = {"r1": 0.0, "r2": 0.0, "r3": 0.0, "terminal": 0.0}
 
 
@@ -68,10 +82,22 @@ class MarineTrafficEnv(ParallelEnv):
     comes within the waypoint radius of the leg's end (the paper's square test reaches every waypoint); observation,
     reward and the wandering test follow that leg.  Seed paper: "AI on the Water" (Deraj et al. 2023).
 
-    **Action space.**  ``action="paper"``: ``Discrete(5)``, rudder commands (-35, -20, 0, 20, 35) deg
-    (:data:`PAPER_RUDDER_DEG`, negative = port).  ``action="continuous"``: ``Box(-35, 35, (1,), float32)``, the
-    rudder command in degrees (clipped to +-35 deg; must be finite).  The hull's rudder rate limits how fast the
-    rudder follows.  :meth:`rudder_command_rad` converts an action.
+    **Action space** (:data:`ACTION_MODES`).  ``action="paper"`` (the default): ``Discrete(5)``, rudder commands
+    (-35, -20, 0, 20, 35) deg (:data:`PAPER_RUDDER_DEG`, negative = port).  ``action="continuous"``:
+    ``Box(-35, 35, (1,), float32)``, the rudder command in degrees.  ``action="continuous-normalised"``:
+    ``Box(-1, 1, (1,), float32)``, the rudder command as a fraction of 35 deg.  In these three the propeller keeps
+    the rpm the ship started with.  ``action="rudder+speed"``: ``Box(-1, 1, (2,), float32)``, [rudder fraction of
+    35 deg, speed fraction]: speed -1 is the hull's lowest validated steady speed ("stop": 0 for
+    ``kcs-mmg-standard`` and ``kvlcc2``, 0.9 U0 for ``kcs``), 0 the design speed (the design rpm), +1 the highest
+    validated speed the engine reaches (1.10 U0 at full ahead for every catalogue hull), piecewise linear between
+    them, and turned into a propeller rpm command inside the hull's engine range (:mod:`marinetraffic.sim.
+    telegraph`; the ship then settles at that speed in a straight run, slower in a turn).
+    ``action="rudder+speed-discrete"``: ``Discrete(15)``, index = 3 * rudder + speed with rudder the paper's five
+    commands (index 0..4 of :data:`PAPER_RUDDER_DEG`) and speed 0 = design speed, 1 = slow (fraction -0.5), 2 =
+    stop (fraction -1) (:data:`DISCRETE_SPEEDS`).  Box values are clipped to their bounds and must be finite; a
+    Discrete action is an integer in range; anything else is refused with a ``ValueError``.  The hull's rudder rate
+    limits how fast the rudder follows, the engine's lag and rate limit how fast the propeller does.
+    :meth:`rudder_command_rad` converts an action to its rudder command, :meth:`speed_fraction` to its speed.
 
     **Observation space** (``Box``, float32; lengths in the observing ship's L, speeds in its design speed U, yaw
     rate r' = r L / U, angles in rad):
@@ -125,8 +151,8 @@ class MarineTrafficEnv(ParallelEnv):
     env for recorders and renderers.
 
     **Arguments.**  ``scenario``: an id (``"head-on-v1"``), a YAML path or a loaded scenario object;
-    ``observation``: one of :data:`~marinetraffic.envs.observations.OBSERVATION_MODES`; ``action``: ``"paper"`` or
-    ``"continuous"``; ``render_mode``: None, ``"rgb_array"`` or ``"human"``; ``neighbours``: k of the
+    ``observation``: one of :data:`~marinetraffic.envs.observations.OBSERVATION_MODES`; ``action``: one of
+    :data:`ACTION_MODES`; ``render_mode``: None, ``"rgb_array"`` or ``"human"``; ``neighbours``: k of the
     ``"neighbours"`` observation (8); ``risk_form``: ``"paper"`` (eq. 5) or ``"scaled"`` (unit-safe form);
     ``apparent_wind``: append the apparent wind to the observation (False); ``trail_length``: wake points kept per
     ship when rendering (400).
@@ -135,7 +161,9 @@ class MarineTrafficEnv(ParallelEnv):
     ``Scenario-v0``): the paper's observation, action and reward, multi-agent scenarios, the ``neighbours``
     observation, continuous rudder.  Issue 9 reorganised the code (route progress in the world, a read-only
     :meth:`snapshot`, :meth:`rudder_command_rad`) with no change of behaviour.  Issue 12 added the
-    ``apparent_wind`` option (off by default: observations unchanged).
+    ``apparent_wind`` option (off by default: observations unchanged).  Issue 11 added the action modes
+    ``continuous-normalised``, ``rudder+speed`` and ``rudder+speed-discrete`` (``paper`` and ``continuous``
+    unchanged).
     """
 
     metadata = {"name": "marinetraffic_v0", "render_modes": ["rgb_array", "human"], "render_fps": 8,
@@ -214,9 +242,15 @@ class MarineTrafficEnv(ParallelEnv):
         return spaces.Box(low=low, high=high, dtype=np.float32)
 
     def _make_action_space(self):
-        if self.action_mode == ACTION_PAPER:
+        mode = self.action_mode
+        if mode == ACTION_PAPER:
             return spaces.Discrete(len(PAPER_RUDDER_DEG))
-        return spaces.Box(low=-35.0, high=35.0, shape=(1,), dtype=np.float32)
+        if mode == ACTION_RUDDER_SPEED_DISCRETE:
+            return spaces.Discrete(_N_DISCRETE_SPEED)
+        if mode == ACTION_CONTINUOUS:
+            return spaces.Box(low=-35.0, high=35.0, shape=(1,), dtype=np.float32)
+        size = 2 if mode == ACTION_RUDDER_SPEED else 1
+        return spaces.Box(low=-1.0, high=1.0, shape=(size,), dtype=np.float32)
 
     def observation_space(self, agent):
         return self._observation_space
@@ -268,6 +302,14 @@ class MarineTrafficEnv(ParallelEnv):
         self._agent_delta_max = np.array([w.hulls[i].rudder_max_rad for i in ship])
         self._alive = np.ones(n_agents, dtype=bool)
         self._rudder = np.zeros(n_agents)
+        if self.action_mode in SPEED_ACTION_MODES:
+            # Propeller commands (rev/min) from the speed fractions, through each hull's telegraph; they start as the
+            # rpm each ship starts with.
+            self._telegraphs = [telegraph.for_vessel(w.hulls[i]) for i in ship]
+            self._rpm = 60.0 * w.command[self._agent_row, C_N]
+        else:
+            self._telegraphs = None
+            self._rpm = None  # the world keeps every agent's rpm (bit for bit the modes without a speed command)
         self._returns = [0.0] * n_agents  # Python floats: the info phase reads them every step
         self._index = {a: k for k, a in enumerate(self.possible_agents)}
 
@@ -380,10 +422,11 @@ class MarineTrafficEnv(ParallelEnv):
     def rudder_command_rad(self, action) -> float:
         """The rudder command (rad, negative = port) that ``action`` stands for in this env's action mode; raises
         ``ValueError`` for an action outside the action space (nothing is rounded or cut to fit: a Discrete action is
-        an integer, not a float or a bool or a string; a continuous action is one finite number, a scalar or a
-        1-element array, clipped to +-35 deg as documented)."""
+        an integer, not a float or a bool or a string; a Box action is finite numbers of the Box's shape (one: a
+        scalar or a 1-element array), clipped to the Box's bounds as documented)."""
         kind = type(action)
-        if self.action_mode == ACTION_PAPER:
+        mode = self.action_mode
+        if mode == ACTION_PAPER:
             # The common cases first (a plain int, a numpy integer from Discrete.sample or an argmax): cheap checks.
             if kind is int or (kind is not bool and isinstance(action, np.integer)):
                 if 0 <= action < len(PAPER_RUDDER_DEG):
@@ -394,19 +437,43 @@ class MarineTrafficEnv(ParallelEnv):
             raise ValueError(f"action {_shown_action(action)} is not in the action space Discrete("
                              f"{len(PAPER_RUDDER_DEG)}): give an integer 0..{len(PAPER_RUDDER_DEG) - 1} (rudder "
                              f"{', '.join(f'{d:g}' for d in PAPER_RUDDER_DEG)} deg)")
-        if kind is float or (kind is not bool and isinstance(action, (int, np.floating, np.integer))):
-            value = float(action)
-        elif kind is np.ndarray and action.size == 1 and action.ndim <= 1 and action.dtype.kind in "fiu":
-            value = float(action.reshape(-1)[0])
-        elif kind in (list, tuple) and len(action) == 1 and type(action[0]) is not bool \
-                and isinstance(action[0], (int, float, np.integer, np.floating)):
-            value = float(action[0])
+        if mode == ACTION_CONTINUOUS:
+            value = _box_values(action, 1, "Box(-35, 35, (1,))",
+                                "one rudder command in degrees (a number or a 1-element array)")[0]
+            return math.radians(min(max(value, -35.0), 35.0))
+        return self._rudder_and_speed(action)[0]
+
+    def speed_fraction(self, action) -> float | None:
+        """The speed fraction in [-1, 1] that ``action`` commands (-1 the lowest validated speed, 0 the design
+        speed, +1 the highest validated speed the engine reaches), or None in an action mode without a speed
+        command; raises ``ValueError`` as :meth:`rudder_command_rad` does."""
+        if self.action_mode not in SPEED_ACTION_MODES:
+            self.rudder_command_rad(action)  # refuses an action outside the space, as every mode does
+            return None
+        return self._rudder_and_speed(action)[1]
+
+    def _rudder_and_speed(self, action) -> tuple[float, float]:
+        """(rudder command in rad, speed fraction) of an action in ``continuous-normalised`` (speed fraction 0:
+        no speed command is given, the caller ignores it), ``rudder+speed`` and ``rudder+speed-discrete``."""
+        mode = self.action_mode
+        if mode == ACTION_RUDDER_SPEED_DISCRETE:
+            index = _discrete_index(action, _N_DISCRETE_SPEED)
+            if index is None:
+                raise ValueError(
+                    f"action {_shown_action(action)} is not in the action space Discrete({_N_DISCRETE_SPEED}): give "
+                    f"an integer 0..{_N_DISCRETE_SPEED - 1} = 3 * rudder + speed (rudder 0..4: "
+                    f"{', '.join(f'{d:g}' for d in PAPER_RUDDER_DEG)} deg; speed 0 design, 1 slow, 2 stop)")
+            rudder, speed = divmod(index, len(DISCRETE_SPEEDS))
+            return _PAPER_RUDDER_RAD[rudder], DISCRETE_SPEEDS[speed]
+        if mode == ACTION_CONTINUOUS_NORMALISED:
+            values = _box_values(action, 1, "Box(-1, 1, (1,))",
+                                 "one rudder fraction of 35 deg (a number or a 1-element array)")
+            speed = 0.0
         else:
-            raise ValueError(f"action {_shown_action(action)} is not in the action space Box(-35, 35, (1,)): give "
-                             "one rudder command in degrees (a number or a 1-element array)")
-        if not math.isfinite(value):
-            raise ValueError(f"rudder command must be finite, got {_shown_action(action)}")
-        return math.radians(min(max(value, -35.0), 35.0))
+            values = _box_values(action, 2, "Box(-1, 1, (2,))",
+                                 "[rudder fraction of 35 deg, speed fraction] (a 2-element array)")
+            speed = min(max(values[1], -1.0), 1.0)
+        return math.radians(RUDDER_RANGE_DEG * min(max(values[0], -1.0), 1.0)), speed
 
     def _act(self, live: list[str], actions: dict[str, Any]) -> None:
         """Act: every live agent's action into its rudder command (held over the step)."""
@@ -419,13 +486,19 @@ class MarineTrafficEnv(ParallelEnv):
                                  f"{self.possible_agents}")
         index = self._index
         rudder = self._rudder
+        speed_mode = self._rpm is not None
         for a in live:
             try:
                 action = actions[a]
             except KeyError:
                 raise KeyError(f"no action for live agent {a!r}") from None
             try:
-                rudder[index[a]] = self.rudder_command_rad(action)
+                if speed_mode:
+                    k = index[a]
+                    rudder[k], speed = self._rudder_and_speed(action)
+                    self._rpm[k] = 60.0 * self._telegraphs[k].rps(speed)
+                else:
+                    rudder[index[a]] = self.rudder_command_rad(action)
             except ValueError as exc:
                 raise ValueError(f"agent {a!r}: {exc}") from None
 
@@ -433,7 +506,7 @@ class MarineTrafficEnv(ParallelEnv):
         """Simulate: the world moves every ship one decision step and advances every route; the agents' contacts,
         by ship."""
         self._detach_nav()
-        contacts = self.world.step(self._rudder)
+        contacts = self.world.step(self._rudder, self._rpm)
         if self.render_mode is not None:
             self._record_trails()
         hit: dict[int, list] = {}
@@ -892,6 +965,38 @@ def check_seed(seed) -> int:
     if type(seed) is bool or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ValueError(f"seed must be a non-negative integer or None, got {_shown_action(seed)}")
     return int(seed)
+
+
+def _discrete_index(action, n: int) -> int | None:
+    """``action`` as an index 0..n-1 of a Discrete(n) space, or None if it is not one (a bool, a float, a string,
+    an integer out of range)."""
+    kind = type(action)
+    if kind is int or (kind is not bool and isinstance(action, np.integer)):
+        return int(action) if 0 <= action < n else None
+    if kind is np.ndarray and action.shape == () and np.issubdtype(action.dtype, np.integer) and 0 <= int(action) < n:
+        return int(action)
+    return None
+
+
+def _box_values(action, size: int, space: str, hint: str) -> list[float]:
+    """The ``size`` finite numbers of a Box action (one: a number, or a 1-element array, list or tuple; more: an
+    array, list or tuple of that many); raises ``ValueError`` naming the space otherwise (nothing is clipped
+    here)."""
+    kind = type(action)
+    values = None
+    if size == 1 and (kind is float or (kind is not bool and isinstance(action, (int, np.floating, np.integer)))):
+        values = [float(action)]
+    elif kind is np.ndarray and action.size == size and action.ndim <= 1 and action.dtype.kind in "fiu":
+        values = [float(x) for x in action.reshape(-1)]
+    elif kind in (list, tuple) and len(action) == size and all(
+            type(x) is not bool and isinstance(x, (int, float, np.integer, np.floating)) for x in action):
+        values = [float(x) for x in action]
+    if values is None:
+        raise ValueError(f"action {_shown_action(action)} is not in the action space {space}: give {hint}")
+    if not all(math.isfinite(x) for x in values):
+        what = "rudder command" if size == 1 else "rudder and speed commands"
+        raise ValueError(f"{what} must be finite, got {_shown_action(action)}")
+    return values
 
 
 def _shown_action(value) -> str:

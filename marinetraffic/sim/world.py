@@ -3,9 +3,10 @@
 A :class:`World` is built from a compiled :class:`~marinetraffic.scenario.compiled.ScenarioInstance`:
 
 * ``agent`` and ``autopilot`` ships move by the MMG model of their hull (:mod:`marinetraffic.sim.dynamics`), all of
-  them in one kernel call per decision step.  Agents take their rudder command from outside; autopilot ships steer
-  themselves along their routes with LOS guidance (:mod:`marinetraffic.gnc.guidance`) and the PID heading autopilot
-  (:mod:`marinetraffic.gnc.control`), optionally with the COLREG-aware avoider (:mod:`marinetraffic.gnc.avoidance`);
+  them in one kernel call per decision step.  Agents take their rudder command (and, optionally, a propeller rpm
+  command: :meth:`World.step`) from outside; autopilot ships steer themselves along their routes with LOS guidance
+  (:mod:`marinetraffic.gnc.guidance`) and the PID heading autopilot (:mod:`marinetraffic.gnc.control`), optionally
+  with the COLREG-aware avoider (:mod:`marinetraffic.gnc.avoidance`);
 * ``constant`` ships move in straight lines at constant velocity over ground, ``replay`` ships follow their timed
   tracks (linear interpolation, held at the ends); both are kinematic: they never react;
 * static circles, polygons, land and the boundary stay put.
@@ -368,15 +369,22 @@ class World:
     def _kernel(self, stage: int, rudder: np.ndarray | None = None) -> int:
         return self._step_kernel(stage, self._agent_rudder if rudder is None else rudder, *self._step_args)
 
-    def step(self, agent_rudder_rad: np.ndarray) -> list[Contact]:
+    def step(self, agent_rudder_rad: np.ndarray, agent_rpm: np.ndarray | None = None) -> list[Contact]:
         """Advance one decision step.  ``agent_rudder_rad`` holds one rudder command per agent ship (in the order
-        of ``agent_ids``), held over the step; retired agents' entries are ignored.  Returns the contacts after
-        the step."""
+        of ``agent_ids``), held over the step; retired agents' entries are ignored.  ``agent_rpm``: one propeller
+        command per agent ship in rev/min (finite; the dynamics clip it to the hull's [full astern, full ahead]
+        and follow it with the engine's lag and rate limit), held from this step on; None keeps every agent's
+        present command (the rpm it started with, unless a command changed it).  Returns the contacts after the
+        step."""
         rudder = agent_rudder_rad
         if type(rudder) is not np.ndarray or rudder.dtype is not _FLOAT64:  # `is`: builtin dtypes are singletons
             rudder = np.asarray(rudder, dtype=np.float64)
         if rudder.shape != self._agent_rows.shape:
             raise ValueError(f"expected {len(self.agent_ids)} finite agent rudder commands, got {rudder!r}")
+        if agent_rpm is not None:
+            if not np.isfinite(rudder).all():  # refused before the rpm commands change
+                raise ValueError(f"expected {len(self.agent_ids)} finite agent rudder commands, got {rudder!r}")
+            self._command_rpm(agent_rpm)
         if self._gusts:
             weather.set_wind(self.environment, self.wind, self.t_s)  # held over the step
         if self.new_envelope_events:
@@ -400,6 +408,14 @@ class World:
         if self._has_kinematic:
             self._refresh_kinematic()
         return self.contacts()
+
+    def _command_rpm(self, agent_rpm) -> None:
+        """The agents' propeller commands (rev/min, ``agent_ids`` order) into :attr:`command` (as rev/s), after
+        checking them all: nothing changes when one is refused."""
+        rpm = np.asarray(agent_rpm, dtype=np.float64)
+        if rpm.shape != self._agent_rows.shape or not np.isfinite(rpm).all():
+            raise ValueError(f"expected {len(self.agent_ids)} finite agent rpm commands, got {agent_rpm!r}")
+        self.command[self._agent_rows, dynamics.C_N] = rpm * (1.0 / 60.0)  # rev/min to the state's rev/s
 
     def _collect_envelope_events(self, step: int, t_s: float) -> None:
         """Turn the rows the step kernel flagged into :class:`EnvelopeEvent` s of step ``step`` (and clear the
