@@ -78,9 +78,11 @@ class MarineTrafficEnv(ParallelEnv):
     and every static obstacle is part of the world (:class:`marinetraffic.sim.world.World`).  One ``step`` advances
     every ship by one decision interval ``dt`` (the paper's 0.3 L/U by default) with each agent's rudder command
     held over it: agent and autopilot ships by the MMG model of their hull (:mod:`marinetraffic.sim.dynamics`),
-    scripted ones kinematically.  The world owns the routes: an agent's leg switches when it
-    comes within the waypoint radius of the leg's end (the paper's square test reaches every waypoint); observation,
-    reward and the wandering test follow that leg.  Seed paper: "AI on the Water" (Deraj et al. 2023).
+    scripted ones kinematically.  The world owns the routes: with the scenario's ``waypoint_acceptance: paper`` (the
+    default of format 1 files) an agent's leg switches when it comes within the waypoint radius of the leg's end (the
+    paper's square test reaches every waypoint); with ``along-track`` (format 2's default) also when it passes the
+    waypoint's perpendicular (:mod:`marinetraffic.gnc.route`).  Observation, reward and the wandering test follow
+    that leg.  Seed paper: "AI on the Water" (Deraj et al. 2023).
 
     **Action space** (:data:`ACTION_MODES`).  ``action="paper"`` (the default): ``Discrete(5)``, rudder commands
     (-35, -20, 0, 20, 35) deg (:data:`PAPER_RUDDER_DEG`, negative = port).  ``action="continuous"``:
@@ -138,7 +140,8 @@ class MarineTrafficEnv(ParallelEnv):
     **Episode end.**  An agent leaves ``agents`` (and its ship the water) when it is *terminated*: it reached its
     destination (within the success radius of its last waypoint, ``"goal"``), touched another ship, an obstacle,
     land or the boundary (hull outlines, or within the scenario's safety radius, ``"collision"``), or wandered
-    (eq. 11: past the waypoint along its leg and moving away from it, ``"wandering"``, if the scenario enables it);
+    (eq. 11: past the waypoint along its leg and moving away from it, ``"wandering"``, if the scenario enables it;
+    under ``along-track`` acceptance only the destination can be behind the ship, so only the last leg can end so);
     or *truncated* by the scenario's time limit (``max_steps``, ``"time_limit"``).  The precedence is collision,
     goal, wandering, time limit.  ``infos[a]["end"]`` names the ending, ``infos[a]["events"]`` what happened (the
     ending's events, and ``{"type": "envelope", "ship": name, "reason": [...], ...}`` for every ship that left its

@@ -10,7 +10,10 @@ paper names no penalty).
 
 Eq. 11 reads: v1 . v2 < 0 and U . v2 < 0, with v1 the current leg (from its start to the waypoint), v2 the vector
 from the ship to the waypoint and U the ship's velocity over ground.  The first says the ship is past the waypoint
-along the leg, the second that it is moving away from it: it can no longer reach the waypoint without turning back.
+along the leg, the second that it is moving away from it: it can no longer reach the waypoint without turning back.  The test runs on the world's current leg under either
+waypoint rule (:mod:`marinetraffic.gnc.route`); under ``along-track`` acceptance a ship past an intermediate
+waypoint's perpendicular is already on the next leg, so the test can hold on the last leg only: wandering is judged
+against the destination alone.
 """
 
 from __future__ import annotations

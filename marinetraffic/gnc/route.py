@@ -16,8 +16,19 @@ renderer only read it.
     d_k - x_e <= |p_k+1 - p| < R, so the circle test never fires alone on the current leg; it is kept because it
     states the intent and costs nothing.)
 
-The rules are scalar numba functions (:func:`advance_circle`, :func:`advance_along_track`) that the world's step
-kernel and the guidance kernel inline; :func:`advance` runs either over arrays of ships.
+``RULE_PERPENDICULAR`` (agent ships of scenarios with ``termination: {waypoint_acceptance: along-track}``, the
+default of scenario format 2)
+    An intermediate waypoint is accepted when the ship passes its perpendicular (its along-track distance x_e on
+    the leg reaches the leg's length d_k) or enters its circle (the waypoint radius); the route is finished, as in
+    the paper's rule, only inside the success radius of the last waypoint.  A ship that misses a corner sails on
+    along the next leg instead of being judged against a waypoint behind it; wandering (eq. 11) can then only hold
+    on the last leg, against the destination: on an intermediate leg "past the waypoint" is exactly the
+    perpendicular test, which has already switched the leg.
+
+The rules are scalar numba functions (:func:`advance_circle`, :func:`advance_along_track`,
+:func:`advance_perpendicular`) that the world's step kernel and the guidance kernel inline; :func:`advance` runs
+any of them over arrays of ships.  :data:`ACCEPTANCE_RULES` names the rule of each scenario
+``waypoint_acceptance``.
 """
 
 from __future__ import annotations
@@ -37,6 +48,11 @@ RULE_CIRCLE = 0
 """The paper's rule: switch inside the waypoint radius, finish inside the success radius."""
 RULE_ALONG_TRACK = 1
 """The autopilot rule: switch when the along-track distance left is below the radius, or inside it."""
+RULE_PERPENDICULAR = 2
+"""The agents' along-track acceptance: switch past the waypoint's perpendicular or inside its circle; finish inside
+the success radius."""
+ACCEPTANCE_RULES = {"paper": RULE_CIRCLE, "along-track": RULE_PERPENDICULAR}
+"""The agents' rule of each ``termination.waypoint_acceptance``."""
 
 
 @dataclass(frozen=True)
@@ -152,10 +168,32 @@ def advance_circle(waypoints, count, i, leg, finished, x, y, waypoint_radius, su
 
 
 @_jit
+def advance_perpendicular(waypoints, count, i, leg, finished, x, y, waypoint_radius, success_radius):
+    """``RULE_PERPENDICULAR`` for route ``i`` at (x, y): the new (leg, finished); an intermediate waypoint is passed
+    once the ship is abreast of it or beyond (x_e >= d_k on the leg) or inside ``waypoint_radius`` of it (several
+    in one call if the position allows), the last one finishes the route inside ``success_radius`` only."""
+    finished = finished or count[i] < 2
+    last_leg = max(count[i] - 2, 0)
+    while not finished:
+        sx, sy, ex, ey = leg_points(waypoints, count, i, leg)
+        if leg >= last_leg:
+            if math.hypot(x - ex, y - ey) <= success_radius:
+                finished = True
+            break
+        x_e, _, d_k = leg_errors_one(x, y, sx, sy, ex, ey)
+        if x_e < d_k and math.hypot(x - ex, y - ey) > waypoint_radius:
+            break
+        leg = leg + 1
+    return leg, finished
+
+
+@_jit
 def advance_one(rule, waypoints, count, i, leg, finished, x, y, switch_radius, arrival_radius):
-    """Either rule for route ``i`` (``rule`` = ``RULE_CIRCLE`` or ``RULE_ALONG_TRACK``)."""
+    """Any rule for route ``i`` (``rule`` = ``RULE_CIRCLE``, ``RULE_ALONG_TRACK`` or ``RULE_PERPENDICULAR``)."""
     if rule == RULE_CIRCLE:
         return advance_circle(waypoints, count, i, leg, finished, x, y, switch_radius, arrival_radius)
+    if rule == RULE_PERPENDICULAR:
+        return advance_perpendicular(waypoints, count, i, leg, finished, x, y, switch_radius, arrival_radius)
     return advance_along_track(waypoints, count, i, leg, finished, x, y, switch_radius, arrival_radius)
 
 

@@ -12,9 +12,12 @@ A :class:`World` is built from a compiled :class:`~marinetraffic.scenario.compil
 * static circles, polygons, land and the boundary stay put.
 
 The world also owns every ship's route progress (:mod:`marinetraffic.gnc.route`): autopilot ships switch legs by
-the along-track rule inside their guidance (:func:`marinetraffic.gnc.guidance.los_one`); agent ships by the paper's
-circle rule (``RULE_CIRCLE``: the waypoint radius for intermediate waypoints, the success radius for the last),
-applied after every step's motion and once when the world is built (a start inside a radius switches at once).
+the along-track rule inside their guidance (:func:`marinetraffic.gnc.guidance.los_one`, with the 3 L circle); agent
+ships by the scenario's ``termination.waypoint_acceptance`` (:data:`marinetraffic.gnc.route.ACCEPTANCE_RULES`):
+``paper``, the paper's circle rule (``RULE_CIRCLE``: the waypoint radius for intermediate waypoints, the success
+radius for the last), or ``along-track`` (``RULE_PERPENDICULAR``: past an intermediate waypoint's perpendicular or
+inside its circle; the success radius for the last), applied after every step's motion and once when the world is
+built (a start inside a radius switches at once).
 The agents' routes (start, then the route points) and their state are exposed read-only as :attr:`World.routes`,
 :attr:`World.route_leg` (0-based: leg k runs from point k to point k+1) and :attr:`World.route_finished`, in the
 order of ``agent_ids``; the env, policies, the recorder and the renderer only read them.
@@ -182,11 +185,15 @@ class World:
         term = instance.termination
         # The step kernel's small inputs packed into two arrays (a numba call costs ~0.1 us per argument):
         # ship indices (agent rows, autopilot rows, MMG ship ids, the autopilot and agent route lengths) and
-        # constants (current x, y in m/s, the decision step in s, the agents' waypoint and success radii in m).
+        # constants (current x, y in m/s, the decision step in s, the agents' waypoint and success radii in m, the
+        # agents' waypoint rule, a route.RULE_* code).
         self._step_ids = np.concatenate([self._agent_rows, self._autopilot_rows, self.mmg_ids, self._ap_routes.count,
                                          self.routes.count]).astype(np.int64)
+        self.waypoint_rule = route.ACCEPTANCE_RULES[term.waypoint_acceptance]
+        """The agents' waypoint rule (``route.RULE_CIRCLE`` or ``route.RULE_PERPENDICULAR``)."""
         self._step_consts = np.array([self.current_mps[0], self.current_mps[1], float(self.dt_s),
-                                      float(term.waypoint_radius_m), float(term.success_radius_m)])
+                                      float(term.waypoint_radius_m), float(term.success_radius_m),
+                                      float(self.waypoint_rule)])
         self._agent_rudder = np.zeros(len(self.agent_ids))
         self._has_kinematic = len(self.kinematic_ids) > 0
         # Autopilot ships with ``avoid: true`` re-plan a course offset with the SB-MPC avoider every step,
@@ -612,20 +619,21 @@ def _check_envelopes(state, active, mmg_ids, watch):
 
 @numba.njit(cache=True, nogil=True)
 def _advance_agent_routes(ids, state, active, waypoints, leg, finished, consts):
-    """The agents' route progress at their current positions (:func:`marinetraffic.gnc.route.advance_circle`, with
-    the waypoint and success radii ``consts[3]`` and ``consts[4]``); retired agents keep theirs.  ``ids`` and
-    ``consts`` as in :func:`_world_step`."""
+    """The agents' route progress at their current positions (:func:`marinetraffic.gnc.route.advance_one` with the
+    rule ``consts[5]``, the waypoint and success radii ``consts[3]`` and ``consts[4]``); retired agents keep theirs.
+    ``ids`` and ``consts`` as in :func:`_world_step`."""
     n_agents = leg.shape[0]
     n_mmg = state.shape[0]
     n_ap = (ids.shape[0] - 2 * n_agents - n_mmg) // 2
     mmg_ids = ids[n_agents + n_ap:n_agents + n_ap + n_mmg]
     count = ids[n_agents + 2 * n_ap + n_mmg:]
+    rule = int(consts[5])
     for k in range(n_agents):
         row = ids[k]
         if not active[mmg_ids[row]]:
             continue
-        leg[k], finished[k] = route.advance_circle(waypoints, count, k, leg[k], finished[k], state[row, dynamics.S_X],
-                                                   state[row, dynamics.S_Y], consts[3], consts[4])
+        leg[k], finished[k] = route.advance_one(rule, waypoints, count, k, leg[k], finished[k],
+                                                state[row, dynamics.S_X], state[row, dynamics.S_Y], consts[3], consts[4])
 
 
 @numba.njit(cache=True, nogil=True)

@@ -101,3 +101,41 @@ def test_world_route_state_is_read_only():
     for a in (w.routes.waypoints_m, w.routes.count, w.route_leg, w.route_finished):
         with pytest.raises(ValueError):
             a[...] = 0
+
+
+def _perpendicular(routes, leg, finished, x, y, waypoint_radius=50.0, success_radius=20.0):
+    leg, finished = route.advance(route.RULE_PERPENDICULAR, routes, leg, finished, x, y, waypoint_radius,
+                                  success_radius)
+    return int(leg[0]), bool(finished[0])
+
+
+def test_perpendicular_switches_past_the_waypoints_perpendicular_or_inside_its_circle():
+    routes = Routes.from_lists([[(1000.0, 0.0), (1000.0, 1000.0), (0.0, 1000.0)]], starts_m=[(0.0, 0.0)])
+    assert _perpendicular(routes, 0, False, 900.0, 0.0) == (0, False)  # 100 m short, on the track
+    assert _perpendicular(routes, 0, False, 999.0, -400.0) == (0, False)  # 1 m short of abreast, 400 m off
+    assert _perpendicular(routes, 0, False, 1000.0, -400.0) == (1, False)  # abreast of it, 400 m off: passed
+    assert _perpendicular(routes, 0, False, 1300.0, -600.0) == (1, False)  # where the circle rule does not switch
+    assert _perpendicular(routes, 0, False, 960.0, 0.0) == (1, False)  # inside the 50 m circle, not yet abreast
+    # Several legs at once: past the first perpendicular and the second's.
+    assert _perpendicular(routes, 0, False, 1100.0, 1100.0) == (2, False)
+
+
+def test_perpendicular_finishes_only_inside_the_success_radius():
+    routes = Routes.from_lists([[(100.0, 0.0), (500.0, 0.0)]], starts_m=[(0.0, 0.0)])
+    # Past the destination's perpendicular but 50 m off it: not finished (the goal is the circle).
+    assert _perpendicular(routes, 1, False, 520.0, 50.0) == (1, False)
+    assert _perpendicular(routes, 1, False, 490.0, 10.0) == (1, True)
+    assert _perpendicular(routes, 1, True, 0.0, 0.0) == (1, True)
+    assert _perpendicular(Routes.from_lists([[]], starts_m=[(0.0, 0.0)]), 0, False, 1e6, 0.0) == (0, True)
+
+
+def test_the_acceptance_names_map_to_the_rules():
+    assert route.ACCEPTANCE_RULES == {"paper": route.RULE_CIRCLE, "along-track": route.RULE_PERPENDICULAR}
+    for acceptance, rule in route.ACCEPTANCE_RULES.items():
+        spec = VesselSpec("own", "kcs", "agent", 0.0, 0.0, 0.0, U, np.array([[10.0 * L, 0.0]]))
+        instance = ScenarioInstance(
+            id="route-test-v1", family="test", description="", content_hash="0" * 64, seed=None, dt_s=0.3 * L / U,
+            max_substep_nd=0.1, reference_length_m=L, reference_speed_mps=U, current_mps=(0.0, 0.0),
+            vessels=(spec,), termination=Termination(0.5 * L, 0.5 * L, max_steps=100,
+                                                      waypoint_acceptance=acceptance))
+        assert World(instance).waypoint_rule == rule
