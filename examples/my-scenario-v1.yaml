@@ -3,7 +3,7 @@
 #   marinetraffic scenario validate examples/my-scenario-v1.yaml
 #   marinetraffic evaluate --policy sbmpc --scenario examples/my-scenario-v1.yaml --seeds 0-9
 # The file name must be the id (name-vN); docs/scenarios.md is the authoring guide.
-format_version: 1
+format_version: 2
 id: my-scenario-v1
 description: A starboard crossing from a random bearing and speed, with an island to port of the track.
 tags: [example, colregs, crossing, give-way, random]

@@ -73,8 +73,9 @@ class PerShip:
 
 
 def random_policy(*, action: str = "paper", observation: str = "paper") -> PerShip:
-    """Uniformly random actions of the action mode: one of the paper's five rudder commands, a uniform continuous
-    rudder, or uniform over the space of the newer modes (issue 11): the floor."""
+    """Uniformly random rudder commands from the paper's five (or a uniform continuous rudder): the floor."""
+    # (The leaderboard's policy card shows the docstring.)  In the action modes of issue 11 the actions are uniform
+    # over their spaces: Discrete(15), or Box(-1, 1) of one or two values.
     from .envs.parallel import (ACTION_CONTINUOUS_NORMALISED, ACTION_RUDDER_SPEED, ACTION_RUDDER_SPEED_DISCRETE,
                                 DISCRETE_SPEEDS, PAPER_RUDDER_DEG)
 

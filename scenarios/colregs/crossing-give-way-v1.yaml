@@ -1,7 +1,7 @@
 # Crossing, own ship gives way (COLREG Rules 15 and 16): the target approaches from the starboard side on a
 # collision course (both reach (20 L, 0) at t = 20 L/U).  The target stands on (Rule 17: keeps course and speed),
 # so it is a plain autopilot; the agent should alter to starboard early and pass astern of it.
-format_version: 1
+format_version: 2
 id: crossing-give-way-v1
 description: Crossing from starboard (Rule 15); own ship gives way to a stand-on autopilot ship.
 tags: [colregs, crossing, give-way, rule-15]

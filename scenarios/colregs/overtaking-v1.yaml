@@ -1,6 +1,6 @@
 # Overtaking (COLREG Rule 13): own ship at 1 U comes up from astern of a slower ship (0.6 U) on the same course.
 # The overtaken ship stands on (a plain autopilot); the agent must keep clear and pass it.
-format_version: 1
+format_version: 2
 id: overtaking-v1
 description: Own ship overtakes a slower autopilot ship on the same course (Rule 13).
 tags: [colregs, overtaking, give-way, rule-13]

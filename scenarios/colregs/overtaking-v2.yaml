@@ -3,7 +3,7 @@
 # v2 (0.2, issue 12): the overtaken target (0.6 U) sails off 24 kn, where the paper group's `kcs`
 # model (hull forces scaled by the design speed, validated at 0.9-1.3 U0) turns wrongly; it is now
 # `kcs-mmg-standard` (the same ship in the MMG standard's form, valid up to 1.3 U0).  v1 stays unchanged.
-format_version: 1
+format_version: 2
 id: overtaking-v2
 description: Own ship overtakes a slower autopilot ship on the same course (Rule 13).
 tags: [colregs, overtaking, give-way, rule-13]

@@ -5,7 +5,7 @@
 # reference KCS) on straight collision courses: every ship reaches the origin at t = 48 L/U.
 # Own ship's role per target at t = 0 (two-angle scheme, head-on +-5 deg): CR-GW.
 # The printed heading 90 deg of the target is a typo for -90 deg (it must head for the origin).
-format_version: 1
+format_version: 2
 id: imazu-02-v1
 description: "Imazu case 2: 1 target(s), own ship's roles CR-GW."
 tags: [imazu, targets-1]

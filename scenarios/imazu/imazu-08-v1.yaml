@@ -5,7 +5,7 @@
 # reference KCS) on straight collision courses: every ship reaches the origin at t = 48 L/U.
 # Own ship's role per target at t = 0 (two-angle scheme, head-on +-5 deg): HO, CR-GW.
 # As transcribed, case 8 is identical to case 5; kept for comparability with the literature.
-format_version: 1
+format_version: 2
 id: imazu-08-v1
 description: "Imazu case 8: 2 target(s), own ship's roles HO, CR-GW. Duplicate of case 5 as transcribed."
 tags: [imazu, targets-2, duplicate]

@@ -4,7 +4,7 @@
 # (-48 L, 0) heading north at 1 U to (+48 L, 0); targets at constant velocity (1 U or 0.7 U of the
 # reference KCS) on straight collision courses: every ship reaches the origin at t = 48 L/U.
 # Own ship's role per target at t = 0 (two-angle scheme, head-on +-5 deg): HO, CR-SO, CR-SO.
-format_version: 1
+format_version: 2
 id: imazu-13-v1
 description: "Imazu case 13: 3 target(s), own ship's roles HO, CR-SO, CR-SO."
 tags: [imazu, targets-3]

@@ -5,7 +5,7 @@
 # reference KCS) on straight collision courses: every ship reaches the origin at t = 48 L/U.
 # Own ship's role per target at t = 0 (two-angle scheme, head-on +-5 deg): OT-GW, CR-GW, CR-GW.
 # As transcribed, case 22 is identical to case 15; kept for comparability with the literature.
-format_version: 1
+format_version: 2
 id: imazu-22-v1
 description: "Imazu case 22: 3 target(s), own ship's roles OT-GW, CR-GW, CR-GW. Duplicate of case 15 as transcribed."
 tags: [imazu, targets-3, duplicate]

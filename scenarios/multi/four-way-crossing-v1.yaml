@@ -1,6 +1,6 @@
 # Four agent ships meet at one point: they start 20 L north, east, south and west of the origin, head through it
 # at 1 U and would all arrive at t = 20 L/U.  Every ship is an agent (a multi-agent policy or four copies of one).
-format_version: 1
+format_version: 2
 id: four-way-crossing-v1
 description: "Four agent ships from N, E, S and W all meeting at the origin at t = 20 L/U."
 tags: [multi-agent, crossing]

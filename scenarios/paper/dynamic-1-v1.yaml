@@ -1,7 +1,7 @@
 # Dynamic obstacle encounter like the seed paper's "Link 1" video (Section 5; the videos are not available, so
 # the geometry is ours): a circular obstacle (radius 0.5 L) comes head-on at 0.5 U along the line to the
 # destination.  Obstacles are the paper's dynamic obstacles: constant velocity, size S_obs read as the radius.
-format_version: 1
+format_version: 2
 id: dynamic-1-v1
 description: "Paper dynamic encounter 1: a 0.5 L obstacle head-on at 0.5 U on the line to a destination 15 L ahead."
 tags: [paper, dynamic, head-on]
@@ -23,4 +23,5 @@ vessels:
     radius: 0.5 L
 
 termination:
+  waypoint_acceptance: paper   # the seed paper's rule: 0.5 L circle, eq. 11 per leg
   max_steps: 160

@@ -1,6 +1,6 @@
 # Dynamic obstacle encounter like the seed paper's "Link 2": a 0.5 L obstacle crosses from starboard at 1 U on a
 # collision course (both reach (8 L, 0) at t = 8 L/U).
-format_version: 1
+format_version: 2
 id: dynamic-2-v1
 description: "Paper dynamic encounter 2: a 0.5 L obstacle crossing from starboard at 1 U on a collision course."
 tags: [paper, dynamic, crossing]
@@ -22,4 +22,5 @@ vessels:
     radius: 0.5 L
 
 termination:
+  waypoint_acceptance: paper   # the seed paper's rule: 0.5 L circle, eq. 11 per leg
   max_steps: 160

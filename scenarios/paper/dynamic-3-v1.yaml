@@ -1,6 +1,6 @@
 # Dynamic obstacle encounter like the seed paper's "Link 3": the destination lies 15 L at 045 deg and a 0.75 L
 # obstacle crosses the line to it from port at 1 U, aimed at the point 8 L along the line (reached at t = 8 L/U).
-format_version: 1
+format_version: 2
 id: dynamic-3-v1
 description: "Paper dynamic encounter 3: destination at 045 deg, a 0.75 L obstacle crossing from port at 1 U."
 tags: [paper, dynamic, crossing]
@@ -22,4 +22,5 @@ vessels:
     radius: 0.75 L
 
 termination:
+  waypoint_acceptance: paper   # the seed paper's rule: 0.5 L circle, eq. 11 per leg
   max_steps: 160

@@ -1,6 +1,6 @@
 # Dynamic obstacle encounter like the seed paper's "Link 4": three obstacles on the way to a destination 18 L
 # ahead -- a slow one ahead to overtake (0.3 U), one crossing from starboard (1 U) and one head-on (0.8 U).
-format_version: 1
+format_version: 2
 id: dynamic-4-v1
 description: "Paper dynamic encounter 4: three obstacles (slow ahead, crossing from starboard, head-on)."
 tags: [paper, dynamic, multi-obstacle]
@@ -36,4 +36,5 @@ vessels:
     radius: 1 L
 
 termination:
+  waypoint_acceptance: paper   # the seed paper's rule: 0.5 L circle, eq. 11 per leg
   max_steps: 160

@@ -1,6 +1,6 @@
 # The seed paper's Fig. 5 case III: destination abeam to port (our reading: 15 L at 270 deg), a 1 L obstacle on
 # the line half way.  The ship starts heading north, so it must turn 90 deg before the obstacle.
-format_version: 1
+format_version: 2
 id: static-line-3-v1
 description: "Paper Fig. 5 case III: destination 15 L at 270 deg, a 1 L obstacle on the line half way."
 tags: [paper, static, fig-5]
@@ -18,4 +18,5 @@ obstacles:
   - circle: {centre: {range: 7.5 L, bearing: 270 deg}, radius: 1 L}
 
 termination:
+  waypoint_acceptance: paper   # the seed paper's rule: 0.5 L circle, eq. 11 per leg
   max_steps: 160

@@ -2,7 +2,7 @@
 # from the origin) and speed are drawn from the reset seed.  It comes from the starboard side (Rule 15, own ship
 # gives way), steers for the crossing point (15 L, 0) on the own ship's track and then on across it to the west;
 # the random start and speed make it arrive there before, with or after the own ship (which passes at 15 L/U).
-format_version: 1
+format_version: 2
 id: crossing-random-v1
 description: "Random starboard crossings (Rule 15): target start and speed drawn per episode."
 tags: [training, colregs, crossing, give-way, random]

@@ -5,7 +5,7 @@
 # v2 (0.2, issue 12): the target (0.7-1.0 U) sails off 24 kn, where the paper group's `kcs`
 # model (hull forces scaled by the design speed, validated at 0.9-1.3 U0) turns wrongly; it is now
 # `kcs-mmg-standard` (the same ship in the MMG standard's form, valid up to 1.3 U0).  v1 stays unchanged.
-format_version: 1
+format_version: 2
 id: crossing-random-v2
 description: "Random starboard crossings (Rule 15): target start and speed drawn per episode."
 tags: [training, colregs, crossing, give-way, random]

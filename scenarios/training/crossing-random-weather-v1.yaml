@@ -4,7 +4,7 @@
 # every draw is a sea that can exist: Hs 4 m comes with Tp 7.2-11.3 s).  Wind and sea directions are drawn
 # independently (a swell need not follow the local wind).  Both ships are kcs-mmg-standard, valid at the speeds a
 # ship makes in a head wind or a hard turn.
-format_version: 1
+format_version: 2
 id: crossing-random-weather-v1
 description: "Random starboard crossings (Rule 15) in random wind (0-30 kn, gusting) and waves (Hs 0.5-4 m)."
 tags: [training, colregs, crossing, give-way, random, weather, wind, waves]

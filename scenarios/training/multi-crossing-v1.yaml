@@ -1,7 +1,7 @@
 # Random multi-ship encounters for multi-agent training (generator multi-crossing): four agent ships converge on
 # a crossing point near the origin from evenly spaced, jittered bearings at 0.7-1 U, all arriving within +-15 %
 # of a common time of 12-20 L/U, and sail on as far beyond it.
-format_version: 1
+format_version: 2
 id: multi-crossing-v1
 description: "Random four-ship crossing encounters, all ships agents (multi-agent training)."
 tags: [training, multi-agent, crossing, random]

@@ -4,7 +4,7 @@
 # v2 (0.2, issue 12): the four agents (0.7-1.0 U) sail off 24 kn, where the paper group's `kcs`
 # model (hull forces scaled by the design speed, validated at 0.9-1.3 U0) turns wrongly; they are now
 # `kcs-mmg-standard` (the same ship in the MMG standard's form, valid up to 1.3 U0).  v1 stays unchanged.
-format_version: 1
+format_version: 2
 id: multi-crossing-v2
 description: "Random four-ship crossing encounters, all ships agents (multi-agent training)."
 tags: [training, multi-agent, crossing, random]

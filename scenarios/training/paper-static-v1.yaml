@@ -3,7 +3,7 @@
 # (north) at 1 U; destination 8-18 L away at a uniformly random bearing; one circular obstacle, in 60 % of
 # episodes on the line at 0.25-0.75 of the distance, otherwise inside a circle about the origin of radius
 # 0.25-0.75 of the distance.  The obstacle radius (0.25-1 L) is our choice: the paper gives none.
-format_version: 1
+format_version: 2
 id: paper-static-v1
 description: "Paper training distribution, static obstacle (Section 3.4): random destination and one obstacle."
 tags: [paper, training, static, random]
@@ -22,4 +22,5 @@ generator:
     start_clearance: 1 L
 
 termination:
+  waypoint_acceptance: paper   # the seed paper's rule: 0.5 L circle, eq. 11 per leg
   max_steps: 160

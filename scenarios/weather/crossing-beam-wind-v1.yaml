@@ -4,7 +4,7 @@
 # starboard (towards the target's track) and heads the target, which holds its track with ALOS; the agent has to
 # crab to stay on its route and give way in good time.  Both ships are KCS with the MMG-standard hull scaling
 # (kcs-mmg-standard), valid at the speeds a ship makes in a head wind or a hard turn.
-format_version: 1
+format_version: 2
 id: crossing-beam-wind-v1
 description: Crossing from starboard (Rule 15) in a 40 kn gusting wind on the own ship's port beam.
 tags: [weather, wind, colregs, crossing, give-way, rule-15]

@@ -198,3 +198,14 @@ def test_the_random_policy_acts_in_every_mode(mode):
         assert env.action_space("own").contains(np.asarray(actions["own"]).astype(
             env.action_space("own").dtype) if mode != "rudder+speed-discrete" else actions["own"])
         observations, _, _, _, infos = env.step(actions)
+
+
+@pytest.mark.parametrize("mode", ["rudder+speed", "rudder+speed-discrete"])
+def test_marinetraffic_run_takes_the_speed_modes(mode, tmp_path, capsys):
+    from marinetraffic.cli import main
+
+    out = tmp_path / "run.csv"
+    assert main(["run", "head-on-v1", "--policy", "random", "--action", mode, "--max-steps", "3", "--out", str(out),
+                 "--no-progress"]) == 0
+    assert f"action {mode}" in capsys.readouterr().out
+    assert out.stat().st_size > 0

@@ -29,7 +29,8 @@ def test_families_are_complete():
     for s in LIBRARY:
         families.setdefault(s.family, []).append(s.id)
     assert set(families) == {"paper", "training", "colregs", "imazu", "multi", "weather"}
-    assert sorted(families["weather"]) == ["crossing-beam-wind-v1", "head-on-head-seas-v1", "square-wind-current-v1"]
+    assert sorted(families["weather"]) == ["crossing-beam-wind-v1", "head-on-head-seas-v1", "head-on-head-seas-v2",
+                                           "square-wind-current-v1", "square-wind-current-v2"]
     assert len(families["imazu"]) == 22
     for needed in ("head-on-v1", "crossing-give-way-v1", "crossing-stand-on-v1", "overtaking-v1",
                    "being-overtaken-v1", "replay-crossing-v1"):

@@ -4,7 +4,7 @@
 # costs up to 4.5, so a successful episode returns about -90 (up to -150 for far destinations) and a -100 collision
 # is barely worse than finishing; -400 makes hitting the obstacle clearly the worst outcome.  Evaluation stays on
 # paper-static-v1.
-format_version: 1
+format_version: 2
 id: paper-static-collision400-v1
 description: "Paper static training distribution with a -400 static-collision reward (DQN training variant)."
 tags: [paper, training, static, random]
@@ -23,6 +23,7 @@ generator:
     start_clearance: 1 L
 
 termination:
+  waypoint_acceptance: paper   # the seed paper's rule: 0.5 L circle, eq. 11 per leg
   max_steps: 160
 
 rewards:
