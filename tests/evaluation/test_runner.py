@@ -60,7 +60,7 @@ def test_built_in_suites_load_and_public_seeds_are_disjoint_from_training():
     # scenarios and the v2 versions came after public-v1 was frozen (a suite never changes: they are in public-v2)
     after_v1 = {"crossing-beam-wind-v1", "head-on-head-seas-v1", "square-wind-current-v1", "being-overtaken-v2",
                 "overtaking-v2", "narrow-channel-v2", "crossing-random-v2", "multi-crossing-v2",
-                "crossing-random-weather-v1"}
+                "crossing-random-weather-v1"} | AFTER_PUBLIC_V2
     assert after_v1 <= set(library)
     assert {i for i, s in library.items() if s.family == "weather"} <= after_v1
     assert {i for i, s in library.items() if s.family != "training"} - after_v1 <= ids
@@ -75,10 +75,16 @@ def test_built_in_suites_load_and_public_seeds_are_disjoint_from_training():
         heldout.episodes()
 
 
+AFTER_PUBLIC_V2 = {"head-on-v2", "crossing-stand-on-v2", "being-overtaken-v3", "head-on-head-seas-v2",
+                   "narrow-channel-v3", "square-wind-current-v2"}
+"""The format-2 successors of issue 11, which came after public-v2 was frozen (a suite never changes)."""
+
+
 def test_public_v2_is_public_v1_with_the_newest_versions_and_the_weather():
     from marinetraffic import scenario
 
-    library = {s.id: s for s in scenario.library()}
+    # The library as public-v2 was frozen on: without the scenarios that came after it.
+    library = {s.id: s for s in scenario.library() if s.id not in AFTER_PUBLIC_V2}
     newest = {}
     for sid in library:
         name, version = sid.rsplit("-v", 1)
