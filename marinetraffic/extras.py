@@ -12,7 +12,7 @@ from types import ModuleType
 
 EXTRAS = {
     "torch": "rl",
-    "tensorboard": "rl",
+    "tensorboard": "tensorboard",
     "stable_baselines3": "sb3",
     "imageio_ffmpeg": "video",
     "ray": "ray",

@@ -54,7 +54,9 @@ from typing import Callable
 
 import numpy as np
 
-from marinetraffic.extras import require
+from marinetraffic.extras import MissingExtra, require
+from marinetraffic.trainlog import (CURVE_NAME, TENSORBOARD_DIR, TensorBoardLog, add_tensorboard_option,
+                                   require_tensorboard, tensorboard_argv, tensorboard_dir)
 
 torch = require("torch", "the DQN trainer")
 F = torch.nn.functional
@@ -71,7 +73,7 @@ EVAL_SEED_BASE = 1_000_000
 TRAINING_CHECKPOINT = "last.pt"
 POLICY_CHECKPOINT = "policy.pt"
 LOG_NAME = "episodes.csv"
-PLOT_NAME = "training.png"
+PLOT_NAME = CURVE_NAME
 LOG_FIELDS = ("episode", "seed", "steps", "return", "end", "success", "epsilon", "lr", "loss", "gradient_steps",
               "env_steps", "wall_s")
 WINDOW = 100  # the paper's Figs. 3-4 average over 100 episodes
@@ -117,11 +119,12 @@ class Timing:
 
 class Trainer:
     """A DQN training run.  ``out=None`` trains in memory (no files); ``episodes`` overrides the config's count
-    (the epsilon schedule then runs over that many episodes, unless the config fixes ``epsilon_episodes``)."""
+    (the epsilon schedule then runs over that many episodes, unless the config fixes ``epsilon_episodes``).
+    ``tensorboard``: a folder for TensorBoard event files, or True for ``OUT/tensorboard`` (needs ``out``)."""
 
     def __init__(self, config: DQNConfig, *, seed: int = 0, out: str | os.PathLike | None = None,
-                 episodes: int | None = None, resume: bool = False, tensorboard: bool = False,
-                 torch_threads: int = 1):
+                 episodes: int | None = None, resume: bool = False,
+                 tensorboard: bool | str | os.PathLike | None = None, torch_threads: int = 1):
         if episodes is not None:
             config = config.replace(episodes=int(episodes))
         self.config = config
@@ -169,7 +172,13 @@ class Trainer:
         self.wall_s = 0.0
         self.timing = Timing()
         self._tb = None
-        self._tensorboard = tensorboard
+        if tensorboard is True:
+            if self.out is None:
+                raise ValueError("tensorboard=True writes to OUT/tensorboard and needs an output folder")
+            tensorboard = self.out / TENSORBOARD_DIR
+        self.tensorboard_dir = Path(tensorboard) if tensorboard else None
+        if self.tensorboard_dir is not None:
+            require_tensorboard()  # a missing extra fails here, in one line, not after the first block of episodes
         if resume:
             self._resume()
 
@@ -424,6 +433,8 @@ class Trainer:
 
     def _open_log(self) -> None:
         self._csv = None
+        if self.tensorboard_dir is not None:
+            self._tb = TensorBoardLog(self.tensorboard_dir, purge_step=self.episode)
         if self.out is None:
             return
         self.out.mkdir(parents=True, exist_ok=True)
@@ -433,10 +444,6 @@ class Trainer:
         self._csv = csv.DictWriter(self._csv_file, fieldnames=LOG_FIELDS)
         if new:
             self._csv.writeheader()
-        if self._tensorboard:
-            require("tensorboard", "--tensorboard")
-            SummaryWriter = require("torch.utils.tensorboard", "--tensorboard").SummaryWriter
-            self._tb = SummaryWriter(str(self.out / "tensorboard"), purge_step=self.episode or None)
 
     def _rewrite_log(self) -> None:
         self.out.mkdir(parents=True, exist_ok=True)
@@ -450,15 +457,11 @@ class Trainer:
             self._csv.writerow(row)
             self._csv_file.flush()
         if self._tb is not None:
-            e = row["episode"]
             recent = self.history[-WINDOW:]
-            self._tb.add_scalar("episode/return", row["return"], e)
-            self._tb.add_scalar("episode/steps", row["steps"], e)
-            self._tb.add_scalar("episode/success_rate_100", sum(r["success"] for r in recent) / len(recent), e)
-            if not math.isnan(row["loss"]):
-                self._tb.add_scalar("train/loss", row["loss"], e)
-            self._tb.add_scalar("train/epsilon", row["epsilon"], e)
-            self._tb.add_scalar("train/lr", row["lr"], e)
+            self._tb.scalars(row["episode"], {
+                "episode/return": row["return"], "episode/steps": row["steps"],
+                "episode/success_rate_100": sum(r["success"] for r in recent) / len(recent),
+                "train/loss": row["loss"], "train/epsilon": row["epsilon"], "train/lr": row["lr"]})
 
     def _close_log(self) -> None:
         if self._csv is not None:
@@ -474,46 +477,22 @@ class Trainer:
 
 def moving_average(values, window: int = WINDOW) -> np.ndarray:
     """Trailing mean over up to ``window`` finite values (fewer at the start), NaN where none is finite."""
-    x = np.asarray(values, dtype=float)
-    ok = np.isfinite(x)
-    cs = np.concatenate([[0.0], np.cumsum(np.where(ok, x, 0.0))])
-    cn = np.concatenate([[0], np.cumsum(ok)])
-    idx = np.arange(1, len(x) + 1)
-    lo = np.maximum(idx - window, 0)
-    n = cn[idx] - cn[lo]
-    with np.errstate(invalid="ignore", divide="ignore"):
-        return np.where(n > 0, (cs[idx] - cs[lo]) / np.maximum(n, 1), np.nan)
+    from marinetraffic.viz.training_curves import moving_average as trailing_mean
+
+    return trailing_mean(values, window)
 
 
 def plot_history(history: list[dict], path, *, title: str = "DQN") -> Path:
-    """The paper's Figs. 3-4: training loss and episode return, each averaged over 100 episodes."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    """The paper's Figs. 3-4: training loss and episode return (with the success rate), each averaged over 100
+    episodes."""
+    from marinetraffic.viz.training_curves import Curve, Panel, training_curves
 
     episodes = np.array([r["episode"] for r in history]) + 1
-    fig, (ax_loss, ax_ret) = plt.subplots(1, 2, figsize=(10, 3.6))
-    ax_loss.plot(episodes, moving_average([r["loss"] for r in history]), color="tab:red", lw=1.2)
-    ax_loss.set_yscale("log")
-    ax_loss.set_xlabel("episode")
-    ax_loss.set_ylabel(f"training loss (mean of {WINDOW})")
-    ax_ret.plot(episodes, moving_average([r["return"] for r in history]), color="tab:blue", lw=1.2)
-    ax_ret.set_xlabel("episode")
-    ax_ret.set_ylabel(f"episode return (mean of {WINDOW})")
-    ax_succ = ax_ret.twinx()
-    ax_succ.plot(episodes, moving_average([r["success"] for r in history]), color="tab:green", lw=0.8, alpha=0.7)
-    ax_succ.set_ylim(0, 1)
-    ax_succ.set_ylabel("success rate", color="tab:green")
-    for ax in (ax_loss, ax_ret):
-        ax.grid(alpha=0.3)
-    fig.suptitle(title)
-    fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return training_curves(episodes, [
+        Panel(Curve("training loss", [r["loss"] for r in history], "tab:red", log=True)),
+        Panel(Curve("episode return", [r["return"] for r in history], "tab:blue"),
+              twin=Curve("success rate", [r["success"] for r in history], "tab:green"), twin_limits=(0.0, 1.0)),
+    ], path, title=title, xlabel="episode", window=WINDOW)
 
 
 # ---- command line (found by ``marinetraffic train`` through the ``marinetraffic.trainers`` entry point) ----------
@@ -558,7 +537,7 @@ def build_parser(prog: str = "marinetraffic train dqn") -> argparse.ArgumentPars
     parser.add_argument("--resume", action="store_true", help="continue the interrupted run in --out")
     parser.add_argument("--scenario", default=None, help="train on another scenario id or YAML file")
     parser.add_argument("--num-envs", type=int, default=None, help="environment copies stepped in lock step")
-    parser.add_argument("--tensorboard", action="store_true", help="also write TensorBoard logs to OUT/tensorboard")
+    add_tensorboard_option(parser)
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     return parser
 
@@ -583,8 +562,8 @@ def cli_main(argv: list[str] | None = None) -> int:
         return 2
     try:
         trainer = Trainer(config, seed=args.seed, out=out, episodes=args.episodes, resume=args.resume,
-                          tensorboard=args.tensorboard)
-    except (CheckpointError, FileNotFoundError) as exc:  # a bad or missing last.pt: the reason, not a traceback
+                          tensorboard=tensorboard_dir(args.tensorboard, out))
+    except (CheckpointError, FileNotFoundError, MissingExtra) as exc:  # a bad or missing last.pt: the reason, not a traceback
         print(f"error: {exc}", file=sys.stderr)
         return 2
     total = trainer.config.episodes
@@ -637,7 +616,8 @@ def cli_main(argv: list[str] | None = None) -> int:
     print(f"{trainer.config.name}: {trainer.episode} episodes, {trainer.env_steps} env steps, "
           f"{trainer.gradient_steps} gradient steps in {trainer.wall_s:.0f} s; "
           f"success over the last {len(recent)} episodes {rate:.0%}")
-    print(f"policy checkpoint {out / POLICY_CHECKPOINT}; log {out / LOG_NAME}; plot {out / PLOT_NAME}")
+    print(f"policy checkpoint {out / POLICY_CHECKPOINT}; log {out / LOG_NAME}; plot {out / PLOT_NAME}"
+          + (f"; TensorBoard {trainer.tensorboard_dir}" if trainer.tensorboard_dir is not None else ""))
     return 0
 
 
@@ -652,6 +632,5 @@ def _resume_command(args, out: Path) -> str:
         parts += ["--scenario", args.scenario]
     if args.num_envs:
         parts += ["--num-envs", str(args.num_envs)]
-    if args.tensorboard:
-        parts.append("--tensorboard")
+    parts += tensorboard_argv(args.tensorboard)
     return " ".join(shlex.quote(p) for p in parts) + " --resume"
