@@ -22,6 +22,7 @@ nav:
       - Ships and the sea: ships.md
       - Scoring and COLREG judgement: scoring.md
       - The seed paper reproduced: paper_results.md
+      - Training, RLlib and clusters: training.md
   - Reference:
       - Scenario library: reference/scenarios/index.md
       - Environments: reference/envs.md

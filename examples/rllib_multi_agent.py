@@ -69,6 +69,7 @@ def parse_args(argv=None):
     p.add_argument("--num-env-runners", type=int, default=2, help="sampling actors (0: sample in the driver)")
     p.add_argument("--envs-per-runner", type=int, default=1, help="env copies stepped by each env runner")
     p.add_argument("--num-learners", type=int, default=0, help="learner actors (0: learn in the driver)")
+    p.add_argument("--gpus-per-learner", type=float, default=0.0, help="GPUs of each learner actor (a cluster)")
     p.add_argument("--address", default=None,
                    help="Ray address: none starts a local instance; 'auto' joins the cluster of this node "
                         "(or set RAY_ADDRESS)")
@@ -144,7 +145,7 @@ def build_config(args, spaces):
         .framework("torch")
         .env_runners(num_env_runners=args.num_env_runners, num_envs_per_env_runner=args.envs_per_runner,
                      num_cpus_per_env_runner=1, rollout_fragment_length="auto")
-        .learners(num_learners=args.num_learners)
+        .learners(num_learners=args.num_learners, num_gpus_per_learner=args.gpus_per_learner)
         .multi_agent(policies={MODULE_ID}, policy_mapping_fn=lambda agent_id, episode, **kwargs: MODULE_ID)
         .rl_module(rl_module_spec=MultiRLModuleSpec(rl_module_specs={MODULE_ID: RLModuleSpec(
                        observation_space=observation_space, action_space=action_space)}),

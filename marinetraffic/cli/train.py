@@ -6,7 +6,8 @@
 Trainers are found by name through the ``marinetraffic.trainers`` entry-point group (the seed paper's DQN is
 ``dqn = "marinetraffic.baselines.dqn.train:cli_main"``), so the CLI never imports a trainer directly
 and the trainer's heavy dependencies (torch) load only when it runs.  A trainer is a function ``main(argv) -> int``
-that parses its own options, so ``marinetraffic train dqn --help`` shows the trainer's help.
+that parses its own options, so ``marinetraffic train dqn --help`` shows the trainer's help.  Every trainer writes
+its training curve to ``OUT/training.png`` and takes ``--tensorboard [DIR]`` (:mod:`marinetraffic.trainlog`).
 """
 
 from __future__ import annotations
