@@ -80,7 +80,12 @@ def parse_args(argv=None):
     p.add_argument("--out", type=Path, default=None, help="output folder (default runs/rllib_<scenario>)")
     p.add_argument("--eval-episodes", type=int, default=5, help="greedy episodes with the restored module")
     add_tensorboard_option(p)
-    return p.parse_args(argv)
+    args = p.parse_args(argv)
+    if args.address is not None and args.num_cpus is not None:
+        p.error("--num-cpus sizes a local Ray instance; a cluster (--address) has the CPUs its nodes started with")
+    if args.iterations < 1 or args.train_batch < 1 or args.eval_episodes < 0:
+        p.error("--iterations and --train-batch must be at least 1, --eval-episodes at least 0")
+    return args
 
 
 # ---- the env as RLlib sees it --------------------------------------------------------------------------------------

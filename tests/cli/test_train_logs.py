@@ -47,10 +47,11 @@ def test_tiny_dqn_run_writes_tensorboard_events_and_the_training_curve(tmp_path,
     from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
     from marinetraffic.baselines.dqn import train
+    from marinetraffic.cli import main
 
     out, tb = tmp_path / "run", tmp_path / "tb"
-    assert train.cli_main(["--config", "test-logs", "--seed", "3", "--out", str(out), "--tensorboard", str(tb),
-                           "--no-progress"]) == 0
+    assert main(["train", "dqn", "--config", "test-logs", "--seed", "3", "--out", str(out), "--tensorboard", str(tb),
+                 "--no-progress"]) == 0
     assert f"TensorBoard {tb}" in capsys.readouterr().out
     assert list(tb.glob("events.out.tfevents.*"))
 
