@@ -79,7 +79,7 @@ def training_curves(x, panels: Sequence[Panel], path, *, title: str, xlabel: str
     if not panels:
         raise ValueError("training_curves needs at least one panel")
     x = np.asarray(x, dtype=float)
-    fig = Figure(figsize=(5.0 * len(panels), 3.6))
+    fig = Figure(figsize=(5.0 * len(panels), 3.6), layout="constrained")  # makes room for right-hand axes too
     axes = fig.subplots(1, len(panels), squeeze=False)[0]
     for ax, panel in zip(axes, panels):
         _draw(ax, x, panel.curve, window, faint=True)
@@ -91,7 +91,6 @@ def training_curves(x, panels: Sequence[Panel], path, *, title: str, xlabel: str
             if panel.twin_limits is not None:
                 right.set_ylim(*panel.twin_limits)
     fig.suptitle(title)
-    fig.tight_layout()
     with atomic_path(path) as tmp:  # same suffix, so savefig picks the format
         fig.savefig(tmp, dpi=110)
     return path
