@@ -46,6 +46,19 @@ from collections import Counter
 from pathlib import Path
 
 import numpy as np
+import ray
+import torch
+from ray.rllib.algorithms.ppo import PPOConfig
+from ray.rllib.core import COMPONENT_LEARNER, COMPONENT_LEARNER_GROUP, COMPONENT_RL_MODULE
+from ray.rllib.core.columns import Columns
+from ray.rllib.core.rl_module.default_model_config import DefaultModelConfig
+from ray.rllib.core.rl_module.multi_rl_module import MultiRLModuleSpec
+from ray.rllib.core.rl_module.rl_module import RLModule, RLModuleSpec
+from ray.rllib.env.wrappers.pettingzoo_env import ParallelPettingZooEnv
+from ray.rllib.utils.metrics import (ENV_RUNNER_RESULTS, EPISODE_AGENT_RETURN_MEAN, EPISODE_LEN_MEAN,
+                                     EPISODE_RETURN_MEAN, LEARNER_RESULTS, NUM_ENV_STEPS_SAMPLED_LIFETIME,
+                                     NUM_EPISODES)
+from ray.tune.registry import register_env
 
 import marinetraffic
 from marinetraffic.trainlog import CURVE_NAME, TensorBoardLog, add_tensorboard_option, tensorboard_dir
@@ -90,36 +103,31 @@ def parse_args(argv=None):
 
 # ---- the env as RLlib sees it --------------------------------------------------------------------------------------
 
-def _wrapper_class():
-    from ray.rllib.env.wrappers.pettingzoo_env import ParallelPettingZooEnv
+class MarineTrafficRLlibEnv(ParallelPettingZooEnv):
+    """RLlib's parallel PettingZoo wrapper; the episode ends when no ship is left, infos are kept small."""
 
-    class MarineTrafficRLlibEnv(ParallelPettingZooEnv):
-        """RLlib's parallel PettingZoo wrapper; the episode ends when no ship is left, infos are kept small."""
+    def reset(self, *, seed=None, options=None):
+        obs, infos = self.par_env.reset(seed=seed, options=options)
+        return obs, {a: _small_info(i) for a, i in infos.items()}
 
-        def reset(self, *, seed=None, options=None):
-            obs, infos = self.par_env.reset(seed=seed, options=options)
-            return obs, {a: _small_info(i) for a, i in infos.items()}
-
-        def step(self, action_dict):
-            obs, rewards, terminateds, truncateds, infos = self.par_env.step(action_dict)
-            over = not self.par_env.agents
-            # A truncated episode is one where every ship still sailing at the end ran out of time; RLlib keeps each
-            # ship's own terminated/truncated flag for its value bootstrap either way.
-            truncateds["__all__"] = over and all(truncateds.values())
-            terminateds["__all__"] = over and not truncateds["__all__"]
-            return obs, rewards, terminateds, truncateds, {a: _small_info(i) for a, i in infos.items()}
-
-    return MarineTrafficRLlibEnv
+    def step(self, action_dict):
+        obs, rewards, terminateds, truncateds, infos = self.par_env.step(action_dict)
+        over = not self.par_env.agents
+        # A truncated episode is one where every ship still sailing at the end ran out of time; RLlib keeps each
+        # ship's own terminated/truncated flag for its value bootstrap either way.
+        truncateds["__all__"] = over and all(truncateds.values())
+        terminateds["__all__"] = over and not truncateds["__all__"]
+        return obs, rewards, terminateds, truncateds, {a: _small_info(i) for a, i in infos.items()}
 
 
 def _small_info(info: dict) -> dict:
     return {"end": info.get("end"), "step": int(info.get("step", 0))}
 
 
-def make_env(env_config: dict):
+def make_env(env_config: dict) -> MarineTrafficRLlibEnv:
     """RLlib's env creator: called in every env runner (a Ray actor, possibly on another machine)."""
     env = marinetraffic.parallel_env(env_config["scenario"], observation=env_config["observation"])
-    return _wrapper_class()(env)
+    return MarineTrafficRLlibEnv(env)
 
 
 def count_endings(*, episode, metrics_logger, **kwargs) -> None:
@@ -137,11 +145,6 @@ def count_endings(*, episode, metrics_logger, **kwargs) -> None:
 # ---- training -------------------------------------------------------------------------------------------------------
 
 def build_config(args, spaces):
-    from ray.rllib.algorithms.ppo import PPOConfig
-    from ray.rllib.core.rl_module.default_model_config import DefaultModelConfig
-    from ray.rllib.core.rl_module.multi_rl_module import MultiRLModuleSpec
-    from ray.rllib.core.rl_module.rl_module import RLModuleSpec
-
     observation_space, action_space = spaces
     minibatch = args.minibatch or max(args.train_batch // 4, 32)
     return (
@@ -169,10 +172,6 @@ def build_config(args, spaces):
 def _metrics(result: dict, iteration: int) -> dict:
     """One row of iterations.csv from RLlib's result dict (NaN where RLlib reports nothing yet, e.g. no episode
     finished in the iteration)."""
-    from ray.rllib.utils.metrics import (ENV_RUNNER_RESULTS, EPISODE_AGENT_RETURN_MEAN, EPISODE_LEN_MEAN,
-                                         EPISODE_RETURN_MEAN, LEARNER_RESULTS, NUM_ENV_STEPS_SAMPLED_LIFETIME,
-                                         NUM_EPISODES)
-
     runners = result.get(ENV_RUNNER_RESULTS, {})
     learner = result.get(LEARNER_RESULTS, {}).get(MODULE_ID, {})
     row = {"iteration": iteration,
@@ -210,18 +209,12 @@ def plot(rows: list[dict], path: Path, title: str) -> Path:
 
 def load_module(checkpoint: Path):
     """The shared module alone, from the algorithm checkpoint (no Ray needed)."""
-    from ray.rllib.core import COMPONENT_LEARNER, COMPONENT_LEARNER_GROUP, COMPONENT_RL_MODULE
-    from ray.rllib.core.rl_module.rl_module import RLModule
-
     return RLModule.from_checkpoint(Path(checkpoint) / COMPONENT_LEARNER_GROUP / COMPONENT_LEARNER
                                     / COMPONENT_RL_MODULE / MODULE_ID)
 
 
 def greedy_actions(module, observations: dict) -> dict:
     """The most probable action of every ship, in one batched forward pass."""
-    import torch
-    from ray.rllib.core.columns import Columns
-
     agents = list(observations)
     batch = torch.from_numpy(np.stack([observations[a] for a in agents]).astype(np.float32))
     with torch.no_grad():
@@ -253,9 +246,6 @@ def evaluate(module, args, episodes: int) -> dict:
 def probe(module, args) -> dict:
     """The module's action logits for the first observations of one seed: the same checkpoint gives the same values
     wherever it is restored (the test restores it again and compares)."""
-    import torch
-    from ray.rllib.core.columns import Columns
-
     env = marinetraffic.parallel_env(args.scenario, observation=args.observation)
     observations, _ = env.reset(seed=args.seed + EVAL_SEED_OFFSET)
     agents = list(observations)
@@ -273,10 +263,6 @@ def main(argv=None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     tb_dir = tensorboard_dir(args.tensorboard, out)
     tb = TensorBoardLog(tb_dir) if tb_dir is not None else None  # a missing extra fails here, before Ray starts
-
-    import ray
-    import torch
-    from ray.tune.registry import register_env
 
     # Small MLPs gain nothing from intra-op threads, and on a busy 2-core machine OpenMP's spinning threads made each
     # iteration about 5x slower in our measurements (as in the other examples).
