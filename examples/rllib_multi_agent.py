@@ -161,8 +161,9 @@ def build_config(args, spaces):
                                                    fcnet_activation="tanh", vf_share_layers=False))
         .training(train_batch_size_per_learner=args.train_batch, minibatch_size=minibatch,
                   num_epochs=args.epochs, lr=args.lr, gamma=0.99, lambda_=0.95, entropy_coeff=0.01,
-                  # A ship's return is in the hundreds (the paper's r3 = -d_wp / 4 every step); RLlib's default
-                  # value-loss clip of 10 would cap the value loss from the first update on and stop it learning.
+                  # A ship's return is in the hundreds to thousands, negative (the paper's r3 = -d_wp / 4 every
+                  # step); under RLlib's default value-loss clip of 10 every error is clipped (our first runs logged
+                  # a vf_loss of exactly 10.0), so the value function got no gradient.
                   vf_clip_param=1e4)
         .callbacks(on_episode_end=count_endings)
         .debugging(seed=args.seed)
