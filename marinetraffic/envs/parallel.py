@@ -116,7 +116,9 @@ class MarineTrafficEnv(ParallelEnv):
     or *truncated* by the scenario's time limit (``max_steps``, ``"time_limit"``).  The precedence is collision,
     goal, wandering, time limit.  ``infos[a]["end"]`` names the ending, ``infos[a]["events"]`` what happened (the
     ending's events, and ``{"type": "envelope", "ship": name, "reason": [...], ...}`` for every ship that left its
-    hull's validity envelope this step, :class:`marinetraffic.sim.world.EnvelopeEvent`).
+    hull's validity envelope this step, :class:`marinetraffic.sim.world.EnvelopeEvent`; ``{"type": "traffic-contact",
+    "ships": [a, b], "scenario_fault": bool, ...}`` for every two scripted ships that started touching this step,
+    :class:`marinetraffic.sim.traffic.TrafficContact`).
 
     **Infos.**  ``reward_terms``, ``cr``, ``dcpa_L``, ``tcpa_nd`` and ``critical`` (name and kind of the critical
     obstacle), ``events``, ``end``, ``return``, ``step`` and ``nav``: a :class:`NavState` (ground truth in SI for
@@ -588,6 +590,8 @@ class MarineTrafficEnv(ParallelEnv):
         events = [] if ended is None else self._events(a, ended, hit)
         if self.world.new_envelope_events:  # any MMG ship that left its validity envelope this step (or reset)
             events = events + [e.as_dict() for e in self.world.new_envelope_events]
+        if self.world.new_traffic_contacts:  # two scripted ships started touching this step (or at reset)
+            events = events + [e.as_dict() for e in self.world.new_traffic_contacts]
         k = self._index[a]
         crit = int(self._critical[k])
         if crit >= 0:

@@ -216,11 +216,14 @@ def _pose(env, index: int, agents: dict) -> Step:
                 agents=agents)
 
 
+_DERIVED_EVENTS = ("envelope", "traffic-contact")
+
+
 def _outcome(info: dict) -> dict:
     critical = info.get("critical")
     return {"cr": float(info["cr"]), "critical": None if critical is None else _plain(critical),
-            # Envelope events are left out: they are a function of the states digested already.
-            "events": _plain([e for e in info["events"] if e["type"] != "envelope"]), "end": info["end"]}
+            # Envelope and traffic-contact events are left out: they are functions of the states digested already.
+            "events": _plain([e for e in info["events"] if e["type"] not in _DERIVED_EVENTS]), "end": info["end"]}
 
 
 def rollout(c: Case) -> Episode:

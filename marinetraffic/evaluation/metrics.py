@@ -39,6 +39,10 @@ size compare.  Definitions (``reference/scoring.md``; COLREG checks in :mod:`.co
   PassingBands` ``near_miss_L``, the one owner of that threshold) of hull clearance, counted per body and per
   approach (encounters, not steps): once counted, a body must be farther than ``near_miss_rearm`` times the
   threshold before it can count again.
+* ``traffic_contacts``: the episode's traffic-contact events (two scripted ships started touching,
+  :mod:`marinetraffic.sim.traffic`), the same count in every agent's row; ``scenario_fault``: one of them involved a
+  ship that was meant to avoid, so the episode measures the scenario rather than the policy.  Neither enters the
+  score.
 * ``colreg_encounters``, ``colreg_violations`` (violating encounters), ``violation_severities`` (the severity of
   each violating encounter: its worst violation, in (0, 1]), ``colreg`` (each encounter's dict, with
   ``min_clearance_L``: the hull clearance to that target over its window): from :func:`.compliance.encounters`.
@@ -69,7 +73,7 @@ from .record import EpisodeRecord
 from .score import DEFAULT_SCORE, SCORE_VERSION, ScoreParams, episode_score
 from .tracks import record_tracks as tracks
 
-METRICS_VERSION = "2"
+METRICS_VERSION = "3"
 
 __all__ = ["METRICS_VERSION", "SCORE_VERSION", "COMPLIANCE_VERSION", "EvaluationParams", "DEFAULT_PARAMS",
            "AgentResult", "evaluate_record", "aggregate", "paired_difference", "episode_scores",
@@ -84,7 +88,8 @@ class EvaluationParams:
     Version "2": the near-miss threshold is the passing bands' ``near_miss_L`` (:attr:`bands`, the bands the
     score grades with: one owner), ``near_miss_rearm`` 1.5, ``rudder_dead_band`` 0.1 of the max rudder rate
     (0.5 deg/s for KCS); path, time and tracking measured outside the encounter windows; severities of
-    violations passed to the score.
+    violations passed to the score.  Version "3": ``traffic_contacts`` and ``scenario_fault`` in every row (the
+    other metrics and the score unchanged).
     """
 
     version: str = METRICS_VERSION
@@ -154,6 +159,8 @@ class AgentResult:
     colreg_violations: int
     violation_severities: list[float]
     colreg: list[dict]
+    traffic_contacts: int
+    scenario_fault: bool
     score: float
     score_terms: dict[str, float]
     metrics_version: str = METRICS_VERSION
@@ -314,7 +321,8 @@ def _evaluate_agent(record: EpisodeRecord, agent: str, params: EvaluationParams)
         path_length_ratio=sailed / route_length if route_length > 0.0 else None, path_efficiency=path_eff,
         time_efficiency=time_eff, cross_track_rms_L=xte_rms / L, encounter_share=float(inside.mean()),
         rudder_effort=effort, rudder_reversals=reversals, near_misses=near, colreg_encounters=len(enc),
-        colreg_violations=len(severities), violation_severities=severities, colreg=colreg, score=score,
+        colreg_violations=len(severities), violation_severities=severities, colreg=colreg,
+        traffic_contacts=len(record.traffic_contacts), scenario_fault=record.scenario_fault, score=score,
         score_terms=terms, metrics_version=params.version, score_version=params.score.version,
         compliance_version=params.compliance.version, colreg_version=params.compliance.colregs.version)
 
@@ -555,6 +563,7 @@ def aggregate(rows: list[dict], *, n_boot: int = 2000, seed: int = 0,
         "min_clearance_L": _distance_stats(rows, "min_clearance_L"),
         "min_dcpa_L": _distance_stats(rows, "min_dcpa_L"),
         "near_misses": int(sum(int(r.get("near_misses", 0)) for r in rows)),
+        **_traffic_summary(rows),
         "colreg": _colreg_stats(rows, bands),
     }
     out.update(_rates(rows))
@@ -565,6 +574,17 @@ def aggregate(rows: list[dict], *, n_boot: int = 2000, seed: int = 0,
                                     min_clearance_L=_distance_stats(fr, "min_clearance_L"),
                                     colreg=_colreg_stats(fr, bands))
     return out
+
+
+def _traffic_summary(rows: list[dict]) -> dict:
+    """``traffic_contacts`` (events) and ``scenario_faults`` (flagged episodes) over the episodes of ``rows``:
+    every agent's row of an episode carries the episode's count and flag, so each episode counts once (rows
+    written before metrics version 3 count as none)."""
+    first: dict[tuple[str, int], dict] = {}
+    for r in rows:
+        first.setdefault((str(r["scenario_id"]), int(r["seed"])), r)
+    return {"traffic_contacts": int(sum(int(r.get("traffic_contacts") or 0) for r in first.values())),
+            "scenario_faults": int(sum(bool(r.get("scenario_fault")) for r in first.values()))}
 
 
 def _single(rows: list[dict], key: str):

@@ -29,8 +29,12 @@ each agent's ending (``goal``, ``collision``, ``wandering``, ``time_limit``), th
 with what; the record format version.  Optional keys (absent in records written before them, so version 1
 still reads every record): ``events``, the episode's envelope events in order (``{"type": "envelope", "ship":
 name, "reason": [...], "code": int, "step": k, "t_s": t}``, :class:`marinetraffic.sim.world.EnvelopeEvent`: a ship
-whose manoeuvring model ran outside its documented validity envelope), and ``environment``, the scenario's
-weather (``wind``: speed m/s, from rad, gusts, seed; ``waves``: hs m, tp s, from rad, seed), absent in calm water.
+whose manoeuvring model ran outside its documented validity envelope) and traffic-contact events (``{"type":
+"traffic-contact", "ships": [a, b], "scenario_fault": bool, "step": k, "t_s": t}``,
+:class:`marinetraffic.sim.traffic.TrafficContact`: two scripted ships started touching), ordered by step;
+``scenario_fault`` (true, present only when so): a ship that was meant to avoid took part in a traffic contact;
+and ``environment``, the scenario's weather (``wind``: speed m/s, from rad, gusts, seed; ``waves``: hs m, tp s,
+from rad, seed), absent in calm water.
 """
 
 from __future__ import annotations
@@ -123,8 +127,21 @@ class EpisodeRecord:
 
     @property
     def events(self) -> list[dict]:
-        """The episode's envelope events (module docstring), in order; empty for records without any."""
+        """The episode's envelope and traffic-contact events (module docstring), in order; empty for records
+        without any."""
         return list(self.meta.get("events", ()))
+
+    @property
+    def traffic_contacts(self) -> list[dict]:
+        """The episode's traffic-contact events (two scripted ships touching, :class:`marinetraffic.sim.traffic.
+        TrafficContact`), in order."""
+        return [e for e in self.events if e.get("type") == "traffic-contact"]
+
+    @property
+    def scenario_fault(self) -> bool:
+        """Whether a ship that was meant to avoid took part in a traffic contact: the episode measures the
+        scenario, not the policy (:mod:`marinetraffic.sim.traffic`)."""
+        return bool(self.meta.get("scenario_fault", False))
 
     def ending(self, agent: str) -> dict[str, Any]:
         """``{"end": ..., "step": ..., "collisions": [...]}`` of one agent."""
@@ -315,9 +332,14 @@ def _record_of(recorder: "_Recorder", policy, seed: int) -> EpisodeRecord:
         "returns": {a: float(np.nansum(np.array(recorder.rewards)[:, k])) if recorder.rewards else 0.0
                     for k, a in enumerate(env.possible_agents)},
     }
-    # Optional keys, only when there is something to say: records of calm, in-envelope episodes stay as they were.
-    if w.envelope_events:
-        meta["events"] = [e.as_dict() for e in w.envelope_events]
+    # Optional keys, only when there is something to say: records of calm, in-envelope episodes without traffic
+    # contacts stay as they were.
+    events = sorted([e.as_dict() for e in w.envelope_events] + [e.as_dict() for e in w.traffic_contacts],
+                    key=lambda e: e["step"])  # stable: envelope events first within a step
+    if events:
+        meta["events"] = events
+    if any(e.scenario_fault for e in w.traffic_contacts):
+        meta["scenario_fault"] = True
     weather = {}
     if inst.wind is not None:
         weather["wind"] = {"speed_mps": inst.wind.speed_mps, "from_rad": inst.wind.from_rad,

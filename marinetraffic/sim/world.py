@@ -46,8 +46,9 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from ..geometry import ssa
 from ..gnc import avoidance, control, guidance, route
-from . import collision, dynamics, vessels
+from . import collision, dynamics, traffic, vessels
 from .dynamics import envelope, weather
 from ..scenario.compiled import (CONTROL_AGENT, CONTROL_AUTOPILOT, CONTROL_CONSTANT, CONTROL_REPLAY, ScenarioInstance)
 
@@ -188,15 +189,32 @@ class World:
                                       float(term.waypoint_radius_m), float(term.success_radius_m)])
         self._agent_rudder = np.zeros(len(self.agent_ids))
         self._has_kinematic = len(self.kinematic_ids) > 0
-        # Autopilot ships with ``avoid: true`` re-plan a course offset with the SB-MPC avoider every step,
-        # against every other body (ships in a fixed order, masked when retired or themselves, then statics).
-        self._avoid_rows = np.flatnonzero([specs[i].avoid for i in self.autopilot_ids])
+        # Autopilot ships' encounter behaviours by their avoid model (marinetraffic.sim.traffic; "none" holds course
+        # and speed).  "sbmpc-v1" ships re-plan a course offset with the version-1 SB-MPC every step, against every
+        # other body (ships in a fixed order, masked when retired or themselves, then statics), exactly as in 0.1.
+        models = [specs[i].avoid_model for i in self.autopilot_ids]
+        self._avoid_rows = np.flatnonzero([m == traffic.MODEL_SBMPC_V1 for m in models])
         self._avoider = avoidance.SbMpc() if len(self._avoid_rows) else None
         polys = [p.vertices_m for p in instance.polygons] + [p.vertices_m for p in instance.land]
         self._avoid_static_pos = np.array([(c.x_m, c.y_m) for c in instance.circles]
                                           + [p.mean(axis=0) for p in polys]).reshape(-1, 2)
         self._avoid_static_radius = np.array([c.radius_m for c in instance.circles]
                                              + [np.max(np.hypot(*(p - p.mean(axis=0)).T)) for p in polys])
+        # "sbmpc" ships: SB-MPC v2 with the chart (traffic.land_aware_planner), offsets relative to the path angle
+        # and a speed factor that scales their rpm.
+        self._v2_rows = np.flatnonzero([m == traffic.MODEL_SBMPC for m in models])
+        self._v2_planner, self._v2_chart = (traffic.land_aware_planner(instance) if len(self._v2_rows)
+                                            else (None, None))
+        self._v2_rpm_cache: dict[tuple[int, float], float] = {}
+        # "port-turn" ships: a fixed course to port of their leg while an encounter lasts.
+        self._port_rows = np.flatnonzero([m == traffic.MODEL_PORT_TURN for m in models])
+        self._port_turn = (traffic.PortTurn(self.autopilot_ids[self._port_rows], n) if len(self._port_rows)
+                           else None)
+        self._steers = self._avoider is not None or self._v2_planner is not None or self._port_turn is not None
+        # Contacts between scripted ships (traffic.TrafficContact): the pairs touching now, and whether each ship
+        # holds its course by design.  The safety radius is the agents' alone: traffic meets traffic hull to hull.
+        self._holds_course = np.array([traffic.holds_course_by_design(v) for v in specs], dtype=bool)
+        self._safety_m = np.where(self.is_agent, float(instance.termination.safety_radius_m), 0.0)
 
         self._collider = collision.CollisionWorld.from_scenario(instance)
         self._contact_rows = np.empty((64, 3), dtype=np.int64)
@@ -222,6 +240,14 @@ class World:
         if self._avoider is not None:
             self._avoid_state = self._avoider.initial_state(len(self._avoid_rows),
                                                             self.n + len(self._avoid_static_radius))
+        if self._v2_planner is not None:
+            self._v2_state = self._v2_planner.initial_state(len(self._v2_rows), self._v2_targets_count())
+            self._v2_start_rps = self.state[self._autopilot_rows[self._v2_rows], dynamics.S_N].copy()
+        if self._port_turn is not None:
+            self._port_turn.reset()
+        self._touching: set[tuple[int, int]] = set()
+        self.traffic_contacts: list[traffic.TrafficContact] = []
+        self.new_traffic_contacts: list[traffic.TrafficContact] = []
         self.position_m = np.zeros((self.n, 2))
         self.velocity_mps = np.zeros((self.n, 2))
         self.heading_rad = np.array([s.psi_rad for s in specs], dtype=float)
@@ -238,6 +264,8 @@ class World:
             self._collect_envelope_events(0, 0.0)
         _advance_agent_routes(self._step_ids, self.state, self.active, self.routes.waypoints_m, self._route_leg,
                               self._route_finished, self._step_consts)
+        self.contacts()
+        self._note_traffic_contacts(0, 0.0)
 
     def _bind(self) -> None:
         """Argument tuples of the per-step kernels, built once per episode (and again after unpickling, which
@@ -267,7 +295,7 @@ class World:
             c = self._collider
             self._collide_args = (
                 self.position_m[:, 0], self.position_m[:, 1], self.heading_rad, self._hull_length, self._hull_beam,
-                c.bow_fraction, np.array([float(self.instance.termination.safety_radius_m)]), self.active,
+                c.bow_fraction, self._safety_m, self.active,
                 np.zeros((0, 2)), np.zeros(1), c.circles, c.polygon_vertices, c.polygon_offsets, c.polygon_boxes,
                 c.land_vertices, c.land_offsets, c.land_boxes, c.boundary, collision.CONTACT_TOL_M)
 
@@ -341,10 +369,56 @@ class World:
         self._kernel(_STAGE_CONTROL)
 
     def _guide_and_avoid(self) -> None:
-        """LOS guidance into :attr:`_psi_d`, plus the SB-MPC course offsets of the avoiding ships."""
+        """LOS guidance into :attr:`_psi_d`, then each avoid model's course (and the ``sbmpc`` ships' rpm)."""
         self._kernel(_STAGE_GUIDANCE)
         if self._avoider is not None:
             self._psi_d[self._avoid_rows] += self._avoidance_offsets(self._psi_d)
+        if self._v2_planner is not None or self._port_turn is not None:
+            start, pi_p, lookahead = guidance.leg_reference(self._ap_los, self._ap_guidance, self._ap_routes)
+            if self._v2_planner is not None:
+                self._plan_v2(start, pi_p, lookahead)
+            if self._port_turn is not None:
+                rows = self._port_rows
+                turning = self._port_turn.update(self.position_m, self.velocity_mps, self.heading_rad,
+                                                 self.length_m, self.design_speed_mps, self.active)
+                self._psi_d[rows] = np.where(turning, ssa(pi_p[rows] - self._port_turn.offset_rad),
+                                             self._psi_d[rows])
+
+    def _v2_targets_count(self) -> int:
+        """Targets of the ``sbmpc`` planner: every ship, plus the static bodies as circles when it has no chart."""
+        return self.n + (len(self._avoid_static_radius) if self._v2_chart is None else 0)
+
+    def _plan_v2(self, start: np.ndarray, pi_p: np.ndarray, lookahead: np.ndarray) -> None:
+        """Model ``sbmpc`` (:mod:`.traffic`): the planner's course relative to the path angle into :attr:`_psi_d`
+        (an offset of 0 keeps the guidance course) and its speed factor into the rpm commands."""
+        rows = self._v2_rows
+        ships = self.autopilot_ids[rows]
+        if self._v2_chart is None:  # no chart: the static bodies as circles, as version 1 sees them
+            n_static = len(self._avoid_static_radius)
+            targets = avoidance.Targets(
+                pos_m=np.vstack([self.position_m, self._avoid_static_pos]),
+                vel_mps=np.vstack([self.velocity_mps, np.zeros((n_static, 2))]),
+                radius_m=np.concatenate([self.size_m, self._avoid_static_radius]))
+        else:
+            targets = avoidance.Targets(pos_m=self.position_m, vel_mps=self.velocity_mps, radius_m=self.size_m)
+        mask = np.ones((len(rows), targets.m), dtype=bool)
+        mask[:, :self.n] = self.active[None, :]
+        mask[np.arange(len(rows)), ships] = False
+        path = avoidance.PathRef(start[rows], pi_p[rows], lookahead[rows])
+        offset, factor, self._v2_state = self._v2_planner.plan(
+            self._v2_state, self.position_m[ships], self.velocity_mps[ships], pi_p[rows], self.length_m[ships],
+            self.design_speed_mps[ships], targets, path=path, own_radius_m=self.size_m[ships], target_mask=mask,
+            chart=self._v2_chart)
+        self._psi_d[rows] = np.where(offset != 0.0, ssa(pi_p[rows] + offset), self._psi_d[rows])
+        specs = self.instance.vessels
+        for k, (ship, p) in enumerate(zip(ships.tolist(), np.asarray(factor, dtype=float).tolist())):
+            key = (k, p)
+            rps = self._v2_rpm_cache.get(key)
+            if rps is None:
+                rps = traffic.rpm_for_speed_factor(self.hulls[ship], specs[ship].speed_mps, p,
+                                                   self._v2_start_rps[k])
+                self._v2_rpm_cache[key] = rps
+            self.command[self._mmg_row[ship], dynamics.C_N] = rps
 
     def _avoidance_offsets(self, psi_d: np.ndarray) -> np.ndarray:
         """SB-MPC course offsets of the avoiding autopilot ships (rows of ``_avoid_rows``)."""
@@ -381,7 +455,7 @@ class World:
             weather.set_wind(self.environment, self.wind, self.t_s)  # held over the step
         if self.new_envelope_events:
             self.new_envelope_events = []
-        if self._avoider is None:
+        if not self._steers:
             bad = self._step_kernel(_STAGE_ALL, rudder, *self._step_args)
         else:
             if not np.isfinite(rudder).all():
@@ -399,7 +473,26 @@ class World:
         self.step_count += 1
         if self._has_kinematic:
             self._refresh_kinematic()
-        return self.contacts()
+        contacts = self.contacts()
+        if self._touching or self._touching_now:
+            self._note_traffic_contacts(self.step_count, self.t_s)
+        elif self.new_traffic_contacts:
+            self.new_traffic_contacts = []
+        return contacts
+
+    def _note_traffic_contacts(self, step: int, t_s: float) -> None:
+        """Traffic contacts (:class:`.traffic.TrafficContact`) of the pairs that started touching in the last
+        :meth:`contacts`."""
+        now = self._touching_now
+        events = []
+        for a, b in sorted(now - self._touching):
+            fault = not (self._holds_course[a] and self._holds_course[b])
+            at = 0.5 * (self.position_m[a] + self.position_m[b])
+            events.append(traffic.TrafficContact(step, float(t_s), (a, b), (self.names[a], self.names[b]),
+                                                 (float(at[0]), float(at[1])), bool(fault)))
+        self._touching = now
+        self.new_traffic_contacts = events
+        self.traffic_contacts.extend(events)
 
     def _collect_envelope_events(self, step: int, t_s: float) -> None:
         """Turn the rows the step kernel flagged into :class:`EnvelopeEvent` s of step ``step`` (and clear the
@@ -436,6 +529,7 @@ class World:
                 self._contact_rows = np.empty((2 * count, 3), dtype=np.int64)
                 count = collision.check_kernel(*self._collide_args, self._contact_rows)
             if count == 0:
+                self._touching_now = _NO_PAIRS
                 return []
             found = collision.Contacts(self._contact_rows[:count].copy())
         else:
@@ -447,16 +541,26 @@ class World:
             x, y = self.position_m[hulls, 0], self.position_m[hulls, 1]
             psi, active = self.heading_rad[hulls], self.active[hulls]
             found = self._collider.check(x, y, psi, self._hull_length, self._hull_beam,
-                                         safety_radius_m=self.instance.termination.safety_radius_m, active=active,
+                                         safety_radius_m=self._safety_m[hulls], active=active,
                                          moving_xy_m=moving_xy, moving_radius_m=moving_r)
+        touching = self._circle_pairs(circles) if len(circles) > 1 else set()
+        self._touching_now = touching
         if not len(found):
             return []
         # Only agent ships collide: scripted traffic is context, not under test, and passes through other traffic,
-        # obstacles and land unharmed (the Imazu targets all cross the origin at the same instant).
+        # obstacles and land unharmed (the Imazu targets all cross the origin at the same instant).  Two scripted
+        # ships touching are noted as a traffic contact (the pair, lower index first; see step()).
         contacts = []
         for a, b, kind in found:
             ship = int(hulls[a])
             if not self.is_agent[ship]:
+                if kind == KIND_SHIP:
+                    other = int(hulls[b])
+                    if ship < other and not self.is_agent[other]:
+                        touching.add((ship, other))
+                elif kind == KIND_MOVING:
+                    other = int(circles[b])
+                    touching.add((min(ship, other), max(ship, other)))
                 continue
             if kind == KIND_SHIP:
                 other = int(hulls[b])
@@ -468,8 +572,18 @@ class World:
                 contacts.append(Contact(ship, int(b), kind, False))
         return contacts
 
+    def _circle_pairs(self, circles: np.ndarray) -> set[tuple[int, int]]:
+        """Pairs of the active circular ships ``circles`` (ascending indices) that overlap now (the collision
+        kernel checks circles against hulls only)."""
+        xy = self.position_m[circles]
+        r = self.circle_radius_m[circles]
+        d = np.hypot(xy[:, None, 0] - xy[None, :, 0], xy[:, None, 1] - xy[None, :, 1])
+        a, b = np.nonzero(np.triu(d <= r[:, None] + r[None, :] + collision.CONTACT_TOL_M, 1))
+        return {(int(circles[i]), int(circles[j])) for i, j in zip(a, b)}
+
 
 _FLOAT64 = np.dtype(np.float64)
+_NO_PAIRS: frozenset = frozenset()
 
 # Stages of the fused step kernel (bit flags).
 _STAGE_GUIDANCE = 1

@@ -15,6 +15,9 @@ reference ship, north up and east to the right, with the moving part drawn over 
 * each live agent's current waypoint (the world owns the route; observation and reward follow the same leg);
 * a line from each live agent to its critical obstacle (highest collision risk, paper Section 2.2 / eqs. 4-5),
   labelled with CR and coloured from green (CR 0) to red (CR 1);
+* a cross where two scripted ships started touching (a traffic contact, :mod:`marinetraffic.sim.traffic`): red
+  when a ship meant to avoid took part (a scenario fault), grey when both hold their course by design; the clock
+  box counts them;
 * scale bars in L and NM, and the simulated time in s and L/U with the decision step.
 
 Speed: the static chart is drawn once per episode into an Agg canvas and kept as a background; each frame only
@@ -48,6 +51,9 @@ GROW_MARGIN = 0.25
 MAX_LABELLED = 12
 """Up to this many ships every ship is named and every CR line labelled; beyond it the frame carries no text but
 the clock, and the CR lines speak by their colour (green 0 to red 1)."""
+
+CONTACT_COLOURS = {False: "#9e9e9e", True: "#d62728"}
+"""Marker colours of traffic contacts: both ships hold course by design (False) / a scenario fault (True)."""
 
 _END_TEXT = {"goal": "reached", "collision": "collided", "wandering": "wandered off", "time_limit": "out of time"}
 
@@ -147,6 +153,11 @@ class Renderer:
             # Text is the costly artist (~1 ms each): crowded scenes go without names.
             label.set_visible(world.n <= MAX_LABELLED)
             self._labels.append(add(label))
+        # Traffic contacts (two scripted ships touching; marinetraffic.sim.traffic): a cross where each began, red
+        # when a ship meant to avoid took part (a scenario fault), grey when both hold their course by design.
+        self._contact_marks = [add(ax.add_line(Line2D([], [], ls="none", marker="X", ms=10, mfc=colour, mec="black",
+                                                      mew=0.6, zorder=14)))
+                               for colour in (CONTACT_COLOURS[False], CONTACT_COLOURS[True])]
         self._clock = add(ax.text(0.02, 0.98, "", transform=ax.transAxes, ha="left", va="top", fontsize=7.5,
                                   family="monospace", zorder=15,
                                   bbox=dict(boxstyle="round,pad=0.3", fc="white", ec="#999999", alpha=0.85)))
@@ -247,9 +258,17 @@ class Renderer:
             line.set_visible(True)
             label.set_visible(world.n <= MAX_LABELLED)
 
+        contacts = getattr(world, "traffic_contacts", ())
+        for fault, marks in zip((False, True), self._contact_marks):
+            at = np.array([c.at_m for c in contacts if c.scenario_fault is fault]).reshape(-1, 2)
+            marks.set_data(at[:, 1] * k, at[:, 0] * k)
+
         inst = env.instance
         t_nd = snap.t_s * inst.reference_speed_mps / inst.reference_length_m
         lines = [f"t = {snap.t_s:7.1f} s  ({t_nd:5.1f} L/U)", f"step {snap.step} / {inst.max_steps}"]
+        if contacts:
+            faults = sum(c.scenario_fault for c in contacts)
+            lines.append(f"traffic contacts {len(contacts)}" + (f" ({faults} scenario faults)" if faults else ""))
         if 0 < len(ended) <= 4:
             lines.append("  ".join(f"{a}: {_END_TEXT.get(e, e)}" for a, e in ended.items()))
         elif ended:

@@ -1,0 +1,173 @@
+"""Scripted traffic in encounters: the ``avoid`` models of autopilot ships, and contacts between scripted ships.
+
+Every autopilot ship follows its route with ALOS guidance and the PID autopilot (:mod:`marinetraffic.sim.world`);
+its compiled ``avoid_model`` (:attr:`marinetraffic.scenario.compiled.VesselSpec.avoid_model`) decides what it does
+about other ships on top of that.  The models (:data:`AVOID_MODELS`):
+
+* ``none``: holds course and speed, whatever happens (the stand-on ship that never acts: it tests an agent's
+  Rule 17 duties).  As ``avoid: false``.
+* ``sbmpc-v1``: the version-1 SB-MPC (:class:`marinetraffic.gnc.avoidance.SbMpc`), exactly as in 0.1 (course
+  offsets added to the guidance course; the land reaches it only as bounding circles).  ``avoid: true`` in format 1.
+* ``sbmpc``: SB-MPC version 2 with the scenario's chart (land, static obstacles and the area boundary as a grounding
+  cost): it never turns onto land it can see.  ``avoid: true`` in format 2.  Its course offsets are relative to the
+  path angle, so the autopilot is given pi_p + offset; an offset of exactly 0 (the nominal behaviour) leaves the
+  ship on its ALOS guidance course.  Its speed factor P scales the propeller: the rpm command is the rpm that holds
+  P times the ship's start speed in a straight run (:func:`marinetraffic.sim.dynamics.steady_rps`), that speed kept
+  inside the hull's validated service speeds (``Envelope.service_speed_nd``): :func:`rpm_for_speed_factor`.
+* ``port-turn``: a documented non-compliant ship (COLREG Rules 14, 15 and 17(c) all forbid what it does).  It
+  watches every other ship in the water with the pair rule of :func:`marinetraffic.gnc.colregs.classify_pair`
+  (version-2 risk gate: 0 < TCPA <= 64 L/U, DCPA <= 8 L, range <= 100 L in the pair's units).  An encounter opens
+  when the gate opens for a pair, whatever the situation, and lasts until that ship is passed (TCPA <= 0 with the
+  present velocities) or beyond the gate's range, or has left the water.  While any encounter is open the ship
+  steers the fixed course pi_p - :data:`PORT_TURN_OFFSET_DEG` (30 deg to port of its leg's path angle); after the
+  last one closes its guidance brings it back to its route.  It does not look at land.
+
+The planner behind ``sbmpc`` is chosen in one place, :func:`land_aware_planner`.
+
+Contacts.  Hull contact between two scripted ships (autopilot, constant or replay; circular ships by their
+circles) is a :class:`TrafficContact` event, one per pair each time the two start touching (a pair that stays in
+contact over several steps is one event).  The ships are not stopped: traffic is the setting, not the subject.  A
+contact in which a ship that was meant to avoid takes part (an autopilot ship whose model is not ``none``) is a
+*scenario fault*: the scenario, not the policy under test, put the traffic on a collision course it cannot resolve.
+Where both ships hold their course by design (:func:`holds_course_by_design`: ``constant``, ``replay``, model
+``none``; the Imazu targets all meet at the origin by construction) the contact is recorded and nothing more.
+Contacts of agent ships are the agents' collisions and are reported as such (:class:`marinetraffic.sim.world.
+Contact`), not here.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..geometry import earth_to_body, ssa
+from ..gnc import avoidance, colregs
+from ..gnc.guidance import lookahead_course
+from ..scenario.compiled import CONTROL_AUTOPILOT, CONTROL_CONSTANT, CONTROL_REPLAY
+from .dynamics import steady_rps
+
+MODEL_NONE = "none"
+MODEL_SBMPC = "sbmpc"
+MODEL_SBMPC_V1 = "sbmpc-v1"
+MODEL_PORT_TURN = "port-turn"
+AVOID_MODELS = (MODEL_NONE, MODEL_SBMPC, MODEL_SBMPC_V1, MODEL_PORT_TURN)
+
+PORT_TURN_OFFSET_DEG = 30.0
+"""The port-turn ship's course during an encounter: this far to port of its leg's path angle."""
+
+EVENT_TRAFFIC_CONTACT = "traffic-contact"
+
+
+def holds_course_by_design(spec) -> bool:
+    """Whether a scripted ship never reacts to anyone: ``constant`` and ``replay`` ships, and autopilot ships with
+    model ``none``.  Agents are not scripted and are never "by design"."""
+    if spec.control in (CONTROL_CONSTANT, CONTROL_REPLAY):
+        return True
+    return spec.control == CONTROL_AUTOPILOT and spec.avoid_model == MODEL_NONE
+
+
+# ---- the planner behind "sbmpc" -------------------------------------------------------------------------------
+
+class V1StandIn:
+    """The version-1 planner behind SB-MPC version 2's interface (``plan(...) -> (offset relative to the path
+    angle, speed factor, state)``), so that the world's ``sbmpc`` model runs and is tested before version 2 exists.
+    It plans on the plain LOS course of the path (what version 1's predictions assume), converts its offset to one
+    relative to the path angle, keeps the speed (factor 1) and ignores the chart."""
+
+    def __init__(self, params: avoidance.SbMpcParams | None = None):
+        self._planner = avoidance.SbMpc(params)
+
+    def initial_state(self, n: int, m: int = 0) -> avoidance.SbMpcState:
+        return self._planner.initial_state(n, m)
+
+    def plan(self, state, own_pos_m, own_vel_mps, psi_path_rad, own_length_m, own_speed_ref_mps, targets, *, path,
+             own_radius_m, target_mask, chart=None):
+        pos = np.asarray(own_pos_m, dtype=float).reshape(-1, 2)
+        pi_p = np.asarray(psi_path_rad, dtype=float).reshape(-1)
+        start = np.asarray(path.start_m, dtype=float).reshape(-1, 2)
+        y_e = earth_to_body(pos[:, 0] - start[:, 0], pos[:, 1] - start[:, 1], pi_p)[1]
+        psi_los = lookahead_course(pi_p, y_e, np.asarray(path.lookahead_m, dtype=float))
+        offset, new_state = self._planner.plan(state, pos, own_vel_mps, psi_los, own_length_m, own_speed_ref_mps,
+                                               targets, path=path, own_radius_m=own_radius_m,
+                                               target_mask=target_mask)
+        relative = np.where(offset != 0.0, ssa(psi_los + offset - pi_p), 0.0)
+        return relative, np.ones(pos.shape[0]), new_state
+
+
+def land_aware_planner(instance):
+    """The planner of model ``sbmpc`` and the chart it plans with, ``(planner, chart)``; chart None means the
+    planner sees no chart, and the world then gives it the static bodies as circles (as version 1 gets them).
+
+    Until SB-MPC version 2 (``marinetraffic.gnc.sbmpc``, ``marinetraffic.gnc.chart``) lands, the version-1 planner
+    stands in; the swap is this function's one line:
+    ``return sbmpc.SbMpcV2(), chart.Chart.from_instance(instance)``."""
+    return V1StandIn(), None
+
+
+# ---- speed ------------------------------------------------------------------------------------------------------
+
+def rpm_for_speed_factor(hull, start_speed_mps: float, factor: float, start_rps: float) -> float:
+    """Propeller command (rev/s) of a scripted ship asked to sail at ``factor`` times its start speed: the rpm that
+    holds that speed in a straight run, the speed kept inside the hull's validated service speeds; factor 1 is the
+    start rpm itself (``start_rps``, exactly)."""
+    if factor == 1.0:
+        return float(start_rps)
+    speed = factor * start_speed_mps
+    if hull.envelope is not None:
+        lo, hi = hull.envelope.service_speed_nd
+        speed = min(max(speed, lo * hull.design_speed_mps), hi * hull.design_speed_mps)
+    return float(steady_rps(hull, max(speed, 0.0)))
+
+
+# ---- port-turn ------------------------------------------------------------------------------------------------
+
+class PortTurn:
+    """The encounters of the port-turn ships (module docstring): ``open`` (K, N) bool, ship k's encounter with
+    ship j, updated by :meth:`update` every decision step."""
+
+    def __init__(self, ships: np.ndarray, n: int, params: colregs.ColregParams = colregs.DEFAULT_PARAMS):
+        self.ships = np.asarray(ships, dtype=np.int64)
+        self.n = n
+        self.params = params
+        self.offset_rad = math.radians(PORT_TURN_OFFSET_DEG)
+        self.open = np.zeros((len(self.ships), n), dtype=bool)
+
+    def reset(self) -> None:
+        self.open[:] = False
+
+    def update(self, position_m, velocity_mps, heading_rad, length_m, speed_mps, active) -> np.ndarray:
+        """Open and close the encounters from the ships' poses now; returns which port-turn ships are in one (K,)."""
+        k, n = len(self.ships), self.n
+        own = np.repeat(self.ships, n)
+        other = np.tile(np.arange(n), k)
+        pair = colregs.classify_pair(position_m[own], velocity_mps[own], heading_rad[own], position_m[other],
+                                     velocity_mps[other], heading_rad[other], length_a_m=length_m[own],
+                                     speed_a_mps=speed_mps[own], length_b_m=length_m[other],
+                                     speed_b_mps=speed_mps[other], params=self.params)
+        length, _ = colregs.pair_units(length_m[own], speed_mps[own], length_m[other], speed_mps[other])
+        visible = (own != other) & active[other]
+        lasting = visible & (pair.tcpa_s > 0.0) & (pair.range_m <= self.params.encounter_range_L * length)
+        self.open = ((self.open.reshape(-1) & lasting) | (visible & pair.risk)).reshape(k, n)
+        return self.open.any(axis=1)
+
+
+# ---- contacts ---------------------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class TrafficContact:
+    """Scripted ships ``ships`` (indices, the lower first) started touching at step ``step``, their midships'
+    midpoint then at ``at_m`` (x, y); ``scenario_fault``: one of them was meant to avoid (module docstring)."""
+
+    step: int
+    t_s: float
+    ships: tuple[int, int]
+    names: tuple[str, str]
+    at_m: tuple[float, float]
+    scenario_fault: bool
+
+    def as_dict(self) -> dict:
+        """The event as the env's infos and the episode record carry it."""
+        return {"type": EVENT_TRAFFIC_CONTACT, "ships": list(self.names), "scenario_fault": self.scenario_fault,
+                "at_m": list(self.at_m), "step": self.step, "t_s": self.t_s}
