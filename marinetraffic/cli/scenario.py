@@ -101,6 +101,28 @@ def service_speed_warnings(scenario) -> list[str]:
     return lines
 
 
+def land_path_warnings(scenario) -> list[str]:
+    """One line per ship that holds its course by design (``constant``, ``replay``, ``autopilot`` with
+    ``avoid: {model: none}``) whose planned path runs across land (:func:`marinetraffic.sim.traffic.land_crossings`),
+    over the file's evaluation seeds (seed 0 without any) or its one instance: such a ship will sail through the
+    land, which is never what the author meant."""
+    from ..sim.traffic import land_crossings
+
+    seeds = (scenario.eval_seeds or (0,)) if scenario.is_random else (None,)
+    found: dict[str, list] = {}
+    for seed in seeds:
+        for name, control, land in land_crossings(scenario.sample(seed)):
+            found.setdefault(name, []).append((seed, control, land))
+    lines = []
+    for name, hits in found.items():
+        seed, control, land = hits[0]
+        how = "avoid: {model: none}" if control == "autopilot" else control
+        where = f" (seed {seed}; {len(hits)} of {len(seeds)} evaluation samples)" if seed is not None else ""
+        lines.append(f"{control} ship '{name}' holds its course by design ({how}) and its planned path runs across "
+                     f"land ({', '.join(land)}){where}")
+    return lines
+
+
 def _validate(args) -> int:
     from ..scenario import ScenarioError, library_files, load
     from ..scenario.sampling import describe, failing_seeds
@@ -125,7 +147,7 @@ def _validate(args) -> int:
             continue
         kind = f"random, {len(seeds)} more seeds drawn" if scenario.is_random else "fixed"
         print(f"ok  {target}  ({scenario.id}, {kind}, sha256 {scenario.content_hash[:12]})")
-        for line in service_speed_warnings(scenario):
+        for line in service_speed_warnings(scenario) + land_path_warnings(scenario):
             print(f"warning  {target}: {line}", file=sys.stderr)
     if bad:
         print(f"{bad} of {len(targets)} file(s) invalid", file=sys.stderr)

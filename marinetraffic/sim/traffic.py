@@ -171,3 +171,50 @@ class TrafficContact:
         """The event as the env's infos and the episode record carry it."""
         return {"type": EVENT_TRAFFIC_CONTACT, "ships": list(self.names), "scenario_fault": self.scenario_fault,
                 "at_m": list(self.at_m), "step": self.step, "t_s": self.t_s}
+
+
+# ---- paths of course-holding ships ------------------------------------------------------------------------------
+
+def planned_path_m(spec, duration_s: float) -> np.ndarray | None:
+    """The path (K, 2) a ship that holds its course by design (:func:`holds_course_by_design`) will sail in an
+    episode of ``duration_s``: an autopilot ship's start and route, a constant ship's straight line over the episode,
+    a replay ship's track over the episode (its positions at t = 0, the samples inside, and at the end).  None for
+    other ships and for a constant ship at rest."""
+    if not holds_course_by_design(spec):
+        return None
+    if spec.control == CONTROL_AUTOPILOT:
+        return np.vstack([[spec.x_m, spec.y_m], np.asarray(spec.route_m, dtype=float).reshape(-1, 2)])
+    if spec.control == CONTROL_CONSTANT:
+        if spec.speed_mps <= 0.0:
+            return None
+        run = spec.speed_mps * duration_s
+        return np.array([[spec.x_m, spec.y_m],
+                         [spec.x_m + run * math.cos(spec.psi_rad), spec.y_m + run * math.sin(spec.psi_rad)]])
+    track = spec.replay
+    t = np.asarray(track.t_s, dtype=float)
+    inside = (t > 0.0) & (t < duration_s)
+    times = np.concatenate([[0.0], t[inside], [duration_s]])
+    return np.column_stack([np.interp(times, t, track.x_m), np.interp(times, t, track.y_m)])
+
+
+def land_crossings(instance) -> list[tuple[str, str, list[str]]]:
+    """``(ship name, control, [land names])`` for every ship of ``instance`` that holds its course by design and
+    whose planned path (:func:`planned_path_m`, its midship's line) runs across land; land polygons without a name
+    are called ``land[i]``."""
+    import shapely
+
+    if not instance.land:
+        return []
+    duration = instance.termination.max_steps * instance.dt_s
+    polygons = [shapely.Polygon(p.vertices_m) for p in instance.land]
+    names = [p.name or f"land[{i}]" for i, p in enumerate(instance.land)]
+    found = []
+    for v in instance.vessels:
+        path = planned_path_m(v, duration)
+        if path is None:
+            continue
+        line = shapely.LineString(path) if len(path) > 1 else shapely.Point(path[0])
+        hit = [name for name, poly in zip(names, polygons) if line.intersects(poly)]
+        if hit:
+            found.append((v.name, v.control, hit))
+    return found

@@ -229,9 +229,10 @@ def test_rows_are_json_and_survive_a_saved_record(tmp_path):
                 "min_clearance_L", "min_clearance_by_body_L", "min_dcpa_L", "time_to_goal_s", "path_length_ratio",
                 "cross_track_rms_L", "encounter_share", "violation_severities",
                 "rudder_effort", "rudder_reversals", "near_misses", "colreg_encounters", "colreg_violations", "colreg",
-                "score", "score_terms", "score_version", "metrics_version"):
+                "score", "score_terms", "score_version", "metrics_version", "traffic_contacts", "scenario_fault"):
         assert key in row
-    assert row["score_version"] == metrics.SCORE_VERSION == "2" and row["metrics_version"] == "2"
+    assert row["score_version"] == metrics.SCORE_VERSION == "2" and row["metrics_version"] == "3"
+    assert row["traffic_contacts"] == 0 and row["scenario_fault"] is False
     assert "min_distance_L" not in row and "min_distance_by_body_L" not in row
 
 
