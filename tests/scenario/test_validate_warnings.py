@@ -42,3 +42,50 @@ def test_only_the_superseded_v1_files_of_the_library_warn():
     assert flagged == {f"{name}-v1" for name in renewed}
     for name in renewed:
         assert not service_speed_warnings(scenario.load(f"{name}-v2"))
+
+
+ISLAND = """format_version: 2
+id: island-paths-v1
+description: course-holding ships and an island
+units: {{length: L, speed: U, angle: deg}}
+environment:
+  land: [{{name: islet, polygon: [[18, -2], [22, -2], [22, 2], [18, 2]]}}]
+vessels:
+  - {{name: own, type: kcs, control: agent, position: [0, -10], heading: 0, speed: 1, route: [[40, -10]]}}
+  - {{name: drifter, type: kcs, control: constant, position: [0, {drifter_y}], heading: 0, speed: 1}}
+  - {{name: holder, type: kcs, control: autopilot, avoid: {{model: none}}, position: [40, {holder_y}],
+     heading: 180, speed: 1, route: [[0, {holder_y}]]}}
+  - {{name: avoider, type: kcs, control: autopilot, avoid: true, position: [40, 1], heading: 180, speed: 1,
+     route: [[0, 1]]}}
+termination: {{time_limit: 60 L/U}}
+"""
+
+
+def test_course_holding_ships_whose_paths_cross_land_are_named(tmp_path, capsys):
+    path = tmp_path / "island-paths-v1.yaml"
+    path.write_text(ISLAND.format(drifter_y=0, holder_y=0))
+    assert main(["scenario", "validate", str(path)]) == 0
+    err = capsys.readouterr().err
+    warnings = [line for line in err.splitlines() if line.startswith("warning")]
+    assert len(warnings) == 2, err  # the avoiding ship routed across the islet plans around it: not warned
+    assert any("constant ship 'drifter'" in w and "islet" in w for w in warnings)
+    assert any("autopilot ship 'holder'" in w and "avoid: {model: none}" in w and "islet" in w for w in warnings)
+
+
+def test_course_holding_paths_clear_of_land_give_no_warning(tmp_path, capsys):
+    path = tmp_path / "island-paths-v1.yaml"
+    path.write_text(ISLAND.format(drifter_y=-4, holder_y=4))
+    assert main(["scenario", "validate", str(path)]) == 0
+    assert "warning" not in capsys.readouterr().err
+
+
+def test_a_constant_ship_is_judged_over_the_episode_only():
+    # The drifter at 1 U for 60 L/U reaches x = 60 L: an islet beyond that is never reached.
+    from marinetraffic.scenario import loads
+    from marinetraffic.sim.traffic import land_crossings
+
+    text = ISLAND.format(drifter_y=0, holder_y=4).replace("[[18, -2], [22, -2], [22, 2], [18, 2]]",
+                                                         "[[62, -2], [66, -2], [66, 2], [62, 2]]")
+    assert land_crossings(loads(text, "island-paths-v1.yaml").sample(0)) == []
+    near = ISLAND.format(drifter_y=0, holder_y=4)
+    assert [name for name, _, _ in land_crossings(loads(near, "island-paths-v1.yaml").sample(0))] == ["drifter"]

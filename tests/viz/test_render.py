@@ -162,3 +162,37 @@ def test_human_renderer_builds_and_draws_headless():
         frame = renderer.draw(env)
     assert frame is None or (frame.ndim == 3 and frame.dtype == np.uint8)
     renderer.close()
+
+
+def test_a_traffic_contact_is_marked_where_it_began(tmp_path):
+    from marinetraffic.scenario import loads
+
+    text = """format_version: 2
+id: contact-picture-v1
+description: two course-holding ships meet
+units: {length: L, speed: U, angle: deg}
+vessels:
+  - {name: own, type: kcs, control: agent, position: [-20, -20], heading: 0, speed: 1, route: [[-20, 40]]}
+  - {name: east, type: kcs, control: constant, position: [0, -10], heading: 90, speed: 1}
+  - {name: north, type: kcs, control: constant, position: [-10, 0], heading: 0, speed: 1}
+termination: {max_steps: 40}
+"""
+    env = MarineTrafficEnv(loads(text, "contact-picture-v1.yaml"))
+    env.reset(seed=0)
+    renderer = Renderer()
+    try:
+        renderer.draw(env)
+        assert all(len(m.get_xdata()) == 0 for m in renderer._contact_marks)
+        while env.agents:
+            env.step({a: 2 for a in env.agents})
+        renderer.draw(env)
+        grey, red = renderer._contact_marks
+        (at,) = [c.at_m for c in env.world.traffic_contacts]
+        k = 1.0 / env.instance.reference_length_m
+        assert list(grey.get_xdata()) == [at[1] * k] and list(grey.get_ydata()) == [at[0] * k]
+        assert len(red.get_xdata()) == 0  # both hold their course by design: no fault
+        assert "traffic contacts 1" in renderer._clock.get_text()
+    finally:
+        renderer.close()
+    episode_chart(env, tmp_path / "chart.png")
+    assert (tmp_path / "chart.png").stat().st_size > 0
