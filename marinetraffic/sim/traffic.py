@@ -12,8 +12,8 @@ about other ships on top of that.  The models (:data:`AVOID_MODELS`):
   cost): it never turns onto land it can see.  ``avoid: true`` in format 2.  Its course offsets are relative to the
   path angle, so the autopilot is given pi_p + offset; an offset of exactly 0 (the nominal behaviour) leaves the
   ship on its ALOS guidance course.  Its speed factor P scales the propeller: the rpm command is the rpm that holds
-  P times the ship's start speed in a straight run (:func:`marinetraffic.sim.dynamics.steady_rps`), that speed kept
-  inside the hull's validated service speeds (``Envelope.service_speed_nd``): :func:`rpm_for_speed_factor`.
+  P times the ship's start speed in a straight run, through the engine telegraph (:mod:`marinetraffic.sim.telegraph`),
+  that speed kept inside the hull's validated range the engine reaches: :func:`rpm_for_speed_factor`.
 * ``port-turn``: a documented non-compliant ship (COLREG Rules 14, 15 and 17(c) all forbid what it does).  It
   watches every other ship in the water with the pair rule of :func:`marinetraffic.gnc.colregs.classify_pair`
   (version-2 risk gate: 0 < TCPA <= 64 L/U, DCPA <= 8 L, range <= 100 L in the pair's units).  An encounter opens
@@ -46,7 +46,7 @@ from ..geometry import earth_to_body, ssa
 from ..gnc import avoidance, colregs
 from ..gnc.guidance import lookahead_course
 from ..scenario.compiled import CONTROL_AUTOPILOT, CONTROL_CONSTANT, CONTROL_REPLAY
-from .dynamics import steady_rps
+from . import telegraph
 
 MODEL_NONE = "none"
 MODEL_SBMPC = "sbmpc"
@@ -109,16 +109,21 @@ def land_aware_planner(instance):
 # ---- speed ------------------------------------------------------------------------------------------------------
 
 def rpm_for_speed_factor(hull, start_speed_mps: float, factor: float, start_rps: float) -> float:
-    """Propeller command (rev/s) of a scripted ship asked to sail at ``factor`` times its start speed: the rpm that
-    holds that speed in a straight run, the speed kept inside the hull's validated service speeds; factor 1 is the
-    start rpm itself (``start_rps``, exactly)."""
+    """Propeller command (rev/s) of a scripted ship asked to sail at ``factor`` times its start speed: the engine
+    telegraph's command (:mod:`marinetraffic.sim.telegraph`, the one owner of the speed-to-rpm mapping and of the
+    validated speed range) for that speed, kept inside the range the telegraph commands (the hull's lowest validated
+    steady speed to the highest one its engine reaches); factor 1 is the start rpm itself (``start_rps``,
+    exactly)."""
     if factor == 1.0:
         return float(start_rps)
-    speed = factor * start_speed_mps
-    if hull.envelope is not None:
-        lo, hi = hull.envelope.service_speed_nd
-        speed = min(max(speed, lo * hull.design_speed_mps), hi * hull.design_speed_mps)
-    return float(steady_rps(hull, max(speed, 0.0)))
+    tg = telegraph.for_vessel(hull)
+    speed = min(max(factor * start_speed_mps, tg.speed_low_mps), tg.speed_high_mps)
+    u0 = tg.speed_design_mps
+    if speed >= u0:
+        fraction = (speed - u0) / (tg.speed_high_mps - u0) if tg.speed_high_mps > u0 else 0.0
+    else:
+        fraction = (speed - u0) / (u0 - tg.speed_low_mps)
+    return float(tg.rps(fraction))
 
 
 # ---- port-turn ------------------------------------------------------------------------------------------------

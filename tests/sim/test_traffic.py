@@ -11,7 +11,7 @@ from marinetraffic.evaluation.metrics import aggregate, evaluate_record
 from marinetraffic.evaluation.record import run_episode
 from marinetraffic.policies import load_policy
 from marinetraffic.scenario import load, loads
-from marinetraffic.sim import dynamics, traffic, vessels
+from marinetraffic.sim import dynamics, telegraph, traffic, vessels
 from marinetraffic.sim.world import World
 
 L = vessels.KCS.length_m
@@ -101,20 +101,23 @@ def test_sbmpc_offsets_are_relative_to_the_path_angle_and_its_speed_factor_scale
     _, psi = _run(w, 150)
     assert abs(math.degrees(ssa(psi[-1, 1] - (math.pi + 0.3)))) < 1.0
     hull = vessels.get_vessel("kcs-mmg-standard")
+    assert w.instance.vessels[1].speed_mps == hull.design_speed_mps
     row = w.mmg_index(1)
     start = w.instance.vessels[1].speed_mps
-    assert w.command[row, dynamics.C_N] == pytest.approx(dynamics.steady_rps(hull, 0.6 * start))
+    assert w.command[row, dynamics.C_N] == pytest.approx(0.6 * hull.design_rps)  # speed is proportional to rpm
     assert np.hypot(*w.velocity_mps[1]) < 0.75 * start  # it slowed down
 
 
 def test_speed_factors_stay_inside_the_hulls_validated_speeds():
-    kcs = vessels.get_vessel("kcs")  # validated at 0.9-1.3 U0: "stop" is 0.9 U0
+    kcs = vessels.get_vessel("kcs")  # validated at 0.9-1.3 U0: "stop" is 0.9 U0; the engine tops out at 1.1 U0
+    tg = telegraph.for_vessel(kcs)
     u0 = kcs.design_speed_mps
-    assert traffic.rpm_for_speed_factor(kcs, u0, 0.3, 1.23) == pytest.approx(dynamics.steady_rps(kcs, 0.9 * u0))
-    assert traffic.rpm_for_speed_factor(kcs, u0, 1.5, 1.23) == pytest.approx(dynamics.steady_rps(kcs, 1.3 * u0))
+    assert traffic.rpm_for_speed_factor(kcs, u0, 0.3, 1.23) == pytest.approx(tg.rps(-1.0))
+    assert traffic.rpm_for_speed_factor(kcs, u0, 1.5, 1.23) == pytest.approx(tg.rps(1.0))
     assert traffic.rpm_for_speed_factor(kcs, u0, 1.0, 1.23) == 1.23  # keep: the start rpm itself
-    std = vessels.get_vessel("kcs-mmg-standard")  # valid down to rest
-    assert traffic.rpm_for_speed_factor(std, u0, 0.5, 1.0) == pytest.approx(dynamics.steady_rps(std, 0.5 * u0))
+    std = vessels.get_vessel("kcs-mmg-standard")  # valid down to rest: half speed is half the design rpm
+    assert traffic.rpm_for_speed_factor(std, u0, 0.5, 1.0) == pytest.approx(0.5 * std.design_rps)
+    assert traffic.rpm_for_speed_factor(std, u0, 0.5, 1.0) == pytest.approx(telegraph.for_vessel(std).rps(-0.5))
 
 
 def test_an_sbmpc_ship_alone_follows_its_route():
