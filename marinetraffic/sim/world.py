@@ -5,8 +5,9 @@ A :class:`World` is built from a compiled :class:`~marinetraffic.scenario.compil
 * ``agent`` and ``autopilot`` ships move by the MMG model of their hull (:mod:`marinetraffic.sim.dynamics`), all of
   them in one kernel call per decision step.  Agents take their rudder command (and, optionally, a propeller rpm
   command: :meth:`World.step`) from outside; autopilot ships steer themselves along their routes with LOS guidance
-  (:mod:`marinetraffic.gnc.guidance`) and the PID heading autopilot (:mod:`marinetraffic.gnc.control`), optionally
-  with the COLREG-aware avoider (:mod:`marinetraffic.gnc.avoidance`);
+  (:mod:`marinetraffic.gnc.guidance`) and the PID heading autopilot (:mod:`marinetraffic.gnc.control`), with the
+  encounter behaviour their ``avoid_model`` names (:mod:`.traffic`: SB-MPC v2 with the chart, the version-1 SB-MPC
+  of :mod:`marinetraffic.gnc.avoidance`, none, port-turn);
 * ``constant`` ships move in straight lines at constant velocity over ground, ``replay`` ships follow their timed
   tracks (linear interpolation, held at the ends); both are kinematic: they never react;
 * static circles, polygons, land and the boundary stay put.
@@ -32,9 +33,11 @@ used outside its range is never a silent wrong answer.
 
 After every step the world reports the agent ships' contacts (hull outlines against other ships, obstacles, land and
 the boundary, plus the scenario's safety radius) as :class:`Contact` events.  Only agents collide: scripted traffic
-is the setting, not the subject, and passes through other traffic and obstacles unharmed.  A ship that has left the
-episode (finished or collided, decided by the caller through :meth:`World.retire`) is frozen and no longer seen by
-anyone.
+is the setting, not the subject, and passes through other traffic and obstacles unharmed; but two scripted ships
+that start touching (hull to hull, without the agents' safety radius) are a :class:`.traffic.TrafficContact` in
+:attr:`World.traffic_contacts` (the whole episode's; :attr:`World.new_traffic_contacts` those of the last step or
+reset).  A ship that has left the episode (finished or collided, decided by the caller through
+:meth:`World.retire`) is frozen and no longer seen by anyone.
 
 Units: SI and radians; positions x north / y east; velocities over ground unless named ``_water``.
 """
