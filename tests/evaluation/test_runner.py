@@ -60,7 +60,7 @@ def test_built_in_suites_load_and_public_seeds_are_disjoint_from_training():
     # scenarios and the v2 versions came after public-v1 was frozen (a suite never changes: they are in public-v2)
     after_v1 = {"crossing-beam-wind-v1", "head-on-head-seas-v1", "square-wind-current-v1", "being-overtaken-v2",
                 "overtaking-v2", "narrow-channel-v2", "crossing-random-v2", "multi-crossing-v2",
-                "crossing-random-weather-v1"}
+                "crossing-random-weather-v1", "channel-bend-v1", "harbour-entrance-v1"}
     assert after_v1 <= set(library)
     assert {i for i, s in library.items() if s.family == "weather"} <= after_v1
     assert {i for i, s in library.items() if s.family != "training"} - after_v1 <= ids
