@@ -102,8 +102,43 @@ def land_aware_planner(instance):
 
     Until SB-MPC version 2 (``marinetraffic.gnc.sbmpc``, ``marinetraffic.gnc.chart``) lands, the version-1 planner
     stands in; the swap is this function's one line:
-    ``return sbmpc.SbMpcV2(), chart.Chart.from_instance(instance)``."""
+    ``return sbmpc.SbMpcV2(), chart_of(instance, chart.Chart.from_instance)``."""
     return V1StandIn(), None
+
+
+_CHARTS: dict[str, object] = {}
+_CHARTS_KEPT = 16
+
+
+def chart_of(instance, build):
+    """``build(instance)`` (a chart of the instance's static world), built once per distinct static world and
+    reused: a World is built per episode, and every episode of a scenario whose land, obstacles and boundary do not
+    change shares one chart.  The last :data:`_CHARTS_KEPT` charts are kept."""
+    key = static_world_key(instance)
+    chart = _CHARTS.pop(key, None)
+    if chart is None:
+        chart = build(instance)
+    _CHARTS[key] = chart  # most recent last
+    while len(_CHARTS) > _CHARTS_KEPT:
+        _CHARTS.pop(next(iter(_CHARTS)))
+    return chart
+
+
+def static_world_key(instance) -> str:
+    """A digest of everything a chart is built from: land, static polygons and circles, and the boundary."""
+    import hashlib
+
+    h = hashlib.sha256()
+    for tag, shapes in (("land", instance.land), ("polygon", instance.polygons)):
+        for p in shapes:
+            v = np.ascontiguousarray(p.vertices_m, dtype=np.float64)
+            h.update(f"{tag}{v.shape}".encode() + v.tobytes())
+    for c in instance.circles:
+        h.update(b"circle" + np.array([c.x_m, c.y_m, c.radius_m], dtype=np.float64).tobytes())
+    if instance.boundary is not None:
+        v = np.ascontiguousarray(instance.boundary.vertices_m, dtype=np.float64)
+        h.update(f"boundary{v.shape}".encode() + v.tobytes())
+    return h.hexdigest()
 
 
 # ---- speed ------------------------------------------------------------------------------------------------------

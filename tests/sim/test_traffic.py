@@ -251,3 +251,15 @@ def test_a_follower_in_the_channel_bend_stays_off_land():
             found = world.check(rec.position_m[t, :, 0], rec.position_m[t, :, 1], rec.heading_rad[t], length, beam,
                                 active=rec.active[t] & scripted)
             assert not [c for c in found if c[2] in ("land", "boundary")], (seed, t)
+
+
+def test_a_chart_is_built_once_per_static_world():
+    built = []
+    bend = load("channel-bend-v1")
+    first, second = bend.sample(5000), bend.sample(5001)  # other traffic, the same banks
+    harbour = load("harbour-entrance-v1").sample(5100)
+    chart = traffic.chart_of(first, lambda inst: built.append(inst.seed) or object())
+    assert traffic.chart_of(second, lambda inst: built.append(inst.seed) or object()) is chart
+    other = traffic.chart_of(harbour, lambda inst: built.append(inst.seed) or object())
+    assert other is not chart and built == [5000, 5100]
+    assert traffic.static_world_key(first) == traffic.static_world_key(second) != traffic.static_world_key(harbour)
