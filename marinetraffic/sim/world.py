@@ -219,6 +219,8 @@ class World:
         # holds its course by design.  The safety radius is the agents' alone: traffic meets traffic hull to hull.
         self._holds_course = np.array([traffic.holds_course_by_design(v) for v in specs], dtype=bool)
         self._safety_m = np.where(self.is_agent, float(instance.termination.safety_radius_m), 0.0)
+        c = len(self._circle_ids)
+        self._circle_pair_rows = np.empty((c * (c - 1) // 2, 2), dtype=np.int64)
 
         self._collider = collision.CollisionWorld.from_scenario(instance)
         self._contact_rows = np.empty((64, 3), dtype=np.int64)
@@ -562,7 +564,7 @@ class World:
             found = self._collider.check(x, y, psi, self._hull_length, self._hull_beam,
                                          safety_radius_m=self._safety_m[hulls], active=active,
                                          moving_xy_m=moving_xy, moving_radius_m=moving_r)
-        touching = self._circle_pairs(circles) if len(circles) > 1 else set()
+        touching = self._circle_pairs() if len(self._circle_ids) > 1 else set()
         self._touching_now = touching
         if not len(found):
             return []
@@ -591,14 +593,14 @@ class World:
                 contacts.append(Contact(ship, int(b), kind, False))
         return contacts
 
-    def _circle_pairs(self, circles: np.ndarray) -> set[tuple[int, int]]:
-        """Pairs of the active circular ships ``circles`` (ascending indices) that overlap now (the collision
-        kernel checks circles against hulls only)."""
-        xy = self.position_m[circles]
-        r = self.circle_radius_m[circles]
-        d = np.hypot(xy[:, None, 0] - xy[None, :, 0], xy[:, None, 1] - xy[None, :, 1])
-        a, b = np.nonzero(np.triu(d <= r[:, None] + r[None, :] + collision.CONTACT_TOL_M, 1))
-        return {(int(circles[i]), int(circles[j])) for i, j in zip(a, b)}
+    def _circle_pairs(self) -> set[tuple[int, int]]:
+        """Pairs of active circular ships (lower index first) that overlap now (the collision kernel checks circles
+        against hulls only)."""
+        out = self._circle_pair_rows
+        count = _overlapping_circles(self._circle_ids, self.position_m, self.circle_radius_m, self.active, out)
+        if count == 0:
+            return set()
+        return {(int(a), int(b)) for a, b in out[:count]}
 
 
 _FLOAT64 = np.dtype(np.float64)
@@ -706,6 +708,28 @@ def _step_impl(stage, agent_rudder, ids, los_table, waypoints, leg, y_int, beta_
     if bad < 0 and _check_envelopes(state, active, mmg_ids, watch):
         return _ENVELOPE_CHANGED
     return bad
+
+
+@numba.njit(cache=True, nogil=True)
+def _overlapping_circles(ids, position, radius, active, out):
+    """Rows (i, j), i < j, of the active circles among ships ``ids`` (ascending) that overlap or touch (within
+    :data:`marinetraffic.sim.collision.CONTACT_TOL_M`) into ``out`` (room for every pair); returns how many."""
+    count = 0
+    for a in range(ids.shape[0]):
+        i = ids[a]
+        if not active[i]:
+            continue
+        for b in range(a + 1, ids.shape[0]):
+            j = ids[b]
+            if not active[j]:
+                continue
+            dx = position[i, 0] - position[j, 0]
+            dy = position[i, 1] - position[j, 1]
+            if math.sqrt(dx * dx + dy * dy) <= radius[i] + radius[j] + collision.CONTACT_TOL_M:
+                out[count, 0] = i
+                out[count, 1] = j
+                count += 1
+    return count
 
 
 @numba.njit(cache=True, nogil=True)
