@@ -51,7 +51,7 @@ def register(subparsers) -> None:
         "list", help="list the scenario library", formatter_class=HELP_FORMAT,
         description="List the library's scenarios: id, family, vessel count and the first words of the description.",
         epilog=examples("marinetraffic scenario list", "marinetraffic scenario list --family colregs"))
-    listing.add_argument("--family", help="only this family (paper, training, colregs, imazu, multi, weather)")
+    listing.add_argument("--family", help="only this family (paper, training, colregs, imazu, multi, weather, land)")
     listing.set_defaults(handler=_list, _prog="marinetraffic scenario list")
 
     show = sub.add_parser(

@@ -263,3 +263,18 @@ def test_a_chart_is_built_once_per_static_world():
     other = traffic.chart_of(harbour, lambda inst: built.append(inst.seed) or object())
     assert other is not chart and built == [5000, 5100]
     assert traffic.static_world_key(first) == traffic.static_world_key(second) != traffic.static_world_key(harbour)
+
+
+def test_a_pickled_world_with_every_model_continues_identically():
+    import pickle
+
+    text = HEAD_ON.format(version=2, hull="kcs", avoid=", avoid: {model: port-turn}") + """  - {name: v2, type: kcs,
+     control: autopilot, avoid: true, position: [30, -3], heading: 180, speed: 1, route: [[-30, -3]]}
+"""
+    text = text.replace("termination: {max_steps: 400}\n", "") + "termination: {max_steps: 400}\n"
+    w = World(loads(text, "traffic-test-v1.yaml").sample(0))
+    _run(w, 30)
+    clone = pickle.loads(pickle.dumps(w))
+    a, _ = _run(w, 40)
+    b, _ = _run(clone, 40)
+    assert np.array_equal(a, b) and w._port_turn.open.any()
