@@ -74,7 +74,7 @@ class V1StandIn:
     """The version-1 planner behind SB-MPC version 2's interface (``plan(...) -> (offset relative to the path
     angle, speed factor, state)``), so that the world's ``sbmpc`` model runs and is tested before version 2 exists.
     It plans on the plain LOS course of the path (what version 1's predictions assume), converts its offset to one
-    relative to the path angle, keeps the speed (factor 1) and ignores the chart."""
+    relative to the path angle, keeps the speed (factor 1) and ignores the chart and the speed references."""
 
     def __init__(self, params: avoidance.SbMpcParams | None = None):
         self._planner = avoidance.SbMpc(params)
@@ -83,7 +83,7 @@ class V1StandIn:
         return self._planner.initial_state(n, m)
 
     def plan(self, state, own_pos_m, own_vel_mps, psi_path_rad, own_length_m, own_speed_ref_mps, targets, *, path,
-             own_radius_m, target_mask, chart=None):
+             own_radius_m, target_mask, chart=None, nominal_speed_mps=None, min_speed_mps=None):
         pos = np.asarray(own_pos_m, dtype=float).reshape(-1, 2)
         pi_p = np.asarray(psi_path_rad, dtype=float).reshape(-1)
         start = np.asarray(path.start_m, dtype=float).reshape(-1, 2)
@@ -102,7 +102,9 @@ def land_aware_planner(instance):
 
     Until SB-MPC version 2 (``marinetraffic.gnc.sbmpc``, ``marinetraffic.gnc.chart``) lands, the version-1 planner
     stands in; the swap is this function's one line:
-    ``return sbmpc.SbMpcV2(), chart_of(instance, chart.Chart.from_instance)``."""
+    ``return sbmpc.SbMpcV2(), chart_of(instance, chart.Chart.from_instance)``.  The world passes version 2's optional
+    speed references: the nominal speed (the ship's start speed, what "keep" means) and the floor of "slow" and
+    "stop" (the lowest speed the engine telegraph commands, :func:`rpm_for_speed_factor`)."""
     return V1StandIn(), None
 
 

@@ -52,7 +52,7 @@ import numpy as np
 
 from ..geometry import ssa
 from ..gnc import avoidance, control, guidance, route
-from . import collision, dynamics, traffic, vessels
+from . import collision, dynamics, telegraph, traffic, vessels
 from .dynamics import envelope, weather
 from ..scenario.compiled import (CONTROL_AGENT, CONTROL_AUTOPILOT, CONTROL_CONSTANT, CONTROL_REPLAY, ScenarioInstance)
 
@@ -249,6 +249,9 @@ class World:
         if self._v2_planner is not None:
             self._v2_state = self._v2_planner.initial_state(len(self._v2_rows), self._v2_targets_count())
             self._v2_start_rps = self.state[self._autopilot_rows[self._v2_rows], dynamics.S_N].copy()
+            v2_ships = self.autopilot_ids[self._v2_rows]
+            self._v2_start_speed = np.array([specs[i].speed_mps for i in v2_ships])
+            self._v2_min_speed = np.array([telegraph.for_vessel(self.hulls[i]).speed_low_mps for i in v2_ships])
         if self._port_turn is not None:
             self._port_turn.reset()
         self._touching: set[tuple[int, int]] = set()
@@ -414,7 +417,7 @@ class World:
         offset, factor, self._v2_state = self._v2_planner.plan(
             self._v2_state, self.position_m[ships], self.velocity_mps[ships], pi_p[rows], self.length_m[ships],
             self.design_speed_mps[ships], targets, path=path, own_radius_m=self.size_m[ships], target_mask=mask,
-            chart=self._v2_chart)
+            chart=self._v2_chart, nominal_speed_mps=self._v2_start_speed, min_speed_mps=self._v2_min_speed)
         self._psi_d[rows] = np.where(offset != 0.0, ssa(pi_p[rows] + offset), self._psi_d[rows])
         specs = self.instance.vessels
         for k, (ship, p) in enumerate(zip(ships.tolist(), np.asarray(factor, dtype=float).tolist())):

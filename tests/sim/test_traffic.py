@@ -89,8 +89,9 @@ class _FixedPlanner:
         return None
 
     def plan(self, state, own_pos_m, own_vel_mps, psi_path_rad, own_length_m, own_speed_ref_mps, targets, *, path,
-             own_radius_m, target_mask, chart=None):
+             own_radius_m, target_mask, chart=None, nominal_speed_mps=None, min_speed_mps=None):
         n = len(psi_path_rad)
+        self.speeds = (list(nominal_speed_mps), list(min_speed_mps))
         assert targets.m == 2 and target_mask.shape == (n, 2) and not target_mask[0, 1]  # never itself
         return np.full(n, self.offset_rad), np.full(n, self.factor), state
 
@@ -106,6 +107,8 @@ def test_sbmpc_offsets_are_relative_to_the_path_angle_and_its_speed_factor_scale
     start = w.instance.vessels[1].speed_mps
     assert w.command[row, dynamics.C_N] == pytest.approx(0.6 * hull.design_rps)  # speed is proportional to rpm
     assert np.hypot(*w.velocity_mps[1]) < 0.75 * start  # it slowed down
+    # Version 2's speed references: "keep" is the start speed, "stop" the hull's lowest validated speed (rest).
+    assert w._v2_planner.speeds == ([start], [0.0])
 
 
 def test_speed_factors_stay_inside_the_hulls_validated_speeds():
