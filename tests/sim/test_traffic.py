@@ -256,7 +256,8 @@ def test_a_follower_in_the_channel_bend_stays_off_land():
             assert not [c for c in found if c[2] in ("land", "boundary")], (seed, t)
 
 
-def test_a_chart_is_built_once_per_static_world():
+def test_a_chart_is_built_once_per_static_world(monkeypatch):
+    monkeypatch.setattr(traffic, "_CHARTS", {})  # other tests' worlds may have built these charts already
     built = []
     bend = load("channel-bend-v1")
     first, second = bend.sample(5000), bend.sample(5001)  # other traffic, the same banks
