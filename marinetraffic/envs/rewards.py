@@ -69,20 +69,60 @@ def score_kernel(active, ship, count, waypoints, leg, pos, vel, errors, constant
         wander[a] = wandering(pos[i, 0], pos[i, 1], vel[i, 0], vel[i, 1], sx, sy, ex, ey)
 
 
+NO_END = -1
+"""Ending code of a step that ends nothing; the others are indices into :data:`ENDINGS`."""
+CODE_GOAL, CODE_COLLISION, CODE_WANDERING, CODE_TIME = range(4)
+_CODES = {None: NO_END, END_GOAL: CODE_GOAL, END_COLLISION: CODE_COLLISION, END_WANDERING: CODE_WANDERING,
+          END_TIME: CODE_TIME}
+
+
+def _ending_code(collided, finished, wander, timeout):
+    """How an agent's episode ends this step, by the env's precedence (collision, goal, wandering, time limit):
+    an index into :data:`ENDINGS`, or :data:`NO_END`.  ``wander`` is the eq. 11 test where the scenario enables it
+    (False otherwise)."""
+    if collided:
+        return CODE_COLLISION
+    if finished:
+        return CODE_GOAL
+    if wander:
+        return CODE_WANDERING
+    if timeout:
+        return CODE_TIME
+    return NO_END
+
+
+def _reward_of(code, r1, r2, r3, moving, goal, collision_static, collision_moving, wandering_penalty):
+    """(reward, terminal reward) of a step that ended with ending ``code`` (:data:`NO_END`: the episode goes on):
+    the one rule, which :func:`reward` runs in Python and the batched env compiled (:data:`reward_kernel`)."""
+    step = r1 + r2 + r3
+    if code == CODE_COLLISION:
+        terminal = collision_moving if moving else collision_static
+        return terminal, terminal
+    if code == CODE_GOAL:
+        return goal, goal
+    if code == CODE_WANDERING:
+        return step + wandering_penalty, wandering_penalty
+    return step, 0.0
+
+
+ending_kernel = _jit(_ending_code)
+""":func:`_ending_code` compiled (the batched env's end phase)."""
+reward_kernel = _jit(_reward_of)
+""":func:`_reward_of` compiled (the batched env's reward phase)."""
+
+
 def reward(rewards: Rewards, ending: str | None, r1: float, r2: float, r3: float, moving: bool = False
            ) -> tuple[float, float]:
     """(reward, terminal reward) of one agent's step that ended with ``ending`` (None: the episode goes on;
     ``moving``: a collision's other party moves).  A goal or a collision replaces the step reward with its
     terminal reward; wandering adds its own to the step reward; the time limit adds nothing."""
-    step = r1 + r2 + r3
-    if ending == END_COLLISION:
-        terminal = rewards.collision_moving if moving else rewards.collision_static
-        return terminal, terminal
-    if ending == END_GOAL:
-        return rewards.goal, rewards.goal
-    if ending == END_WANDERING:
-        return step + rewards.wandering, rewards.wandering
-    return step, 0.0
+    return _reward_of(_CODES[ending], r1, r2, r3, moving, rewards.goal, rewards.collision_static,
+                      rewards.collision_moving, rewards.wandering)
+
+
+def terminal_constants(rewards: Rewards) -> tuple[float, float, float, float]:
+    """The terminal rewards of a scenario's :class:`Rewards`, in the order :func:`_reward_of` takes them."""
+    return rewards.goal, rewards.collision_static, rewards.collision_moving, rewards.wandering
 
 
 def reward_constants(rewards: Rewards) -> tuple[float, float, float, float, float]:

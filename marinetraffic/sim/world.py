@@ -308,10 +308,8 @@ class World:
     def _refresh_kinematic(self) -> None:
         """Positions, velocities and headings of the active constant-velocity and replayed ships at ``t_s``."""
         if len(self._constant_ids):
-            moving = self.active[self._constant_ids]
-            ids = self._constant_ids[moving]
-            self.position_m[ids] = self._constant_start[moving] + self._constant_velocity[moving] * self.t_s
-            self.velocity_mps[ids] = self._constant_velocity[moving]
+            constant_poses(self._constant_ids, self._constant_start, self._constant_velocity, self.active,
+                           self.t_s, self.position_m, self.velocity_mps)
         for i in self._replay_ids:
             if self.active[i]:
                 x, y, vx, vy, h = self._replay_pose(int(i), self.t_s)
@@ -610,6 +608,21 @@ def _advance_agent_routes(ids, state, active, waypoints, leg, finished, consts):
             continue
         leg[k], finished[k] = route.advance_circle(waypoints, count, k, leg[k], finished[k], state[row, dynamics.S_X],
                                                    state[row, dynamics.S_Y], consts[3], consts[4])
+
+
+@numba.njit(cache=True, nogil=True)
+def constant_poses(ids, start, velocity, active, t_s, position, velocity_out):
+    """Positions (start + v t) and velocities over ground at ``t_s`` of the active constant-velocity ships ``ids``
+    (rows of ``start`` and ``velocity``); the world and the batched env (:mod:`marinetraffic.envs.vector`) both
+    move them with this."""
+    for k in range(ids.shape[0]):
+        i = ids[k]
+        if not active[i]:
+            continue
+        position[i, 0] = start[k, 0] + velocity[k, 0] * t_s
+        position[i, 1] = start[k, 1] + velocity[k, 1] * t_s
+        velocity_out[i, 0] = velocity[k, 0]
+        velocity_out[i, 1] = velocity[k, 1]
 
 
 @numba.njit(cache=True, nogil=True)

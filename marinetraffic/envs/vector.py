@@ -1,0 +1,431 @@
+"""The batched env: N copies of a single-agent scenario stepped together in one compiled call, with auto-reset, for
+RL training at scale (``gymnasium.make_vec("marinetraffic/PaperStatic-v0", num_envs=1024)``).
+
+:class:`MarineTrafficVectorEnv` is a Gymnasium :class:`~gymnasium.vector.VectorEnv`: ``step`` takes an array of N
+actions and returns arrays of N observations, rewards, terminations and truncations, and a small dict of arrays as
+infos.  Every copy is the standard env (:class:`~marinetraffic.envs.single.SingleShipEnv`, the PettingZoo env with
+its one agent) run on the same compiled phase functions (:mod:`.vector_kernel`): same observations, rewards and
+endings for the same seeds and actions (tested: ``tests/envs/test_vector.py``).
+
+**Autoreset mode: same-step** (``metadata["autoreset_mode"] = AutoresetMode.SAME_STEP``, Gymnasium's name; the
+convention of Stable-Baselines3 and EnvPool's gymnasium API).  When a copy's episode ends, the step returns that
+episode's reward, termination and truncation, and the first observation of the copy's next episode; the last
+observation of the episode that ended is ``infos["final_obs"][i]`` (``infos["_final_obs"][i]`` True), what it
+was worth ``infos["final_info"]`` (``end``: index into :data:`~marinetraffic.envs.rewards.ENDINGS`, ``return``,
+``length``, ``episode_seed``).
+
+**Seeds.**  ``reset(seed=s)`` starts copy i on the standard env's episode for seed ``s + i`` (a list of seeds:
+copy i on ``seeds[i]``, and ``s`` is then ``max(seeds) + 1 - N``); the k-th episode started by an auto-reset
+(counted over all copies, in step order, ties in copy order) plays seed ``s + N + k``, or with ``pool_size=P``
+seed ``s + N + (k mod P)``.  Every new episode's seed is in ``infos["episode_seed"][i]`` (with mask
+``infos["_episode_seed"]``), so ``SingleShipEnv(scenario).reset(seed=...)`` replays it.  ``reset()`` without a seed
+draws ``s`` once, then carries on after the last seed used.
+
+**Auto-reset uses pre-sampled scenario instances** (not compiled samplers: the scenario generators are Python, and
+a copy's episode must be the standard env's for its seed).  Every episode is sampled and started by a standard env
+(:func:`marinetraffic.envs.vector_layout.pack_episode` reads its state right after its ``reset``), packed into a
+queue of ready episodes; the kernel moves an ended copy onto the next one.  ``pool_size=None`` (default): every
+episode is a new seed; the queue (N episodes) is refilled in Python after each step, at about 1 ms per episode
+(the cost of sampling and starting it), which bounds the throughput on short episodes.  ``pool_size=P``: P
+episodes sampled at reset and replayed in turn (an empirical distribution of P draws), nothing sampled while
+stepping: the fast mode.
+
+**Infos** are arrays built only when something ended, plus per step only what ``infos=`` asks for: ``"minimal"``
+(default: nothing more); ``"terms"``: ``reward_terms`` (N, 3): r1, r2, r3 of the step (the terminal reward is in
+the reward).  Envelope events are counted per episode (``final_info["envelope_events"]``) rather than described.
+
+**Served**: every single-agent scenario whose traffic the kernel moves: static circles, polygons and land, the
+boundary, constant-velocity and LOS-PID autopilot traffic, current, wind (gusting or not) and waves; observations
+``paper`` (static or dynamic) and ``neighbours``; actions ``paper`` and ``continuous``.  Scenarios with avoiding
+traffic (SB-MPC plans in Python), replayed traffic, sensing noise or the ``apparent_wind`` option are served by
+:class:`SteppedVectorEnv`, the same API stepping one standard env per copy (what :func:`make_vector_env` returns
+for them).  Action modes are decoded by :data:`ACTION_DECODERS` (the hook for further modes).
+
+**Threads**: ``threads=k`` splits the copies into k blocks stepped by numba's ``prange`` (results identical to
+one thread: each copy is stepped alone, and queue entries are assigned in copy order).
+"""
+
+from __future__ import annotations
+
+from typing import Any, Callable
+
+import numba
+import numpy as np
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from .. import PAPER_STATIC_SCENARIO
+from ..sim import dynamics
+from . import observations as obs
+from . import rewards as rw
+from . import vector_kernel as vk
+from .parallel import ACTION_CONTINUOUS, ACTION_PAPER, PAPER_RUDDER_DEG, MarineTrafficEnv, check_seed
+from .vector_layout import N_SEED, N_STEP, N_ENVELOPE, F, Layout, pack_episode, relayout, unsupported
+
+INFO_MODES = ("minimal", "terms")
+_PAPER_RUDDER = np.radians(np.array(PAPER_RUDDER_DEG, dtype=np.float64))
+
+
+def _decode_paper(actions, num_envs: int, space) -> tuple[np.ndarray, None]:
+    a = np.asarray(actions)
+    if a.shape == (num_envs, 1):
+        a = a.reshape(num_envs)
+    if a.shape != (num_envs,) or a.dtype.kind not in "iu":
+        raise ValueError(f"actions must be {num_envs} integers 0..{len(PAPER_RUDDER_DEG) - 1} (an integer array of "
+                         f"shape ({num_envs},)), got an array of shape {a.shape} and dtype {a.dtype}")
+    if a.size and (a.min() < 0 or a.max() >= len(PAPER_RUDDER_DEG)):
+        bad = int(np.flatnonzero((a < 0) | (a >= len(PAPER_RUDDER_DEG)))[0])
+        raise ValueError(f"copy {bad}: action {a[bad]!r} is not in Discrete({len(PAPER_RUDDER_DEG)})")
+    return _PAPER_RUDDER[a], None
+
+
+def _decode_continuous(actions, num_envs: int, space) -> tuple[np.ndarray, None]:
+    a = np.asarray(actions)
+    if a.shape not in ((num_envs, 1), (num_envs,)) or a.dtype.kind not in "fiu":
+        raise ValueError(f"actions must be {num_envs} rudder commands in degrees (an array of shape ({num_envs}, 1)),"
+                         f" got an array of shape {a.shape} and dtype {a.dtype}")
+    a = a.reshape(num_envs).astype(np.float64)
+    finite = np.isfinite(a)
+    if not finite.all():
+        raise ValueError(f"copy {int(np.flatnonzero(~finite)[0])}: rudder command must be finite")
+    # The standard env's rule: clipped to +-35 deg, then radians (x * pi / 180, as math.radians).
+    return np.radians(np.clip(a, -35.0, 35.0)), None
+
+
+ACTION_DECODERS: dict[str, Callable[[Any, int, Any], tuple[np.ndarray, np.ndarray | None]]] = {
+    ACTION_PAPER: _decode_paper,
+    ACTION_CONTINUOUS: _decode_continuous,
+}
+"""Action mode -> decoder ``(actions, num_envs, single_action_space) -> (rudder_rad (N,), rpm (N,) or None)``.  The
+hook for further action modes of the standard env (:data:`marinetraffic.envs.parallel.ACTION_MODES`): a mode is
+served once it has a decoder here that converts exactly as the standard env's ``rudder_command_rad`` does; a mode
+that commands the propeller returns rpm commands, which the kernel must then hand to the world's step."""
+
+
+def _seeds_of(seed, num_envs: int) -> tuple[list[int], int]:
+    """Per-copy seeds and the base s (the auto-reset seeds start at s + N)."""
+    if isinstance(seed, (list, tuple, np.ndarray)):
+        seeds = [check_seed(s) for s in seed]
+        if len(seeds) != num_envs:
+            raise ValueError(f"reset needs one seed per copy ({num_envs}), got {len(seeds)}")
+        return seeds, max(seeds) + 1 - num_envs
+    base = check_seed(seed)
+    return [base + i for i in range(num_envs)], base
+
+
+class _Batch:
+    """Shared parts of the two vector envs: spaces, seeds, the standard env that samples episodes."""
+
+    metadata = {"autoreset_mode": AutoresetMode.SAME_STEP, "render_modes": []}
+
+    def _setup(self, scenario, num_envs: int, infos: str, max_episode_steps, kwargs) -> None:
+        if type(num_envs) is bool or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
+            raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
+        if infos not in INFO_MODES:
+            raise ValueError(f"infos must be one of {INFO_MODES}, got {infos!r}")
+        if kwargs.get("render_mode") is not None:
+            raise ValueError("the batched env does not render: use the standard env (SingleShipEnv) to watch episodes")
+        kwargs.pop("render_mode", None)
+        self.num_envs = int(num_envs)
+        self.info_mode = infos
+        self._kwargs = dict(kwargs)
+        self._sampler = MarineTrafficEnv(scenario, **kwargs)
+        agents = self._sampler.possible_agents
+        if len(agents) != 1:
+            raise ValueError(f"scenario {self._sampler.scenario.id} has {len(agents)} agent ships {agents}; the "
+                             "batched env needs exactly one (multi-agent batching is not built)")
+        self.scenario = self._sampler.scenario
+        self.action_mode = self._sampler.action_mode
+        agent = agents[0]
+        self.single_observation_space = self._sampler.observation_space(agent)
+        self.single_action_space = self._sampler.action_space(agent)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        if max_episode_steps is not None and (type(max_episode_steps) is bool or int(max_episode_steps) < 1):
+            raise ValueError(f"max_episode_steps must be a positive integer, got {max_episode_steps!r}")
+        self.max_episode_steps = None if max_episode_steps is None else int(max_episode_steps)
+        self.render_mode = None
+        self._base = None
+        self._next_base = None
+
+    def _episode_base(self, seed) -> tuple[list[int], int]:
+        if seed is None:
+            if self._next_base is None:
+                self._next_base = int(np.random.default_rng().integers(0, 2**62))
+            seed = self._next_base
+        return _seeds_of(seed, self.num_envs)
+
+    def _start(self, env: MarineTrafficEnv, seed: int) -> np.ndarray:
+        """``env`` started on the episode of ``seed``; its first observation."""
+        observations, _ = env.reset(seed=seed)
+        if self.max_episode_steps is not None:
+            env._max_steps = self.max_episode_steps  # Gymnasium's TimeLimit from make_vec: the scenario's own limit
+        return observations[env.possible_agents[0]]
+
+    def close(self, **kwargs):
+        pass
+
+
+class MarineTrafficVectorEnv(_Batch, VectorEnv):
+    """N copies of a single-agent scenario in one compiled step (module docstring: autoreset, seeds, infos).
+
+    Arguments: ``scenario`` (id, YAML path or scenario object), ``num_envs``; ``observation``, ``action``,
+    ``neighbours``, ``risk_form`` as for :class:`~marinetraffic.envs.parallel.MarineTrafficEnv`; ``pool_size``
+    (None: a new seed for every episode; P: P pre-sampled episodes replayed in turn); ``threads`` (numba threads
+    for the step, 1 by default); ``infos`` (:data:`INFO_MODES`); ``max_episode_steps`` (Gymnasium's time limit,
+    which ``make_vec`` passes: the scenario's own).
+    """
+
+    def __init__(self, scenario=PAPER_STATIC_SCENARIO, num_envs: int = 1, *, pool_size: int | None = None,
+                 threads: int = 1, infos: str = "minimal", max_episode_steps: int | None = None, **kwargs):
+        self._setup(scenario, num_envs, infos, max_episode_steps, kwargs)
+        if self.action_mode not in ACTION_DECODERS:
+            raise ValueError(f"action mode {self.action_mode!r} is not served by the batched env yet (served: "
+                             f"{tuple(ACTION_DECODERS)}); use SteppedVectorEnv")
+        if pool_size is not None and (type(pool_size) is bool or not isinstance(pool_size, (int, np.integer))
+                                      or pool_size < 1):
+            raise ValueError(f"pool_size must be None or a positive integer, got {pool_size!r}")
+        if type(threads) is bool or not isinstance(threads, (int, np.integer)) or threads < 1:
+            raise ValueError(f"threads must be a positive integer, got {threads!r}")
+        if threads > numba.config.NUMBA_NUM_THREADS:
+            raise ValueError(f"threads={threads}: numba has {numba.config.NUMBA_NUM_THREADS} threads here")
+        self.pool_size = None if pool_size is None else int(pool_size)
+        self.threads = int(threads)
+        self._chunks = min(self.threads, self.num_envs)
+        self._step_kernel = vk.step_parallel if self.threads > 1 else vk.step_serial
+        self._load_kernel = vk.load_parallel if self.threads > 1 else vk.load_serial
+        mode = self._sampler._resolved_observation
+        self._obs_kind = vk.OBS_KIND_NEIGHBOURS if mode == obs.OBS_NEIGHBOURS else vk.OBS_KIND_PAPER
+        self._width = int(self.single_observation_space.shape[0])
+        self._neighbours = int(self._sampler.neighbours) if self._obs_kind == vk.OBS_KIND_NEIGHBOURS else 0
+        n = self.num_envs
+        self._queue_len = self.pool_size if self.pool_size is not None else n
+        self._obs = np.zeros((n, self._width), dtype=np.float32)
+        self._queue_obs = np.zeros((self._queue_len, self._width), dtype=np.float32)
+        self._reward = np.zeros(n)
+        self._code = np.full(n, rw.NO_END, dtype=np.int64)
+        self._status = np.full(n, vk.ERR_NONE, dtype=np.int64)
+        self._moving = np.zeros(n, dtype=np.bool_)
+        self._terms = np.zeros((n, 3))
+        self._assign = np.full(n, -1, dtype=np.int64)
+        self._layout: Layout | None = None
+        self._slots = None
+        self._queue = None
+
+    # ---- packing ------------------------------------------------------------------------------------------------
+
+    def _pack(self, seed: int, which: str, row: int, filled: dict[str, int]) -> np.ndarray:
+        """Sample and start the episode of ``seed`` and store it in row ``row`` of the slots or the queue; its first
+        observation.  Grows the layout (both buffer sets) when the episode does not fit."""
+        env = self._sampler
+        first = self._start(env, seed)
+        why = unsupported(env)
+        if why is not None:
+            raise ValueError(f"scenario {self.scenario.id}, seed {seed}: the batched env does not serve {why}; use "
+                             "marinetraffic.envs.vector.SteppedVectorEnv (make_vector_env picks it by scenario)")
+        fields, counts = pack_episode(env, seed)
+        if self._layout is None or not self._layout.fits(counts):
+            new = Layout.for_counts(counts) if self._layout is None else self._layout.grown(counts)
+            if self._layout is None:
+                self._slots = new.allocate(self.num_envs)
+                self._queue = new.allocate(self._queue_len)
+            else:
+                self._slots = relayout(self._layout, new, self._slots, self.num_envs, filled["slots"])
+                self._queue = relayout(self._layout, new, self._queue, self._queue_len, filled["queue"])
+            self._layout = new
+            self._lay = new.offsets
+        self._layout.write(self._slots if which == "slots" else self._queue, row, fields)
+        return first
+
+    def _fill_queue(self, first_k: int, count: int, filled: dict[str, int]) -> None:
+        """Queue entries for the auto-reset episodes k = first_k .. first_k + count - 1."""
+        n = self.num_envs
+        for k in range(first_k, first_k + count):
+            q = k % self._queue_len
+            self._queue_obs[q] = self._pack(self._base + n + k, "queue", q, filled)
+            filled["queue"] = max(filled["queue"], q + 1)
+
+    # ---- Gymnasium API ------------------------------------------------------------------------------------------
+
+    def reset(self, *, seed=None, options: dict | None = None):
+        if options:
+            raise ValueError(f"reset options are not supported by the batched env, got {sorted(options)}")
+        seeds, base = self._episode_base(seed)
+        self._base = base
+        self._head = 0
+        filled = {"slots": 0, "queue": 0}
+        self._layout = None
+        for i, s in enumerate(seeds):
+            self._obs[i] = self._pack(s, "slots", i, filled)
+            filled["slots"] = i + 1
+        self._fill_queue(0, self._queue_len, filled)
+        self._next_base = base + self.num_envs + (self._queue_len if self.pool_size is None else self._queue_len)
+        infos = {"episode_seed": np.array(seeds, dtype=np.int64), "_episode_seed": np.ones(self.num_envs, dtype=bool)}
+        return self._obs.copy(), infos
+
+    def step(self, actions):
+        if self._layout is None:
+            raise RuntimeError("call reset() before step()")
+        rudder, rpm = ACTION_DECODERS[self.action_mode](actions, self.num_envs, self.single_action_space)
+        if rpm is not None:
+            raise NotImplementedError(f"action mode {self.action_mode!r} commands rpm, which the batched kernel does "
+                                      "not take yet")
+        fb, ib, bb = self._slots
+        lay = self._lay
+        if self.threads > 1:
+            numba.set_num_threads(self.threads)
+        self._step_kernel(fb, ib, bb, lay, rudder, self._chunks, self._obs_kind, self._width, self._neighbours,
+                          self._obs, self._reward, self._code, self._status, self._moving, self._terms)
+        status = self._status
+        if status.max() != vk.ERR_NONE:
+            c = int(np.flatnonzero(status != vk.ERR_NONE)[0])
+            seed = int(ib[c, lay[F["n"]] + N_SEED])
+            step = int(ib[c, lay[F["n"]] + N_STEP])
+            raise dynamics.DynamicsError(int(status[c]), f"copy {c} (episode seed {seed})", step,
+                                         self._layout.view(self._slots, c, "state")[int(status[c])])
+        code = self._code
+        ended = code != rw.NO_END
+        rewards = self._reward.copy()
+        terminations = ended & (code != rw.CODE_TIME)
+        truncations = code == rw.CODE_TIME
+        infos: dict[str, Any] = {}
+        if self.info_mode == "terms":
+            infos["reward_terms"] = self._terms.copy()
+        if ended.any():
+            final_obs = np.zeros_like(self._obs)
+            final_obs[ended] = self._obs[ended]
+            o_n = lay[F["n"]]
+            o_clock = lay[F["clock"]]
+            infos["final_obs"] = final_obs
+            infos["_final_obs"] = ended.copy()
+            infos["final_info"] = {
+                "end": np.where(ended, code, rw.NO_END), "return": np.where(ended, fb[:, o_clock + 1], 0.0),
+                "length": np.where(ended, ib[:, o_n + N_STEP], 0), "episode_seed": np.where(ended, ib[:, o_n + N_SEED], -1),
+                "envelope_events": np.where(ended, ib[:, o_n + N_ENVELOPE], 0)}
+            infos["_final_info"] = ended.copy()
+            head = self._head
+            self._head = vk.assign_queue(code, status, head, self._queue_len, self._assign)
+            self._load_kernel(fb, ib, bb, self._queue[0], self._queue[1], self._queue[2], self._queue_obs,
+                              self._chunks, self._assign, self._obs)
+            infos["episode_seed"] = np.where(ended, ib[:, o_n + N_SEED], -1)
+            infos["_episode_seed"] = ended.copy()
+            if self.pool_size is None:
+                filled = {"slots": self.num_envs, "queue": self._queue_len}
+                self._fill_queue(head + self._queue_len, self._head - head, filled)
+                self._next_base = self._base + self.num_envs + self._head + self._queue_len
+        return self._obs.copy(), rewards, terminations, truncations, infos
+
+    @property
+    def episode_seeds(self) -> np.ndarray:
+        """The seed of every copy's current episode."""
+        if self._layout is None:
+            raise RuntimeError("call reset() first")
+        return self._slots[1][:, self._lay[F["n"]] + N_SEED].copy()
+
+
+class SteppedVectorEnv(_Batch, VectorEnv):
+    """The batched env's API (autoreset, seeds and infos as :class:`MarineTrafficVectorEnv`) stepping one standard
+    env per copy in Python: for what the compiled kernel does not serve (avoiding or replayed traffic, sensing
+    noise, the apparent wind observation, action modes without a decoder).  No faster than Gymnasium's
+    SyncVectorEnv, but with array infos."""
+
+    def __init__(self, scenario=PAPER_STATIC_SCENARIO, num_envs: int = 1, *, infos: str = "minimal",
+                 max_episode_steps: int | None = None, **kwargs):
+        self._setup(scenario, num_envs, infos, max_episode_steps, kwargs)
+        self._envs = [MarineTrafficEnv(self.scenario, **self._kwargs) for _ in range(self.num_envs)]
+        self._agent = self._sampler.possible_agents[0]
+        self._started = False
+
+    def reset(self, *, seed=None, options: dict | None = None):
+        if options:
+            raise ValueError(f"reset options are not supported by the batched env, got {sorted(options)}")
+        seeds, base = self._episode_base(seed)
+        self._base = base
+        self._head = 0
+        self._seeds = list(seeds)
+        first = [self._start(env, s) for env, s in zip(self._envs, seeds)]
+        self._returns = np.zeros(self.num_envs)
+        self._envelope = np.zeros(self.num_envs, dtype=np.int64)
+        self._next_base = base + self.num_envs
+        self._started = True
+        return np.array(first, dtype=np.float32), {"episode_seed": np.array(seeds, dtype=np.int64),
+                                                   "_episode_seed": np.ones(self.num_envs, dtype=bool)}
+
+    def step(self, actions):
+        if not self._started:
+            raise RuntimeError("call reset() before step()")
+        n = self.num_envs
+        actions = list(actions) if not isinstance(actions, np.ndarray) else actions
+        if len(actions) != n:
+            raise ValueError(f"actions must have one entry per copy ({n}), got {len(actions)}")
+        observations = np.zeros((n, self.single_observation_space.shape[0]), dtype=np.float32)
+        rewards = np.zeros(n)
+        code = np.full(n, rw.NO_END, dtype=np.int64)
+        terms = np.zeros((n, 3))
+        a = self._agent
+        for i, env in enumerate(self._envs):
+            o, r, _, _, info = env.step({a: actions[i]})
+            observations[i] = o[a]
+            rewards[i] = r[a]
+            t = info[a]["reward_terms"]
+            terms[i] = (t["r1"], t["r2"], t["r3"])
+            self._envelope[i] += sum(1 for e in info[a]["events"] if e["type"] == "envelope")
+            code[i] = rw._CODES[info[a]["end"]]
+        self._returns += rewards
+        ended = code != rw.NO_END
+        infos: dict[str, Any] = {}
+        if self.info_mode == "terms":
+            infos["reward_terms"] = terms
+        if ended.any():
+            infos["final_obs"] = np.where(ended[:, None], observations, 0.0).astype(np.float32)
+            infos["_final_obs"] = ended.copy()
+            lengths = np.array([env.world.step_count for env in self._envs])
+            infos["final_info"] = {"end": code.copy(), "return": np.where(ended, self._returns, 0.0),
+                                   "length": np.where(ended, lengths, 0),
+                                   "episode_seed": np.where(ended, self._seeds, -1),
+                                   "envelope_events": np.where(ended, self._envelope, 0)}
+            infos["_final_info"] = ended.copy()
+            new = np.full(n, -1, dtype=np.int64)
+            for i in np.flatnonzero(ended):
+                seed = self._base + n + self._head
+                self._head += 1
+                observations[i] = self._start(self._envs[i], seed)
+                self._seeds[i] = seed
+                self._returns[i] = 0.0
+                self._envelope[i] = 0
+                new[i] = seed
+            self._next_base = self._base + n + self._head
+            infos["episode_seed"] = new
+            infos["_episode_seed"] = ended.copy()
+        return observations, rewards, ended & (code != rw.CODE_TIME), code == rw.CODE_TIME, infos
+
+    @property
+    def episode_seeds(self) -> np.ndarray:
+        return np.array(self._seeds, dtype=np.int64)
+
+
+def make_vector_env(num_envs: int = 1, scenario=PAPER_STATIC_SCENARIO, **kwargs):
+    """The vector env of ``scenario``: :class:`MarineTrafficVectorEnv` where the compiled kernel serves it (judged on
+    the scenario's probe episode), else :class:`SteppedVectorEnv`.  The ``vector_entry_point`` of every Gymnasium
+    id (:mod:`marinetraffic.gym_ids`)."""
+    probe_kwargs = {k: v for k, v in kwargs.items() if k not in ("pool_size", "threads", "infos", "max_episode_steps")}
+    probe = MarineTrafficEnv(scenario, **probe_kwargs)
+    seeds = getattr(probe.scenario, "eval_seeds", ())
+    probe.reset(seed=int(seeds[0]) if seeds else 0)
+    why = unsupported(probe) if len(probe.possible_agents) == 1 else None
+    if why is None and probe.action_mode in ACTION_DECODERS:
+        return MarineTrafficVectorEnv(probe.scenario, num_envs, **kwargs)
+    kwargs = {k: v for k, v in kwargs.items() if k not in ("pool_size", "threads")}
+    return SteppedVectorEnv(probe.scenario, num_envs, **kwargs)
+
+
+def scenario_vector_env(num_envs: int = 1, scenario=None, **kwargs):
+    """``gymnasium.make_vec("marinetraffic/Scenario-v0", num_envs, scenario=...)``."""
+    if scenario is None:
+        raise ValueError('marinetraffic/Scenario-v0 needs a scenario: gymnasium.make_vec("marinetraffic/Scenario-v0", '
+                         'num_envs=8, scenario="head-on-v1") (or a YAML file)')
+    return make_vector_env(num_envs, scenario, **kwargs)
+
+
+__all__ = ["ACTION_DECODERS", "INFO_MODES", "MarineTrafficVectorEnv", "SteppedVectorEnv", "make_vector_env",
+           "scenario_vector_env"]

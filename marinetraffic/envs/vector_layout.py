@@ -1,0 +1,280 @@
+"""How the batched env (:mod:`.vector`) stores N episodes: every array of one episode's world and sensing state
+packed into three flat rows (float64, int64, bool), one row per copy, at offsets fixed per env.
+
+A field is one array of the standard env's state (the world's MMG state, the autopilots' guidance state, the
+sensing tables, ...) with a shape whose first dimension is counted per episode (ships, MMG ships, autopilot ships,
+targets, ...: the paper's dynamic distribution draws 1 to 4 obstacles) and whose other dimensions are fixed or
+padded to the layout's capacity.  A field's data sit row-major at its offset, so that the first ``count`` rows are
+a contiguous block: the batched kernel takes a view of exactly the episode's shape (the world's kernels read
+counts from shapes), with no copy.  Capacities start at the largest episode seen and grow when a larger one comes
+(:meth:`Layout.grown`, :func:`relayout`).
+
+The packing reads the standard env right after its own ``reset(seed)`` (:func:`pack_episode`), so that a copy's
+first state is the standard env's, by construction, not a second implementation of it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..sim import world as world_module
+from ..sim.dynamics import kernel as dyn_kernel
+from ..sim.dynamics import weather
+from . import observations as obs
+from . import rewards as rw
+
+# Count symbols: the first dimension of a field; each episode has its own count (column of the N field).
+COUNT_SYMBOLS = ("S", "M", "P", "T", "H", "R", "C", "G1", "V", "LG1", "LV", "B", "K", "I", "ST")
+"""S ships, M MMG ships, P autopilot ships, T sensing targets (ships then static bodies), H hull ships, R circular
+ships, C static circles, G1 static polygons + 1 (offsets), V their vertices, LG1 land polygons + 1, LV their
+vertices, B boundary vertices, K constant-velocity ships, I world step ids, ST static sensing bodies."""
+# Padded inner dimensions (capacities, not counted per episode).
+INNER_SYMBOLS = ("KA", "KP", "PCOL", "ECOL")
+"""KA agent route points, KP autopilot route points, PCOL hull parameter columns, ECOL environment columns."""
+
+(N_S, N_M, N_P, N_T, N_H, N_R, N_C, N_G1, N_V, N_LG1, N_LV, N_B, N_K, N_I, N_ST) = range(len(COUNT_SYMBOLS))
+N_HAS_ENV, N_GUSTS, N_MAX_STEPS, N_WANDER, N_AGENT_HULL, N_AGENT, N_SEED, N_STEP, N_ENVELOPE = range(
+    len(COUNT_SYMBOLS), len(COUNT_SYMBOLS) + 9)
+N_SIZE = N_ENVELOPE + 1
+"""Columns of the per-copy int field ``n``: the counts, then flags and scalars (weather environment rows present,
+gusting wind, time limit, wandering enabled, the agent's index among the hull ships and among all ships, the
+episode seed, the step count, envelope events so far)."""
+
+_WATCH = world_module._WATCH_SIZE
+_G = weather.GUST_COMPONENTS
+
+FIELDS = (
+    # name, buffer ("f" float64, "i" int64, "b" bool), shape (first: a count symbol or an int)
+    ("ap_table", "f", ("P", 8)),
+    ("ap_wp", "f", ("P", "KP", 2)),
+    ("y_int", "f", ("P",)),
+    ("beta_hat", "f", ("P",)),
+    ("pid", "f", ("P", 4)),
+    ("z", "f", ("P",)),
+    ("prev_error", "f", ("P",)),
+    ("psi_d", "f", ("P",)),
+    ("params", "f", ("M", "PCOL")),
+    ("state", "f", ("M", dyn_kernel.STATE_SIZE)),
+    ("command", "f", ("M", 2)),
+    ("watch", "f", ("M", _WATCH)),
+    ("environment", "f", ("M", "ECOL")),
+    ("step_consts", "f", (5,)),
+    ("position", "f", ("S", 2)),
+    ("velocity", "f", ("S", 2)),
+    ("heading", "f", ("S",)),
+    ("size", "f", ("S",)),
+    ("circle_radius", "f", ("S",)),
+    ("agent_wp", "f", (1, "KA", 2)),
+    ("agent_float", "f", (1, obs.AF_SIZE_TOTAL)),
+    ("bodies", "f", ("T", 3)),
+    ("consts", "f", (obs.N_CONSTANTS + 5,)),
+    ("static_pos", "f", ("ST", 2)),
+    ("static_size", "f", ("ST",)),
+    ("hull_length", "f", ("H",)),
+    ("hull_beam", "f", ("H",)),
+    ("circles", "f", ("C", 3)),
+    ("pv", "f", ("V", 2)),
+    ("pbox", "f", ("G1", 4)),
+    ("lv", "f", ("LV", 2)),
+    ("lbox", "f", ("LG1", 4)),
+    ("bv", "f", ("B", 2)),
+    ("collide", "f", (2,)),  # bow fraction, safety radius
+    ("const_start", "f", ("K", 2)),
+    ("const_velocity", "f", ("K", 2)),
+    ("terminal", "f", (4,)),  # rewards.terminal_constants
+    ("gust", "f", (3, _G)),  # frequencies, amplitudes, phases
+    ("wind", "f", (2,)),  # mean speed, from
+    ("clock", "f", (2,)),  # t_s, the episode's return so far
+    ("ids", "i", ("I",)),
+    ("ap_leg", "i", ("P",)),
+    ("agent_leg", "i", (1,)),
+    ("agent_int", "i", (1, 4)),
+    ("hull_ids", "i", ("H",)),
+    ("circle_ids", "i", ("R",)),
+    ("const_ids", "i", ("K",)),
+    ("poff", "i", ("G1",)),
+    ("loff", "i", ("LG1",)),
+    ("n", "i", (N_SIZE,)),
+    ("ap_finished", "b", ("P",)),
+    ("primed", "b", ("P",)),
+    ("active", "b", ("S",)),
+    ("agent_finished", "b", (1,)),
+    ("moving", "b", ("S",)),
+)
+FIELD_NAMES = tuple(f[0] for f in FIELDS)
+F = {name: k for k, name in enumerate(FIELD_NAMES)}
+"""Field name -> its index in :attr:`Layout.offsets` (the kernel's ``lay`` array)."""
+
+
+@dataclass(frozen=True)
+class Layout:
+    """Offsets of every field in the three flat rows, for given capacities; ``offsets`` (one per field, then the
+    three row widths, then the inner capacities KA, KP, PCOL, ECOL) is what the kernel takes."""
+
+    caps: tuple[tuple[str, int], ...]
+
+    def __post_init__(self):
+        cap = dict(self.caps)
+        shapes = {name: tuple(d if isinstance(d, int) else cap[d] for d in dims) for name, _, dims in FIELDS}
+        ends = {"f": 0, "i": 0, "b": 0}
+        out = []
+        for name, buf, _ in FIELDS:
+            out.append(ends[buf])
+            ends[buf] += int(np.prod(shapes[name]))
+        out += [ends["f"], ends["i"], ends["b"]] + [cap[s] for s in INNER_SYMBOLS]
+        offsets = np.array(out, dtype=np.int64)
+        offsets.setflags(write=False)
+        object.__setattr__(self, "_shapes", shapes)
+        object.__setattr__(self, "offsets", offsets)
+
+    @property
+    def cap(self) -> dict[str, int]:
+        return dict(self.caps)
+
+    def shape(self, name: str) -> tuple[int, ...]:
+        return self._shapes[name]
+
+    def widths(self) -> tuple[int, int, int]:
+        o = self.offsets
+        n = len(FIELDS)
+        return int(o[n]), int(o[n + 1]), int(o[n + 2])
+
+    def fits(self, counts: dict[str, int]) -> bool:
+        cap = self.cap
+        return all(counts[s] <= cap[s] for s in counts)
+
+    def grown(self, counts: dict[str, int]) -> "Layout":
+        cap = self.cap
+        return Layout(tuple((s, max(cap[s], counts[s])) for s in COUNT_SYMBOLS + INNER_SYMBOLS))
+
+    @staticmethod
+    def for_counts(counts: dict[str, int]) -> "Layout":
+        return Layout(tuple((s, max(int(counts[s]), 1)) for s in COUNT_SYMBOLS + INNER_SYMBOLS))
+
+    def allocate(self, rows: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        wf, wi, wb = self.widths()
+        return np.zeros((rows, wf)), np.zeros((rows, wi), dtype=np.int64), np.zeros((rows, wb), dtype=np.bool_)
+
+    def view(self, buffers, row: int, name: str) -> np.ndarray:
+        """Field ``name`` of row ``row`` at its full capacity shape (a view)."""
+        buf = buffers["fib".index(FIELDS[F[name]][1])]
+        start = int(self.offsets[F[name]])
+        shape = self.shape(name)
+        return buf[row, start:start + int(np.prod(shape))].reshape(shape)
+
+    def write(self, buffers, row: int, episode: dict[str, np.ndarray]) -> None:
+        """Store one packed episode (:func:`pack_episode`) in row ``row``; the space past its counts is zeroed."""
+        for b in buffers:
+            b[row] = 0
+        for name, value in episode.items():
+            target = self.view(buffers, row, name)
+            value = np.asarray(value)
+            target[tuple(slice(0, d) for d in value.shape)] = value
+            if name in _ROUTE_FIELDS and value.shape[1] and target.shape[1] > value.shape[1]:
+                # Route rows past the count repeat the last waypoint, as route.Routes pads them.
+                target[:value.shape[0], value.shape[1]:] = value[:, -1:]
+
+
+_ROUTE_FIELDS = ("ap_wp", "agent_wp")
+
+
+def relayout(old: Layout, new: Layout, buffers, rows: int, filled: int):
+    """Buffers of ``rows`` rows in layout ``new`` (larger capacities) holding the first ``filled`` rows of
+    ``buffers``."""
+    out = new.allocate(rows)
+    for row in range(filled):
+        for name in FIELD_NAMES:
+            value = old.view(buffers, row, name)
+            target = new.view(out, row, name)
+            target[tuple(slice(0, d) for d in value.shape)] = value
+            if name in _ROUTE_FIELDS and target.shape[1] > value.shape[1]:
+                target[:, value.shape[1]:] = value[:, -1:]
+    return out
+
+
+def pack_episode(env, seed: int) -> tuple[dict[str, np.ndarray], dict[str, int]]:
+    """The fields and counts of the episode a standard :class:`~marinetraffic.envs.parallel.MarineTrafficEnv`
+    has just started (``env.reset(seed=seed)``), read from its world and sensing buffers."""
+    w = env.world
+    inst = env.instance
+    g, p = w._ap_guidance, w._ap_autopilot
+    c = w._collider
+    n_ap = len(w.autopilot_ids)
+    n_mmg = len(w.mmg_ids)
+    env_rows = w.environment
+    has_env = env_rows is not None
+    agent = int(w.agent_ids[0])
+    hull_ids = w._hull_ids.astype(np.int64)
+    agent_hull = int(np.flatnonzero(hull_ids == agent)[0])
+    gust = np.zeros((3, _G))
+    wind = np.zeros(2)
+    if w._gusts:
+        f, a, ph = w.wind._components
+        gust[0, :len(f)], gust[1, :len(a)], gust[2, :len(ph)] = f, a, ph
+        wind[:] = (w.wind.speed_mps, w.wind.from_rad)
+    n = np.zeros(N_SIZE, dtype=np.int64)
+    ap_wp = w._ap_routes.waypoints_m
+    agent_wp = w.routes.waypoints_m
+    fields = {
+        "ap_table": w._ap_table, "ap_wp": ap_wp, "y_int": g.y_int_m, "beta_hat": g.beta_hat_rad,
+        "pid": w._pid_table, "z": p.integral_rad_s, "prev_error": p.prev_error_rad, "psi_d": w._psi_d,
+        "params": w.params, "state": w.state, "command": w.command, "watch": w._envelope_watch,
+        "step_consts": w._step_consts, "position": w.position_m, "velocity": w.velocity_mps,
+        "heading": w.heading_rad, "size": w.size_m, "circle_radius": np.nan_to_num(w.circle_radius_m),
+        "agent_wp": agent_wp, "agent_float": env._agent_float, "bodies": env._bodies,
+        "consts": env._consts, "static_pos": env._static_pos, "static_size": env._static_size,
+        "hull_length": w._hull_length, "hull_beam": w._hull_beam, "circles": c.circles,
+        "pv": c.polygon_vertices, "pbox": c.polygon_boxes, "lv": c.land_vertices, "lbox": c.land_boxes,
+        "bv": c.boundary, "collide": np.array([c.bow_fraction, float(inst.termination.safety_radius_m)]),
+        "const_start": w._constant_start, "const_velocity": w._constant_velocity,
+        "terminal": np.array(rw.terminal_constants(inst.rewards)), "gust": gust, "wind": wind,
+        "clock": np.array([w.t_s, 0.0]), "ids": w._step_ids, "ap_leg": g.leg, "agent_leg": w._route_leg,
+        "agent_int": env._agent_int, "hull_ids": hull_ids, "circle_ids": w._circle_ids.astype(np.int64),
+        "const_ids": w._constant_ids, "poff": c.polygon_offsets, "loff": c.land_offsets, "n": n,
+        "ap_finished": g.finished, "primed": p.primed, "active": w.active, "agent_finished": w._route_finished,
+        "moving": w.moving,
+    }
+    if has_env:
+        fields["environment"] = env_rows
+    counts = {"S": w.n, "M": n_mmg, "P": n_ap, "T": env._bodies.shape[0], "H": len(hull_ids),
+              "R": len(w._circle_ids), "C": c.circles.shape[0], "G1": len(c.polygon_offsets),
+              "V": c.polygon_vertices.shape[0], "LG1": len(c.land_offsets), "LV": c.land_vertices.shape[0],
+              "B": c.boundary.shape[0], "K": len(w._constant_ids), "I": len(w._step_ids),
+              "ST": len(env._static_size), "KA": agent_wp.shape[1], "KP": ap_wp.shape[1],
+              "PCOL": w.params.shape[1], "ECOL": env_rows.shape[1] if has_env else 0}
+    for k, s in enumerate(COUNT_SYMBOLS):
+        n[k] = counts[s]
+    n[N_HAS_ENV] = has_env
+    n[N_GUSTS] = w._gusts
+    n[N_MAX_STEPS] = env._max_steps
+    n[N_WANDER] = env._check_wander
+    n[N_AGENT_HULL] = agent_hull
+    n[N_AGENT] = agent
+    n[N_SEED] = seed
+    n[N_STEP] = w.step_count
+    n[N_ENVELOPE] = len(w.envelope_events)
+    return fields, counts
+
+
+def unsupported(env) -> str | None:
+    """Why the batched kernel cannot serve the episode ``env`` has just started (None: it can)."""
+    w = env.world
+    inst = env.instance
+    if len(w.agent_ids) != 1:
+        return f"{len(w.agent_ids)} agent ships (the batched env serves one)"
+    if w._avoider is not None:
+        return "autopilot traffic that avoids (SB-MPC plans in Python every step)"
+    if len(w._replay_ids):
+        return "replayed traffic"
+    if inst.sensing.position_noise_m > 0.0 or inst.sensing.velocity_noise_mps > 0.0:
+        return "sensing noise"
+    if env.apparent_wind:
+        return "the apparent_wind observation option"
+    if w._hull_ids.size == 0 or not np.isin(w.agent_ids, w._hull_ids).all():
+        return "an agent ship that is not a hull"
+    return None
+
+
+__all__ = ["COUNT_SYMBOLS", "F", "FIELDS", "INNER_SYMBOLS", "Layout", "pack_episode", "relayout", "unsupported"]
