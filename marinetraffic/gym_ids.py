@@ -4,7 +4,8 @@ training distributions and ``marinetraffic/Scenario-v0`` (any scenario file or i
 Gymnasium reads ``name-vN`` as name and version N, so ``marinetraffic/head-on-v1`` is name ``head-on``, version 1,
 in namespace ``marinetraffic``: a scenario id's own version is the env's version.  Each id's ``max_episode_steps`` is
 the scenario's own time limit (the env truncates there too; Gymnasium's TimeLimit wrapper then agrees with it).
-Multi-agent scenarios are PettingZoo's (:func:`marinetraffic.parallel_env`).
+Multi-agent scenarios are PettingZoo's (:func:`marinetraffic.parallel_env`).  ``gymnasium.make_vec(id, num_envs=N)``
+builds the batched env of every id (the registration's ``vector_entry_point``, :mod:`marinetraffic.envs.vector`).
 
 Which library scenarios have one agent, and their step limits, needs the library compiled (about 2 s); the answer
 is kept in the user cache (``$XDG_CACHE_HOME/marinetraffic/gym-ids-<digest>.json``) under a digest of the library's
@@ -21,6 +22,9 @@ from pathlib import Path
 NAMESPACE = "marinetraffic"
 ENTRY_POINT = "marinetraffic.envs.single:SingleShipEnv"
 SCENARIO_ENTRY_POINT = "marinetraffic.envs.single:scenario_env"
+VECTOR_ENTRY_POINT = "marinetraffic.envs.vector:make_vector_env"
+"""What ``gymnasium.make_vec(id, num_envs=N)`` builds for every id: the batched env (:mod:`marinetraffic.envs.vector`)."""
+SCENARIO_VECTOR_ENTRY_POINT = "marinetraffic.envs.vector:scenario_vector_env"
 CACHE_FORMAT = 1
 
 
@@ -90,7 +94,9 @@ def register_all() -> list[str]:
     def add(env_id: str, entry_point: str, kwargs: dict, max_steps: int | None) -> None:
         ids.append(env_id)
         if env_id not in registry:
-            gymnasium.register(id=env_id, entry_point=entry_point, kwargs=kwargs, max_episode_steps=max_steps)
+            vector = SCENARIO_VECTOR_ENTRY_POINT if entry_point == SCENARIO_ENTRY_POINT else VECTOR_ENTRY_POINT
+            gymnasium.register(id=env_id, entry_point=entry_point, vector_entry_point=vector, kwargs=kwargs,
+                               max_episode_steps=max_steps)
 
     limits = single_agent_limits()
     add(f"{NAMESPACE}/PaperStatic-v0", ENTRY_POINT, {"scenario": PAPER_STATIC_SCENARIO},

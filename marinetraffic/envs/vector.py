@@ -60,7 +60,8 @@ from . import observations as obs
 from . import rewards as rw
 from . import vector_kernel as vk
 from .parallel import ACTION_CONTINUOUS, ACTION_PAPER, PAPER_RUDDER_DEG, MarineTrafficEnv, check_seed
-from .vector_layout import N_SEED, N_STEP, N_ENVELOPE, F, Layout, pack_episode, relayout, unsupported
+from .vector_layout import (N_ENVELOPE, N_PARAMS, N_SEED, N_STEP, F, Layout, ParamTable, pack_episode, relayout,
+                            unsupported)
 
 INFO_MODES = ("minimal", "terms")
 _PAPER_RUDDER = np.radians(np.array(PAPER_RUDDER_DEG, dtype=np.float64))
@@ -193,7 +194,6 @@ class MarineTrafficVectorEnv(_Batch, VectorEnv):
         self.threads = int(threads)
         self._chunks = min(self.threads, self.num_envs)
         self._step_kernel = vk.step_parallel if self.threads > 1 else vk.step_serial
-        self._load_kernel = vk.load_parallel if self.threads > 1 else vk.load_serial
         mode = self._sampler._resolved_observation
         self._obs_kind = vk.OBS_KIND_NEIGHBOURS if mode == obs.OBS_NEIGHBOURS else vk.OBS_KIND_PAPER
         self._width = int(self.single_observation_space.shape[0])
@@ -223,7 +223,8 @@ class MarineTrafficVectorEnv(_Batch, VectorEnv):
         if why is not None:
             raise ValueError(f"scenario {self.scenario.id}, seed {seed}: the batched env does not serve {why}; use "
                              "marinetraffic.envs.vector.SteppedVectorEnv (make_vector_env picks it by scenario)")
-        fields, counts = pack_episode(env, seed)
+        fields, counts, params = pack_episode(env, seed)
+        fields["n"][N_PARAMS] = self._params.row(params)
         if self._layout is None or not self._layout.fits(counts):
             new = Layout.for_counts(counts) if self._layout is None else self._layout.grown(counts)
             if self._layout is None:
@@ -233,8 +234,8 @@ class MarineTrafficVectorEnv(_Batch, VectorEnv):
                 self._slots = relayout(self._layout, new, self._slots, self.num_envs, filled["slots"])
                 self._queue = relayout(self._layout, new, self._queue, self._queue_len, filled["queue"])
             self._layout = new
-            self._lay = new.offsets
         self._layout.write(self._slots if which == "slots" else self._queue, row, fields)
+        self._param_array = self._params.array(self._layout)
         return first
 
     def _fill_queue(self, first_k: int, count: int, filled: dict[str, int]) -> None:
@@ -255,6 +256,7 @@ class MarineTrafficVectorEnv(_Batch, VectorEnv):
         self._head = 0
         filled = {"slots": 0, "queue": 0}
         self._layout = None
+        self._params = ParamTable()
         for i, s in enumerate(seeds):
             self._obs[i] = self._pack(s, "slots", i, filled)
             filled["slots"] = i + 1
@@ -270,19 +272,17 @@ class MarineTrafficVectorEnv(_Batch, VectorEnv):
         if rpm is not None:
             raise NotImplementedError(f"action mode {self.action_mode!r} commands rpm, which the batched kernel does "
                                       "not take yet")
-        fb, ib, bb = self._slots
-        lay = self._lay
+        slots = self._slots
         if self.threads > 1:
             numba.set_num_threads(self.threads)
-        self._step_kernel(fb, ib, bb, lay, rudder, self._chunks, self._obs_kind, self._width, self._neighbours,
-                          self._obs, self._reward, self._code, self._status, self._moving, self._terms)
+        self._step_kernel(slots, self._param_array, rudder, self._chunks, self._obs_kind, self._width, self._neighbours, self._obs,
+                          self._reward, self._code, self._status, self._moving, self._terms)
         status = self._status
+        counts = slots[F["n"]]
         if status.max() != vk.ERR_NONE:
             c = int(np.flatnonzero(status != vk.ERR_NONE)[0])
-            seed = int(ib[c, lay[F["n"]] + N_SEED])
-            step = int(ib[c, lay[F["n"]] + N_STEP])
-            raise dynamics.DynamicsError(int(status[c]), f"copy {c} (episode seed {seed})", step,
-                                         self._layout.view(self._slots, c, "state")[int(status[c])])
+            raise dynamics.DynamicsError(int(status[c]), f"copy {c} (episode seed {int(counts[c, N_SEED])})",
+                                         int(counts[c, N_STEP]), slots[F["state"]][c, int(status[c])])
         code = self._code
         ended = code != rw.NO_END
         rewards = self._reward.copy()
@@ -294,20 +294,22 @@ class MarineTrafficVectorEnv(_Batch, VectorEnv):
         if ended.any():
             final_obs = np.zeros_like(self._obs)
             final_obs[ended] = self._obs[ended]
-            o_n = lay[F["n"]]
-            o_clock = lay[F["clock"]]
             infos["final_obs"] = final_obs
             infos["_final_obs"] = ended.copy()
             infos["final_info"] = {
-                "end": np.where(ended, code, rw.NO_END), "return": np.where(ended, fb[:, o_clock + 1], 0.0),
-                "length": np.where(ended, ib[:, o_n + N_STEP], 0), "episode_seed": np.where(ended, ib[:, o_n + N_SEED], -1),
-                "envelope_events": np.where(ended, ib[:, o_n + N_ENVELOPE], 0)}
+                "end": np.where(ended, code, rw.NO_END), "return": np.where(ended, slots[F["clock"]][:, 1], 0.0),
+                "length": np.where(ended, counts[:, N_STEP], 0), "episode_seed": np.where(ended, counts[:, N_SEED], -1),
+                "envelope_events": np.where(ended, counts[:, N_ENVELOPE], 0)}
             infos["_final_info"] = ended.copy()
             head = self._head
             self._head = vk.assign_queue(code, status, head, self._queue_len, self._assign)
-            self._load_kernel(fb, ib, bb, self._queue[0], self._queue[1], self._queue[2], self._queue_obs,
-                              self._chunks, self._assign, self._obs)
-            infos["episode_seed"] = np.where(ended, ib[:, o_n + N_SEED], -1)
+            # The ended copies take their queued episodes (one fancy-indexed copy per field).
+            rows = np.flatnonzero(self._assign >= 0)
+            entries = self._assign[rows]
+            for mine, queued in zip(slots, self._queue):
+                mine[rows] = queued[entries]
+            self._obs[rows] = self._queue_obs[entries]
+            infos["episode_seed"] = np.where(ended, counts[:, N_SEED], -1)
             infos["_episode_seed"] = ended.copy()
             if self.pool_size is None:
                 filled = {"slots": self.num_envs, "queue": self._queue_len}
@@ -320,7 +322,7 @@ class MarineTrafficVectorEnv(_Batch, VectorEnv):
         """The seed of every copy's current episode."""
         if self._layout is None:
             raise RuntimeError("call reset() first")
-        return self._slots[1][:, self._lay[F["n"]] + N_SEED].copy()
+        return self._slots[F["n"]][:, N_SEED].copy()
 
 
 class SteppedVectorEnv(_Batch, VectorEnv):

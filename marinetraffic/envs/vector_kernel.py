@@ -32,65 +32,41 @@ from ..sim.dynamics import weather
 from . import observations as obs
 from . import rewards as rw
 from .parallel import _OUT_SIZE, _OUT_TERMS, _OUT_WANDER, _sense_and_score
-from .vector_layout import (F, FIELDS, N_AGENT, N_AGENT_HULL, N_B, N_C, N_ENVELOPE, N_G1, N_GUSTS, N_H, N_HAS_ENV,
-                            N_I, N_K, N_LG1, N_LV, N_M, N_MAX_STEPS, N_P, N_R, N_S, N_SEED, N_ST, N_STEP, N_T, N_V,
-                            N_WANDER)
+from .vector_layout import (FIELDS, N_AGENT_HULL, N_B, N_C, N_ENVELOPE, N_G1, N_GUSTS, N_H, N_HAS_ENV, N_I, N_K,
+                            N_LG1, N_LV, N_M, N_MAX_STEPS, N_P, N_PARAMS, N_R, N_S, N_ST, N_STEP, N_T, N_V, N_WANDER)
 
-# numba reads these module-level ints as compile-time constants.
 OBS_KIND_PAPER = 0
 OBS_KIND_NEIGHBOURS = 1
 
 ERR_NONE = -1
 """``status`` of a copy whose step went well; otherwise the MMG row whose state diverged."""
 
-_NF = len(FIELDS)
-O_AP_TABLE, O_AP_WP, O_Y_INT, O_BETA, O_PID, O_Z, O_PREV, O_PSI_D = (
-    F["ap_table"], F["ap_wp"], F["y_int"], F["beta_hat"], F["pid"], F["z"], F["prev_error"], F["psi_d"])
-O_PARAMS, O_STATE, O_COMMAND, O_WATCH, O_ENV, O_STEP_CONSTS = (
-    F["params"], F["state"], F["command"], F["watch"], F["environment"], F["step_consts"])
-O_POS, O_VEL, O_HEADING, O_SIZE, O_CIRCLE_R, O_AGENT_WP, O_AGENT_FLOAT, O_BODIES, O_CONSTS = (
-    F["position"], F["velocity"], F["heading"], F["size"], F["circle_radius"], F["agent_wp"], F["agent_float"],
-    F["bodies"], F["consts"])
-O_STATIC_POS, O_STATIC_SIZE, O_HULL_LEN, O_HULL_BEAM, O_CIRCLES, O_PV, O_PBOX, O_LV, O_LBOX, O_BV, O_COLLIDE = (
-    F["static_pos"], F["static_size"], F["hull_length"], F["hull_beam"], F["circles"], F["pv"], F["pbox"], F["lv"],
-    F["lbox"], F["bv"], F["collide"])
-O_CSTART, O_CVEL, O_TERMINAL, O_GUST, O_WIND, O_CLOCK = (
-    F["const_start"], F["const_velocity"], F["terminal"], F["gust"], F["wind"], F["clock"])
-O_IDS, O_AP_LEG, O_AGENT_LEG, O_AGENT_INT, O_HULL_IDS, O_CIRCLE_IDS, O_CONST_IDS, O_POFF, O_LOFF, O_N = (
-    F["ids"], F["ap_leg"], F["agent_leg"], F["agent_int"], F["hull_ids"], F["circle_ids"], F["const_ids"], F["poff"],
-    F["loff"], F["n"])
-O_AP_FIN, O_PRIMED, O_ACTIVE, O_AGENT_FIN, O_MOVING = (
-    F["ap_finished"], F["primed"], F["active"], F["agent_finished"], F["moving"])
-L_WF, L_WI, L_WB, L_KA, L_KP, L_PCOL, L_ECOL = range(_NF, _NF + 7)
-"""Entries of the layout array after the field offsets: row widths, then the inner capacities."""
+_KERNEL_FIELDS = (
+    "ap_table", "ap_wp", "y_int", "beta_hat", "pid", "z", "prev_error", "psi_d", "state", "command", "watch",
+    "environment", "step_consts", "position", "velocity", "heading", "size", "circle_radius", "agent_wp",
+    "agent_float", "bodies", "consts", "static_pos", "static_size", "hull_length", "hull_beam", "circles", "pv",
+    "pbox", "lv", "lbox", "bv", "collide", "const_start", "const_velocity", "terminal", "gust", "wind", "clock", "ids",
+    "ap_leg", "agent_leg", "agent_int", "hull_ids", "circle_ids", "const_ids", "poff", "loff", "n", "ap_finished",
+    "primed", "active", "agent_finished", "moving")
+if _KERNEL_FIELDS != tuple(f[0] for f in FIELDS):
+    raise ImportError("vector_kernel unpacks the fields in another order than vector_layout.FIELDS")
 
 _jit = numba.njit(cache=True, nogil=True)
 
 
-@_jit
-def _v1(buf, c, lay, field, n):
-    o = lay[field]
-    return buf[c, o:o + n]
-
-
-@_jit
-def _v2(buf, c, lay, field, n, m):
-    o = lay[field]
-    return buf[c, o:o + n * m].reshape((n, m))
-
-
-@_jit
-def _v3(buf, c, lay, field, n, m, k):
-    o = lay[field]
-    return buf[c, o:o + n * m * k].reshape((n, m, k))
-
-
-def _step_copies(fb, ib, bb, lay, rudder, chunks, obs_kind, width, k_neigh, out_obs, out_reward, out_code,
-                 status, out_moving, out_terms):
+def _step_copies(fields, param_table, rudder, chunks, obs_kind, width, k_neigh, out_obs, out_reward, out_code, status,
+                 out_moving, out_terms):
     """Step every copy once (no reset); per copy its observation row, reward, ending code (rewards.NO_END or an
     index into rewards.ENDINGS), ``status`` (ERR_NONE or a diverged MMG row), whether a collision's other party
-    moves, and the step's reward terms r1, r2, r3.  Compiled twice: serial and with ``prange`` over ``chunks`` blocks."""
-    n_copies = fb.shape[0]
+    moves, and the step's reward terms r1, r2, r3.  ``fields``: the buffers (:mod:`.vector_layout`), in
+    :data:`FIELDS` order; ``param_table``: the shared hull parameter blocks (:class:`.vector_layout.ParamTable`).
+    Compiled twice: serial and with ``prange`` over ``chunks`` blocks."""
+    (ap_table_a, ap_wp_a, y_int_a, beta_a, pid_a, z_a, prev_a, psi_d_a, state_a, command_a, watch_a, env_a,
+     step_consts_a, pos_a, vel_a, heading_a, size_a, circle_r_a, agent_wp_a, agent_float_a, bodies_a, consts_a,
+     static_pos_a, static_size_a, hull_len_a, hull_beam_a, circles_a, pv_a, pbox_a, lv_a, lbox_a, bv_a, collide_a,
+     cstart_a, cvel_a, terminal_a, gust_a, wind_a, clock_a, ids_a, ap_leg_a, agent_leg_a, agent_int_a, hull_ids_a,
+     circle_ids_a, const_ids_a, poff_a, loff_a, n_a, ap_fin_a, primed_a, active_a, agent_fin_a, moving_a) = fields
+    n_copies = n_a.shape[0]
     per = (n_copies + chunks - 1) // chunks
     for chunk in numba.prange(chunks):
         lo = chunk * per
@@ -102,9 +78,9 @@ def _step_copies(fb, ib, bb, lay, rudder, chunks, obs_kind, width, k_neigh, out_
         h_cap = 1
         r_cap = 1
         for c in range(lo, hi):
-            t_cap = max(t_cap, ib[c, lay[O_N] + N_T])
-            h_cap = max(h_cap, ib[c, lay[O_N] + N_H])
-            r_cap = max(r_cap, ib[c, lay[O_N] + N_R])
+            t_cap = max(t_cap, n_a[c, N_T])
+            h_cap = max(h_cap, n_a[c, N_H])
+            r_cap = max(r_cap, n_a[c, N_R])
         out = np.zeros((1, _OUT_SIZE))
         pair = np.zeros((4, 1, t_cap))
         visible = np.zeros((1, t_cap), dtype=np.bool_)
@@ -121,44 +97,40 @@ def _step_copies(fb, ib, bb, lay, rudder, chunks, obs_kind, width, k_neigh, out_
         rows = np.empty((64, 3), dtype=np.int64)
         for c in range(lo, hi):
             status[c] = ERR_NONE
-            n = _v1(ib, c, lay, O_N, N_ENVELOPE + 1)
+            n = n_a[c]
             ns, nm, npp, nt, nh, nr = n[N_S], n[N_M], n[N_P], n[N_T], n[N_H], n[N_R]
-            ka = lay[L_KA]
-            kp = lay[L_KP]
-            state = _v2(fb, c, lay, O_STATE, nm, 8)
-            command = _v2(fb, c, lay, O_COMMAND, nm, 2)
-            params = _v2(fb, c, lay, O_PARAMS, nm, lay[L_PCOL])
-            watch = _v2(fb, c, lay, O_WATCH, nm, W._WATCH_SIZE)
-            consts5 = _v1(fb, c, lay, O_STEP_CONSTS, 5)
-            pos = _v2(fb, c, lay, O_POS, ns, 2)
-            vel = _v2(fb, c, lay, O_VEL, ns, 2)
-            heading = _v1(fb, c, lay, O_HEADING, ns)
-            active = _v1(bb, c, lay, O_ACTIVE, ns)
-            agent_wp = _v3(fb, c, lay, O_AGENT_WP, 1, ka, 2)
-            agent_leg = _v1(ib, c, lay, O_AGENT_LEG, 1)
-            agent_fin = _v1(bb, c, lay, O_AGENT_FIN, 1)
-            ids = _v1(ib, c, lay, O_IDS, n[N_I])
-            clock = _v1(fb, c, lay, O_CLOCK, 2)
-            envv = _v2(fb, c, lay, O_ENV, nm, lay[L_ECOL])
+            state = state_a[c, :nm]
+            command = command_a[c, :nm]
+            params = param_table[n[N_PARAMS], :nm]
+            watch = watch_a[c, :nm]
+            consts5 = step_consts_a[c]
+            pos = pos_a[c, :ns]
+            vel = vel_a[c, :ns]
+            heading = heading_a[c, :ns]
+            active = active_a[c, :ns]
+            agent_wp = agent_wp_a[c]
+            agent_leg = agent_leg_a[c]
+            agent_fin = agent_fin_a[c]
+            ids = ids_a[c, :n[N_I]]
+            clock = clock_a[c]
+            envv = env_a[c, :nm]
             if n[N_GUSTS]:
-                gust = _v2(fb, c, lay, O_GUST, 3, weather.GUST_COMPONENTS)
-                wind = _v1(fb, c, lay, O_WIND, 2)
+                gust = gust_a[c]
+                wind = wind_a[c]
                 weather._set_air_velocity(envv, gust[0], gust[1], gust[2], wind[0], wind[1], clock[0])
             r = rudder[c:c + 1]
             if n[N_HAS_ENV]:
                 bad = W._step_impl(
-                    W._STAGE_ALL, r, ids, _v2(fb, c, lay, O_AP_TABLE, npp, 8), _v3(fb, c, lay, O_AP_WP, npp, kp, 2),
-                    _v1(ib, c, lay, O_AP_LEG, npp), _v1(fb, c, lay, O_Y_INT, npp), _v1(fb, c, lay, O_BETA, npp),
-                    _v1(bb, c, lay, O_AP_FIN, npp), _v2(fb, c, lay, O_PID, npp, 4), _v1(fb, c, lay, O_Z, npp),
-                    _v1(fb, c, lay, O_PREV, npp), _v1(bb, c, lay, O_PRIMED, npp), _v1(fb, c, lay, O_PSI_D, npp),
+                    W._STAGE_ALL, r, ids, ap_table_a[c, :npp], ap_wp_a[c, :npp], ap_leg_a[c, :npp], y_int_a[c, :npp],
+                    beta_a[c, :npp], ap_fin_a[c, :npp], pid_a[c, :npp], z_a[c, :npp], prev_a[c, :npp],
+                    primed_a[c, :npp], psi_d_a[c, :npp],
                     params, state, command, consts5, active, pos, vel, heading, agent_wp, agent_leg, agent_fin,
                     watch, envv)
             else:
                 bad = W._step_impl(
-                    W._STAGE_ALL, r, ids, _v2(fb, c, lay, O_AP_TABLE, npp, 8), _v3(fb, c, lay, O_AP_WP, npp, kp, 2),
-                    _v1(ib, c, lay, O_AP_LEG, npp), _v1(fb, c, lay, O_Y_INT, npp), _v1(fb, c, lay, O_BETA, npp),
-                    _v1(bb, c, lay, O_AP_FIN, npp), _v2(fb, c, lay, O_PID, npp, 4), _v1(fb, c, lay, O_Z, npp),
-                    _v1(fb, c, lay, O_PREV, npp), _v1(bb, c, lay, O_PRIMED, npp), _v1(fb, c, lay, O_PSI_D, npp),
+                    W._STAGE_ALL, r, ids, ap_table_a[c, :npp], ap_wp_a[c, :npp], ap_leg_a[c, :npp], y_int_a[c, :npp],
+                    beta_a[c, :npp], ap_fin_a[c, :npp], pid_a[c, :npp], z_a[c, :npp], prev_a[c, :npp],
+                    primed_a[c, :npp], psi_d_a[c, :npp],
                     params, state, command, consts5, active, pos, vel, heading, agent_wp, agent_leg, agent_fin,
                     watch, None)
             if bad >= 0:
@@ -173,19 +145,19 @@ def _step_copies(fb, ib, bb, lay, rudder, chunks, obs_kind, width, k_neigh, out_
                         watch[row, W._WATCH_FLAG] = 0.0
             clock[0] += consts5[2]
             n[N_STEP] += 1
-            W.constant_poses(_v1(ib, c, lay, O_CONST_IDS, n[N_K]), _v2(fb, c, lay, O_CSTART, n[N_K], 2),
-                             _v2(fb, c, lay, O_CVEL, n[N_K], 2), active, clock[0], pos, vel)
+            W.constant_poses(const_ids_a[c, :n[N_K]], cstart_a[c, :n[N_K]], cvel_a[c, :n[N_K]], active, clock[0], pos,
+                             vel)
 
             # Contacts, on the arguments World.contacts builds (hull ships; active circular ships as moving circles).
-            hull_ids = _v1(ib, c, lay, O_HULL_IDS, nh)
+            hull_ids = hull_ids_a[c, :nh]
             for h in range(nh):
                 i = hull_ids[h]
                 hx[h] = pos[i, 0]
                 hy[h] = pos[i, 1]
                 hpsi[h] = heading[i]
                 hact[h] = active[i]
-            circle_ids = _v1(ib, c, lay, O_CIRCLE_IDS, nr)
-            circle_r = _v1(fb, c, lay, O_CIRCLE_R, ns)
+            circle_ids = circle_ids_a[c, :nr]
+            circle_r = circle_r_a[c, :ns]
             m = 0
             for q in range(nr):
                 i = circle_ids[q]
@@ -195,17 +167,17 @@ def _step_copies(fb, ib, bb, lay, rudder, chunks, obs_kind, width, k_neigh, out_
                     mr[m] = circle_r[i]
                     mid[m] = i
                     m += 1
-            collide = _v1(fb, c, lay, O_COLLIDE, 2)
-            args_c = _v2(fb, c, lay, O_CIRCLES, n[N_C], 3)
-            pv = _v2(fb, c, lay, O_PV, n[N_V], 2)
-            poff = _v1(ib, c, lay, O_POFF, n[N_G1])
-            pbox = _v2(fb, c, lay, O_PBOX, n[N_G1] - 1, 4)
-            lv = _v2(fb, c, lay, O_LV, n[N_LV], 2)
-            loff = _v1(ib, c, lay, O_LOFF, n[N_LG1])
-            lbox = _v2(fb, c, lay, O_LBOX, n[N_LG1] - 1, 4)
-            bv = _v2(fb, c, lay, O_BV, n[N_B], 2)
-            hull_len = _v1(fb, c, lay, O_HULL_LEN, nh)
-            hull_beam = _v1(fb, c, lay, O_HULL_BEAM, nh)
+            collide = collide_a[c]
+            args_c = circles_a[c, :n[N_C]]
+            pv = pv_a[c, :n[N_V]]
+            poff = poff_a[c, :n[N_G1]]
+            pbox = pbox_a[c, :n[N_G1] - 1]
+            lv = lv_a[c, :n[N_LV]]
+            loff = loff_a[c, :n[N_LG1]]
+            lbox = lbox_a[c, :n[N_LG1] - 1]
+            bv = bv_a[c, :n[N_B]]
+            hull_len = hull_len_a[c, :nh]
+            hull_beam = hull_beam_a[c, :nh]
             count = collision.check_kernel(hx[:nh], hy[:nh], hpsi[:nh], hull_len, hull_beam, collide[0],
                                            collide[1:2], hact[:nh], mxy[:m], mr[:m], args_c, pv, poff, pbox, lv,
                                            loff, lbox, bv, collision.CONTACT_TOL_M, rows)
@@ -214,7 +186,7 @@ def _step_copies(fb, ib, bb, lay, rudder, chunks, obs_kind, width, k_neigh, out_
                 count = collision.check_kernel(hx[:nh], hy[:nh], hpsi[:nh], hull_len, hull_beam, collide[0],
                                                collide[1:2], hact[:nh], mxy[:m], mr[:m], args_c, pv, poff, pbox,
                                                lv, loff, lbox, bv, collision.CONTACT_TOL_M, rows)
-            moving_flags = _v1(bb, c, lay, O_MOVING, ns)
+            moving_flags = moving_a[c, :ns]
             collided = False
             moving = False
             for q in range(count):
@@ -228,12 +200,12 @@ def _step_copies(fb, ib, bb, lay, rudder, chunks, obs_kind, width, k_neigh, out_
                     moving = moving or moving_flags[mid[rows[q, 1]]]
 
             # Observe and score.
-            agent_int = _v2(ib, c, lay, O_AGENT_INT, 1, 4)
-            agent_float = _v2(fb, c, lay, O_AGENT_FLOAT, 1, obs.AF_SIZE_TOTAL)
+            agent_int = agent_int_a[c]
+            agent_float = agent_float_a[c]
             pv_t = pair[:, :, :nt]
             vis_t = visible[:, :nt]
             _sense_and_score(agent_int, agent_float, agent_wp, agent_leg, state, pos, vel, active,
-                             _v2(fb, c, lay, O_BODIES, nt, 3), _v1(fb, c, lay, O_CONSTS, obs.N_CONSTANTS + 5), out,
+                             bodies_a[c, :nt], consts_a[c], out,
                              pv_t, vis_t, paper_row)
             if obs_kind == OBS_KIND_PAPER:
                 for col in range(width):
@@ -241,8 +213,8 @@ def _step_copies(fb, ib, bb, lay, rudder, chunks, obs_kind, width, k_neigh, out_
             else:
                 nst = n[N_ST]
                 obs.neighbours_kernel(alive, agent_int[:, obs.AI_SHIP], agent_float[:, obs.AF_LENGTH],
-                                      agent_float[:, obs.AF_SPEED], pos, vel, heading, _v1(fb, c, lay, O_SIZE, ns),
-                                      _v2(fb, c, lay, O_STATIC_POS, nst, 2), _v1(fb, c, lay, O_STATIC_SIZE, nst),
+                                      agent_float[:, obs.AF_SPEED], pos, vel, heading, size_a[c, :ns],
+                                      static_pos_a[c, :nst], static_size_a[c, :nst],
                                       pv_t[obs.PAIR_RANGE], pv_t[obs.PAIR_CR], vis_t, k_neigh, table)
                 for col in range(7):
                     out_obs[c, col] = out[0, obs.OUT_OWN + col]
@@ -253,7 +225,7 @@ def _step_copies(fb, ib, bb, lay, rudder, chunks, obs_kind, width, k_neigh, out_
             # End, then reward (the terminal reward depends on how the episode ended).
             wander = n[N_WANDER] != 0 and out[0, _OUT_WANDER] != 0.0
             code = rw.ending_kernel(collided, agent_fin[0], wander, n[N_STEP] >= n[N_MAX_STEPS])
-            term = _v1(fb, c, lay, O_TERMINAL, 4)
+            term = terminal_a[c]
             reward, _ = rw.reward_kernel(code, out[0, _OUT_TERMS], out[0, _OUT_TERMS + 1], out[0, _OUT_TERMS + 2],
                                          moving, term[0], term[1], term[2], term[3])
             clock[1] += reward
@@ -264,27 +236,8 @@ def _step_copies(fb, ib, bb, lay, rudder, chunks, obs_kind, width, k_neigh, out_
                 out_terms[c, col] = out[0, _OUT_TERMS + col]
 
 
-def _load_copies(fb, ib, bb, pool_f, pool_i, pool_b, pool_obs, chunks, assign, out_obs):
-    """Copies whose ``assign`` entry is >= 0 take that queued episode (its rows and first observation)."""
-    n_copies = fb.shape[0]
-    per = (n_copies + chunks - 1) // chunks
-    for chunk in numba.prange(chunks):
-        lo = chunk * per
-        hi = min(n_copies, lo + per)
-        for c in range(lo, hi):
-            q = assign[c]
-            if q < 0:
-                continue
-            fb[c, :] = pool_f[q, :]
-            ib[c, :] = pool_i[q, :]
-            bb[c, :] = pool_b[q, :]
-            out_obs[c, :] = pool_obs[q, :]
-
-
 step_serial = numba.njit(cache=True, nogil=True)(_step_copies)
 step_parallel = numba.njit(cache=True, nogil=True, parallel=True)(_step_copies)
-load_serial = numba.njit(cache=True, nogil=True)(_load_copies)
-load_parallel = numba.njit(cache=True, nogil=True, parallel=True)(_load_copies)
 
 
 @_jit
@@ -300,5 +253,4 @@ def assign_queue(codes, status, head, queue_len, assign):
     return head
 
 
-__all__ = ["OBS_KIND_NEIGHBOURS", "OBS_KIND_PAPER", "assign_queue", "load_parallel", "load_serial", "step_parallel",
-           "step_serial", "N_SEED"]
+__all__ = ["OBS_KIND_NEIGHBOURS", "OBS_KIND_PAPER", "assign_queue", "step_parallel", "step_serial"]

@@ -1,12 +1,12 @@
 """How the batched env (:mod:`.vector`) stores N episodes: every array of one episode's world and sensing state
-packed into three flat rows (float64, int64, bool), one row per copy, at offsets fixed per env.
+as one row of a per-field array (rows, *shape), one row per copy.
 
 A field is one array of the standard env's state (the world's MMG state, the autopilots' guidance state, the
 sensing tables, ...) with a shape whose first dimension is counted per episode (ships, MMG ships, autopilot ships,
 targets, ...: the paper's dynamic distribution draws 1 to 4 obstacles) and whose other dimensions are fixed or
-padded to the layout's capacity.  A field's data sit row-major at its offset, so that the first ``count`` rows are
-a contiguous block: the batched kernel takes a view of exactly the episode's shape (the world's kernels read
-counts from shapes), with no copy.  Capacities start at the largest episode seen and grow when a larger one comes
+padded to the layout's capacity: the batched kernel takes a view of exactly the episode's shape (``a[c, :count]``;
+the world's kernels read counts from shapes), with no copy.  (One array per field rather than one flat row per
+copy: a reshaped view costs numba about 40 ns, a slice about 1 ns, and a step takes some fifty views.)  Capacities start at the largest episode seen and grow when a larger one comes
 (:meth:`Layout.grown`, :func:`relayout`).
 
 The packing reads the standard env right after its own ``reset(seed)`` (:func:`pack_episode`), so that a copy's
@@ -35,12 +35,12 @@ INNER_SYMBOLS = ("KA", "KP", "PCOL", "ECOL")
 """KA agent route points, KP autopilot route points, PCOL hull parameter columns, ECOL environment columns."""
 
 (N_S, N_M, N_P, N_T, N_H, N_R, N_C, N_G1, N_V, N_LG1, N_LV, N_B, N_K, N_I, N_ST) = range(len(COUNT_SYMBOLS))
-N_HAS_ENV, N_GUSTS, N_MAX_STEPS, N_WANDER, N_AGENT_HULL, N_AGENT, N_SEED, N_STEP, N_ENVELOPE = range(
-    len(COUNT_SYMBOLS), len(COUNT_SYMBOLS) + 9)
-N_SIZE = N_ENVELOPE + 1
+N_HAS_ENV, N_GUSTS, N_MAX_STEPS, N_WANDER, N_AGENT_HULL, N_AGENT, N_SEED, N_STEP, N_ENVELOPE, N_PARAMS = range(
+    len(COUNT_SYMBOLS), len(COUNT_SYMBOLS) + 10)
+N_SIZE = N_PARAMS + 1
 """Columns of the per-copy int field ``n``: the counts, then flags and scalars (weather environment rows present,
 gusting wind, time limit, wandering enabled, the agent's index among the hull ships and among all ships, the
-episode seed, the step count, envelope events so far)."""
+episode seed, the step count, envelope events so far, the row of the hull parameter table its MMG ships use)."""
 
 _WATCH = world_module._WATCH_SIZE
 _G = weather.GUST_COMPONENTS
@@ -55,7 +55,6 @@ FIELDS = (
     ("z", "f", ("P",)),
     ("prev_error", "f", ("P",)),
     ("psi_d", "f", ("P",)),
-    ("params", "f", ("M", "PCOL")),
     ("state", "f", ("M", dyn_kernel.STATE_SIZE)),
     ("command", "f", ("M", 2)),
     ("watch", "f", ("M", _WATCH)),
@@ -105,29 +104,27 @@ FIELDS = (
 )
 FIELD_NAMES = tuple(f[0] for f in FIELDS)
 F = {name: k for k, name in enumerate(FIELD_NAMES)}
-"""Field name -> its index in :attr:`Layout.offsets` (the kernel's ``lay`` array)."""
+"""Field name -> its index in the buffers tuple."""
+
+
+_DTYPES = {"f": np.float64, "i": np.int64, "b": np.bool_}
+_ROUTE_FIELDS = ("ap_wp", "agent_wp")
 
 
 @dataclass(frozen=True)
 class Layout:
-    """Offsets of every field in the three flat rows, for given capacities; ``offsets`` (one per field, then the
-    three row widths, then the inner capacities KA, KP, PCOL, ECOL) is what the kernel takes."""
+    """The capacities of every count and inner symbol; the buffers are one array per field, (rows, *shape) with the
+    shape at these capacities (:meth:`allocate`), in :data:`FIELDS` order (the kernel unpacks them in that order)."""
 
     caps: tuple[tuple[str, int], ...]
 
     def __post_init__(self):
         cap = dict(self.caps)
         shapes = {name: tuple(d if isinstance(d, int) else cap[d] for d in dims) for name, _, dims in FIELDS}
-        ends = {"f": 0, "i": 0, "b": 0}
-        out = []
-        for name, buf, _ in FIELDS:
-            out.append(ends[buf])
-            ends[buf] += int(np.prod(shapes[name]))
-        out += [ends["f"], ends["i"], ends["b"]] + [cap[s] for s in INNER_SYMBOLS]
-        offsets = np.array(out, dtype=np.int64)
-        offsets.setflags(write=False)
         object.__setattr__(self, "_shapes", shapes)
-        object.__setattr__(self, "offsets", offsets)
+        inner = np.array([cap[s] for s in INNER_SYMBOLS], dtype=np.int64)
+        inner.setflags(write=False)
+        object.__setattr__(self, "inner", inner)
 
     @property
     def cap(self) -> dict[str, int]:
@@ -135,11 +132,6 @@ class Layout:
 
     def shape(self, name: str) -> tuple[int, ...]:
         return self._shapes[name]
-
-    def widths(self) -> tuple[int, int, int]:
-        o = self.offsets
-        n = len(FIELDS)
-        return int(o[n]), int(o[n + 1]), int(o[n + 2])
 
     def fits(self, counts: dict[str, int]) -> bool:
         cap = self.cap
@@ -153,23 +145,19 @@ class Layout:
     def for_counts(counts: dict[str, int]) -> "Layout":
         return Layout(tuple((s, max(int(counts[s]), 1)) for s in COUNT_SYMBOLS + INNER_SYMBOLS))
 
-    def allocate(self, rows: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        wf, wi, wb = self.widths()
-        return np.zeros((rows, wf)), np.zeros((rows, wi), dtype=np.int64), np.zeros((rows, wb), dtype=np.bool_)
+    def allocate(self, rows: int) -> tuple[np.ndarray, ...]:
+        return tuple(np.zeros((rows, *self._shapes[name]), dtype=_DTYPES[buf]) for name, buf, _ in FIELDS)
 
     def view(self, buffers, row: int, name: str) -> np.ndarray:
         """Field ``name`` of row ``row`` at its full capacity shape (a view)."""
-        buf = buffers["fib".index(FIELDS[F[name]][1])]
-        start = int(self.offsets[F[name]])
-        shape = self.shape(name)
-        return buf[row, start:start + int(np.prod(shape))].reshape(shape)
+        return buffers[F[name]][row]
 
     def write(self, buffers, row: int, episode: dict[str, np.ndarray]) -> None:
         """Store one packed episode (:func:`pack_episode`) in row ``row``; the space past its counts is zeroed."""
         for b in buffers:
             b[row] = 0
         for name, value in episode.items():
-            target = self.view(buffers, row, name)
+            target = buffers[F[name]][row]
             value = np.asarray(value)
             target[tuple(slice(0, d) for d in value.shape)] = value
             if name in _ROUTE_FIELDS and value.shape[1] and target.shape[1] > value.shape[1]:
@@ -177,26 +165,22 @@ class Layout:
                 target[:value.shape[0], value.shape[1]:] = value[:, -1:]
 
 
-_ROUTE_FIELDS = ("ap_wp", "agent_wp")
-
-
 def relayout(old: Layout, new: Layout, buffers, rows: int, filled: int):
     """Buffers of ``rows`` rows in layout ``new`` (larger capacities) holding the first ``filled`` rows of
     ``buffers``."""
     out = new.allocate(rows)
-    for row in range(filled):
-        for name in FIELD_NAMES:
-            value = old.view(buffers, row, name)
-            target = new.view(out, row, name)
-            target[tuple(slice(0, d) for d in value.shape)] = value
-            if name in _ROUTE_FIELDS and target.shape[1] > value.shape[1]:
-                target[:, value.shape[1]:] = value[:, -1:]
+    for k, (name, _, _) in enumerate(FIELDS):
+        value = buffers[k][:filled]
+        out[k][(slice(0, filled),) + tuple(slice(0, d) for d in value.shape[1:])] = value
+        if name in _ROUTE_FIELDS and out[k].shape[2] > value.shape[2]:
+            out[k][:filled, :, value.shape[2]:] = value[:, :, -1:]
     return out
 
 
-def pack_episode(env, seed: int) -> tuple[dict[str, np.ndarray], dict[str, int]]:
+def pack_episode(env, seed: int) -> tuple[dict[str, np.ndarray], dict[str, int], np.ndarray]:
     """The fields and counts of the episode a standard :class:`~marinetraffic.envs.parallel.MarineTrafficEnv`
-    has just started (``env.reset(seed=seed)``), read from its world and sensing buffers."""
+    has just started (``env.reset(seed=seed)``), read from its world and sensing buffers, and its MMG ships' hull
+    parameters (kept apart: copies share them, :class:`ParamTable`)."""
     w = env.world
     inst = env.instance
     g, p = w._ap_guidance, w._ap_autopilot
@@ -220,7 +204,7 @@ def pack_episode(env, seed: int) -> tuple[dict[str, np.ndarray], dict[str, int]]
     fields = {
         "ap_table": w._ap_table, "ap_wp": ap_wp, "y_int": g.y_int_m, "beta_hat": g.beta_hat_rad,
         "pid": w._pid_table, "z": p.integral_rad_s, "prev_error": p.prev_error_rad, "psi_d": w._psi_d,
-        "params": w.params, "state": w.state, "command": w.command, "watch": w._envelope_watch,
+        "state": w.state, "command": w.command, "watch": w._envelope_watch,
         "step_consts": w._step_consts, "position": w.position_m, "velocity": w.velocity_mps,
         "heading": w.heading_rad, "size": w.size_m, "circle_radius": np.nan_to_num(w.circle_radius_m),
         "agent_wp": agent_wp, "agent_float": env._agent_float, "bodies": env._bodies,
@@ -255,7 +239,36 @@ def pack_episode(env, seed: int) -> tuple[dict[str, np.ndarray], dict[str, int]]
     n[N_SEED] = seed
     n[N_STEP] = w.step_count
     n[N_ENVELOPE] = len(w.envelope_events)
-    return fields, counts
+    return fields, counts, w.params
+
+
+class ParamTable:
+    """The distinct hull parameter blocks (the MMG ships' ``dynamics.pack`` rows, (M, PCOL)) of the packed episodes:
+    copies of a scenario mostly sail the same hulls, and one shared block stays in cache where a copy per episode
+    (1.6 kB per KCS) would not.  :meth:`row` gives a block's row; :meth:`array` the (rows, M, PCOL) table."""
+
+    def __init__(self):
+        self._rows: dict[tuple, int] = {}
+        self._blocks: list[np.ndarray] = []
+        self._array = None
+
+    def row(self, params: np.ndarray) -> int:
+        key = (params.shape, params.tobytes())
+        k = self._rows.get(key)
+        if k is None:
+            k = self._rows[key] = len(self._blocks)
+            self._blocks.append(params.copy())
+            self._array = None
+        return k
+
+    def array(self, layout: "Layout") -> np.ndarray:
+        cap = layout.cap
+        if self._array is None or self._array.shape[1:] != (cap["M"], cap["PCOL"]):
+            table = np.zeros((max(len(self._blocks), 1), cap["M"], cap["PCOL"]))
+            for k, b in enumerate(self._blocks):
+                table[k, :b.shape[0], :b.shape[1]] = b
+            self._array = table
+        return self._array
 
 
 def unsupported(env) -> str | None:
@@ -277,4 +290,5 @@ def unsupported(env) -> str | None:
     return None
 
 
-__all__ = ["COUNT_SYMBOLS", "F", "FIELDS", "INNER_SYMBOLS", "Layout", "pack_episode", "relayout", "unsupported"]
+__all__ = ["COUNT_SYMBOLS", "F", "FIELDS", "INNER_SYMBOLS", "Layout", "ParamTable", "pack_episode", "relayout",
+           "unsupported"]
