@@ -1,0 +1,267 @@
+"""The batched env (marinetraffic.envs.vector): Gymnasium's vector API, equivalence with the standard env on the seeds
+it reports, auto-reset seeds, the SB3 adapter, make_vec for every registered id."""
+
+from __future__ import annotations
+
+import gymnasium
+import numpy as np
+import pytest
+
+import marinetraffic  # noqa: F401  (registers the Gymnasium ids)
+from marinetraffic.envs import rewards as rw
+from marinetraffic.envs.single import SingleShipEnv
+from marinetraffic.envs.vector import MarineTrafficVectorEnv, SteppedVectorEnv, make_vector_env
+from marinetraffic.gym_ids import NAMESPACE, register_all
+
+# One agent with land on both sides, a static polygon and a static circle, a boundary, a 1 kn current, a circular
+# constant-velocity obstacle, a hull on constant course and an LOS-PID autopilot ship: every kind of body the kernel
+# moves or meets, in one scenario.
+CHANNEL = """\
+format_version: 1
+id: channel-test-v1
+description: "test: channel with land, polygon, circle, boundary, current and traffic"
+units: {length: L, speed: U, angle: deg}
+environment:
+  current: {speed: 1 kn, towards: 30 deg}
+  boundary: [[-8, -7], [40, -7], [40, 7], [-8, 7]]
+  land:
+    - {name: west, polygon: [[-8, -7], [40, -7], [40, -3], [-8, -3]]}
+    - {name: east, polygon: [[-8, 3], [40, 3], [40, 7], [-8, 7]]}
+obstacles:
+  - polygon: [[12, -1.5], [13, -1.5], [13, -0.5]]
+  - circle: {centre: [20, 1.2], radius: 0.4}
+vessels:
+  - {name: own, type: kcs, control: agent, position: [0, 0], heading: 0, speed: 1, route: [[18, 0], [34, 0.5]]}
+  - {name: buoy, type: kcs, control: constant, position: [30, -1.0], heading: 180, speed: 0.4, radius: 0.3}
+  - {name: coaster, type: kcs, control: constant, position: [36, 1.6], heading: 180, speed: 0.5}
+  - {name: ferry, type: kcs, control: autopilot, position: [34, -1.5], heading: 180, speed: 0.8,
+     route: [[10, -1.5], [0, -2.0]]}
+termination:
+  max_steps: 120
+"""
+
+
+@pytest.fixture(scope="module")
+def channel(tmp_path_factory):
+    path = tmp_path_factory.mktemp("vector") / "channel-test-v1.yaml"
+    path.write_text(CHANNEL, encoding="utf-8")
+    return str(path)
+
+
+def _actions(space_kind: str, steps: int, n: int, seed: int) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    if space_kind == "paper":
+        # Mostly straight with random turns, so that goals, collisions and time limits all occur.
+        return rng.choice(5, size=(steps, n), p=[0.1, 0.15, 0.5, 0.15, 0.1])
+    return rng.uniform(-40.0, 40.0, size=(steps, n, 1)).astype(np.float32)
+
+
+def _run(venv, actions, seed):
+    """Step ``venv`` through ``actions``; every transition per copy: (obs after reset or step, reward, terminated,
+    truncated, seed of the next episode or None)."""
+    first, info = venv.reset(seed=seed)
+    log = {"first": first.copy(), "reset_seeds": info["episode_seed"].copy(), "steps": []}
+    for a in actions:
+        obs, reward, term, trunc, info = venv.step(a)
+        log["steps"].append((obs.copy(), reward.copy(), term.copy(), trunc.copy(), info))
+    return log
+
+
+def _replay(scenario, log, actions, copy: int, env_kwargs: dict) -> dict:
+    """Replay copy ``copy`` of a logged run with the standard env on the seeds the batched env reported; counts of
+    steps and endings checked."""
+    env = SingleShipEnv(scenario, **env_kwargs)
+    seed = int(log["reset_seeds"][copy])
+    obs, _ = env.reset(seed=seed)
+    np.testing.assert_array_max_ulp(obs, log["first"][copy], maxulp=1)
+    endings = []
+    for k, (vobs, vrew, vterm, vtrunc, info) in enumerate(log["steps"]):
+        a = actions[k][copy]
+        obs, reward, term, trunc, sinfo = env.step(a if np.ndim(a) else int(a))
+        done = term or trunc
+        seen = info["final_obs"][copy] if done else vobs[copy]
+        np.testing.assert_array_max_ulp(obs, seen, maxulp=1)
+        assert reward == vrew[copy], (copy, k, reward, vrew[copy])
+        assert (term, trunc) == (bool(vterm[copy]), bool(vtrunc[copy])), (copy, k)
+        if done:
+            final = info["final_info"]
+            assert rw.ENDINGS[int(final["end"][copy])] == sinfo["end"]
+            assert int(final["episode_seed"][copy]) == seed
+            assert int(final["length"][copy]) == env.parallel.world.step_count
+            assert final["return"][copy] == pytest.approx(sinfo["return"], rel=0, abs=1e-9)
+            endings.append(sinfo["end"])
+            assert info["_episode_seed"][copy]
+            seed = int(info["episode_seed"][copy])
+            obs, _ = env.reset(seed=seed)
+            np.testing.assert_array_max_ulp(obs, vobs[copy], maxulp=1)
+    return {"endings": endings}
+
+
+CASES = [
+    # (scenario, kwargs of both envs, batched-env kwargs, steps)
+    ("paper-static-v1", {}, {"pool_size": 3}, 260),
+    ("paper-dynamic-v1", {}, {}, 260),
+    ("paper-dynamic-v1", {"observation": "neighbours", "neighbours": 3}, {}, 170),
+    ("crossing-random-v1", {"action": "continuous"}, {}, 180),
+    ("square-wind-current-v1", {}, {}, 200),
+    ("crossing-random-weather-v1", {}, {}, 180),
+]
+
+
+@pytest.mark.parametrize("scenario, env_kwargs, vec_kwargs, steps", CASES,
+                         ids=[f"{c[0]}-{'-'.join(map(str, c[1].values())) or 'default'}" for c in CASES])
+def test_same_episodes_as_the_standard_env(scenario, env_kwargs, vec_kwargs, steps):
+    n = 3
+    venv = MarineTrafficVectorEnv(scenario, n, **env_kwargs, **vec_kwargs)
+    actions = _actions(env_kwargs.get("action", "paper"), steps, n, seed=7)
+    log = _run(venv, actions, seed=40)
+    assert list(log["reset_seeds"]) == [40, 41, 42]
+    endings = []
+    for c in range(n):
+        endings += _replay(scenario, log, actions, c, env_kwargs)["endings"]
+    assert endings, "no episode ended: the test would not see an auto-reset"
+
+
+def test_channel_with_land_polygon_current_and_traffic(channel):
+    n = 4
+    venv = MarineTrafficVectorEnv(channel, n)
+    actions = _actions("paper", 200, n, seed=3)
+    log = _run(venv, actions, seed=0)
+    endings = []
+    for c in range(n):
+        endings += _replay(channel, log, actions, c, {})["endings"]
+    assert "collision" in endings  # land, the polygon or traffic: the kernel's contacts were exercised
+
+
+def test_auto_reset_seeds_follow_the_documented_rule():
+    n = 4
+    venv = MarineTrafficVectorEnv("paper-static-v1", n)
+    actions = _actions("paper", 200, n, seed=1)
+    log = _run(venv, actions, seed=100)
+    started = []
+    for *_, info in log["steps"]:
+        if "_episode_seed" in info:
+            started += [int(s) for s in info["episode_seed"][info["_episode_seed"]]]
+    assert started == list(range(100 + n, 100 + n + len(started)))
+    assert len(started) >= 3
+    # Without a seed: a drawn base, then reset() carries on after the last seed used.
+    first = venv.reset()[1]["episode_seed"]
+    again = venv.reset()[1]["episode_seed"]
+    assert list(np.diff(first)) == [1] * (n - 1) and again[0] >= first[-1] + 1
+
+
+def test_pool_replays_its_episodes_in_turn():
+    venv = MarineTrafficVectorEnv("paper-static-v1", 2, pool_size=2)
+    log = _run(venv, _actions("paper", 300, 2, seed=2), seed=10)
+    started = []
+    for *_, info in log["steps"]:
+        if "_episode_seed" in info:
+            started += [int(s) for s in info["episode_seed"][info["_episode_seed"]]]
+    assert len(started) >= 4
+    assert started == [12 + (k % 2) for k in range(len(started))]
+
+
+def test_two_threads_give_the_same_results():
+    actions = _actions("paper", 150, 6, seed=5)
+    one = _run(MarineTrafficVectorEnv("paper-dynamic-v1", 6), actions, seed=3)
+    two = _run(MarineTrafficVectorEnv("paper-dynamic-v1", 6, threads=2), actions, seed=3)
+    for a, b in zip(one["steps"], two["steps"]):
+        for x, y in zip(a[:4], b[:4]):
+            np.testing.assert_array_equal(x, y)
+
+
+def test_gymnasium_vector_api():
+    venv = gymnasium.make_vec(f"{NAMESPACE}/PaperStatic-v0", num_envs=5)
+    assert isinstance(venv, MarineTrafficVectorEnv)
+    assert venv.metadata["autoreset_mode"] == gymnasium.vector.AutoresetMode.SAME_STEP
+    assert venv.num_envs == 5 and venv.action_space.shape == (5,)
+    assert venv.observation_space.shape == (5, 7) and venv.single_observation_space.shape == (7,)
+    obs, info = venv.reset(seed=1)
+    assert obs in venv.observation_space and obs.dtype == np.float32
+    for _ in range(20):
+        obs, reward, term, trunc, info = venv.step(venv.action_space.sample())
+        assert obs.shape == (5, 7) and reward.shape == (5,) and reward.dtype == np.float64
+        assert term.dtype == np.bool_ and trunc.dtype == np.bool_
+    with pytest.raises(ValueError, match="Discrete"):
+        venv.step(np.array([0, 1, 2, 3, 5]))
+    with pytest.raises(ValueError, match="shape"):
+        venv.step(np.zeros(4, dtype=np.int64))
+    with pytest.raises(ValueError, match="integers"):
+        venv.step(np.zeros(5))
+    cont = MarineTrafficVectorEnv("paper-static-v1", 2, action="continuous")
+    cont.reset(seed=0)
+    with pytest.raises(ValueError, match="finite"):
+        cont.step(np.array([[0.0], [np.nan]], dtype=np.float32))
+    with pytest.raises(ValueError, match="seed"):
+        venv.reset(seed=-1)
+    venv.close()
+
+
+def test_terms_infos_are_built_only_when_asked():
+    quiet = MarineTrafficVectorEnv("paper-static-v1", 2)
+    quiet.reset(seed=0)
+    assert quiet.step(np.array([2, 2]))[4] == {}
+    loud = MarineTrafficVectorEnv("paper-static-v1", 2, infos="terms")
+    loud.reset(seed=0)
+    terms = loud.step(np.array([2, 2]))[4]["reward_terms"]
+    ref = SingleShipEnv("paper-static-v1")
+    ref.reset(seed=0)
+    info = ref.step(2)[4]["reward_terms"]
+    assert list(terms[0]) == [info["r1"], info["r2"], info["r3"]]
+
+
+def test_make_vec_builds_and_steps_every_registered_id():
+    ids = register_all()
+    batched, stepped = [], []
+    for env_id in ids:
+        kwargs = {"scenario": "head-on-v1"} if env_id.endswith("/Scenario-v0") else {}
+        venv = gymnasium.make_vec(env_id, num_envs=2, **kwargs)
+        obs, _ = venv.reset(seed=0)
+        obs, reward, *_ = venv.step(np.array([2, 2]))
+        assert obs.shape == (2, venv.single_observation_space.shape[0]) and np.isfinite(reward).all()
+        (batched if isinstance(venv, MarineTrafficVectorEnv) else stepped).append(env_id)
+        assert isinstance(venv, (MarineTrafficVectorEnv, SteppedVectorEnv))
+    # What falls back to per-copy stepping: avoiding (SB-MPC) and replayed traffic only.
+    assert f"{NAMESPACE}/PaperStatic-v0" in batched and f"{NAMESPACE}/imazu-01-v1" in batched
+    for env_id in stepped:
+        venv = gymnasium.make_vec(env_id, num_envs=1, **({"scenario": "head-on-v1"} if "Scenario" in env_id else {}))
+        env = venv.unwrapped._sampler
+        env.reset(seed=0)
+        w = env.world
+        assert w._avoider is not None or len(w._replay_ids), env_id
+
+
+def test_stepped_fallback_matches_the_standard_env():
+    venv = make_vector_env(2, "head-on-v1")  # SB-MPC traffic: stepped per copy
+    assert isinstance(venv, SteppedVectorEnv)
+    actions = _actions("paper", 40, 2, seed=0)
+    log = _run(venv, actions, seed=5)
+    for c in range(2):
+        _replay("head-on-v1", log, actions, c, {})
+
+
+def test_sb3_adapter_passes_sb3_checks_and_learns():
+    pytest.importorskip("stable_baselines3")
+    pytest.importorskip("torch")
+    from stable_baselines3 import DQN, PPO
+    from stable_baselines3.common.vec_env import VecEnv
+
+    from marinetraffic.envs.sb3 import sb3_vec_env
+
+    venv = sb3_vec_env("paper-static-v1", num_envs=4, pool_size=8)
+    assert isinstance(venv, VecEnv)
+    venv.seed(20)
+    obs = venv.reset()
+    assert obs.shape == (4, 7) and [i["episode_seed"] for i in venv.reset_infos] == [20, 21, 22, 23]
+    ended = 0
+    for _ in range(200):
+        obs, rewards, dones, infos = venv.step(np.full(4, 2))
+        for i in np.flatnonzero(dones):
+            ended += 1
+            assert infos[i]["terminal_observation"].shape == (7,)
+            assert infos[i]["end"] in rw.ENDINGS and "episode" in infos[i]
+            assert infos[i]["TimeLimit.truncated"] == (infos[i]["end"] == "time_limit")
+    assert ended >= 4
+    PPO("MlpPolicy", venv, n_steps=50, batch_size=50, n_epochs=1, seed=0, device="cpu").learn(200)
+    DQN("MlpPolicy", sb3_vec_env("paper-static-v1", num_envs=2, pool_size=4), learning_starts=50, seed=0,
+        device="cpu").learn(200)
