@@ -181,7 +181,32 @@ def env_page(reference: Path) -> None:
         lines += [f"Observation modes: {', '.join(f'`{m}`' for m in modes)}.", ""]
     lines += [_doc_block("marinetraffic.envs.observations"), "", _doc_block("marinetraffic.envs.rewards"), "",
               _doc_block("marinetraffic.envs.parallel")]
+    lines += ["", "## The batched env", "", BATCHED_ENV_SECTION, "", _doc_block("marinetraffic.envs.vector"), "",
+              _doc_block("marinetraffic.envs.sb3")]
     (reference / "envs.md").write_text("\n".join(lines), encoding="utf-8")
+
+
+BATCHED_ENV_SECTION = """\
+`gymnasium.make_vec(id, num_envs=N)` builds, for every id above, N copies of the scenario stepped together in one
+compiled call (`marinetraffic.envs.vector.MarineTrafficVectorEnv`, a Gymnasium `VectorEnv` with same-step
+autoreset), with the standard env's observations, rewards and endings for the seeds it reports; scenarios with
+avoiding (SB-MPC) or replayed traffic get the same API stepping one standard env per copy.
+`python benchmarks/vector.py` prints its speed beside SyncVectorEnv and CartPole-v1.
+
+```python
+import gymnasium, numpy as np, marinetraffic
+envs = gymnasium.make_vec("marinetraffic/PaperStatic-v0", num_envs=1024, pool_size=4096)  # 4096 pre-sampled episodes
+obs, infos = envs.reset(seed=0)             # copy i plays the standard env's episode for seed 0 + i
+for _ in range(1000):
+    obs, rewards, terminated, truncated, infos = envs.step(envs.action_space.sample())
+    if "_final_obs" in infos:               # copies whose episode ended this step (obs is already the next one's)
+        last = infos["final_obs"][infos["_final_obs"]]
+        seeds = infos["final_info"]["episode_seed"][infos["_final_info"]]  # replay: SingleShipEnv().reset(seed=s)
+
+from marinetraffic.envs.sb3 import sb3_vec_env  # Stable-Baselines3 (pip install 'marinetraffic[sb3]')
+from stable_baselines3 import PPO
+PPO("MlpPolicy", sb3_vec_env("paper-static-v1", num_envs=64)).learn(100_000)
+```"""
 
 
 def _space(space) -> str:
