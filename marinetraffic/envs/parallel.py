@@ -496,14 +496,10 @@ class MarineTrafficEnv(ParallelEnv):
         endings, terminations, truncations = {}, {}, {}
         for a in live:
             k = index[a]
-            if ships[k] in hit:
-                endings[a] = END_COLLISION
-            elif finished[k]:
-                endings[a] = END_GOAL
-            elif wander is not None and wander[k]:
-                endings[a] = END_WANDERING
-            elif timeout:
-                endings[a] = END_TIME
+            # The precedence is the rewards module's (the batched env runs the same function compiled).
+            code = rw.ending_code(ships[k] in hit, finished[k], wander is not None and wander[k], timeout)
+            if code != rw.NO_END:
+                endings[a] = ENDINGS[code]
             ending = endings.get(a)
             terminations[a] = ending is not None and ending != END_TIME
             truncations[a] = ending == END_TIME

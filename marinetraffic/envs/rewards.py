@@ -105,6 +105,8 @@ def _reward_of(code, r1, r2, r3, moving, goal, collision_static, collision_movin
     return step, 0.0
 
 
+ending_code = _ending_code
+"""The precedence of endings (the standard env's end phase runs it in Python)."""
 ending_kernel = _jit(_ending_code)
 """:func:`_ending_code` compiled (the batched env's end phase)."""
 reward_kernel = _jit(_reward_of)
