@@ -164,7 +164,7 @@ class _Batch:
         return observations[env.possible_agents[0]]
 
     def close(self, **kwargs):
-        pass
+        self.closed = True
 
 
 class MarineTrafficVectorEnv(_Batch, VectorEnv):
@@ -261,7 +261,7 @@ class MarineTrafficVectorEnv(_Batch, VectorEnv):
             self._obs[i] = self._pack(s, "slots", i, filled)
             filled["slots"] = i + 1
         self._fill_queue(0, self._queue_len, filled)
-        self._next_base = base + self.num_envs + (self._queue_len if self.pool_size is None else self._queue_len)
+        self._next_base = base + self.num_envs + self._queue_len  # the first seed no queue entry holds
         infos = {"episode_seed": np.array(seeds, dtype=np.int64), "_episode_seed": np.ones(self.num_envs, dtype=bool)}
         return self._obs.copy(), infos
 
