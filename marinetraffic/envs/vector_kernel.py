@@ -1,5 +1,6 @@
-"""The batched env's compiled step (:mod:`.vector`): every copy's decision step in one numba call, with the
-auto-reset of the copies whose episodes ended.
+"""The batched env's compiled step (:mod:`.vector`): every copy's decision step in one numba call.  (The copies
+whose episodes ended then take their queued episodes in :meth:`MarineTrafficVectorEnv.step
+<marinetraffic.envs.vector.MarineTrafficVectorEnv.step>`, entries assigned by :func:`assign_queue`.)
 
 Per copy the kernel takes views of the copy's packed rows (:mod:`.vector_layout`) at exactly the episode's shapes
 and runs the standard env's own compiled phases on them, in the standard env's order:
