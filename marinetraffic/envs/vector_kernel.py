@@ -1,0 +1,257 @@
+"""The batched env's compiled step (:mod:`.vector`): every copy's decision step in one numba call.  (The copies
+whose episodes ended then take their queued episodes in :meth:`MarineTrafficVectorEnv.step
+<marinetraffic.envs.vector.MarineTrafficVectorEnv.step>`, entries assigned by :func:`assign_queue`.)
+
+Per copy the kernel takes views of the copy's packed rows (:mod:`.vector_layout`) at exactly the episode's shapes
+and runs the standard env's own compiled phases on them, in the standard env's order:
+
+* simulate: :func:`marinetraffic.sim.world._step_impl` (autopilot guidance and control, RK4 of every MMG ship,
+  their poses, the agent's route progress, the envelope check), the gust update before it
+  (:func:`marinetraffic.sim.dynamics.weather._set_air_velocity`), the constant-velocity ships after it
+  (:func:`marinetraffic.sim.world.constant_poses`), then contacts (:func:`marinetraffic.sim.collision.check_kernel`
+  on the same arguments :meth:`World.contacts <marinetraffic.sim.world.World.contacts>` builds);
+* observe and score: :func:`marinetraffic.envs.parallel._sense_and_score` (sensing, the paper observation, the
+  reward terms and the wandering test) and :func:`marinetraffic.envs.observations.neighbours_kernel`;
+* end and reward: :data:`marinetraffic.envs.rewards.ending_kernel` and :data:`~marinetraffic.envs.rewards.reward_kernel`
+  (the rule :func:`marinetraffic.envs.rewards.reward` runs in Python).
+
+So there is one physics and one reward: nothing here computes a force, a pose, a risk or a reward of its own.
+
+The copies are split into ``chunks`` contiguous blocks, one per thread (``prange``; the serial build runs them in
+turn), each with its own scratch arrays.  Which queued episode an ended copy takes is decided after every copy has
+stepped, in copy order, so that the assignment (and every seed) does not depend on the threads.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from ..sim import collision
+from ..sim import world as W
+from ..sim.dynamics import weather
+from . import observations as obs
+from . import rewards as rw
+from .parallel import _OUT_SIZE, _OUT_TERMS, _OUT_WANDER, _sense_and_score
+from .vector_layout import (FIELDS, N_AGENT_HULL, N_B, N_C, N_ENVELOPE, N_G1, N_GUSTS, N_H, N_HAS_ENV, N_I, N_K,
+                            N_LG1, N_LV, N_M, N_MAX_STEPS, N_P, N_PARAMS, N_R, N_S, N_ST, N_STEP, N_T, N_V, N_WANDER)
+
+OBS_KIND_PAPER = 0
+OBS_KIND_NEIGHBOURS = 1
+
+ERR_NONE = -1
+"""``status`` of a copy whose step went well; otherwise the MMG row whose state diverged."""
+
+_KERNEL_FIELDS = (
+    "ap_table", "ap_wp", "y_int", "beta_hat", "pid", "z", "prev_error", "psi_d", "state", "command", "watch",
+    "environment", "step_consts", "position", "velocity", "heading", "size", "circle_radius", "agent_wp",
+    "agent_float", "bodies", "consts", "static_pos", "static_size", "hull_length", "hull_beam", "circles", "pv",
+    "pbox", "lv", "lbox", "bv", "collide", "const_start", "const_velocity", "terminal", "gust", "wind", "clock", "ids",
+    "ap_leg", "agent_leg", "agent_int", "hull_ids", "circle_ids", "const_ids", "poff", "loff", "n", "ap_finished",
+    "primed", "active", "agent_finished", "moving")
+if _KERNEL_FIELDS != tuple(f[0] for f in FIELDS):
+    raise ImportError("vector_kernel unpacks the fields in another order than vector_layout.FIELDS")
+
+_jit = numba.njit(cache=True, nogil=True)
+
+
+def _step_copies(fields, param_table, rudder, chunks, obs_kind, width, k_neigh, out_obs, out_reward, out_code, status,
+                 out_moving, out_terms):
+    """Step every copy once (no reset); per copy its observation row, reward, ending code (rewards.NO_END or an
+    index into rewards.ENDINGS), ``status`` (ERR_NONE or a diverged MMG row), whether a collision's other party
+    moves, and the step's reward terms r1, r2, r3.  ``fields``: the buffers (:mod:`.vector_layout`), in
+    :data:`FIELDS` order; ``param_table``: the shared hull parameter blocks (:class:`.vector_layout.ParamTable`).
+    Compiled twice: serial and with ``prange`` over ``chunks`` blocks."""
+    (ap_table_a, ap_wp_a, y_int_a, beta_a, pid_a, z_a, prev_a, psi_d_a, state_a, command_a, watch_a, env_a,
+     step_consts_a, pos_a, vel_a, heading_a, size_a, circle_r_a, agent_wp_a, agent_float_a, bodies_a, consts_a,
+     static_pos_a, static_size_a, hull_len_a, hull_beam_a, circles_a, pv_a, pbox_a, lv_a, lbox_a, bv_a, collide_a,
+     cstart_a, cvel_a, terminal_a, gust_a, wind_a, clock_a, ids_a, ap_leg_a, agent_leg_a, agent_int_a, hull_ids_a,
+     circle_ids_a, const_ids_a, poff_a, loff_a, n_a, ap_fin_a, primed_a, active_a, agent_fin_a, moving_a) = fields
+    n_copies = n_a.shape[0]
+    per = (n_copies + chunks - 1) // chunks
+    for chunk in numba.prange(chunks):
+        lo = chunk * per
+        hi = min(n_copies, lo + per)
+        if lo >= hi:
+            continue
+        # Scratch arrays of this chunk, sized for the largest copy of the block.
+        t_cap = 1
+        h_cap = 1
+        r_cap = 1
+        for c in range(lo, hi):
+            t_cap = max(t_cap, n_a[c, N_T])
+            h_cap = max(h_cap, n_a[c, N_H])
+            r_cap = max(r_cap, n_a[c, N_R])
+        out = np.zeros((1, _OUT_SIZE))
+        pair = np.zeros((4, 1, t_cap))
+        visible = np.zeros((1, t_cap), dtype=np.bool_)
+        paper_row = np.zeros((1, max(width, 1)), dtype=np.float32)
+        table = np.zeros((1, max(k_neigh, 1), 7))
+        alive = np.ones(1, dtype=np.bool_)
+        hx = np.zeros(h_cap)
+        hy = np.zeros(h_cap)
+        hpsi = np.zeros(h_cap)
+        hact = np.zeros(h_cap, dtype=np.bool_)
+        mxy = np.zeros((r_cap, 2))
+        mr = np.zeros(r_cap)
+        mid = np.zeros(r_cap, dtype=np.int64)
+        rows = np.empty((64, 3), dtype=np.int64)
+        for c in range(lo, hi):
+            status[c] = ERR_NONE
+            n = n_a[c]
+            ns, nm, npp, nt, nh, nr = n[N_S], n[N_M], n[N_P], n[N_T], n[N_H], n[N_R]
+            state = state_a[c, :nm]
+            command = command_a[c, :nm]
+            params = param_table[n[N_PARAMS], :nm]
+            watch = watch_a[c, :nm]
+            consts5 = step_consts_a[c]
+            pos = pos_a[c, :ns]
+            vel = vel_a[c, :ns]
+            heading = heading_a[c, :ns]
+            active = active_a[c, :ns]
+            agent_wp = agent_wp_a[c]
+            agent_leg = agent_leg_a[c]
+            agent_fin = agent_fin_a[c]
+            ids = ids_a[c, :n[N_I]]
+            clock = clock_a[c]
+            envv = env_a[c, :nm]
+            if n[N_GUSTS]:
+                gust = gust_a[c]
+                wind = wind_a[c]
+                weather._set_air_velocity(envv, gust[0], gust[1], gust[2], wind[0], wind[1], clock[0])
+            r = rudder[c:c + 1]
+            if n[N_HAS_ENV]:
+                bad = W._step_impl(
+                    W._STAGE_ALL, r, ids, ap_table_a[c, :npp], ap_wp_a[c, :npp], ap_leg_a[c, :npp], y_int_a[c, :npp],
+                    beta_a[c, :npp], ap_fin_a[c, :npp], pid_a[c, :npp], z_a[c, :npp], prev_a[c, :npp],
+                    primed_a[c, :npp], psi_d_a[c, :npp],
+                    params, state, command, consts5, active, pos, vel, heading, agent_wp, agent_leg, agent_fin,
+                    watch, envv)
+            else:
+                bad = W._step_impl(
+                    W._STAGE_ALL, r, ids, ap_table_a[c, :npp], ap_wp_a[c, :npp], ap_leg_a[c, :npp], y_int_a[c, :npp],
+                    beta_a[c, :npp], ap_fin_a[c, :npp], pid_a[c, :npp], z_a[c, :npp], prev_a[c, :npp],
+                    primed_a[c, :npp], psi_d_a[c, :npp],
+                    params, state, command, consts5, active, pos, vel, heading, agent_wp, agent_leg, agent_fin,
+                    watch, None)
+            if bad >= 0:
+                status[c] = bad
+                out_code[c] = rw.NO_END
+                continue
+            if bad == W._ENVELOPE_CHANGED:
+                # The standard env turns flagged rows into envelope events; here they are counted per episode.
+                for row in range(nm):
+                    if watch[row, W._WATCH_FLAG] != 0.0:
+                        n[N_ENVELOPE] += 1
+                        watch[row, W._WATCH_FLAG] = 0.0
+            clock[0] += consts5[2]
+            n[N_STEP] += 1
+            W.constant_poses(const_ids_a[c, :n[N_K]], cstart_a[c, :n[N_K]], cvel_a[c, :n[N_K]], active, clock[0], pos,
+                             vel)
+
+            # Contacts, on the arguments World.contacts builds (hull ships; active circular ships as moving circles).
+            hull_ids = hull_ids_a[c, :nh]
+            for h in range(nh):
+                i = hull_ids[h]
+                hx[h] = pos[i, 0]
+                hy[h] = pos[i, 1]
+                hpsi[h] = heading[i]
+                hact[h] = active[i]
+            circle_ids = circle_ids_a[c, :nr]
+            circle_r = circle_r_a[c, :ns]
+            m = 0
+            for q in range(nr):
+                i = circle_ids[q]
+                if active[i]:
+                    mxy[m, 0] = pos[i, 0]
+                    mxy[m, 1] = pos[i, 1]
+                    mr[m] = circle_r[i]
+                    mid[m] = i
+                    m += 1
+            collide = collide_a[c]
+            args_c = circles_a[c, :n[N_C]]
+            pv = pv_a[c, :n[N_V]]
+            poff = poff_a[c, :n[N_G1]]
+            pbox = pbox_a[c, :n[N_G1] - 1]
+            lv = lv_a[c, :n[N_LV]]
+            loff = loff_a[c, :n[N_LG1]]
+            lbox = lbox_a[c, :n[N_LG1] - 1]
+            bv = bv_a[c, :n[N_B]]
+            hull_len = hull_len_a[c, :nh]
+            hull_beam = hull_beam_a[c, :nh]
+            count = collision.check_kernel(hx[:nh], hy[:nh], hpsi[:nh], hull_len, hull_beam, collide[0],
+                                           collide[1:2], hact[:nh], mxy[:m], mr[:m], args_c, pv, poff, pbox, lv,
+                                           loff, lbox, bv, collision.CONTACT_TOL_M, rows)
+            if count > rows.shape[0]:
+                rows = np.empty((2 * count, 3), dtype=np.int64)
+                count = collision.check_kernel(hx[:nh], hy[:nh], hpsi[:nh], hull_len, hull_beam, collide[0],
+                                               collide[1:2], hact[:nh], mxy[:m], mr[:m], args_c, pv, poff, pbox,
+                                               lv, loff, lbox, bv, collision.CONTACT_TOL_M, rows)
+            moving_flags = moving_a[c, :ns]
+            collided = False
+            moving = False
+            for q in range(count):
+                if rows[q, 0] != n[N_AGENT_HULL]:
+                    continue
+                collided = True
+                kind = rows[q, 2]
+                if kind == collision.KIND_SHIP:
+                    moving = moving or moving_flags[hull_ids[rows[q, 1]]]
+                elif kind == collision.KIND_MOVING:
+                    moving = moving or moving_flags[mid[rows[q, 1]]]
+
+            # Observe and score.
+            agent_int = agent_int_a[c]
+            agent_float = agent_float_a[c]
+            pv_t = pair[:, :, :nt]
+            vis_t = visible[:, :nt]
+            _sense_and_score(agent_int, agent_float, agent_wp, agent_leg, state, pos, vel, active,
+                             bodies_a[c, :nt], consts_a[c], out,
+                             pv_t, vis_t, paper_row)
+            if obs_kind == OBS_KIND_PAPER:
+                for col in range(width):
+                    out_obs[c, col] = paper_row[0, col]
+            else:
+                nst = n[N_ST]
+                obs.neighbours_kernel(alive, agent_int[:, obs.AI_SHIP], agent_float[:, obs.AF_LENGTH],
+                                      agent_float[:, obs.AF_SPEED], pos, vel, heading, size_a[c, :ns],
+                                      static_pos_a[c, :nst], static_size_a[c, :nst],
+                                      pv_t[obs.PAIR_RANGE], pv_t[obs.PAIR_CR], vis_t, k_neigh, table)
+                for col in range(7):
+                    out_obs[c, col] = out[0, obs.OUT_OWN + col]
+                for slot in range(k_neigh):
+                    for col in range(7):
+                        out_obs[c, 7 + 7 * slot + col] = table[0, slot, col]
+
+            # End, then reward (the terminal reward depends on how the episode ended).
+            wander = n[N_WANDER] != 0 and out[0, _OUT_WANDER] != 0.0
+            code = rw.ending_kernel(collided, agent_fin[0], wander, n[N_STEP] >= n[N_MAX_STEPS])
+            term = terminal_a[c]
+            reward, _ = rw.reward_kernel(code, out[0, _OUT_TERMS], out[0, _OUT_TERMS + 1], out[0, _OUT_TERMS + 2],
+                                         moving, term[0], term[1], term[2], term[3])
+            clock[1] += reward
+            out_reward[c] = reward
+            out_code[c] = code
+            out_moving[c] = moving
+            for col in range(3):
+                out_terms[c, col] = out[0, _OUT_TERMS + col]
+
+
+step_serial = numba.njit(cache=True, nogil=True)(_step_copies)
+step_parallel = numba.njit(cache=True, nogil=True, parallel=True)(_step_copies)
+
+
+@_jit
+def assign_queue(codes, status, head, queue_len, assign):
+    """Queue entries for the copies that ended this step, in copy order (entry ``head % queue_len`` first); returns
+    the new head."""
+    for c in range(codes.shape[0]):
+        if codes[c] != rw.NO_END and status[c] == ERR_NONE:
+            assign[c] = head % queue_len
+            head += 1
+        else:
+            assign[c] = -1
+    return head
+
+
+__all__ = ["OBS_KIND_NEIGHBOURS", "OBS_KIND_PAPER", "assign_queue", "step_parallel", "step_serial"]
