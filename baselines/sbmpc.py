@@ -1,27 +1,42 @@
-"""The COLREG-aware classical avoider: scenario-based MPC (Johansen, Perez & Cristofaro 2016) on top of LOS-PID.
+"""The COLREG-aware classical avoider: scenario-based MPC on top of LOS-PID, in two versions.
 
-Every decision step the SB-MPC planner (:mod:`marinetraffic.gnc.avoidance`, the same one scripted ``avoid: true``
-traffic uses) chooses a course offset among 13 values from -90 to +90 deg by predicting the own ship (with the LOS
-loop) and every visible body in straight lines over the horizon, minimising collision risk, COLREG violations,
-deviation and changes of mind; the offset is added to the LOS course and the PID autopilot steers to it.  The loop
-is LOS-PID's (:class:`~.los_pid.LosPid`); this class only supplies :meth:`SbMpcAvoider.course_offset`.
+``sbmpc`` (version "2", :class:`SbMpcV2Avoider`): SB-MPC v2 (:mod:`marinetraffic.gnc.sbmpc`; Johansen et al. 2016,
+Hagen et al. 2018): roles from the judge's COLREG classifier, course offsets relative to the path angle, keep /
+slow / stop alternatives, Hagen's transitional cost, and a grounding cost from the scenario's chart (land, static
+polygons and circles, the area boundary: ``infos[agent]["nav"].chart``).  Static bodies are costed by the chart
+with their exact shapes, so only moving bodies are targets.  The speed factor reaches the ship only where the env's
+action carries a speed command; with the rudder-only action the planner's grid is course-only (speed factor 1).
 
-Privileged: it reads the navigation state and every visible body from ``infos[agent]["nav"]``.
+``sbmpc-v1`` (version "1", :class:`SbMpcAvoider`): the version-0.1 planner (:mod:`marinetraffic.gnc.avoidance`),
+bit-identical: 13 course offsets from -90 to +90 deg added to the LOS course, predicted with the LOS loop, static
+polygons seen as circles.
+
+The loop is LOS-PID's (:class:`~.los_pid.LosPid`); these classes only supply :meth:`course_offset`.  Privileged:
+they read the navigation state, every visible body and the chart from ``infos[agent]["nav"]``.
 """
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
+from marinetraffic.geometry import ssa_one
 from marinetraffic.gnc import avoidance, guidance, route
+from marinetraffic.gnc import sbmpc as sbmpc_v2
 
 from .los_pid import AgentMemory, LosPid
 
 
-class SbMpcAvoider(LosPid):
-    """LOS-PID with the SB-MPC course offset."""
+def _path(nav, memory: AgentMemory) -> avoidance.PathRef:
+    routes = route.Routes(np.array([[nav.leg_start_m, nav.leg_end_m]]), np.array([2]))
+    return avoidance.PathRef(*guidance.leg_reference(memory.los_gains, memory.los_state, routes))
 
-    name = "sbmpc"
+
+class SbMpcAvoider(LosPid):
+    """LOS-PID with the SB-MPC v1 course offset (policy ``sbmpc-v1``)."""
+
+    name = "sbmpc-v1"
     version = "1"
 
     def __init__(self, *, params: avoidance.SbMpcParams | None = None, **los_pid_options):
@@ -39,8 +54,7 @@ class SbMpcAvoider(LosPid):
         state = self._plans.get(agent)
         if state is None:
             state = self.planner.initial_state(1, targets.m)
-        routes = route.Routes(np.array([[nav.leg_start_m, nav.leg_end_m]]), np.array([2]))
-        path = avoidance.PathRef(*guidance.leg_reference(memory.los_gains, memory.los_state, routes))
+        path = _path(nav, memory)
         offset, self._plans[agent] = self.planner.plan(
             state, nav.position_m[None, :], nav.velocity_mps[None, :], np.array([psi_los]),
             np.array([nav.length_m]), np.array([nav.design_speed_mps]), targets, path=path,
@@ -48,15 +62,68 @@ class SbMpcAvoider(LosPid):
         return float(offset[0])
 
 
-def make_policy(**options) -> SbMpcAvoider:
-    """Entry point ``sbmpc``: LOS-PID options plus ``params`` (an :class:`~marinetraffic.gnc.avoidance.SbMpcParams`)
-    or any of its fields by name (``safety_distance_L=3``: what ``--policy-option`` passes), which then replace the
-    defaults'."""
-    import dataclasses
+class SbMpcV2Avoider(LosPid):
+    """LOS-PID with the SB-MPC v2 course (policy ``sbmpc``)."""
 
-    fields = {f.name for f in dataclasses.fields(avoidance.SbMpcParams)}
+    name = "sbmpc"
+    version = "2"
+
+    def __init__(self, *, params: sbmpc_v2.SbMpcV2Params | None = None, **los_pid_options):
+        params = params if params is not None else sbmpc_v2.SbMpcV2Params()
+        if self.action == "continuous":
+            # The rudder-only action cannot carry a speed command: plan with the speed the ship keeps.
+            params = dataclasses.replace(params, speed_factors=(1.0,))
+        self.planner = sbmpc_v2.SbMpcV2(params)
+        super().__init__(**los_pid_options)
+
+    def reset(self, seed: int | None = None) -> None:
+        super().reset(seed)
+        self._plans: dict[str, sbmpc_v2.SbMpcV2State] = {}
+        self.last_speed_factor: dict[str, float] = {}
+
+    def course_offset(self, agent: str, nav, memory: AgentMemory, psi_los: float) -> float:
+        """The planner's course as an offset to the LOS course (0 when it keeps the nominal behaviour, so that
+        LOS-PID's own guidance law steers then)."""
+        obstacles = nav.obstacles
+        moving = obstacles["moving"]
+        targets = avoidance.Targets(obstacles["position_m"][moving], obstacles["velocity_mps"][moving],
+                                    obstacles["size_m"][moving])
+        state = self._plans.get(agent)
+        if state is None:
+            state = self.planner.initial_state(1, targets.m)
+        path = _path(nav, memory)
+        offset, factor, state = self.planner.plan(
+            state, nav.position_m[None, :], nav.velocity_mps[None, :], path.pi_p_rad,
+            np.array([nav.length_m]), np.array([nav.design_speed_mps]), targets, path=path,
+            own_radius_m=np.array([nav.size_m]), chart=nav.chart)
+        self._plans[agent] = state
+        self.last_speed_factor[agent] = float(factor[0])
+        if state.nominal[0]:
+            return 0.0
+        return ssa_one(float(path.pi_p_rad[0]) + float(offset[0]) - psi_los)
+
+
+def _with_planner_fields(options: dict, params_type, default):
+    fields = {f.name for f in dataclasses.fields(params_type)}
     planner = {k: options.pop(k) for k in list(options) if k in fields}
     if planner:
-        base = options.pop("params", None) or avoidance.SbMpcParams()
+        for k, v in planner.items():
+            if isinstance(v, list):
+                planner[k] = tuple(v)
+        base = options.pop("params", None) or default()
         options["params"] = dataclasses.replace(base, **planner)
-    return SbMpcAvoider(**options)
+    return options
+
+
+def make_policy(**options) -> SbMpcV2Avoider:
+    """Entry point ``sbmpc``: LOS-PID options plus ``params`` (a :class:`~marinetraffic.gnc.sbmpc.SbMpcV2Params`)
+    or any of its fields by name (``safety_distance_L=4``: what ``--policy-option`` passes), which then replace the
+    defaults'."""
+    return SbMpcV2Avoider(**_with_planner_fields(options, sbmpc_v2.SbMpcV2Params, sbmpc_v2.SbMpcV2Params))
+
+
+def make_policy_v1(**options) -> SbMpcAvoider:
+    """Entry point ``sbmpc-v1``: LOS-PID options plus ``params`` (an
+    :class:`~marinetraffic.gnc.avoidance.SbMpcParams`) or any of its fields by name, which then replace the
+    defaults'."""
+    return SbMpcAvoider(**_with_planner_fields(options, avoidance.SbMpcParams, avoidance.SbMpcParams))

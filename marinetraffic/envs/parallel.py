@@ -287,7 +287,7 @@ class MarineTrafficEnv(ParallelEnv):
         self._length_list = self._agent_length.tolist()
         self._nav_episode = _NavEpisode(self._static_pos, self._target_size, self._target_moving, self._agent_row, ship,
                                         w.routes.waypoints_m, w.routes.count, self._agent_length, self._agent_speed,
-                                        self._agent_size, self._polygons)
+                                        self._agent_size, self._polygons, _LazyChart(instance))
         self._speed_list = self._agent_speed.tolist()
 
         n_targets = w.n + len(self._static_size)
@@ -771,6 +771,26 @@ class _NavEpisode(NamedTuple):
     speed: np.ndarray
     agent_size: np.ndarray
     polygons: tuple
+    chart: "_LazyChart"
+
+
+class _LazyChart:
+    """The episode's :class:`marinetraffic.gnc.chart.Chart`, built on first use (a policy that never asks for it
+    costs nothing) and then shared by every NavState of the episode."""
+
+    __slots__ = ("_instance", "_chart")
+
+    def __init__(self, instance):
+        self._instance = instance
+        self._chart = None
+
+    def get(self):
+        if self._chart is None:
+            from ..gnc.chart import Chart
+
+            self._chart = Chart.from_instance(self._instance)
+            self._instance = None
+        return self._chart
 
 
 class _NavFrame:
@@ -809,7 +829,9 @@ class NavState:
     ``v_mps`` (through the water), ``r_radps``, ``delta_rad``, ``length_m``, ``design_speed_mps``, ``size_m``;
     route: ``leg_index`` (0-based), ``leg_start_m``, ``leg_end_m``, ``route_m`` (the current waypoint and the rest);
     ``t_s``; every visible body (other ships, moving and static obstacles): ``obstacles`` (a dict of arrays
-    ``position_m``, ``velocity_mps``, ``size_m``, ``moving``); ``polygons``: static polygons and land.
+    ``position_m``, ``velocity_mps``, ``size_m``, ``moving``); ``polygons``: static polygons and land; ``chart``: the
+    scenario's static map (land, static polygons and circles, the area boundary) as a
+    :class:`marinetraffic.gnc.chart.Chart`, built once per episode on first access.
 
     The values are those of the step the env built it in (held in the step's shared :class:`_NavFrame`, copied
     only if the info outlives the step); the fields are derived on access, so that an info nobody reads costs
@@ -850,6 +872,7 @@ class NavState:
     size_m = property(lambda self: float(self._f.e.agent_size[self._k]))
     t_s = property(lambda self: self._f.t_s)
     polygons = property(lambda self: self._f.e.polygons)
+    chart = property(lambda self: self._f.e.chart.get())
     leg_index = property(lambda self: self._leg)
     leg_start_m = property(lambda self: self._route[self._leg])
     leg_end_m = property(lambda self: self._route[self._leg + 1])

@@ -119,9 +119,9 @@ class Case:
 _CASES = (
     Case("head-on-avoiding-traffic", "head-on-v1", 0, "los-pid",
          exercises="autopilot traffic with the COLREG avoider (avoid: true); LOS-PID reaches the goal"),
-    Case("imazu-14-sbmpc", "imazu-14-v1", 0, "sbmpc",
+    Case("imazu-14-sbmpc", "imazu-14-v1", 0, "sbmpc-v1",
          exercises="three constant-velocity ships; SB-MPC gives way to all of them and reaches the goal"),
-    Case("crossing-random-sbmpc", "crossing-random-v1", 1000, "sbmpc",
+    Case("crossing-random-sbmpc", "crossing-random-v1", 1000, "sbmpc-v1",
          exercises="a sampled crossing with plain autopilot traffic (avoid: false); goal"),
     Case("replay-random", "replay-crossing-v1", 4, "random",
          exercises="a replayed lat/lon track; random discrete rudder until the time limit"),
@@ -139,7 +139,7 @@ _CASES = (
          options=(("action", "continuous"), ("observation", "neighbours")),
          exercises="the multi-crossing generator, the neighbours observation, continuous random rudder; "
                    "wandering and time limits"),
-    Case("mixed-sbmpc", MIXED_SCENARIO, 0, "sbmpc",
+    Case("mixed-sbmpc", MIXED_SCENARIO, 0, "sbmpc-v1",
          exercises="SB-MPC past a circle, a polygon, KVLCC2 autopilot traffic and a drifting obstacle to the goal"),
     Case("mixed-random", MIXED_SCENARIO, 0, "random",
          exercises="noisy paper observations; random rudder into the polygon (with a safety radius)"),

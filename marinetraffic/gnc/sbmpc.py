@@ -1,0 +1,513 @@
+"""SB-MPC version 2: scenario-based MPC collision avoidance with COLREG roles, speed alternatives and land.
+
+Method (Johansen, Perez & Cristofaro 2016, IEEE T-ITS 17(12):3407-3422; Hagen, Kufoalor, Brekke & Johansen 2018,
+"MPC-based collision avoidance strategy for existing marine vessel guidance systems", ICRA): a finite set of
+control behaviours -- course offsets chi_ca times speed factors P -- is evaluated every decision step by predicting
+the own ship and every target over a horizon; the behaviour of least hazard goes to the autopilot.  Version 1
+(:mod:`.avoidance`, kept bit-identical as policy ``sbmpc-v1``) differs where its docstring lists what was measured
+wrong: roles from a separate sector test behind a TCPA gate, a stand-on target's risk zeroed, offsets relative to
+the LOS course, no speed, no land.  Version 2, per candidate k = (chi_ca, P):
+
+    H(k) = max_i [ max_t C_i(t) R_i(t) + kappa mu_i(k) + k_tau tau_i(k) ] + S(k) + G(k) + f(k) + g(k)
+
+* Behaviours.  chi_ca is relative to the *path angle* pi_p of the leg: the candidate holds course pi_p + chi_ca
+  (Johansen's offsets on a straight-line guidance course).  chi_ca = 0 is the nominal behaviour, the LOS guidance
+  itself (pi_p - atan(y_e / Delta), predicted in the loop), which takes the ship back to its leg.  P: keep (1), slow
+  (0.5), stop (0) as fractions of the ship's nominal speed (what it sails at when nothing is in the way), floored
+  at ``min_speed_mps`` (a hull's lowest validated speed: "stop" on a merchant ship is dead slow, not zero).
+* R_i(t) = w(t) (d_safe,i / max(d_i(t), r_i))^p within d_cl,i, else 0: distance risk, the ratio bounded at
+  contact (r_i = the two radii) so that one predicted contact cannot outweigh every rule; w(t) = min(1, (t_w/t)^q).
+  C_i(t) = k_coll (1 + |v_i - v_own(t)|^2 / U^2) with own ship's predicted velocity: Johansen's relative-speed
+  cost plus a floor, so that running alongside a ship at a small relative speed is not a cheap way to touch it.  No target's risk is ever masked.
+* Roles.  Own ship's situation towards each target is the pair rule of :func:`marinetraffic.gnc.colregs.
+  classify_pair` (version 2, the judge's classifier) from the present velocities (own ship's course over ground as
+  its heading), latched when first risky -- as the compliance judge latches it -- until passed (TCPA <= 0) or out
+  of the classifier's range.  A target in the collision cost that the classifier's gate has not (yet) found risky
+  still has a role: the same pair rule without the gate (*prospective*), applied when a candidate brings it within
+  d_cl.  So no target is ever "in the cost with no role".  Static bodies (slower than ``static_speed_U``) are
+  obstacles without a role.
+* mu_i (Rules 14-17): for a give-way role (head-on, crossing give-way, overtaking): a turn to port of the present
+  course while the risk persists (closing with a predicted clearance below ``preferred_passing_L``, the judge's
+  definition), passing starboard to starboard at close range (head-on), crossing ahead of the target at close range
+  (crossing give-way).  Stand-on acting (Rule 17(a)(ii)/(b), from TCPA <= ``standon_time_nd``, latched): a turn to
+  port for a vessel on own port side while the risk persists (Rule 17(c)).  Rule 8(b): with a give-way duty, an
+  alteration smaller than ``apparent_alteration_deg`` costs ``k_apparent`` (small alterations are not readily
+  apparent).
+* S (Rule 17(a)(i)): while own ship is the stand-on vessel towards a risky target that has time to act (TCPA >
+  ``standon_time_nd``) and has no give-way duty towards anyone, any deviation from the nominal behaviour costs
+  kappa_standon + k_standon (|chi_ca|/(pi/2) + 1 - P).  The stand-on target's risk still counts in every candidate.
+* tau_i (Hagen 2018's transitional cost): a candidate that would pass target i on the other side than the behaviour
+  chosen last time (side at the predicted closest approach, within d_cl) costs k_tau.  With g, against chattering.
+* G (grounding, :mod:`.chart`): along the predicted path, the signed clearance c(t) of own ship's centre to land,
+  static polygons and circles and the area boundary, less own radius:  max_t w_g(t) [k_aground if c <= 0,
+  k_ground (1 - c / margin) if c < margin].
+* f = k_chi chi_ca^2 / (pi/2)^2 (port weighted more) + k_P (1 - P); g = k_dchi (chi_ca - chi_last)^2 / (pi/2)^2
+  (port weighted more) + k_dP |P - P_last| (hysteresis; Hagen's asymmetric change cost).
+
+Predictions.  Targets in straight lines at their present velocities.  Own ship: first-order, rate-limited course
+towards the candidate's command (T_chi' = 1.5, r'_max = 0.4: measured on KCS under the PID autopilot, see
+:mod:`.avoidance`) and first-order speed towards P times the nominal speed (T_U'), at the 0.5 L/U sample.
+
+Compiled.  Everything after the role classification (the broad phase, the predictions, every cost, the choice)
+is one numba kernel, :func:`_plan_kernel`; the classification is :func:`~marinetraffic.gnc.colregs.classify_pair`
+on all own-ship / target pairs at once.  Measured with ``benchmarks/sbmpc_speed.py`` (figures in the CHANGELOG).
+
+Units.  :class:`SbMpcV2Params` in the own ship's L and L/U; inputs SI.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numba
+import numpy as np
+
+from . import chart as chart_mod
+from . import colregs
+from .avoidance import PathRef, Targets
+from .chart import clearance_one, near_segments
+
+_jit = numba.njit(cache=True, nogil=True)
+_HALF_PI = 0.5 * math.pi
+
+ROLE_OBSTACLE = 7
+"""A static body: in the collision cost, no COLREG role (codes 0-6 are :data:`colregs.SITUATIONS`)."""
+
+
+def _default_offsets() -> tuple[float, ...]:
+    return tuple(float(a) for a in range(-90, 91, 15))
+
+
+@dataclass(frozen=True)
+class SbMpcV2Params:
+    """SB-MPC v2 settings in the own ship's units (L, L/U) and degrees (module docstring for each term).
+
+    Distances ``safety_distance_L``, ``close_range_L`` and ``preferred_passing_L`` are added to the sum of the two
+    radii (d_safe, d_cl and the "risk persists" clearance).  ``colregs``: the classifier's parameters (its gate and
+    angles; the defaults are the judge's).
+    """
+
+    course_offsets_deg: tuple[float, ...] = field(default_factory=_default_offsets)
+    speed_factors: tuple[float, ...] = (1.0, 0.5, 0.0)  # keep, slow, stop
+    horizon_nd: float = 30.0
+    sample_nd: float = 0.5
+    course_time_constant_nd: float = 1.5
+    max_turn_rate_nd: float = 0.4
+    speed_time_constant_nd: float = 8.0
+    safety_distance_L: float = 3.0
+    close_range_L: float = 7.0
+    preferred_passing_L: float = 4.0
+    static_speed_U: float = 0.05
+    risk_exponent: float = 1.0
+    time_exponent: float = 1.0
+    time_weight_nd: float = 10.0
+    k_coll: float = 1.0
+    kappa_colreg: float = 8.0
+    apparent_alteration_deg: float = 30.0
+    k_apparent: float = 1.5
+    k_transition: float = 1.0
+    kappa_standon: float = 10.0
+    k_standon: float = 1.0
+    standon_time_nd: float = 15.0
+    k_chi_starboard: float = 1.0
+    k_chi_port: float = 3.0
+    k_dchi_starboard: float = 0.5
+    k_dchi_port: float = 0.9
+    k_speed: float = 2.0
+    k_dspeed: float = 0.5
+    port_turn_deg: float = 2.0
+    k_aground: float = 20.0
+    k_ground: float = 4.0
+    ground_margin_L: float = 2.0
+    ground_time_weight_nd: float = 15.0
+    colregs: colregs.ColregParams = colregs.DEFAULT_PARAMS
+
+    def __post_init__(self):
+        if not self.course_offsets_deg or not self.speed_factors:
+            raise ValueError("course_offsets_deg and speed_factors must not be empty")
+        if 0.0 not in self.course_offsets_deg:
+            raise ValueError("course_offsets_deg must contain 0 (the nominal behaviour)")
+        if any(abs(a) > 180.0 for a in self.course_offsets_deg):
+            raise ValueError("course offsets must lie in [-180, 180] deg")
+        if 1.0 not in self.speed_factors or any(not 0.0 <= p <= 1.5 for p in self.speed_factors):
+            raise ValueError("speed_factors must contain 1 (keep) and lie in [0, 1.5]")
+        if not (self.horizon_nd > 0 and 0 < self.sample_nd <= self.horizon_nd):
+            raise ValueError("need 0 < sample_nd <= horizon_nd")
+        for name in ("course_time_constant_nd", "max_turn_rate_nd", "speed_time_constant_nd", "time_weight_nd",
+                     "ground_margin_L", "ground_time_weight_nd"):
+            if not getattr(self, name) > 0.0:
+                raise ValueError(f"{name} must be positive")
+        if not 0 <= self.safety_distance_L <= self.close_range_L:
+            raise ValueError("need 0 <= safety_distance_L <= close_range_L")
+
+    @property
+    def grid(self) -> tuple[np.ndarray, np.ndarray]:
+        """The behaviour grid flattened: offsets (G,) in rad and speed factors (G,), offsets varying fastest."""
+        offsets = np.radians(np.asarray(self.course_offsets_deg, dtype=float))
+        factors = np.asarray(self.speed_factors, dtype=float)
+        return np.tile(offsets, len(factors)), np.repeat(factors, len(offsets))
+
+    def packed(self) -> np.ndarray:
+        """The scalars the kernel reads, in the order of :data:`_PACKED`."""
+        return np.array([float(getattr(self, name)) for name in _PACKED])
+
+
+_PACKED = ("horizon_nd", "sample_nd", "course_time_constant_nd", "max_turn_rate_nd", "speed_time_constant_nd",
+           "safety_distance_L", "close_range_L", "risk_exponent", "time_exponent", "time_weight_nd", "k_coll",
+           "kappa_colreg", "k_transition", "kappa_standon", "k_standon", "k_chi_starboard", "k_chi_port",
+           "k_dchi_starboard", "k_dchi_port", "k_speed", "k_dspeed", "port_turn_deg", "k_aground", "k_ground",
+           "ground_margin_L", "ground_time_weight_nd", "apparent_alteration_deg", "k_apparent")
+(P_HORIZON, P_SAMPLE, P_TCHI, P_RMAX, P_TU, P_SAFE, P_CLOSE, P_PEXP, P_QEXP, P_TW, P_KCOLL, P_KAPPA, P_KTAU,
+ P_KSTANDON_KEEP, P_KSTANDON, P_KCHI_S, P_KCHI_P, P_KDCHI_S, P_KDCHI_P, P_KSPEED, P_KDSPEED, P_PORT_DEG,
+ P_KAGROUND, P_KGROUND, P_GMARGIN, P_GTW, P_APPARENT_DEG, P_KAPPARENT) = range(len(_PACKED))
+
+
+@dataclass(frozen=True)
+class SbMpcV2State:
+    """Planner memory per own ship (N) and target (M).
+
+    ``course_offset_rad`` / ``speed_factor``: the last output (offset relative to the path angle, the LOS
+    correction when the nominal behaviour was chosen; ``nominal`` tells which); ``chosen_offset_rad``: the grid
+    offset last chosen (the hysteresis compares with it); ``roles`` (N, M): latched situation codes
+    (:data:`colregs.SITUATIONS`, 0 = none); ``acting`` (N, M): stand-on roles that have become "acting";
+    ``side`` (N, M): the side each target passes on under the last choice (+1 starboard, -1 port, 0 unknown).
+    Targets must keep their order between calls; when their number changes the per-target memory is dropped.
+    """
+
+    course_offset_rad: np.ndarray
+    speed_factor: np.ndarray
+    chosen_offset_rad: np.ndarray
+    nominal: np.ndarray
+    roles: np.ndarray
+    acting: np.ndarray
+    side: np.ndarray
+
+    @staticmethod
+    def initial(n: int, m: int = 0) -> "SbMpcV2State":
+        return SbMpcV2State(np.zeros(n), np.ones(n), np.zeros(n), np.ones(n, dtype=bool),
+                            np.zeros((n, m), dtype=np.int64), np.zeros((n, m), dtype=bool),
+                            np.zeros((n, m), dtype=np.int64))
+
+    def take(self, index) -> "SbMpcV2State":
+        return SbMpcV2State(self.course_offset_rad[index], self.speed_factor[index], self.chosen_offset_rad[index],
+                            self.nominal[index], self.roles[index], self.acting[index], self.side[index])
+
+
+@dataclass(frozen=True)
+class PlanInfoV2:
+    """Diagnostics of one plan: ``cost`` (N, G) per behaviour, ``roles`` (N, M) the roles the costs used
+    (latched or prospective; -1 where masked or out of the broad phase), ``latched`` (N, M), ``choice`` (N,)."""
+
+    cost: np.ndarray
+    roles: np.ndarray
+    latched: np.ndarray
+    choice: np.ndarray
+
+
+_GIVE_WAY_ROLES = (colregs.HEAD_ON, colregs.CROSSING_GIVE_WAY, colregs.OVERTAKING)
+_STAND_ON_ROLES = (colregs.CROSSING_STAND_ON, colregs.BEING_OVERTAKEN)
+
+
+class SbMpcV2:
+    """SB-MPC v2 over a fleet of own ships (module docstring).
+
+    >>> planner = SbMpcV2()
+    >>> state = planner.initial_state(n, m)
+    >>> offset, factor, state = planner.plan(state, pos, vel, pi_p, length, speed_ref, Targets(...), path=path,
+    ...                                      own_radius_m=r, target_mask=mask, chart=chart)
+    >>> course_command = pi_p + offset          # relative to the path angle; speed: factor x nominal speed
+    """
+
+    def __init__(self, params: SbMpcV2Params | None = None):
+        self.params = params if params is not None else SbMpcV2Params()
+        self._offsets, self._factors = self.params.grid
+        self._packed = self.params.packed()
+        self._k = int(round(self.params.horizon_nd / self.params.sample_nd))
+
+    def initial_state(self, n: int, m: int = 0) -> SbMpcV2State:
+        return SbMpcV2State.initial(n, m)
+
+    def roles(self, state: SbMpcV2State, pos, vel, length, u_ref, targets: Targets, mask):
+        """Latched roles, prospective roles, acting flags, "risk persists" and "target on own port side" (N, M),
+        from one :func:`~marinetraffic.gnc.colregs.classify_pair` over all pairs (module docstring)."""
+        p = self.params
+        n, m = pos.shape[0], targets.m
+        pa = np.repeat(pos, m, axis=0)
+        va = np.repeat(vel, m, axis=0)
+        pb = np.tile(targets.pos_m, (n, 1))
+        vb = np.tile(targets.vel_mps, (n, 1))
+        psi_a = np.arctan2(va[:, 1], va[:, 0])
+        psi_b = np.arctan2(vb[:, 1], vb[:, 0])
+        la = np.repeat(length, m)
+        ua = np.repeat(u_ref, m)
+        lb = np.tile(2.0 * targets.radius_m, n)
+        pc = colregs.classify_pair(pa, va, psi_a, pb, vb, psi_b, length_a_m=la, speed_a_mps=ua, length_b_m=lb,
+                                   speed_b_mps=ua, params=p.colregs)
+        fresh = pc.code_a.reshape(n, m)
+        tcpa = pc.tcpa_s.reshape(n, m)
+        rng = pc.range_m.reshape(n, m)
+        pair_length, _ = colregs.pair_units(la, ua, lb, ua)
+        pair_length = pair_length.reshape(n, m)
+        tgt_speed = np.hypot(targets.vel_mps[:, 0], targets.vel_mps[:, 1])
+        moving = np.broadcast_to(tgt_speed[None, :] > p.static_speed_U * u_ref[:, None], (n, m))
+        latched_in = state.roles if state.roles.shape == (n, m) else np.zeros((n, m), dtype=np.int64)
+        acting_in = state.acting if state.acting.shape == (n, m) else np.zeros((n, m), dtype=bool)
+        keep = mask & moving & (tcpa > 0.0) & (rng <= p.colregs.encounter_range_L * pair_length)
+        held = (latched_in != colregs.NONE) & keep
+        latched = np.where(held, latched_in, np.where(mask & moving, fresh, colregs.NONE))
+        due = tcpa <= p.standon_time_nd * (length / u_ref)[:, None]
+        standon = (latched == colregs.CROSSING_STAND_ON) | (latched == colregs.BEING_OVERTAKEN)
+        acting = standon & ((held & acting_in) | due)
+        ungated = colregs.pair_codes(pc.theta_ab_rad, pc.theta_ba_rad, psi_a, psi_b, True, p.colregs)[0]
+        role = np.where(latched != colregs.NONE, latched, ungated.reshape(n, m))
+        role = np.where(moving, role, ROLE_OBSTACLE)
+        radii = (0.5 * length)[:, None] + targets.radius_m[None, :]
+        persists = (tcpa > 0.0) & (pc.dcpa_m.reshape(n, m) - radii < p.preferred_passing_L * length[:, None])
+        port_side = (pc.theta_ab_rad.reshape(n, m) > math.pi)
+        return latched, role, acting, persists, port_side
+
+    def plan(self, state: SbMpcV2State, own_pos_m, own_vel_mps, psi_path_rad, own_length_m, own_speed_ref_mps,
+             targets: Targets, *, path: PathRef, own_radius_m=None, target_mask=None, chart=None,
+             nominal_speed_mps=None, min_speed_mps=None, return_info: bool = False):
+        """Choose a behaviour for every own ship.
+
+        ``own_pos_m`` (N, 2), ``own_vel_mps`` (N, 2) over ground, ``psi_path_rad`` (N,) the path angle of each
+        ship's leg, ``own_length_m`` and ``own_speed_ref_mps`` (N,) (design speed: the time unit L/U), ``targets``
+        shared by all own ships, ``path`` the legs (LOS in the loop of the nominal behaviour; its ``pi_p_rad``
+        should equal ``psi_path_rad``), ``own_radius_m`` (N,) (default half the length), ``target_mask`` (N, M)
+        (exclude the own ship itself), ``chart`` a :class:`~marinetraffic.gnc.chart.Chart` (None: open sea),
+        ``nominal_speed_mps`` (N,) the speed "keep" means (default the design speed), ``min_speed_mps`` (N,) the
+        floor of "slow" and "stop" (default 0).
+
+        Returns ``(course_offset_rad (N,), speed_factor (N,), new_state)`` (plus a :class:`PlanInfoV2` when
+        ``return_info``): the course command is ``psi_path + course_offset`` and the speed command ``speed_factor``
+        times the nominal speed (floored at ``min_speed_mps``).
+        """
+        pos = np.ascontiguousarray(np.asarray(own_pos_m, dtype=np.float64).reshape(-1, 2))
+        vel = np.ascontiguousarray(np.asarray(own_vel_mps, dtype=np.float64).reshape(-1, 2))
+        n, m = pos.shape[0], targets.m
+        length = _per_ship(own_length_m, n)
+        u_ref = _per_ship(own_speed_ref_mps, n)
+        psi_path = _per_ship(psi_path_rad, n)
+        own_r = 0.5 * length if own_radius_m is None else _per_ship(own_radius_m, n)
+        u_nom = u_ref if nominal_speed_mps is None else _per_ship(nominal_speed_mps, n)
+        u_min = np.zeros(n) if min_speed_mps is None else _per_ship(min_speed_mps, n)
+        mask = np.ones((n, m), dtype=bool) if target_mask is None else np.asarray(target_mask, dtype=bool)
+        if mask.shape != (n, m):
+            raise ValueError(f"target_mask must have shape ({n}, {m}), got {mask.shape}")
+        start = np.ascontiguousarray(np.asarray(path.start_m, dtype=np.float64).reshape(n, 2))
+        lookahead = _per_ship(path.lookahead_m, n)
+        ch = chart_mod.EMPTY if chart is None else chart
+        latched, role, acting, persists, port_side = self.roles(state, pos, vel, length, u_ref, targets, mask)
+        same_m = state.side.shape == (n, m)
+        side_in = state.side if same_m else np.zeros((n, m), dtype=np.int64)
+        g = self._offsets.shape[0]
+        cost = np.empty((n, g))
+        choice = np.empty(n, dtype=np.int64)
+        side = np.zeros((n, m), dtype=np.int64)
+        out_offset = np.empty(n)
+        in_cost = np.zeros((n, m), dtype=np.bool_)
+        _plan_kernel(self._packed, self._offsets, self._factors, self._k, pos, vel, psi_path, start, lookahead,
+                     length, u_ref, own_r, u_nom, u_min, targets.pos_m, targets.vel_mps, targets.radius_m, mask,
+                     role, latched != colregs.NONE, acting, persists, port_side,
+                     state.chosen_offset_rad, state.speed_factor, side_in,
+                     ch.segments, ch.vertices, ch.offsets, ch.boxes, ch.circles, ch.boundary,
+                     cost, choice, side, out_offset, in_cost)
+        factor = self._factors[choice]
+        chosen = self._offsets[choice]
+        new_state = SbMpcV2State(out_offset, factor.copy(), chosen.copy(), chosen == 0.0, latched, acting, side)
+        if return_info:
+            return out_offset, factor, new_state, PlanInfoV2(cost, np.where(in_cost, role, -1), latched, choice)
+        return out_offset, factor, new_state
+
+
+def _per_ship(value, n: int) -> np.ndarray:
+    return np.ascontiguousarray(np.broadcast_to(np.asarray(value, dtype=np.float64).reshape(-1), (n,)))
+
+
+@_jit
+def _ssa(a):
+    return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
+@_jit
+def _plan_kernel(prm, offsets, factors, n_samples, pos, vel, psi_path, start, lookahead, length, u_ref, own_r, u_nom,
+                 u_min, tpos, tvel, trad, mask, role, latched, acting, persists, port_side, last_offset, last_factor,
+                 last_side, segments, vertices, poly_offsets, boxes, circles, boundary, cost_out, choice_out,
+                 side_out, offset_out, in_cost):
+    """The whole decision of every own ship (module docstring): broad phase, predictions, costs, choice."""
+    n = pos.shape[0]
+    m = tpos.shape[0]
+    g_count = offsets.shape[0]
+    k_count = n_samples
+    sample = prm[P_SAMPLE]
+    decay_chi = 1.0 - math.exp(-sample / prm[P_TCHI])
+    decay_u = 1.0 - math.exp(-sample / prm[P_TU])
+    r_step = prm[P_RMAX] * sample
+    port_eps = prm[P_PORT_DEG] * math.pi / 180.0
+    apparent = prm[P_APPARENT_DEG] * math.pi / 180.0
+    xs = np.empty(k_count)
+    ys = np.empty(k_count)
+    cs = np.empty(k_count)
+    us = np.empty(k_count)
+    seg_index = np.empty(segments.shape[0], dtype=np.int64)
+    sides = np.zeros((g_count, m), dtype=np.int64)
+    cand = np.zeros(m, dtype=np.bool_)
+    has_ground = segments.shape[0] > 0 or circles.shape[0] > 0 or boundary.shape[0] > 0
+    max_factor = 1.0
+    for q in range(g_count):
+        max_factor = max(max_factor, factors[q])
+    for i in range(n):
+        L = length[i]
+        T = L / u_ref[i]
+        h = sample * T
+        x0, y0 = pos[i, 0], pos[i, 1]
+        u0 = math.hypot(vel[i, 0], vel[i, 1])
+        chi0 = math.atan2(vel[i, 1], vel[i, 0]) if u0 > 0.0 else psi_path[i]
+        pi_p = psi_path[i]
+        sp, cp = math.sin(pi_p), math.cos(pi_p)
+        sx, sy = start[i, 0], start[i, 1]
+        delta = lookahead[i]
+        y_e0 = -(x0 - sx) * sp + (y0 - sy) * cp
+        los0 = pi_p - math.atan(y_e0 / delta)
+        # Broad phase: a target whose straight track never comes within d_cl of the disc own ship can reach.
+        reach_speed = max(u0, u_nom[i] * max_factor)
+        stand_wait = False
+        give_way = False
+        for j in range(m):
+            cand[j] = False
+            if not mask[i, j]:
+                continue
+            d_cl = own_r[i] + trad[j] + prm[P_CLOSE] * L
+            rx, ry = tpos[j, 0] - x0, tpos[j, 1] - y0
+            for k in range(k_count + 1):
+                t = k * h
+                gap = math.hypot(rx + tvel[j, 0] * t, ry + tvel[j, 1] * t) - reach_speed * t
+                if gap <= d_cl:
+                    cand[j] = True
+                    break
+            in_cost[i, j] = cand[j]
+            if latched[i, j]:
+                r = role[i, j]
+                if r == 1 or r == 2 or r == 4:
+                    give_way = True
+                elif (r == 3 or r == 5) and not acting[i, j]:
+                    stand_wait = True
+        stand_wait = stand_wait and not give_way
+        reach_m = reach_speed * prm[P_HORIZON] * T + prm[P_GMARGIN] * L + own_r[i]
+        n_seg = near_segments(x0, y0, reach_m, segments, seg_index) if has_ground else 0
+        best = 0
+        best_cost = math.inf
+        for gi in range(g_count):
+            off = offsets[gi]
+            fac = factors[gi]
+            nominal = off == 0.0
+            u_target = max(fac * u_nom[i], u_min[i]) if fac < 1.0 else fac * u_nom[i]
+            # Own-ship prediction: exact first-order course step, rate limited; mid-step course for the position.
+            x, y, chi, u = x0, y0, chi0, u0
+            for k in range(k_count):
+                if nominal:
+                    y_e = -(x - sx) * sp + (y - sy) * cp
+                    command = pi_p - math.atan(y_e / delta)
+                else:
+                    command = pi_p + off
+                dchi = _ssa(command - chi) * decay_chi
+                dchi = min(max(dchi, -r_step), r_step)
+                mid = chi + 0.5 * dchi
+                u_next = u + (u_target - u) * decay_u
+                um = 0.5 * (u + u_next)
+                x += h * um * math.cos(mid)
+                y += h * um * math.sin(mid)
+                chi += dchi
+                u = u_next
+                xs[k] = x
+                ys[k] = y
+                cs[k] = chi
+                us[k] = u
+            command0 = los0 if nominal else pi_p + off
+            port_turn = _ssa(command0 - chi0) < -port_eps
+            hazard = 0.0
+            for j in range(m):
+                sides[gi, j] = 0
+                if not cand[j]:
+                    continue
+                radii = own_r[i] + trad[j]
+                d_safe = radii + prm[P_SAFE] * L
+                d_cl = radii + prm[P_CLOSE] * L
+                tvx, tvy = tvel[j, 0], tvel[j, 1]
+                tsp = math.hypot(tvx, tvy)
+                thx, thy = (tvx / tsp, tvy / tsp) if tsp > 0.0 else (0.0, 0.0)
+                worst = 0.0
+                d_min = math.inf
+                side_min = 0
+                close_starboard = False
+                close_ahead = False
+                for k in range(k_count):
+                    t = (k + 1) * h
+                    rx = tpos[j, 0] + tvx * t - xs[k]
+                    ry = tpos[j, 1] + tvy * t - ys[k]
+                    d = math.hypot(rx, ry)
+                    c, s = math.cos(cs[k]), math.sin(cs[k])
+                    starboard = c * ry - s * rx > 0.0
+                    if d < d_min:
+                        d_min = d
+                        side_min = 1 if starboard else -1
+                    if d <= d_cl:
+                        t_nd = (k + 1) * sample
+                        w = min(1.0, (prm[P_TW] / t_nd) ** prm[P_QEXP])
+                        risk = w * (d_safe / max(d, radii)) ** prm[P_PEXP]
+                        dvx = tvx - us[k] * c
+                        dvy = tvy - us[k] * s
+                        coll = prm[P_KCOLL] * (1.0 + (dvx * dvx + dvy * dvy) / (u_ref[i] * u_ref[i]))
+                        worst = max(worst, coll * risk)
+                        close_starboard = close_starboard or starboard
+                        close_ahead = close_ahead or (-(rx * thx + ry * thy) > 0.0)
+                sides[gi, j] = side_min if d_min <= d_cl else 0
+                r = role[i, j]
+                active = latched[i, j] or d_min <= d_cl
+                violation = False
+                if active:
+                    if r == 1 or r == 2 or r == 4:  # head-on, crossing give-way, overtaking
+                        violation = persists[i, j] and port_turn
+                        if r == 1 and close_starboard:
+                            violation = True
+                        if r == 2 and close_ahead:
+                            violation = True
+                    elif (r == 3 or r == 5) and acting[i, j]:  # stand-on acting: Rule 17(c)
+                        violation = persists[i, j] and port_turn and port_side[i, j]
+                total_j = worst + (prm[P_KAPPA] if violation else 0.0)
+                if last_side[i, j] != 0 and sides[gi, j] != 0 and sides[gi, j] != last_side[i, j]:
+                    total_j += prm[P_KTAU]
+                hazard = max(hazard, total_j)
+            if give_way and not nominal and abs(off) < apparent:  # Rule 8(b): an alteration readily apparent
+                standon_or_small = prm[P_KAPPARENT]
+            else:
+                standon_or_small = 0.0
+            standon = standon_or_small
+            if stand_wait and (not nominal or fac < 1.0):
+                standon = prm[P_KSTANDON_KEEP] + prm[P_KSTANDON] * (abs(off) / (0.5 * math.pi) + 1.0 - fac)
+            ground = 0.0
+            if has_ground:
+                margin = prm[P_GMARGIN] * L
+                for k in range(k_count):
+                    c = clearance_one(xs[k], ys[k], segments, seg_index, n_seg, vertices, poly_offsets, boxes,
+                                      circles, boundary) - own_r[i]
+                    if c >= margin:
+                        continue
+                    wg = min(1.0, prm[P_GTW] / ((k + 1) * sample))
+                    ground = max(ground, wg * (prm[P_KAGROUND] if c <= 0.0 else prm[P_KGROUND] * (1.0 - c / margin)))
+            k_chi = prm[P_KCHI_P] if off < 0.0 else prm[P_KCHI_S]
+            f = k_chi * (off / (0.5 * math.pi)) ** 2 + prm[P_KSPEED] * (1.0 - fac)
+            dchi = off - last_offset[i]
+            k_dchi = prm[P_KDCHI_P] if dchi < 0.0 else prm[P_KDCHI_S]
+            g = k_dchi * (dchi / (0.5 * math.pi)) ** 2 + prm[P_KDSPEED] * abs(fac - last_factor[i])
+            total = hazard + standon + ground + f + g
+            cost_out[i, gi] = total
+            if total < best_cost:
+                best_cost = total
+                best = gi
+        choice_out[i] = best
+        offset_out[i] = (los0 - pi_p) if offsets[best] == 0.0 else offsets[best]
+        for j in range(m):
+            side_out[i, j] = sides[best, j]
