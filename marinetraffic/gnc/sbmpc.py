@@ -11,8 +11,9 @@ the LOS course, no speed, no land.  Version 2, per candidate k = (chi_ca, P):
     H(k) = max_i [ max_t C_i(t) R_i(t) + kappa mu_i(k) + k_tau tau_i(k) ] + S(k) + G(k) + f(k) + g(k)
 
 * Behaviours.  chi_ca is relative to the *path angle* pi_p of the leg: the candidate holds course pi_p + chi_ca
-  (Johansen's offsets on a straight-line guidance course).  chi_ca = 0 is the nominal behaviour, the LOS guidance
-  itself (pi_p - atan(y_e / Delta), predicted in the loop), which takes the ship back to its leg.  P: keep (1), slow
+  (Johansen's offsets on a straight-line guidance course; chi_ca = 0 runs parallel to the leg).  Beside them, per
+  speed factor, the nominal behaviour: the LOS guidance itself (pi_p - atan(y_e / Delta), predicted in the loop),
+  which takes the ship back to its leg; its course offset is the LOS correction -atan(y_e / Delta).  P: keep (1), slow
   (0.5), stop (0) as fractions of the ship's nominal speed (what it sails at when nothing is in the way), floored
   at ``min_speed_mps`` (a hull's lowest validated speed: "stop" on a merchant ship is dead slow, not zero).
 * R_i(t) = w(t) (d_safe,i / max(d_i(t), r_i))^p within d_cl,i, else 0: distance risk, the ratio bounded at
@@ -41,7 +42,9 @@ the LOS course, no speed, no land.  Version 2, per candidate k = (chi_ca, P):
 * G (grounding, :mod:`.chart`): along the predicted path, the signed clearance c(t) of own ship's centre to land,
   static polygons and circles and the area boundary, less own radius:  max_t w_g(t) [k_aground if c <= 0,
   k_ground (1 - c / margin) if c < margin].
-* f = k_chi chi_ca^2 / (pi/2)^2 (port weighted more) + k_P (1 - P); g = k_dchi (chi_ca - chi_last)^2 / (pi/2)^2
+* f = k_chi chi_ca^2 / (pi/2)^2 (port weighted more) + k_path |y_e| / (|y_e| + Delta) for every behaviour but the
+  nominal one (holding a course off the leg is a deviation too: without it the ship would keep a parallel course
+  rather than pay the hysteresis of the turn back) + k_P (1 - P); g = k_dchi (chi_ca - chi_last)^2 / (pi/2)^2
   (port weighted more) + k_dP |P - P_last| (hysteresis; Hagen's asymmetric change cost).
 
 Predictions.  Targets in straight lines at their present velocities.  Own ship: first-order, rate-limited course
@@ -106,6 +109,7 @@ class SbMpcV2Params:
     kappa_colreg: float = 8.0
     apparent_alteration_deg: float = 30.0
     k_apparent: float = 1.5
+    k_path: float = 1.0
     k_transition: float = 1.0
     kappa_standon: float = 10.0
     k_standon: float = 1.0
@@ -127,7 +131,7 @@ class SbMpcV2Params:
         if not self.course_offsets_deg or not self.speed_factors:
             raise ValueError("course_offsets_deg and speed_factors must not be empty")
         if 0.0 not in self.course_offsets_deg:
-            raise ValueError("course_offsets_deg must contain 0 (the nominal behaviour)")
+            raise ValueError("course_offsets_deg must contain 0 (hold the path angle)")
         if any(abs(a) > 180.0 for a in self.course_offsets_deg):
             raise ValueError("course offsets must lie in [-180, 180] deg")
         if 1.0 not in self.speed_factors or any(not 0.0 <= p <= 1.5 for p in self.speed_factors):
@@ -142,11 +146,15 @@ class SbMpcV2Params:
             raise ValueError("need 0 <= safety_distance_L <= close_range_L")
 
     @property
-    def grid(self) -> tuple[np.ndarray, np.ndarray]:
-        """The behaviour grid flattened: offsets (G,) in rad and speed factors (G,), offsets varying fastest."""
-        offsets = np.radians(np.asarray(self.course_offsets_deg, dtype=float))
+    def grid(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The behaviour grid flattened: offsets (G,) in rad, speed factors (G,) and the nominal flags (G,): per speed
+        factor, the nominal behaviour (LOS guidance; offset 0 in the array) and then every course offset (0 = hold
+        the path angle)."""
+        offsets = np.concatenate([[0.0], np.radians(np.asarray(self.course_offsets_deg, dtype=float))])
+        nominal = np.zeros(len(offsets), dtype=bool)
+        nominal[0] = True
         factors = np.asarray(self.speed_factors, dtype=float)
-        return np.tile(offsets, len(factors)), np.repeat(factors, len(offsets))
+        return (np.tile(offsets, len(factors)), np.repeat(factors, len(offsets)), np.tile(nominal, len(factors)))
 
     def packed(self) -> np.ndarray:
         """The scalars the kernel reads, in the order of :data:`_PACKED`."""
@@ -157,10 +165,10 @@ _PACKED = ("horizon_nd", "sample_nd", "course_time_constant_nd", "max_turn_rate_
            "safety_distance_L", "close_range_L", "risk_exponent", "time_exponent", "time_weight_nd", "k_coll",
            "kappa_colreg", "k_transition", "kappa_standon", "k_standon", "k_chi_starboard", "k_chi_port",
            "k_dchi_starboard", "k_dchi_port", "k_speed", "k_dspeed", "port_turn_deg", "k_aground", "k_ground",
-           "ground_margin_L", "ground_time_weight_nd", "apparent_alteration_deg", "k_apparent")
+           "ground_margin_L", "ground_time_weight_nd", "apparent_alteration_deg", "k_apparent", "k_path")
 (P_HORIZON, P_SAMPLE, P_TCHI, P_RMAX, P_TU, P_SAFE, P_CLOSE, P_PEXP, P_QEXP, P_TW, P_KCOLL, P_KAPPA, P_KTAU,
  P_KSTANDON_KEEP, P_KSTANDON, P_KCHI_S, P_KCHI_P, P_KDCHI_S, P_KDCHI_P, P_KSPEED, P_KDSPEED, P_PORT_DEG,
- P_KAGROUND, P_KGROUND, P_GMARGIN, P_GTW, P_APPARENT_DEG, P_KAPPARENT) = range(len(_PACKED))
+ P_KAGROUND, P_KGROUND, P_GMARGIN, P_GTW, P_APPARENT_DEG, P_KAPPARENT, P_KPATH) = range(len(_PACKED))
 
 
 @dataclass(frozen=True)
@@ -221,7 +229,7 @@ class SbMpcV2:
 
     def __init__(self, params: SbMpcV2Params | None = None):
         self.params = params if params is not None else SbMpcV2Params()
-        self._offsets, self._factors = self.params.grid
+        self._offsets, self._factors, self._nominal = self.params.grid
         self._packed = self.params.packed()
         self._k = int(round(self.params.horizon_nd / self.params.sample_nd))
 
@@ -308,15 +316,16 @@ class SbMpcV2:
         side = np.zeros((n, m), dtype=np.int64)
         out_offset = np.empty(n)
         in_cost = np.zeros((n, m), dtype=np.bool_)
-        _plan_kernel(self._packed, self._offsets, self._factors, self._k, pos, vel, psi_path, start, lookahead,
-                     length, u_ref, own_r, u_nom, u_min, targets.pos_m, targets.vel_mps, targets.radius_m, mask,
+        _plan_kernel(self._packed, self._offsets, self._factors, self._nominal, self._k, pos, vel, psi_path, start,
+                     lookahead, length, u_ref, own_r, u_nom, u_min, targets.pos_m, targets.vel_mps, targets.radius_m, mask,
                      role, latched != colregs.NONE, acting, persists, port_side,
-                     state.chosen_offset_rad, state.speed_factor, side_in,
+                     state.course_offset_rad, state.speed_factor, side_in,
                      ch.segments, ch.vertices, ch.offsets, ch.boxes, ch.circles, ch.boundary,
                      cost, choice, side, out_offset, in_cost)
         factor = self._factors[choice]
         chosen = self._offsets[choice]
-        new_state = SbMpcV2State(out_offset, factor.copy(), chosen.copy(), chosen == 0.0, latched, acting, side)
+        new_state = SbMpcV2State(out_offset, factor.copy(), chosen.copy(), self._nominal[choice], latched, acting,
+                                 side)
         if return_info:
             return out_offset, factor, new_state, PlanInfoV2(cost, np.where(in_cost, role, -1), latched, choice)
         return out_offset, factor, new_state
@@ -332,8 +341,8 @@ def _ssa(a):
 
 
 @_jit
-def _plan_kernel(prm, offsets, factors, n_samples, pos, vel, psi_path, start, lookahead, length, u_ref, own_r, u_nom,
-                 u_min, tpos, tvel, trad, mask, role, latched, acting, persists, port_side, last_offset, last_factor,
+def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path, start, lookahead, length, u_ref,
+                 own_r, u_nom, u_min, tpos, tvel, trad, mask, role, latched, acting, persists, port_side, last_offset, last_factor,
                  last_side, segments, vertices, poly_offsets, boxes, circles, boundary, cost_out, choice_out,
                  side_out, offset_out, in_cost):
     """The whole decision of every own ship (module docstring): broad phase, predictions, costs, choice."""
@@ -371,6 +380,7 @@ def _plan_kernel(prm, offsets, factors, n_samples, pos, vel, psi_path, start, lo
         delta = lookahead[i]
         y_e0 = -(x0 - sx) * sp + (y0 - sy) * cp
         los0 = pi_p - math.atan(y_e0 / delta)
+        off_leg = prm[P_KPATH] * abs(y_e0) / (abs(y_e0) + delta)
         # Broad phase: a target whose straight track never comes within d_cl of the disc own ship can reach.
         reach_speed = max(u0, u_nom[i] * max_factor)
         stand_wait = False
@@ -402,7 +412,8 @@ def _plan_kernel(prm, offsets, factors, n_samples, pos, vel, psi_path, start, lo
         for gi in range(g_count):
             off = offsets[gi]
             fac = factors[gi]
-            nominal = off == 0.0
+            nominal = nominals[gi]
+            course_off = (los0 - pi_p) if nominal else off
             u_target = max(fac * u_nom[i], u_min[i]) if fac < 1.0 else fac * u_nom[i]
             # Own-ship prediction: exact first-order course step, rate limited; mid-step course for the position.
             x, y, chi, u = x0, y0, chi0, u0
@@ -498,8 +509,8 @@ def _plan_kernel(prm, offsets, factors, n_samples, pos, vel, psi_path, start, lo
                     wg = min(1.0, prm[P_GTW] / ((k + 1) * sample))
                     ground = max(ground, wg * (prm[P_KAGROUND] if c <= 0.0 else prm[P_KGROUND] * (1.0 - c / margin)))
             k_chi = prm[P_KCHI_P] if off < 0.0 else prm[P_KCHI_S]
-            f = k_chi * (off / (0.5 * math.pi)) ** 2 + prm[P_KSPEED] * (1.0 - fac)
-            dchi = off - last_offset[i]
+            f = (0.0 if nominal else k_chi * (off / (0.5 * math.pi)) ** 2 + off_leg) + prm[P_KSPEED] * (1.0 - fac)
+            dchi = course_off - last_offset[i]
             k_dchi = prm[P_KDCHI_P] if dchi < 0.0 else prm[P_KDCHI_S]
             g = k_dchi * (dchi / (0.5 * math.pi)) ** 2 + prm[P_KDSPEED] * abs(fac - last_factor[i])
             total = hazard + standon + ground + f + g
@@ -508,6 +519,6 @@ def _plan_kernel(prm, offsets, factors, n_samples, pos, vel, psi_path, start, lo
                 best_cost = total
                 best = gi
         choice_out[i] = best
-        offset_out[i] = (los0 - pi_p) if offsets[best] == 0.0 else offsets[best]
+        offset_out[i] = (los0 - pi_p) if nominals[best] else offsets[best]
         for j in range(m):
             side_out[i, j] = sides[best, j]

@@ -134,4 +134,5 @@ def test_sbmpc_takes_its_planner_settings_as_options():
 
     policy = load_policy("sbmpc", safety_distance_L=3.5)
     assert policy.planner.params.safety_distance_L == 3.5
-    assert load_policy("sbmpc").planner.params.safety_distance_L == 2.0
+    assert load_policy("sbmpc-v1").planner.params.safety_distance_L == 2.0
+    assert load_policy("sbmpc-v1", safety_distance_L=3.5).planner.params.safety_distance_L == 3.5

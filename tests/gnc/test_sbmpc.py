@@ -1,0 +1,165 @@
+"""SB-MPC v2 planner: roles from the pair classifier, first actions, the chart's grounding cost, the speed
+alternatives and the hysteresis, on direct calls of :meth:`SbMpcV2.plan` (open-loop, kinematic)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from marinetraffic.gnc import colregs
+from marinetraffic.gnc.avoidance import PathRef, Targets
+from marinetraffic.gnc.chart import Chart
+from marinetraffic.gnc.sbmpc import ROLE_OBSTACLE, SbMpcV2, SbMpcV2Params
+from marinetraffic.sim.vessels import KCS
+
+L = KCS.length_m
+U = KCS.design_speed_mps
+
+
+def _plan(planner, targets, *, pos=(0.0, 0.0), course=0.0, state=None, chart=None, leg_start=None):
+    pos = np.array([pos], dtype=float)
+    vel = U * np.array([[math.cos(course), math.sin(course)]])
+    start = pos if leg_start is None else np.array([leg_start], dtype=float)
+    path = PathRef(start, np.array([0.0]), np.array([3.0 * L]))
+    state = planner.initial_state(1, targets.m) if state is None else state
+    return planner.plan(state, pos, vel, np.array([0.0]), np.array([L]), np.array([U]), targets, path=path,
+                        own_radius_m=np.array([0.5 * L]), target_mask=None, chart=chart, return_info=True)
+
+
+def _ship(x_L, y_L, course_deg, speed_U=1.0):
+    c = math.radians(course_deg)
+    return Targets(np.array([[x_L * L, y_L * L]]), speed_U * U * np.array([[math.cos(c), math.sin(c)]]),
+                   np.array([0.5 * L]))
+
+
+@pytest.mark.parametrize("target, situation", [
+    ((30.0, 0.0, 180.0), colregs.HEAD_ON),
+    ((15.0, 15.0, -90.0), colregs.CROSSING_GIVE_WAY),
+    ((15.0, -15.0, 90.0), colregs.CROSSING_STAND_ON),
+    ((8.0, 0.0, 0.0, 0.5), colregs.OVERTAKING),
+])
+def test_roles_are_the_pair_classifiers(target, situation):
+    planner = SbMpcV2()
+    targets = _ship(*target)
+    _, _, state, info = _plan(planner, targets)
+    assert state.roles[0, 0] == situation
+    expected = colregs.classify_many(np.zeros(2), np.array([U, 0.0]), 0.0, targets.pos_m, targets.vel_mps,
+                                     np.arctan2(targets.vel_mps[:, 1], targets.vel_mps[:, 0]), length_m=L,
+                                     speed_mps=U, target_length_m=L).code
+    assert state.roles[0, 0] == expected[0]
+
+
+def test_every_target_in_the_collision_cost_has_a_role():
+    # Random targets around own ship: wherever the broad phase puts a target in the cost, its role is a situation
+    # (latched or prospective) or a static obstacle, never "none".
+    rng = np.random.default_rng(5)
+    planner = SbMpcV2()
+    m = 40
+    pos = rng.uniform(-40, 40, (m, 2)) * L
+    course = rng.uniform(-math.pi, math.pi, m)
+    speed = rng.choice([0.0, 0.5, 1.0], m) * U
+    targets = Targets(pos, speed[:, None] * np.column_stack([np.cos(course), np.sin(course)]), np.full(m, 0.5 * L))
+    _, _, _, info = _plan(planner, targets)
+    in_cost = info.roles[0] >= 0
+    assert in_cost.sum() > 5
+    assert np.all(info.roles[0][in_cost] != colregs.NONE)
+    assert np.all((info.roles[0][in_cost] == ROLE_OBSTACLE) == (speed[in_cost] == 0.0))
+
+
+@pytest.mark.parametrize("target", [(30.0, 0.0, 180.0), (20.0, 20.0, -90.0), (30.0, 0.5, 179.0)])
+def test_no_port_turn_as_the_first_action_in_head_on_and_give_way(target):
+    planner = SbMpcV2()
+    offset, _, state, _ = _plan(planner, _ship(*target))
+    assert not state.nominal[0]
+    assert offset[0] > 0.0
+
+
+def test_the_stand_on_ship_keeps_course_while_the_give_way_ship_has_time():
+    planner = SbMpcV2()
+    _, factor, state, info = _plan(planner, _ship(20.0, -20.0, 90.0))  # TCPA 20 L/U > 15
+    assert state.nominal[0] and factor[0] == 1.0
+    # ... but the target's risk is not masked: the course candidates that steer into it cost more.
+    assert info.cost[0].max() > planner.params.kappa_standon + 1.0
+
+
+def test_an_island_on_the_leg_is_avoided_only_with_the_chart():
+    planner = SbMpcV2()
+    island = np.array([[12.0, -3.0], [18.0, -3.0], [18.0, 3.0], [12.0, 3.0]]) * L
+    chart = Chart.from_shapes(land=[island])
+    nobody = Targets(np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0))
+    _, _, open_sea, _ = _plan(planner, nobody)
+    assert open_sea.nominal[0]
+    offset, _, charted, info = _plan(planner, nobody, chart=chart)
+    assert not charted.nominal[0] and abs(offset[0]) >= math.radians(30.0)
+    # The chosen course clears the island over the horizon (straight line at the chosen offset).
+    t = np.linspace(0.0, 30.0, 61) * L
+    track = np.column_stack([t * math.cos(offset[0]), t * math.sin(offset[0])])
+    assert chart.clearance(track).min() > 0.5 * L
+    assert chart.clearance(np.array([[15.0 * L, 0.0]]))[0] < 0.0  # inside land reads negative
+
+
+def test_the_boundary_counts_as_land():
+    planner = SbMpcV2()
+    boundary = np.array([[-5.0, -40.0], [40.0, -40.0], [40.0, 2.0], [-5.0, 2.0]]) * L  # 2 L to starboard
+    chart = Chart.from_shapes(boundary=boundary)
+    nobody = Targets(np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0))
+    planner_stbd = SbMpcV2(replace(planner.params, course_offsets_deg=(0.0, 30.0, 60.0, 90.0)))
+    _, _, state, info = _plan(planner_stbd, nobody, chart=chart)
+    assert state.nominal[0]
+    assert info.cost[0, -1] > planner.params.k_aground * 0.5  # +90 deg runs out of the area
+
+
+def test_speed_alternative_chosen_when_the_course_cannot_change():
+    params = SbMpcV2Params(course_offsets_deg=(0.0,))
+    planner = SbMpcV2(params)
+    # A ship crossing from starboard that own ship would hit at the origin in 15 L/U.
+    target = _ship(15.0, 15.0, -90.0)
+    _, factor, _, _ = _plan(planner, target, pos=(0.0, 0.0))
+    assert factor[0] < 1.0
+    nobody = Targets(np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0))
+    assert _plan(planner, nobody)[1][0] == 1.0
+
+
+def _closed_loop_reversals(params: SbMpcV2Params) -> int:
+    """Own ship (kinematic, the planner's own course model) meets two ships crossing from starboard one behind the
+    other; the number of reversals of the chosen course offset."""
+    planner = SbMpcV2(params)
+    h = 0.3 * L / U
+    pos = np.array([0.0, 0.0])
+    chi = 0.0
+    targets_pos = np.array([[20.0, 22.0], [26.0, 30.0]]) * L
+    targets_vel = U * np.array([[0.0, -1.0], [0.0, -1.0]])
+    radius = np.full(2, 0.5 * L)
+    state = planner.initial_state(1, 2)
+    chosen = []
+    for _ in range(200):
+        targets = Targets(targets_pos, targets_vel, radius)
+        offset, _, state = planner.plan(state, pos[None], U * np.array([[math.cos(chi), math.sin(chi)]]),
+                                        np.array([0.0]), np.array([L]), np.array([U]), targets,
+                                        path=PathRef(np.zeros((1, 2)), np.array([0.0]), np.array([3.0 * L])),
+                                        own_radius_m=np.array([0.5 * L]), target_mask=None)
+        chosen.append(float(offset[0]))
+        command = offset[0]
+        step = (command - chi) * (1.0 - math.exp(-0.3 / 1.5))
+        chi += max(-0.4 * 0.3, min(0.4 * 0.3, step))
+        pos = pos + h * U * np.array([math.cos(chi), math.sin(chi)])
+        targets_pos = targets_pos + h * targets_vel
+    moves = [b - a for a, b in zip(chosen, chosen[1:]) if abs(b - a) > math.radians(1.0)]
+    return sum(1 for a, b in zip(moves, moves[1:]) if (a > 0) != (b > 0))
+
+
+def test_hysteresis_and_transitional_cost_reduce_reversals():
+    with_memory = _closed_loop_reversals(SbMpcV2Params())
+    without = _closed_loop_reversals(SbMpcV2Params(k_dchi_starboard=0.0, k_dchi_port=0.0, k_dspeed=0.0,
+                                                   k_transition=0.0))
+    assert with_memory < without
+
+
+def test_params_are_checked():
+    with pytest.raises(ValueError, match="contain 0"):
+        SbMpcV2Params(course_offsets_deg=(15.0, 30.0))
+    with pytest.raises(ValueError, match="contain 1"):
+        SbMpcV2Params(speed_factors=(0.5,))
