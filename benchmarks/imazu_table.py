@@ -73,13 +73,13 @@ def first_side(series) -> str:
     return "-"
 
 
-def play(scenario: str, policy_name: str, seed: int = 0) -> list[Row]:
+def play(scenario: str, policy_name: str, seed: int = 0, options: dict | None = None) -> list[Row]:
     from marinetraffic.evaluation import compliance
     from marinetraffic.evaluation.clearance import min_clearance
     from marinetraffic.evaluation.record import run_episode
     from marinetraffic.policies import load_policy
 
-    policy = load_policy(policy_name)
+    policy = load_policy(policy_name, **(options or {}))
     log = _offset_recorder(policy)
     record = run_episode(scenario, policy, seed)
     rows = []
@@ -145,14 +145,20 @@ def main(argv=None) -> int:
     parser.add_argument("--cases", nargs="+", type=int, default=list(IMAZU))
     parser.add_argument("--extra", action="store_true", help="also the colregs family and the land scenarios")
     parser.add_argument("--write-docs", action="store_true")
+    parser.add_argument("--option", action="append", default=[], metavar="NAME=VALUE",
+                        help="a planner setting for the v2 policy (sbmpc), e.g. close_range_L=5 (repeatable)")
     args = parser.parse_args(argv)
     scenarios = [f"imazu-{c:02d}-v1" for c in args.cases]
     if args.extra:
         scenarios += list(COLREGS_FAMILY) + list(LAND)
+    options = {}
+    for item in args.option:
+        name, _, value = item.partition("=")
+        options[name] = float(value)
     rows: list[Row] = []
     for s in scenarios:
         for p in args.policies:
-            rows += play(s, p)
+            rows += play(s, p, options=options if p == "sbmpc" else None)
             r = rows[-1]
             print(f"{s:24s} {p:9s} {r.end:11s} {r.clearance_L:6.2f} L  first {r.first_side} rev {r.reversals:2d}  "
                   f"{_verdict_text(r.verdicts)}", file=sys.stderr, flush=True)

@@ -125,6 +125,20 @@ def _ship_overview(out: Path) -> None:
 _ship_overview.command = "python docs/figures.py ships_overview.png (maneuvers.stopping, spiral, pullout)"  # type: ignore[attr-defined]
 
 
+def _imazu_sbmpc(out: Path) -> None:
+    """The 22 Imazu cases steered by SB-MPC v2 (policy ``sbmpc``, seed 0), one small panel each
+    (:func:`marinetraffic.viz.imazu_overview.imazu_overview`)."""
+    from marinetraffic.evaluation.record import run_episode
+    from marinetraffic.policies import load_policy
+    from marinetraffic.viz.imazu_overview import imazu_overview
+
+    records = [(case, run_episode(f"imazu-{case:02d}-v1", load_policy("sbmpc"), 0)) for case in range(1, 23)]
+    imazu_overview(records, out, title="The Imazu problem steered by SB-MPC v2 (policy sbmpc, seed 0)")
+
+
+_imazu_sbmpc.command = "python docs/figures.py imazu_sbmpc.png (run_episode on imazu-01..22-v1)"  # type: ignore[attr-defined]
+
+
 def _replace_block(path: Path, marker: str, body: str) -> None:
     """The block between ``<!-- MARKER:begin/end -->`` in ``path``, on lines of its own."""
     from marinetraffic.files import replace_marked_block
@@ -159,6 +173,8 @@ FIGURES = (
     Figure("ships_weather.png", "docs/ships.md: speed loss and crab angle in wind and waves, with its tables",
            _weather),
     Figure("paper_overview.png", "README paper section: the seed paper's cases reproduced", _paper_overview),
+    Figure("imazu_sbmpc.png", "README baselines and docs/baselines.md: the 22 Imazu cases steered by SB-MPC v2",
+           _imazu_sbmpc),
 )
 
 
