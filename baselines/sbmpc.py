@@ -4,8 +4,8 @@
 Hagen et al. 2018): roles from the judge's COLREG classifier, course offsets relative to the path angle, keep /
 slow / stop alternatives, Hagen's transitional cost, and a grounding cost from the scenario's chart (land, static
 polygons and circles, the area boundary: ``infos[agent]["nav"].chart``).  Static bodies are costed by the chart
-with their exact shapes, so only moving bodies are targets.  The speed factor reaches the ship only where the env's
-action carries a speed command; with the rudder-only action the planner's grid is course-only (speed factor 1).
+with their exact shapes, so only moving bodies are targets.  Action mode ``rudder+speed``: the planner's speed
+factor is sent as the speed command.
 
 ``sbmpc-v1`` (version "1", :class:`SbMpcAvoider`): the version-0.1 planner (:mod:`marinetraffic.gnc.avoidance`),
 bit-identical: 13 course offsets from -90 to +90 deg added to the LOS course, predicted with the LOS loop, static
@@ -63,23 +63,39 @@ class SbMpcAvoider(LosPid):
 
 
 class SbMpcV2Avoider(LosPid):
-    """LOS-PID with the SB-MPC v2 course (policy ``sbmpc``)."""
+    """LOS-PID with the SB-MPC v2 course and speed (policy ``sbmpc``; action ``rudder+speed``).
+
+    The rudder is LOS-PID's towards the planned course; the speed command is the planned speed factor times the
+    ship's *ordered* speed (its speed over ground at the first decision of the episode: what "keep" means),
+    floored at the hull's lowest validated speed ("stop"), as a ``rudder+speed`` fraction through the hull's
+    telegraph (``nav.telegraph``).  A ship that keeps its speed is commanded the fraction of its ordered speed
+    (0 for a ship at its design speed: the design rpm it started with).
+    """
 
     name = "sbmpc"
     version = "2"
+    action = "rudder+speed"
 
     def __init__(self, *, params: sbmpc_v2.SbMpcV2Params | None = None, **los_pid_options):
-        params = params if params is not None else sbmpc_v2.SbMpcV2Params()
-        if self.action == "continuous":
-            # The rudder-only action cannot carry a speed command: plan with the speed the ship keeps.
-            params = dataclasses.replace(params, speed_factors=(1.0,))
         self.planner = sbmpc_v2.SbMpcV2(params)
         super().__init__(**los_pid_options)
 
     def reset(self, seed: int | None = None) -> None:
         super().reset(seed)
         self._plans: dict[str, sbmpc_v2.SbMpcV2State] = {}
+        self._ordered_mps: dict[str, float] = {}
         self.last_speed_factor: dict[str, float] = {}
+
+    def act(self, observations, infos):
+        rudders = super().act(observations, infos)
+        actions = {}
+        for agent, rudder in rudders.items():
+            nav = infos[agent]["nav"]
+            speed = max(self.last_speed_factor.get(agent, 1.0) * self._ordered_mps[agent],
+                        nav.telegraph.speed_low_mps)
+            actions[agent] = np.array([float(rudder[0]) / 35.0, speed_fraction(nav.telegraph, speed)],
+                                      dtype=np.float32)
+        return actions
 
     def course_offset(self, agent: str, nav, memory: AgentMemory, psi_los: float) -> float:
         """The planner's course as an offset to the LOS course (0 when it keeps the nominal behaviour, so that
@@ -92,15 +108,29 @@ class SbMpcV2Avoider(LosPid):
         if state is None:
             state = self.planner.initial_state(1, targets.m)
         path = _path(nav, memory)
+        ordered = self._ordered_mps.setdefault(agent, float(np.hypot(*nav.velocity_mps)))
         offset, factor, state = self.planner.plan(
             state, nav.position_m[None, :], nav.velocity_mps[None, :], path.pi_p_rad,
             np.array([nav.length_m]), np.array([nav.design_speed_mps]), targets, path=path,
-            own_radius_m=np.array([nav.size_m]), chart=nav.chart)
+            own_radius_m=np.array([nav.size_m]), chart=nav.chart, nominal_speed_mps=np.array([ordered]),
+            min_speed_mps=np.array([nav.telegraph.speed_low_mps]))
         self._plans[agent] = state
         self.last_speed_factor[agent] = float(factor[0])
         if state.nominal[0]:
             return 0.0
         return ssa_one(float(path.pi_p_rad[0]) + float(offset[0]) - psi_los)
+
+
+def speed_fraction(telegraph, speed_mps: float) -> float:
+    """The ``rudder+speed`` speed fraction that commands ``speed_mps`` through ``telegraph`` (the inverse of
+    :meth:`marinetraffic.sim.telegraph.Telegraph.speed_mps`), clipped to [-1, 1]."""
+    u0 = telegraph.speed_design_mps
+    if speed_mps >= u0:
+        span = telegraph.speed_high_mps - u0
+    else:
+        span = u0 - telegraph.speed_low_mps
+    fraction = (speed_mps - u0) / span if span > 0.0 else 0.0
+    return min(max(fraction, -1.0), 1.0)
 
 
 def _with_planner_fields(options: dict, params_type, default):

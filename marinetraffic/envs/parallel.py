@@ -329,7 +329,8 @@ class MarineTrafficEnv(ParallelEnv):
         self._length_list = self._agent_length.tolist()
         self._nav_episode = _NavEpisode(self._static_pos, self._target_size, self._target_moving, self._agent_row, ship,
                                         w.routes.waypoints_m, w.routes.count, self._agent_length, self._agent_speed,
-                                        self._agent_size, self._polygons, _LazyChart(instance))
+                                        self._agent_size, self._polygons,
+                                        _NavStatic(instance, tuple(w.hulls[i] for i in ship)))
         self._speed_list = self._agent_speed.tolist()
 
         n_targets = w.n + len(self._static_size)
@@ -844,26 +845,33 @@ class _NavEpisode(NamedTuple):
     speed: np.ndarray
     agent_size: np.ndarray
     polygons: tuple
-    chart: "_LazyChart"
+    static: "_NavStatic"
 
 
-class _LazyChart:
-    """The episode's :class:`marinetraffic.gnc.chart.Chart`, built on first use (a policy that never asks for it
-    costs nothing) and then shared by every NavState of the episode."""
+class _NavStatic:
+    """The episode's :class:`marinetraffic.gnc.chart.Chart` and the agents' engine telegraphs
+    (:mod:`marinetraffic.sim.telegraph`), each built on first use (a policy that never asks for them costs nothing)
+    and then shared by every NavState of the episode."""
 
-    __slots__ = ("_instance", "_chart")
+    __slots__ = ("_instance", "_hulls", "_chart", "_telegraphs")
 
-    def __init__(self, instance):
+    def __init__(self, instance, hulls):
         self._instance = instance
+        self._hulls = hulls
         self._chart = None
+        self._telegraphs = {}
 
-    def get(self):
+    def chart(self):
         if self._chart is None:
             from ..gnc.chart import Chart
 
             self._chart = Chart.from_instance(self._instance)
-            self._instance = None
         return self._chart
+
+    def telegraph(self, k: int):
+        if k not in self._telegraphs:
+            self._telegraphs[k] = telegraph.for_vessel(self._hulls[k])
+        return self._telegraphs[k]
 
 
 class _NavFrame:
@@ -904,7 +912,9 @@ class NavState:
     ``t_s``; every visible body (other ships, moving and static obstacles): ``obstacles`` (a dict of arrays
     ``position_m``, ``velocity_mps``, ``size_m``, ``moving``); ``polygons``: static polygons and land; ``chart``: the
     scenario's static map (land, static polygons and circles, the area boundary) as a
-    :class:`marinetraffic.gnc.chart.Chart`, built once per episode on first access.
+    :class:`marinetraffic.gnc.chart.Chart`, built once per episode on first access; ``telegraph``: own ship's speed
+    command mapping (:class:`marinetraffic.sim.telegraph.Telegraph`: the speeds a ``rudder+speed`` fraction of -1, 0
+    and +1 stands for).
 
     The values are those of the step the env built it in (held in the step's shared :class:`_NavFrame`, copied
     only if the info outlives the step); the fields are derived on access, so that an info nobody reads costs
@@ -945,7 +955,8 @@ class NavState:
     size_m = property(lambda self: float(self._f.e.agent_size[self._k]))
     t_s = property(lambda self: self._f.t_s)
     polygons = property(lambda self: self._f.e.polygons)
-    chart = property(lambda self: self._f.e.chart.get())
+    chart = property(lambda self: self._f.e.static.chart())
+    telegraph = property(lambda self: self._f.e.static.telegraph(self._k))
     leg_index = property(lambda self: self._leg)
     leg_start_m = property(lambda self: self._route[self._leg])
     leg_end_m = property(lambda self: self._route[self._leg + 1])

@@ -99,7 +99,7 @@ class SbMpcV2Params:
     max_turn_rate_nd: float = 0.4
     speed_time_constant_nd: float = 8.0
     safety_distance_L: float = 3.0
-    close_range_L: float = 5.0
+    close_range_L: float = 7.0
     preferred_passing_L: float = 4.0
     static_speed_U: float = 0.05
     risk_exponent: float = 1.0

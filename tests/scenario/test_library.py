@@ -28,7 +28,7 @@ def test_families_are_complete():
     families = {}
     for s in LIBRARY:
         families.setdefault(s.family, []).append(s.id)
-    assert set(families) == {"paper", "training", "colregs", "imazu", "multi", "weather"}
+    assert set(families) == {"paper", "training", "colregs", "imazu", "land", "multi", "weather"}
     assert sorted(families["weather"]) == ["crossing-beam-wind-v1", "head-on-head-seas-v1", "square-wind-current-v1"]
     assert len(families["imazu"]) == 22
     for needed in ("head-on-v1", "crossing-give-way-v1", "crossing-stand-on-v1", "overtaking-v1",
