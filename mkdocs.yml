@@ -21,6 +21,7 @@ nav:
       - Writing scenarios: scenarios.md
       - Ships and the sea: ships.md
       - Scoring and COLREG judgement: scoring.md
+      - Classical baselines (SB-MPC): baselines.md
       - The seed paper reproduced: paper_results.md
   - Reference:
       - Scenario library: reference/scenarios/index.md

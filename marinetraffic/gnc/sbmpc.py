@@ -136,6 +136,9 @@ class SbMpcV2Params:
             raise ValueError("course offsets must lie in [-180, 180] deg")
         if 1.0 not in self.speed_factors or any(not 0.0 <= p <= 1.5 for p in self.speed_factors):
             raise ValueError("speed_factors must contain 1 (keep) and lie in [0, 1.5]")
+        if (len(set(self.speed_factors)) != len(self.speed_factors)
+                or len(set(self.course_offsets_deg)) != len(self.course_offsets_deg)):
+            raise ValueError("course_offsets_deg and speed_factors must not repeat a value")
         if not (self.horizon_nd > 0 and 0 < self.sample_nd <= self.horizon_nd):
             raise ValueError("need 0 < sample_nd <= horizon_nd")
         for name in ("course_time_constant_nd", "max_turn_rate_nd", "speed_time_constant_nd", "time_weight_nd",
@@ -241,15 +244,22 @@ class SbMpcV2:
         from one :func:`~marinetraffic.gnc.colregs.classify_pair` over all pairs (module docstring)."""
         p = self.params
         n, m = pos.shape[0], targets.m
-        pa = np.repeat(pos, m, axis=0)
-        va = np.repeat(vel, m, axis=0)
-        pb = np.tile(targets.pos_m, (n, 1))
-        vb = np.tile(targets.vel_mps, (n, 1))
+        if m == 0:
+            empty = np.zeros((n, 0), dtype=bool)
+            return np.zeros((n, 0), dtype=np.int64), np.zeros((n, 0), dtype=np.int64), empty, empty, empty
+        if n == 1:  # broadcasting inside classify_pair; the copies below cost more than the classification
+            pa, va, pb, vb, la, ua = pos, vel, targets.pos_m, targets.vel_mps, length, u_ref
+            lb = 2.0 * targets.radius_m
+        else:
+            pa = np.repeat(pos, m, axis=0)
+            va = np.repeat(vel, m, axis=0)
+            pb = np.tile(targets.pos_m, (n, 1))
+            vb = np.tile(targets.vel_mps, (n, 1))
+            la = np.repeat(length, m)
+            ua = np.repeat(u_ref, m)
+            lb = np.tile(2.0 * targets.radius_m, n)
         psi_a = np.arctan2(va[:, 1], va[:, 0])
         psi_b = np.arctan2(vb[:, 1], vb[:, 0])
-        la = np.repeat(length, m)
-        ua = np.repeat(u_ref, m)
-        lb = np.tile(2.0 * targets.radius_m, n)
         pc = colregs.classify_pair(pa, va, psi_a, pb, vb, psi_b, length_a_m=la, speed_a_mps=ua, length_b_m=lb,
                                    speed_b_mps=ua, params=p.colregs)
         fresh = pc.code_a.reshape(n, m)
@@ -267,7 +277,8 @@ class SbMpcV2:
         due = tcpa <= p.standon_time_nd * (length / u_ref)[:, None]
         standon = (latched == colregs.CROSSING_STAND_ON) | (latched == colregs.BEING_OVERTAKEN)
         acting = standon & ((held & acting_in) | due)
-        ungated = colregs.pair_codes(pc.theta_ab_rad, pc.theta_ba_rad, psi_a, psi_b, True, p.colregs)[0]
+        ungated = colregs.pair_codes(pc.theta_ab_rad, pc.theta_ba_rad, psi_a if n > 1 else psi_a[0], psi_b, True,
+                                     p.colregs)[0]
         role = np.where(latched != colregs.NONE, latched, ungated.reshape(n, m))
         role = np.where(moving, role, ROLE_OBSTACLE)
         radii = (0.5 * length)[:, None] + targets.radius_m[None, :]
@@ -358,8 +369,20 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
     apparent = prm[P_APPARENT_DEG] * math.pi / 180.0
     xs = np.empty(k_count)
     ys = np.empty(k_count)
-    cs = np.empty(k_count)
+    cc = np.empty(k_count)
+    ss = np.empty(k_count)
     us = np.empty(k_count)
+    per_speed = 0  # candidates per speed factor (the grid repeats the courses for every factor)
+    while per_speed < g_count and factors[per_speed] == factors[0]:
+        per_speed += 1
+    cmid = np.empty((per_speed, k_count))
+    smid = np.empty((per_speed, k_count))
+    cend = np.empty((per_speed, k_count))
+    send = np.empty((per_speed, k_count))
+    weights = np.empty(k_count)  # the risk's time weight w(t) per sample, the same for every ship and target
+    for k in range(k_count):
+        weights[k] = min(1.0, (prm[P_TW] / ((k + 1) * sample)) ** prm[P_QEXP])
+    unit_p = prm[P_PEXP] == 1.0
     seg_index = np.empty(segments.shape[0], dtype=np.int64)
     sides = np.zeros((g_count, m), dtype=np.int64)
     cand = np.zeros(m, dtype=np.bool_)
@@ -416,25 +439,38 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
             course_off = (los0 - pi_p) if nominal else off
             u_target = max(fac * u_nom[i], u_min[i]) if fac < 1.0 else fac * u_nom[i]
             # Own-ship prediction: exact first-order course step, rate limited; mid-step course for the position.
+            # A fixed-course candidate's course history does not depend on its speed: it is computed for the first
+            # speed factor and reused for the others (cosines and sines are most of the prediction's cost).
+            q = gi % per_speed
+            reuse = (not nominal) and gi >= per_speed
             x, y, chi, u = x0, y0, chi0, u0
             for k in range(k_count):
-                if nominal:
-                    y_e = -(x - sx) * sp + (y - sy) * cp
-                    command = pi_p - math.atan(y_e / delta)
+                if reuse:
+                    cm, sm = cmid[q, k], smid[q, k]
                 else:
-                    command = pi_p + off
-                dchi = _ssa(command - chi) * decay_chi
-                dchi = min(max(dchi, -r_step), r_step)
-                mid = chi + 0.5 * dchi
+                    if nominal:
+                        y_e = -(x - sx) * sp + (y - sy) * cp
+                        command = pi_p - math.atan(y_e / delta)
+                    else:
+                        command = pi_p + off
+                    dchi = _ssa(command - chi) * decay_chi
+                    dchi = min(max(dchi, -r_step), r_step)
+                    mid = chi + 0.5 * dchi
+                    chi += dchi
+                    cm, sm = math.cos(mid), math.sin(mid)
+                    cmid[q, k] = cm
+                    smid[q, k] = sm
+                    cend[q, k] = math.cos(chi)
+                    send[q, k] = math.sin(chi)
                 u_next = u + (u_target - u) * decay_u
                 um = 0.5 * (u + u_next)
-                x += h * um * math.cos(mid)
-                y += h * um * math.sin(mid)
-                chi += dchi
+                x += h * um * cm
+                y += h * um * sm
                 u = u_next
                 xs[k] = x
                 ys[k] = y
-                cs[k] = chi
+                cc[k] = cend[q, k]
+                ss[k] = send[q, k]
                 us[k] = u
             command0 = los0 if nominal else pi_p + off
             port_turn = _ssa(command0 - chi0) < -port_eps
@@ -450,30 +486,34 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
                 tsp = math.hypot(tvx, tvy)
                 thx, thy = (tvx / tsp, tvy / tsp) if tsp > 0.0 else (0.0, 0.0)
                 worst = 0.0
-                d_min = math.inf
                 side_min = 0
                 close_starboard = False
                 close_ahead = False
+                d_cl2 = d_cl * d_cl
+                d_min2 = math.inf
                 for k in range(k_count):
                     t = (k + 1) * h
                     rx = tpos[j, 0] + tvx * t - xs[k]
                     ry = tpos[j, 1] + tvy * t - ys[k]
-                    d = math.hypot(rx, ry)
-                    c, s = math.cos(cs[k]), math.sin(cs[k])
-                    starboard = c * ry - s * rx > 0.0
-                    if d < d_min:
-                        d_min = d
-                        side_min = 1 if starboard else -1
-                    if d <= d_cl:
-                        t_nd = (k + 1) * sample
-                        w = min(1.0, (prm[P_TW] / t_nd) ** prm[P_QEXP])
-                        risk = w * (d_safe / max(d, radii)) ** prm[P_PEXP]
+                    d2 = rx * rx + ry * ry
+                    close = d2 <= d_cl2
+                    c, s = cc[k], ss[k]
+                    if d2 < d_min2 or close:
+                        starboard = c * ry - s * rx > 0.0
+                        if d2 < d_min2:
+                            d_min2 = d2
+                            side_min = 1 if starboard else -1
+                    if close:
+                        d = math.sqrt(d2)
+                        ratio = d_safe / max(d, radii)
+                        risk = weights[k] * (ratio if unit_p else ratio ** prm[P_PEXP])
                         dvx = tvx - us[k] * c
                         dvy = tvy - us[k] * s
                         coll = prm[P_KCOLL] * (1.0 + (dvx * dvx + dvy * dvy) / (u_ref[i] * u_ref[i]))
                         worst = max(worst, coll * risk)
                         close_starboard = close_starboard or starboard
                         close_ahead = close_ahead or (-(rx * thx + ry * thy) > 0.0)
+                d_min = math.sqrt(d_min2)
                 sides[gi, j] = side_min if d_min <= d_cl else 0
                 r = role[i, j]
                 active = latched[i, j] or d_min <= d_cl
