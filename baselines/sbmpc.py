@@ -18,6 +18,7 @@ they read the navigation state, every visible body and the chart from ``infos[ag
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import numpy as np
 
@@ -98,8 +99,8 @@ class SbMpcV2Avoider(LosPid):
         return actions
 
     def course_offset(self, agent: str, nav, memory: AgentMemory, psi_los: float) -> float:
-        """The planner's course as an offset to the LOS course (0 when it keeps the nominal behaviour, so that
-        LOS-PID's own guidance law steers then)."""
+        """The planner's course as an offset to the LOS course (0 when it keeps the nominal behaviour within the
+        planner's return angle, so that LOS-PID's own guidance law steers then)."""
         obstacles = nav.obstacles
         moving = obstacles["moving"]
         targets = avoidance.Targets(obstacles["position_m"][moving], obstacles["velocity_mps"][moving],
@@ -116,8 +117,9 @@ class SbMpcV2Avoider(LosPid):
             min_speed_mps=np.array([nav.telegraph.speed_low_mps]))
         self._plans[agent] = state
         self.last_speed_factor[agent] = float(factor[0])
-        if state.nominal[0]:
-            return 0.0
+        cap = math.radians(self.planner.params.return_angle_deg)
+        if state.nominal[0] and abs(float(offset[0])) < cap - 1e-9:
+            return 0.0  # the nominal behaviour: LOS-PID's own guidance law
         return ssa_one(float(path.pi_p_rad[0]) + float(offset[0]) - psi_los)
 
 

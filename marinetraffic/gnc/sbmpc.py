@@ -13,7 +13,9 @@ the LOS course, no speed, no land.  Version 2, per candidate k = (chi_ca, P):
 * Behaviours.  chi_ca is relative to the *path angle* pi_p of the leg: the candidate holds course pi_p + chi_ca
   (Johansen's offsets on a straight-line guidance course; chi_ca = 0 runs parallel to the leg).  Beside them, per
   speed factor, the nominal behaviour: the LOS guidance itself (pi_p - atan(y_e / Delta), predicted in the loop),
-  which takes the ship back to its leg; its course offset is the LOS correction -atan(y_e / Delta).  P: keep (1), slow
+  which takes the ship back to its leg, the correction capped at ``return_angle_deg`` (a ship far off its leg
+  rejoins it at 35 deg rather than crossing back at right angles, which would let a ship it has just overtaken
+  catch up); its course offset is that correction.  P: keep (1), slow
   (0.5), stop (0) as fractions of the ship's nominal speed (what it sails at when nothing is in the way), floored
   at ``min_speed_mps`` (a hull's lowest validated speed: "stop" on a merchant ship is dead slow, not zero).
 * R_i(t) = w(t) (d_safe,i / max(d_i(t), r_i))^p within d_cl,i, else 0: distance risk, the ratio bounded at
@@ -27,15 +29,17 @@ the LOS course, no speed, no land.  Version 2, per candidate k = (chi_ca, P):
   still has a role: the same pair rule without the gate (*prospective*), applied when a candidate brings it within
   d_cl.  So no target is ever "in the cost with no role".  Static bodies (slower than ``static_speed_U``) are
   obstacles without a role.
+* Stand-on acting.  A stand-on role becomes "acting" (latched) once TCPA <= ``standon_time_nd`` while the predicted
+  clearance at the present velocities is below ``minimum_passing_L``: the give-way ship has left it late and is not
+  resolving it (Rule 17(a)(ii)/(b)); a give-way ship that has moved over is left to pass.
 * mu_i (Rules 14-17): for a give-way role (head-on, crossing give-way, overtaking): a turn to port of the present
   course while the risk persists (closing with a predicted clearance below ``preferred_passing_L``, the judge's
   definition), passing starboard to starboard at close range (head-on), crossing ahead of the target at close range
-  (crossing give-way).  Stand-on acting (Rule 17(a)(ii)/(b), from TCPA <= ``standon_time_nd``, latched): a turn to
-  port for a vessel on own port side while the risk persists (Rule 17(c)).  Rule 8(b): with a give-way duty, an
-  alteration smaller than ``apparent_alteration_deg`` costs ``k_apparent`` (small alterations are not readily
-  apparent).
-* S (Rule 17(a)(i)): while own ship is the stand-on vessel towards a risky target that has time to act (TCPA >
-  ``standon_time_nd``) and has no give-way duty towards anyone, any deviation from the nominal behaviour costs
+  (crossing give-way).  Stand-on acting: a turn to port for a vessel on own port side while the risk persists
+  (Rule 17(c)).  Rule 8(b): with a give-way duty, an alteration smaller than ``apparent_alteration_deg`` costs
+  ``k_apparent`` (small alterations are not readily apparent).
+* S (Rule 17(a)(i)): while own ship is the stand-on vessel towards a risky target, not yet acting, and has no
+  give-way duty towards anyone, any deviation from the nominal behaviour costs
   kappa_standon + k_standon (|chi_ca|/(pi/2) + 1 - P).  The stand-on target's risk still counts in every candidate.
 * tau_i (Hagen 2018's transitional cost): a candidate that would pass target i on the other side than the behaviour
   chosen last time (side at the predicted closest approach, within d_cl) costs k_tau.  With g, against chattering.
@@ -101,6 +105,7 @@ class SbMpcV2Params:
     safety_distance_L: float = 3.0
     close_range_L: float = 7.0
     preferred_passing_L: float = 4.0
+    minimum_passing_L: float = 2.0
     static_speed_U: float = 0.05
     risk_exponent: float = 1.0
     time_exponent: float = 1.0
@@ -110,6 +115,7 @@ class SbMpcV2Params:
     apparent_alteration_deg: float = 30.0
     k_apparent: float = 1.5
     k_path: float = 1.0
+    return_angle_deg: float = 35.0
     k_transition: float = 1.0
     kappa_standon: float = 10.0
     k_standon: float = 1.0
@@ -168,10 +174,10 @@ _PACKED = ("horizon_nd", "sample_nd", "course_time_constant_nd", "max_turn_rate_
            "safety_distance_L", "close_range_L", "risk_exponent", "time_exponent", "time_weight_nd", "k_coll",
            "kappa_colreg", "k_transition", "kappa_standon", "k_standon", "k_chi_starboard", "k_chi_port",
            "k_dchi_starboard", "k_dchi_port", "k_speed", "k_dspeed", "port_turn_deg", "k_aground", "k_ground",
-           "ground_margin_L", "ground_time_weight_nd", "apparent_alteration_deg", "k_apparent", "k_path")
+           "ground_margin_L", "ground_time_weight_nd", "apparent_alteration_deg", "k_apparent", "k_path", "return_angle_deg")
 (P_HORIZON, P_SAMPLE, P_TCHI, P_RMAX, P_TU, P_SAFE, P_CLOSE, P_PEXP, P_QEXP, P_TW, P_KCOLL, P_KAPPA, P_KTAU,
  P_KSTANDON_KEEP, P_KSTANDON, P_KCHI_S, P_KCHI_P, P_KDCHI_S, P_KDCHI_P, P_KSPEED, P_KDSPEED, P_PORT_DEG,
- P_KAGROUND, P_KGROUND, P_GMARGIN, P_GTW, P_APPARENT_DEG, P_KAPPARENT, P_KPATH) = range(len(_PACKED))
+ P_KAGROUND, P_KGROUND, P_GMARGIN, P_GTW, P_APPARENT_DEG, P_KAPPARENT, P_KPATH, P_RETURN_DEG) = range(len(_PACKED))
 
 
 @dataclass(frozen=True)
@@ -274,15 +280,18 @@ class SbMpcV2:
         keep = mask & moving & (tcpa > 0.0) & (rng <= p.colregs.encounter_range_L * pair_length)
         held = (latched_in != colregs.NONE) & keep
         latched = np.where(held, latched_in, np.where(mask & moving, fresh, colregs.NONE))
-        due = tcpa <= p.standon_time_nd * (length / u_ref)[:, None]
+        radii = (0.5 * length)[:, None] + targets.radius_m[None, :]
+        clearance = pc.dcpa_m.reshape(n, m) - radii  # predicted, at the present velocities
+        # Rule 17(a)(ii)/(b): act once the give-way ship has left it late (TCPA) and is not resolving it (clearance).
+        due = (tcpa <= p.standon_time_nd * (length / u_ref)[:, None]) & (clearance < p.minimum_passing_L
+                                                                         * length[:, None])
         standon = (latched == colregs.CROSSING_STAND_ON) | (latched == colregs.BEING_OVERTAKEN)
         acting = standon & ((held & acting_in) | due)
         ungated = colregs.pair_codes(pc.theta_ab_rad, pc.theta_ba_rad, psi_a if n > 1 else psi_a[0], psi_b, True,
                                      p.colregs)[0]
         role = np.where(latched != colregs.NONE, latched, ungated.reshape(n, m))
         role = np.where(moving, role, ROLE_OBSTACLE)
-        radii = (0.5 * length)[:, None] + targets.radius_m[None, :]
-        persists = (tcpa > 0.0) & (pc.dcpa_m.reshape(n, m) - radii < p.preferred_passing_L * length[:, None])
+        persists = (tcpa > 0.0) & (clearance < p.preferred_passing_L * length[:, None])
         port_side = (pc.theta_ab_rad.reshape(n, m) > math.pi)
         return latched, role, acting, persists, port_side
 
@@ -367,6 +376,7 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
     r_step = prm[P_RMAX] * sample
     port_eps = prm[P_PORT_DEG] * math.pi / 180.0
     apparent = prm[P_APPARENT_DEG] * math.pi / 180.0
+    max_return = prm[P_RETURN_DEG] * math.pi / 180.0
     xs = np.empty(k_count)
     ys = np.empty(k_count)
     cc = np.empty(k_count)
@@ -402,7 +412,7 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
         sx, sy = start[i, 0], start[i, 1]
         delta = lookahead[i]
         y_e0 = -(x0 - sx) * sp + (y0 - sy) * cp
-        los0 = pi_p - math.atan(y_e0 / delta)
+        los0 = pi_p - min(max(math.atan(y_e0 / delta), -max_return), max_return)
         off_leg = prm[P_KPATH] * abs(y_e0) / (abs(y_e0) + delta)
         # Broad phase: a target whose straight track never comes within d_cl of the disc own ship can reach.
         reach_speed = max(u0, u_nom[i] * max_factor)
@@ -450,7 +460,7 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
                 else:
                     if nominal:
                         y_e = -(x - sx) * sp + (y - sy) * cp
-                        command = pi_p - math.atan(y_e / delta)
+                        command = pi_p - min(max(math.atan(y_e / delta), -max_return), max_return)
                     else:
                         command = pi_p + off
                     dchi = _ssa(command - chi) * decay_chi

@@ -63,7 +63,7 @@ def test_the_stored_file_is_consistent(stored):
 def test_the_cases_exercise_every_part_of_the_simulation(played):
     cases = golden.episodes()
     assert len({c.name for c in cases}) == len(cases)
-    assert {c.policy for c in cases} == {"los-pid", "sbmpc", "random", "hold-rudder"}  # none needs torch
+    assert {c.policy for c in cases} == {"los-pid", "sbmpc-v1", "random", "hold-rudder"}  # none needs torch
     instances = [scenario_lib.loads(c.scenario).sample(c.seed) if "\n" in c.scenario
                  else scenario_lib.load(c.scenario).sample(c.seed) for c in cases]
     assert any(inst.circles for inst in instances)
