@@ -25,7 +25,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 IMAZU = tuple(range(1, 23))
 COLREGS_FAMILY = ("head-on-v1", "crossing-give-way-v1", "crossing-stand-on-v1", "overtaking-v2", "being-overtaken-v2")
-LAND = ("narrow-channel-v1", "narrow-channel-v2")
+LAND = ("narrow-channel-v1", "narrow-channel-v2", "island-crossing-v1")
 
 
 @dataclass

@@ -287,9 +287,13 @@ class SbMpcV2:
                                                                          * length[:, None])
         standon = (latched == colregs.CROSSING_STAND_ON) | (latched == colregs.BEING_OVERTAKEN)
         acting = standon & ((held & acting_in) | due)
-        ungated = colregs.pair_codes(pc.theta_ab_rad, pc.theta_ba_rad, psi_a if n > 1 else psi_a[0], psi_b, True,
-                                     p.colregs)[0]
-        role = np.where(latched != colregs.NONE, latched, ungated.reshape(n, m))
+        unrolled = (latched == colregs.NONE) & moving & mask
+        if unrolled.any():  # the pair rule without its gate, for targets the gate has not made risky
+            ungated = colregs.pair_codes(pc.theta_ab_rad, pc.theta_ba_rad, psi_a if n > 1 else psi_a[0], psi_b,
+                                         True, p.colregs)[0]
+            role = np.where(unrolled, ungated.reshape(n, m), latched)
+        else:
+            role = latched
         role = np.where(moving, role, ROLE_OBSTACLE)
         persists = (tcpa > 0.0) & (clearance < p.preferred_passing_L * length[:, None])
         port_side = (pc.theta_ab_rad.reshape(n, m) > math.pi)

@@ -18,7 +18,7 @@ def _err(capsys) -> str:
 def test_unknown_policy_gets_a_suggestion(capsys):
     assert main(["run", "head-on-v1", "--policy", "sbmcp", "--no-progress"]) == 2
     err = _err(capsys)
-    assert err.startswith("marinetraffic run: error: unknown policy 'sbmcp'; did you mean 'sbmpc'?")
+    assert err.startswith("marinetraffic run: error: unknown policy 'sbmcp'; did you mean 'sbmpc', 'sbmpc-v1'?")
 
 
 def test_unknown_vessel_gets_a_suggestion(capsys):
