@@ -36,7 +36,7 @@ def _sbmpc(safety_distance_L: float):
     from marinetraffic.gnc.avoidance import SbMpcParams
     from marinetraffic.policies import load_policy
 
-    return load_policy("sbmpc", params=SbMpcParams(safety_distance_L=safety_distance_L))
+    return load_policy("sbmpc-v1", params=SbMpcParams(safety_distance_L=safety_distance_L))
 
 
 def sbmpc_tight():
@@ -46,7 +46,7 @@ def sbmpc_tight():
 def sbmpc_default():
     from marinetraffic.policies import load_policy
 
-    return load_policy("sbmpc")
+    return load_policy("sbmpc-v1")  # the 0.1 planner, whose safety distance the variants change
 
 
 def sbmpc_wide():
