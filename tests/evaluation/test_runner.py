@@ -76,8 +76,9 @@ def test_built_in_suites_load_and_public_seeds_are_disjoint_from_training():
 
 
 AFTER_PUBLIC_V2 = {"head-on-v2", "crossing-stand-on-v2", "being-overtaken-v3", "head-on-head-seas-v2",
-                   "narrow-channel-v3", "square-wind-current-v2"}
-"""The format-2 successors of issue 11, which came after public-v2 was frozen (a suite never changes)."""
+                   "narrow-channel-v3", "square-wind-current-v2", "island-crossing-v1"}
+"""The format-2 successors and new scenarios of issue 11, which came after public-v2 was frozen (a suite never
+changes)."""
 
 
 def test_public_v2_is_public_v1_with_the_newest_versions_and_the_weather():
