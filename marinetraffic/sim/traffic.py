@@ -42,9 +42,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..geometry import earth_to_body, ssa
-from ..gnc import avoidance, colregs
-from ..gnc.guidance import lookahead_course
+from ..gnc import colregs
 from ..scenario.compiled import CONTROL_AUTOPILOT, CONTROL_CONSTANT, CONTROL_REPLAY
 from . import telegraph
 
@@ -70,42 +68,17 @@ def holds_course_by_design(spec) -> bool:
 
 # ---- the planner behind "sbmpc" -------------------------------------------------------------------------------
 
-class V1StandIn:
-    """The version-1 planner behind SB-MPC version 2's interface (``plan(...) -> (offset relative to the path
-    angle, speed factor, state)``), so that the world's ``sbmpc`` model runs and is tested before version 2 exists.
-    It plans on the plain LOS course of the path (what version 1's predictions assume), converts its offset to one
-    relative to the path angle, keeps the speed (factor 1) and ignores the chart and the speed references."""
-
-    def __init__(self, params: avoidance.SbMpcParams | None = None):
-        self._planner = avoidance.SbMpc(params)
-
-    def initial_state(self, n: int, m: int = 0) -> avoidance.SbMpcState:
-        return self._planner.initial_state(n, m)
-
-    def plan(self, state, own_pos_m, own_vel_mps, psi_path_rad, own_length_m, own_speed_ref_mps, targets, *, path,
-             own_radius_m, target_mask, chart=None, nominal_speed_mps=None, min_speed_mps=None):
-        pos = np.asarray(own_pos_m, dtype=float).reshape(-1, 2)
-        pi_p = np.asarray(psi_path_rad, dtype=float).reshape(-1)
-        start = np.asarray(path.start_m, dtype=float).reshape(-1, 2)
-        y_e = earth_to_body(pos[:, 0] - start[:, 0], pos[:, 1] - start[:, 1], pi_p)[1]
-        psi_los = lookahead_course(pi_p, y_e, np.asarray(path.lookahead_m, dtype=float))
-        offset, new_state = self._planner.plan(state, pos, own_vel_mps, psi_los, own_length_m, own_speed_ref_mps,
-                                               targets, path=path, own_radius_m=own_radius_m,
-                                               target_mask=target_mask)
-        relative = np.where(offset != 0.0, ssa(psi_los + offset - pi_p), 0.0)
-        return relative, np.ones(pos.shape[0]), new_state
-
-
 def land_aware_planner(instance):
     """The planner of model ``sbmpc`` and the chart it plans with, ``(planner, chart)``; chart None means the
     planner sees no chart, and the world then gives it the static bodies as circles (as version 1 gets them).
 
-    Until SB-MPC version 2 (``marinetraffic.gnc.sbmpc``, ``marinetraffic.gnc.chart``) lands, the version-1 planner
-    stands in; the swap is this function's one line:
-    ``return sbmpc.SbMpcV2(), chart_of(instance, chart.Chart.from_instance)``.  The world passes version 2's optional
-    speed references: the nominal speed (the ship's start speed, what "keep" means) and the floor of "slow" and
-    "stop" (the lowest speed the engine telegraph commands, :func:`rpm_for_speed_factor`)."""
-    return V1StandIn(), None
+    SB-MPC version 2 (:mod:`marinetraffic.gnc.sbmpc`) with the scenario's chart (:mod:`marinetraffic.gnc.chart`:
+    land, static bodies, the boundary), so avoiding traffic never plans onto land it can see.  The world passes
+    version 2's optional speed references: the nominal speed (the ship's start speed, what "keep" means) and the
+    floor of "slow" and "stop" (the lowest speed the engine telegraph commands, :func:`rpm_for_speed_factor`)."""
+    from ..gnc import chart, sbmpc
+
+    return sbmpc.SbMpcV2(), chart_of(instance, chart.Chart.from_instance)
 
 
 _CHARTS: dict[str, object] = {}

@@ -18,7 +18,7 @@ def _err(capsys) -> str:
 def test_unknown_policy_gets_a_suggestion(capsys):
     assert main(["run", "head-on-v1", "--policy", "sbmcp", "--no-progress"]) == 2
     err = _err(capsys)
-    assert err.startswith("marinetraffic run: error: unknown policy 'sbmcp'; did you mean 'sbmpc'?")
+    assert err.startswith("marinetraffic run: error: unknown policy 'sbmcp'; did you mean 'sbmpc', 'sbmpc-v1'?")
 
 
 def test_unknown_vessel_gets_a_suggestion(capsys):
@@ -134,4 +134,5 @@ def test_sbmpc_takes_its_planner_settings_as_options():
 
     policy = load_policy("sbmpc", safety_distance_L=3.5)
     assert policy.planner.params.safety_distance_L == 3.5
-    assert load_policy("sbmpc").planner.params.safety_distance_L == 2.0
+    assert load_policy("sbmpc-v1").planner.params.safety_distance_L == 2.0
+    assert load_policy("sbmpc-v1", safety_distance_L=3.5).planner.params.safety_distance_L == 3.5

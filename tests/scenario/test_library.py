@@ -29,7 +29,7 @@ def test_families_are_complete():
     for s in LIBRARY:
         families.setdefault(s.family, []).append(s.id)
     assert set(families) == {"paper", "training", "colregs", "imazu", "multi", "weather", "land"}
-    assert {"channel-bend-v1", "harbour-entrance-v1"} <= set(families["land"])
+    assert {"channel-bend-v1", "harbour-entrance-v1", "island-crossing-v1"} <= set(families["land"])
     assert sorted(families["weather"]) == ["crossing-beam-wind-v1", "head-on-head-seas-v1", "head-on-head-seas-v2",
                                            "square-wind-current-v1", "square-wind-current-v2"]
     assert len(families["imazu"]) == 22
