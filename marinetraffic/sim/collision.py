@@ -16,7 +16,8 @@ when the centre distance is below max(s_i, s_j); ship-obstacle/land contact also
 centre to the obstacle's shape is below s_i.  The boundary sees the hull only.
 
 Method.  A broad phase first: every ship's bounding circle (radius max(hull circumradius, s_i)); ship pairs by
-sort-and-sweep along x, circles by centre distance, polygons by their bounding boxes.  Only pairs that survive go
+a uniform grid of cells one bounding diameter wide (:func:`_ship_contacts`; O(N log N) whatever the layout, where
+sorting on x alone is O(N^2) for ships sharing lanes), circles by centre distance, polygons by their bounding boxes.  Only pairs that survive go
 to the exact narrow phase, written here in numba: distances between segments (0 when two segments properly cross),
 point-in-polygon by crossing number for containment, and for the boundary a strict test (a hull vertex outside the
 boundary, a boundary vertex inside the hull, or two edges crossing properly).  The same tests give hull-to-hull and
@@ -284,6 +285,108 @@ def _broadcast(a, n):
 
 
 @_jit
+def _ship_pair(i, j, x, y, rb, safety, hulls, tol, out, count):
+    """The narrow phase of one ship pair whose cells neighbour: a bounding-circle test, then the safety discs or
+    the exact hulls; a contact is emitted from both sides.  The test is symmetric in (i, j), so the order in which
+    a broad phase meets the pair does not matter."""
+    dx, dy = x[j] - x[i], y[j] - y[i]
+    reach = rb[i] + rb[j]
+    if dx * dx + dy * dy > reach * reach:
+        return count
+    hit = math.sqrt(dx * dx + dy * dy) < max(safety[i], safety[j])
+    if not hit:
+        hit = _poly_poly_dist(hulls, 5 * i, 5 * i + 5, hulls, 5 * j, 5 * j + 5, tol) <= tol
+    if hit:
+        count = _emit(out, count, i, j, 0)
+        count = _emit(out, count, j, i, 0)
+    return count
+
+
+_GRID_MAX_CELLS = 1 << 26
+"""Cells per axis beyond which the grid falls back to the sweep (the cell index of a ship far out would lose the
+precision that keeps touching pairs in neighbouring cells; no real scenario comes near it)."""
+
+
+@_jit
+def _ship_contacts_sweep(x, y, rb, safety, active, hulls, tol, out, count, ids):
+    """Ship pairs by sort-and-sweep on x of the bounding circles (the fallback of :func:`_ship_contacts`)."""
+    lo = np.empty(ids.shape[0])
+    for a in range(ids.shape[0]):
+        lo[a] = x[ids[a]] - rb[ids[a]]
+    order = np.argsort(lo)
+    for a in range(ids.shape[0]):
+        i = ids[order[a]]
+        hi = x[i] + rb[i]
+        for b in range(a + 1, ids.shape[0]):
+            if lo[order[b]] > hi:
+                break
+            count = _ship_pair(i, ids[order[b]], x, y, rb, safety, hulls, tol, out, count)
+    return count
+
+
+@_jit
+def _ship_contacts(x, y, rb, safety, active, hulls, tol, out, count):
+    """Every contact between two active ships, through a 2-D broad phase: a uniform grid whose cells are a little
+    wider than the largest bounding circle's diameter, so that two bounding circles that meet lie in the same or
+    neighbouring cells (3 x 3); occupied cells are found by binary search in the ships' sorted cell keys.  Each ship
+    looks at the keys of its own and the eight neighbouring cells and keeps the pairs (i, j > i).  O(N log N) for
+    any layout; sorting on x alone degrades to O(N^2) when ships share a lane across x (ships on parallel lanes at
+    the same x: the benchmarks' fleets).  Non-finite positions (a state the world rejects before this point) and
+    layouts too wide for the cell indices fall back to the sweep on x."""
+    n = x.shape[0]
+    m = 0
+    for i in range(n):
+        if active[i]:
+            m += 1
+    if m < 2:
+        return count
+    ids = np.empty(m, dtype=np.int64)
+    m = 0
+    biggest = 0.0
+    finite = True
+    for i in range(n):
+        if active[i]:
+            ids[m] = i
+            m += 1
+            biggest = max(biggest, rb[i])
+            finite = finite and math.isfinite(x[i]) and math.isfinite(y[i]) and math.isfinite(rb[i])
+    if not finite:
+        return _ship_contacts_sweep(x, y, rb, safety, active, hulls, tol, out, count, ids)
+    x0, x1, y0, y1 = x[ids[0]], x[ids[0]], y[ids[0]], y[ids[0]]
+    for a in range(m):
+        x0 = min(x0, x[ids[a]])
+        x1 = max(x1, x[ids[a]])
+        y0 = min(y0, y[ids[a]])
+        y1 = max(y1, y[ids[a]])
+    # A reach |dx| <= rb_i + rb_j <= 2 max rb stays below one cell by a margin far above the rounding of the cell
+    # index (relative 1e-16 of at most 2^26 cells).
+    cell = max(2.0 * biggest * (1.0 + 1e-6), 1e-9)
+    if (x1 - x0) / cell > _GRID_MAX_CELLS or (y1 - y0) / cell > _GRID_MAX_CELLS:
+        return _ship_contacts_sweep(x, y, rb, safety, active, hulls, tol, out, count, ids)
+    stride = int((y1 - y0) / cell) + 3  # rows 1 .. ny + 1 are occupied; 0 and ny + 2 pad the 3 x 3 look-up
+    cx = np.empty(m, dtype=np.int64)
+    cy = np.empty(m, dtype=np.int64)
+    keys = np.empty(m, dtype=np.int64)
+    for a in range(m):
+        cx[a] = int((x[ids[a]] - x0) / cell)
+        cy[a] = int((y[ids[a]] - y0) / cell) + 1
+        keys[a] = cx[a] * stride + cy[a]
+    order = np.argsort(keys)
+    sorted_keys = keys[order]
+    for a in range(m):
+        i = ids[a]
+        for dcx in range(-1, 2):
+            base = (cx[a] + dcx) * stride + cy[a]
+            start = np.searchsorted(sorted_keys, base - 1)
+            stop = np.searchsorted(sorted_keys, base + 1, side="right")
+            for p in range(start, stop):
+                j = ids[order[p]]
+                if j > i:
+                    count = _ship_pair(i, j, x, y, rb, safety, hulls, tol, out, count)
+    return count
+
+
+@_jit
 def check_kernel(x, y, psi, length_in, beam_in, bow_fraction, safety_in, active_in, moving_xy, moving_r,
                   circles, pv, poff, pbox, lv, loff, lbox, bv, tol, out):
     """All contacts of one step; writes rows (ship, other, kind) into ``out``, sorted, and returns how many there
@@ -321,30 +424,7 @@ def check_kernel(x, y, psi, length_in, beam_in, bow_fraction, safety_in, active_
         rb[i] = max(hr[i], safety[i])
     count = 0
 
-    # Ships against ships: sort-and-sweep on x of the bounding circles.
-    lo = x - rb
-    order = np.argsort(lo)
-    for a in range(n):
-        i = order[a]
-        if not active[i]:
-            continue
-        hi = x[i] + rb[i]
-        for b in range(a + 1, n):
-            j = order[b]
-            if lo[j] > hi:
-                break
-            if not active[j]:
-                continue
-            dx, dy = x[j] - x[i], y[j] - y[i]
-            reach = rb[i] + rb[j]
-            if dx * dx + dy * dy > reach * reach:
-                continue
-            hit = math.sqrt(dx * dx + dy * dy) < max(safety[i], safety[j])
-            if not hit:
-                hit = _poly_poly_dist(hulls, 5 * i, 5 * i + 5, hulls, 5 * j, 5 * j + 5, tol) <= tol
-            if hit:
-                count = _emit(out, count, i, j, 0)
-                count = _emit(out, count, j, i, 0)
+    count = _ship_contacts(x, y, rb, safety, active, hulls, tol, out, count)
 
     nc = circles.shape[0]
     npoly = poff.shape[0] - 1

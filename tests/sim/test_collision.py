@@ -294,3 +294,58 @@ def test_bad_shapes_rejected():
         CollisionWorld(polygons=[np.zeros((2, 2))])
     with pytest.raises(ValueError):
         CollisionWorld().check([0.0, 1.0], [0.0], [0.0, 0.0], L, B)
+
+
+# ---- the 2-D broad phase against brute force ---------------------------------------------------------------------
+
+def _brute_force_ship_rows(x, y, psi, length, beam, safety, active):
+    """Every active pair through the same narrow phase, no broad phase at all: the contract the grid must keep."""
+    n = len(x)
+    hulls = collision.hull_polygons(x, y, psi, length, beam).reshape(-1, 2).copy()
+    circumradius = np.hypot(0.5 * length, 0.5 * beam)  # the five-vertex outline's farthest vertex: the stern corners
+    rb = np.maximum(circumradius, safety)
+    out = np.zeros((4 * n * n + 2, 3), dtype=np.int64)
+    count = 0
+    for i in range(n):
+        for j in range(i + 1, n):
+            if active[i] and active[j]:
+                count = collision._ship_pair(i, j, x, y, rb, safety, hulls, collision.CONTACT_TOL_M, out, count)
+    return sorted(map(tuple, out[:count].tolist()))
+
+
+def _fleet(rng, layout, n):
+    if layout == "lanes":  # parallel lanes across x, ships at the same few x: the sweep on x is O(N^2) here
+        x = rng.choice([0.0, 40.0, 3000.0], n) + rng.normal(0.0, 30.0, n)
+        y = rng.integers(0, max(n // 4, 1), n) * 260.0 + rng.normal(0.0, 40.0, n)
+    elif layout == "cluster":  # a dense ball: many pairs in contact
+        x, y = rng.normal(0.0, 400.0, n), rng.normal(0.0, 400.0, n)
+    else:  # spread far apart, a few very large hulls: cells sized by the largest
+        x, y = rng.uniform(-4e4, 4e4, n), rng.uniform(-5e3, 5e3, n)
+    length = rng.uniform(50.0, 320.0, n)
+    if layout == "spread":
+        length[: max(n // 10, 1)] = 4000.0
+    safety = np.where(rng.random(n) < 0.3, rng.uniform(0.0, 400.0, n), 0.0)
+    return x, y, rng.uniform(-math.pi, math.pi, n), length, length * rng.uniform(0.1, 0.2, n), safety
+
+
+@pytest.mark.parametrize("layout", ["lanes", "cluster", "spread"])
+def test_grid_broad_phase_finds_exactly_the_brute_force_contacts(layout):
+    rng = np.random.default_rng({"lanes": 1, "cluster": 2, "spread": 3}[layout])
+    found_any = 0
+    for _ in range(12):
+        n = int(rng.integers(2, 160))
+        x, y, psi, length, beam, safety = _fleet(rng, layout, n)
+        active = rng.random(n) < 0.9
+        got = CollisionWorld().check(x, y, psi, length, beam, safety_radius_m=safety, active=active)
+        ours = sorted((int(a), int(b), 0) for a, b, kind in got if kind == "ship")
+        expect = _brute_force_ship_rows(x, y, psi, length, beam, safety, active)
+        assert ours == expect
+        found_any += len(expect)
+    assert found_any > 20  # the fleets are dense enough to test something
+
+
+def test_broad_phase_falls_back_on_layouts_too_wide_for_the_grid():
+    # Two touching hulls next to a ship 1e12 m away: more cells than the grid indexes, the sweep on x instead.
+    x, y = np.array([0.0, 0.0, 1e12]), np.array([0.0, B - 1.0, 0.0])
+    contacts = CollisionWorld().check(x, y, np.zeros(3), L, B)
+    assert _contacts(contacts) == [(0, 1, "ship"), (1, 0, "ship")]
