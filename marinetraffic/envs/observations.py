@@ -84,10 +84,15 @@ AF_SIZE_TOTAL = AF_NOISE + 4
 BODY_X, BODY_Y, BODY_SIZE = range(3)
 """Columns of the per-body table (ships, then static bodies): position of a static body (m; unused for ships, whose
 positions change) and size (m)."""
-K_RISK_SCALED, K_RISK_REDUCE, K_DCPA_SCALE, K_TCPA_SCALE, K_DETECTION, K_OBS_WIDTH = range(6)
-N_CONSTANTS = 6
-"""Entries of the constants vector: risk form switches and scales, detection range (m), and the width of the paper
-observation to write (0: none)."""
+K_RISK_SCALED, K_RISK_REDUCE, K_DCPA_SCALE, K_TCPA_SCALE, K_DETECTION, K_OBS_WIDTH, K_CULL = range(7)
+N_CONSTANTS = 7
+"""Entries of the constants vector: risk form switches and scales, detection range (m), the width of the paper
+observation to write (0: none) and the pair culling (:data:`CULL_NONE`, :data:`CULL_CRITICAL`, or 1 + k)."""
+CULL_NONE = 0
+"""``consts[K_CULL]``: sense every pair (all four pair planes written for every agent and body)."""
+CULL_CRITICAL = 1
+"""``consts[K_CULL]``: sense only the pairs that can decide the critical obstacle; 1 + k also keeps the k nearest
+visible bodies exactly (the ``neighbours`` observation).  See :func:`sense_kernel`."""
 OUT_OWN, OUT_FEATURES = 0, 7
 OUT_SIZE = 12
 """Columns of the per-agent float output: own state (7), obstacle features (5)."""
@@ -103,7 +108,14 @@ def sense_kernel(agent_int, agent_float, waypoints, leg, state, pos, vel, active
     ``BODY_*``).  ``waypoints`` and ``leg`` are the agents' routes and current legs (0-based, read only).
     Inputs and outputs are packed (columns ``AI_*``, ``AF_*``, ``K_*``, ``OUT_*``, ``PAIR_*``) because a numba call
     costs about 0.1 us per argument; the paper observation rows (float32, ``consts[K_OBS_WIDTH]`` wide) are written
-    too."""
+    too.
+
+    Pair culling (``consts[K_CULL]``).  :data:`CULL_NONE` assesses every pair.  Otherwise
+    (:func:`_sense_row_culled`) a pair is assessed only when its range leaves it a chance to matter: the outputs
+    (critical obstacle, features, observation rows, ``visible``, and the pair planes of the critical obstacle and of
+    the k nearest visible bodies) are bit-identical to :data:`CULL_NONE`; the planes of the pairs skipped hold NaN.
+    Previous step's critical obstacle (``agent_int[:, AI_CRITICAL]``) is assessed first, so that the bounds are
+    tight from the start."""
     risk_scaled = consts[K_RISK_SCALED] > 0.5
     risk_reduce = consts[K_RISK_REDUCE] > 0.5
     dcpa_scale_L = consts[K_DCPA_SCALE]
@@ -128,6 +140,13 @@ def sense_kernel(agent_int, agent_float, waypoints, leg, state, pos, vel, active
     target_size = bodies[:, BODY_SIZE]
     noise = agent_float[:, AF_NOISE:AF_NOISE + 4]
     critical = agent_int[:, AI_CRITICAL]
+    cull = int(consts[K_CULL])
+    fastest = 0.0  # the fastest active ship's speed over ground bounds every relative speed (static bodies: 0)
+    nearest = np.empty(max(cull - 1, 1))
+    if cull != CULL_NONE:
+        for j in range(n_ships):
+            if active[j]:
+                fastest = max(fastest, math.hypot(vel[j, 0], vel[j, 1]))
     for a in range(ship.shape[0]):
         i = ship[a]
         if not active[i]:
@@ -150,22 +169,27 @@ def sense_kernel(agent_int, agent_float, waypoints, leg, state, pos, vel, active
         own[a, OWN_V] = state[row[a], 4] / U
         own[a, OWN_DELTA] = state[row[a], 6] / delta_max[a]
 
-        for j in range(n_targets):
-            if j < n_ships:
-                tx, ty, tvx, tvy = pos[j, 0], pos[j, 1], vel[j, 0], vel[j, 1]
-                seen = active[j] and j != i
-            else:
-                tx, ty, tvx, tvy = bodies[j, BODY_X], bodies[j, BODY_Y], 0.0, 0.0
-                seen = True
-            ts = target_size[j]
-            d, t, r, c = risk.pair_assess(tx - px, ty - py, tvx - vx, tvy - vy, L, U, size[a] + ts, risk_scaled,
-                                          risk_reduce, dcpa_scale_L, tcpa_scale_nd)
-            seen = seen and r - ts <= detection_m
-            dcpa[a, j] = d
-            tcpa[a, j] = t
-            rng[a, j] = r
-            cr[a, j] = c if seen else 0.0
-            visible[a, j] = seen
+        if cull == CULL_NONE:
+            for j in range(n_targets):
+                if j < n_ships:
+                    tx, ty, tvx, tvy = pos[j, 0], pos[j, 1], vel[j, 0], vel[j, 1]
+                    seen = active[j] and j != i
+                else:
+                    tx, ty, tvx, tvy = bodies[j, BODY_X], bodies[j, BODY_Y], 0.0, 0.0
+                    seen = True
+                ts = target_size[j]
+                d, t, r, c = risk.pair_assess(tx - px, ty - py, tvx - vx, tvy - vy, L, U, size[a] + ts,
+                                              risk_scaled, risk_reduce, dcpa_scale_L, tcpa_scale_nd)
+                seen = seen and r - ts <= detection_m
+                dcpa[a, j] = d
+                tcpa[a, j] = t
+                rng[a, j] = r
+                cr[a, j] = c if seen else 0.0
+                visible[a, j] = seen
+        else:
+            _sense_row_culled(a, i, px, py, vx, vy, L, U, size[a], critical[a], cull - 1, fastest, pos, vel, active,
+                              bodies, risk_scaled, risk_reduce, dcpa_scale_L, tcpa_scale_nd, detection_m, dcpa, tcpa,
+                              rng, cr, visible, nearest)
         k = risk.critical_obstacle(cr[a], rng[a], target_size, visible[a])
         critical[a] = k
         if k < 0:
@@ -179,6 +203,144 @@ def sense_kernel(agent_int, agent_float, waypoints, leg, state, pos, vel, active
                 observation[a, col] = own[a, col]
             for col in range(width - 4):
                 observation[a, 4 + col] = features[a, col]
+
+
+_CR_TINY = 1e-290
+"""Below this CR the bound on the exponent is not used (denormal results lose relative precision)."""
+_EXPONENT_ZERO = 760.0
+"""exp(-x) and exp(-a) exp(-b) with a + b >= this are exactly 0 in double precision (the smallest denormal is
+exp(-744.4)): a pair whose exponent is provably beyond it has CR 0."""
+_REL = 1e-9
+"""Relative margin on every culling bound: far above the rounding of the quantities compared (about 1e-15), so a
+pair culled is one whose assessment could not have changed any output, whichever way the last bits fall."""
+
+
+@_jit
+def _sense_row_culled(a, i, px, py, vx, vy, L, U, own_size, seed, keep, fastest, pos, vel, active, bodies,
+                      risk_scaled, risk_reduce, dcpa_scale_L, tcpa_scale_nd, detection_m, dcpa, tcpa, rng, cr,
+                      visible, nearest):
+    """Row a of the pair planes and ``visible`` for agent a (ship i at (px, py) moving (vx, vy)), assessing only the
+    pairs that may decide an output; skipped pairs get NaN planes and their exact visibility.
+
+    Why a skipped pair cannot matter.  With p the relative position (range R), v_r the relative velocity and
+    t >= 0 the TCPA, R^2 = DCPA^2 + (|v_r| t)^2, so DCPA + |v_r| t >= R; |v_r| <= V = |v_own| + the fastest ship's
+    speed.  Hence the CR exponent E (paper form: DCPA' / L + t U / L, DCPA' the DCPA less the two extents if reduced;
+    scaled form: DCPA' / (L DCPA_n) + max(t, 0) U / (L TCPA_n), with the range for t < 0) obeys
+    E L >= w R - e (extent), w = min(1, U / V) (paper) or min(1 / DCPA_n, U / (V TCPA_n)) (scaled), e = the two
+    extents (times 1 / DCPA_n in the scaled form; 0 if not reduced).  A visible body b is skipped when its range
+    proves, with a margin, (1) E_b > E of the best CR found so far (its CR is lower, so it is not the critical one;
+    with no positive CR found yet, E_b >= 760, CR exactly 0), (2) while no positive CR has been found, its surface
+    distance R - size exceeds the nearest one found (the fallback critical obstacle), (3) with ``keep`` = k > 0, its
+    surface exceeds the k-th nearest found (the ``neighbours`` observation), or it is beyond the detection range.
+    In the paper form a pair within that range is still skipped, when (2) and (3) hold by its range, if its TCPA is
+    <= 0 (CR exactly 0: no ``exp``) or if a lower bound of E from its CPA (t from the dot product, DCPA^2 = R^2 -
+    (p . v_r)^2 / |v_r|^2, no square roots of risk.pair_assess) proves (1).  Bodies found later only tighten
+    (1)-(3), so the final choice is the same as over every pair."""
+    n_ships = pos.shape[0]
+    n_targets = bodies.shape[0]
+    V = (math.hypot(vx, vy) + fastest) * (1.0 + _REL)
+    if risk_scaled:
+        w = 1.0 / dcpa_scale_L
+        if V > 0.0:
+            w = min(w, U / (V * tcpa_scale_nd))
+        e_w = 1.0 / dcpa_scale_L if risk_reduce else 0.0
+    else:
+        w = 1.0 if V <= 0.0 else min(1.0, U / V)
+        e_w = 1.0 if risk_reduce else 0.0
+    inv_w = 1.0 / w
+    limited = math.isfinite(detection_m)
+    best = 0.0  # highest CR among the visible bodies assessed
+    exponent_thr = _EXPONENT_ZERO
+    near = math.inf  # smallest surface distance among them
+    found = 0  # how many of the keep nearest are in nearest[:found] (sorted, ascending)
+    kth = math.inf
+    if 0 <= seed < n_targets and (seed >= n_ships or (active[seed] and seed != i)):
+        if seed < n_ships:
+            tx, ty, tvx, tvy = pos[seed, 0], pos[seed, 1], vel[seed, 0], vel[seed, 1]
+        else:
+            tx, ty, tvx, tvy = bodies[seed, BODY_X], bodies[seed, BODY_Y], 0.0, 0.0
+        ts = bodies[seed, BODY_SIZE]
+        _, _, r, c = risk.pair_assess(tx - px, ty - py, tvx - vx, tvy - vy, L, U, own_size + ts, risk_scaled,
+                                      risk_reduce, dcpa_scale_L, tcpa_scale_nd)
+        if r - ts <= detection_m:
+            best = c
+            near = r - ts
+            if best >= _CR_TINY:
+                exponent_thr = -math.log(best) * (1.0 + _REL) + 1e-6
+    for j in range(n_targets):
+        if j < n_ships:
+            if not (active[j] and j != i):
+                dcpa[a, j] = tcpa[a, j] = rng[a, j] = cr[a, j] = math.nan
+                visible[a, j] = False
+                continue
+            tx, ty, tvx, tvy = pos[j, 0], pos[j, 1], vel[j, 0], vel[j, 1]
+        else:
+            tx, ty, tvx, tvy = bodies[j, BODY_X], bodies[j, BODY_Y], 0.0, 0.0
+        ts = bodies[j, BODY_SIZE]
+        rx = tx - px
+        ry = ty - py
+        s2 = rx * rx + ry * ry
+        reach = (exponent_thr * L + e_w * (own_size + ts)) * inv_w
+        if best <= 0.0:
+            reach = max(reach, near + ts)
+        if keep > 0:
+            reach = max(reach, kth + ts)
+        if limited:
+            reach = min(reach, detection_m + ts)
+        reach = reach * (1.0 + _REL) + 1e-9
+        skip = s2 > reach * reach
+        rvx = tvx - vx
+        rvy = tvy - vy
+        if not skip and not risk_scaled:
+            # Paper form, the CPA bound: the pair is irrelevant if its CR is 0 or provably below the best (from
+            # the CPA without the two square roots of risk.pair_assess) and its range clears the nearest rules.
+            near_reach = -1.0
+            if best <= 0.0:
+                near_reach = near + ts
+            if keep > 0:
+                near_reach = max(near_reach, kth + ts)
+            near_reach = near_reach * (1.0 + _REL) + 1e-9
+            if near_reach < 0.0 or s2 > near_reach * near_reach:
+                v2 = rvx * rvx + rvy * rvy
+                dot = rx * rvx + ry * rvy
+                if v2 <= risk.REL_SPEED_EPS_MPS * risk.REL_SPEED_EPS_MPS or dot >= 0.0:
+                    skip = True  # TCPA <= 0: CR exactly 0, no exp
+                else:
+                    t_low = -dot / v2 * (1.0 - _REL)
+                    miss2 = s2 - dot * dot / v2 - _REL * s2  # DCPA^2 = R^2 - (p . v_r)^2 / |v_r|^2, less a margin
+                    dcpa_low = math.sqrt(miss2) if miss2 > 0.0 else 0.0
+                    if risk_reduce:
+                        dcpa_low = max(dcpa_low - own_size - ts, 0.0)
+                    skip = (dcpa_low + t_low * U) / L > exponent_thr * (1.0 + _REL) + 1e-9
+        if skip:
+            dcpa[a, j] = tcpa[a, j] = rng[a, j] = cr[a, j] = math.nan
+            visible[a, j] = (not limited) or math.hypot(rx, ry) - ts <= detection_m
+            continue
+        d, t, r, c = risk.pair_assess(rx, ry, rvx, rvy, L, U, own_size + ts, risk_scaled, risk_reduce,
+                                      dcpa_scale_L, tcpa_scale_nd)
+        seen = r - ts <= detection_m
+        dcpa[a, j] = d
+        tcpa[a, j] = t
+        rng[a, j] = r
+        cr[a, j] = c if seen else 0.0
+        visible[a, j] = seen
+        if not seen:
+            continue
+        if c > best:
+            best = c
+            if best >= _CR_TINY:
+                exponent_thr = -math.log(best) * (1.0 + _REL) + 1e-6
+        surface = r - ts
+        near = min(near, surface)
+        if keep > 0 and (found < keep or surface < nearest[keep - 1]):
+            slot = min(found, keep - 1)
+            while slot > 0 and nearest[slot - 1] > surface:
+                nearest[slot] = nearest[slot - 1]
+                slot -= 1
+            nearest[slot] = surface
+            found = min(found + 1, keep)
+            if found == keep:
+                kth = nearest[keep - 1]
 
 
 @_jit
@@ -214,7 +376,8 @@ def neighbours_kernel(alive, ship, length, speed, pos, vel, heading, ship_size, 
         surface = np.empty(rng.shape[1])
         for j in range(rng.shape[1]):
             ts = ship_size[j] if j < n_ships else static_size[j - n_ships]
-            surface[j] = rng[a, j] - ts if visible[a, j] else np.inf
+            # A pair the culled sensing skipped (NaN range) is never among the k nearest.
+            surface[j] = rng[a, j] - ts if visible[a, j] and not math.isnan(rng[a, j]) else np.inf
         order = np.argsort(surface, kind="mergesort")
         cs = math.cos(heading[i])
         sn = math.sin(heading[i])

@@ -316,6 +316,8 @@ class MarineTrafficEnv(ParallelEnv):
         consts[obs.K_TCPA_SCALE] = rp.tcpa_scale_nd
         consts[obs.K_DETECTION] = float(instance.sensing.detection_range_m)
         consts[obs.K_OBS_WIDTH] = width
+        # Assess only the pairs that can decide the observation (bit-identical to assessing all of them).
+        consts[obs.K_CULL] = obs.CULL_CRITICAL + (self.neighbours if mode == obs.OBS_NEIGHBOURS else 0)
         self._consts = consts
         self._obs_rows = np.zeros((n_agents, max(width, 1)), dtype=np.float32)
         self._noisy = instance.sensing.position_noise_m > 0.0 or instance.sensing.velocity_noise_mps > 0.0

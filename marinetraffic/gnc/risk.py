@@ -43,7 +43,7 @@ FORMS = (FORM_PAPER, FORM_SCALED)
 
 # Relative speeds below this (m/s) count as "no relative motion": TCPA = 0, DCPA = range.  A float test against
 # exactly 0 would let 1e-300 produce TCPA of 1e300 s; 1e-9 m/s is far below any speed the world produces.
-_REL_SPEED_EPS_MPS = 1e-9
+REL_SPEED_EPS_MPS = 1e-9
 
 _jit = numba.njit(cache=True, nogil=True)
 
@@ -86,7 +86,7 @@ def pair_cpa(px, py, vx, vy):
     """DCPA (m) and TCPA (s) of one pair from the relative position (px, py) and velocity (vx, vy) of B seen
     from A.  The scalar primitive every CPA in the package goes through (numba; callable from other kernels)."""
     v2 = vx * vx + vy * vy
-    if v2 > _REL_SPEED_EPS_MPS * _REL_SPEED_EPS_MPS:
+    if v2 > REL_SPEED_EPS_MPS * REL_SPEED_EPS_MPS:
         t = -(px * vx + py * vy) / v2
     else:
         t = 0.0
