@@ -40,6 +40,10 @@ PAPER_RUDDER_DEG = (-35.0, -20.0, 0.0, 20.0, 35.0)
 """The paper's five discrete rudder commands (Section 3.2); negative = port."""
 _PAPER_RUDDER_RAD = tuple(math.radians(d) for d in PAPER_RUDDER_DEG)
 _NO_TERMS = {"r1": 0.0, "r2": 0.0, "r3": 0.0, "terminal": 0.0}
+INFO_FULL = "full"
+INFO_LIGHT = "light"
+INFO_MODES = (INFO_FULL, INFO_LIGHT)
+"""What ``step`` and ``reset`` put in the infos (:class:`MarineTrafficEnv`, **Infos**)."""
 
 
 def _load(scenario):
@@ -124,12 +128,20 @@ class MarineTrafficEnv(ParallelEnv):
     body).  :meth:`state` is a global state for centralised critics; :meth:`snapshot` a read-only view of the whole
     env for recorders and renderers.
 
+    ``infos="light"`` (for training at scale; the default ``"full"`` is all of the above) gives each agent a small
+    dict: empty on an uneventful step, ``"events"`` (the same list as in the full info) when there are any, and
+    ``"end"`` on the step its episode ends.  Everything else is built only when asked for, from the last
+    ``reset`` or ``step``: :meth:`info_arrays` (reward terms, CR, DCPA, TCPA, the critical body's index, returns, as
+    arrays over ``possible_agents``), :meth:`full_info` (an agent's full info dict, ``nav`` included, equal to what
+    ``infos="full"`` returns) and :meth:`nav` (its :class:`NavState`).  Observations, rewards and endings do not
+    depend on the info mode.
+
     **Arguments.**  ``scenario``: an id (``"head-on-v1"``), a YAML path or a loaded scenario object;
     ``observation``: one of :data:`~marinetraffic.envs.observations.OBSERVATION_MODES`; ``action``: ``"paper"`` or
     ``"continuous"``; ``render_mode``: None, ``"rgb_array"`` or ``"human"``; ``neighbours``: k of the
     ``"neighbours"`` observation (8); ``risk_form``: ``"paper"`` (eq. 5) or ``"scaled"`` (unit-safe form);
     ``apparent_wind``: append the apparent wind to the observation (False); ``trail_length``: wake points kept per
-    ship when rendering (400).
+    ship when rendering (400); ``infos``: ``"full"`` (default) or ``"light"`` (see **Infos**).
 
     **Version history.**  v0 (``marinetraffic_v0``, ids ``marinetraffic/PaperStatic-v0``, ``PaperDynamic-v0``,
     ``Scenario-v0``): the paper's observation, action and reward, multi-agent scenarios, the ``neighbours``
@@ -143,7 +155,8 @@ class MarineTrafficEnv(ParallelEnv):
 
     def __init__(self, scenario, *, observation: str = obs.OBS_PAPER, action: str = ACTION_PAPER,
                  render_mode: str | None = None, neighbours: int = 8, risk_form: str = risk.FORM_PAPER,
-                 apparent_wind: bool = False, trail_length: int = 400):
+                 apparent_wind: bool = False, trail_length: int = 400,
+                 infos: str = INFO_FULL):
         if observation not in obs.OBSERVATION_MODES:
             raise ValueError(f"observation must be one of {obs.OBSERVATION_MODES}, got {observation!r}")
         if action not in ACTION_MODES:
@@ -160,6 +173,9 @@ class MarineTrafficEnv(ParallelEnv):
         self.apparent_wind = bool(apparent_wind)
         self.risk_params = risk.RiskParams(form=risk_form)
         self.trail_length = int(trail_length)
+        if infos not in INFO_MODES:
+            raise ValueError(f"infos must be one of {INFO_MODES}, got {_shown_action(infos)}")
+        self.info_mode = infos
         self._seed_rng: np.random.Generator | None = None  # built on first need (reset without a seed)
         self._seed_rng_seed: int | None = None
         self._renderer = None
@@ -241,7 +257,12 @@ class MarineTrafficEnv(ParallelEnv):
         self._detach_nav()
         self._start(instance, episode_seed)
         observations = self._observe(self.agents)
-        infos = {a: self._info(a, dict(_NO_TERMS), None, {}) for a in self.agents}
+        self._last = (list(self.agents), {}, {})
+        self._last_was_reset = True
+        if self.info_mode == INFO_FULL:
+            infos = {a: self._info(a, dict(_NO_TERMS), None, {}) for a in self.agents}
+        else:
+            infos = self._light_infos(self.agents, {}, {})
         if self.render_mode == "human":
             self.render()
         return observations, infos
@@ -269,6 +290,8 @@ class MarineTrafficEnv(ParallelEnv):
         self._alive = np.ones(n_agents, dtype=bool)
         self._rudder = np.zeros(n_agents)
         self._returns = [0.0] * n_agents  # Python floats: the info phase reads them every step
+        self._terminals = [0.0] * n_agents  # the last step's terminal rewards (0.0 at reset)
+        self._step_velocity = None  # velocities before this step's retirements, if any (see _leave)
         self._index = {a: k for k, a in enumerate(self.possible_agents)}
 
         circles = instance.circles
@@ -371,7 +394,12 @@ class MarineTrafficEnv(ParallelEnv):
         observations = self._observe(live)
         endings, terminations, truncations = self._end(live, hit)
         rewards, terms = self._reward(live, endings, hit)
-        infos = {a: self._info(a, terms[a], endings.get(a), hit) for a in live}
+        self._last = (live, endings, hit)
+        self._last_was_reset = False
+        if self.info_mode == INFO_FULL:
+            infos = {a: self._info(a, terms[a], endings.get(a), hit) for a in live}
+        else:
+            infos = self._light_infos(live, endings, hit)
         self._leave(live, endings, hit)
         if self.render_mode == "human":
             self.render()
@@ -519,6 +547,8 @@ class MarineTrafficEnv(ParallelEnv):
         ships = self._ship_list
         index = self._index
         returns = self._returns
+        terminals = self._terminals
+        full = self.info_mode == INFO_FULL  # the light infos build no terms dicts (info_arrays has them)
         rewards, terms = {}, {}
         for a in live:
             k = index[a]
@@ -528,7 +558,9 @@ class MarineTrafficEnv(ParallelEnv):
             reward, terminal = rw.reward(cfg, ending, r1, r2, r3, moving)
             rewards[a] = reward
             returns[k] += reward
-            terms[a] = {"r1": r1, "r2": r2, "r3": r3, "terminal": terminal}
+            terminals[k] = terminal
+            if full:
+                terms[a] = {"r1": r1, "r2": r2, "r3": r3, "terminal": terminal}
         return rewards, terms
 
     def _events(self, a: str, ending: str, hit: dict[int, list]) -> list[dict]:
@@ -542,10 +574,12 @@ class MarineTrafficEnv(ParallelEnv):
         """Agents that ended leave ``agents``, their ships (and wrecked traffic) the water."""
         w = self.world
         if hit or endings:
-            # Retiring zeroes a ship's velocity: a NavState of this step someone holds keeps the step's values.
+            # Retiring zeroes a ship's velocity: a NavState of this step someone holds keeps the step's values, and
+            # one built later (full_info, nav) reads them too.
+            self._step_velocity = w.velocity_mps.copy()
             f = self._frame_ref() if self._frame_ref is not None else None
             if f is not None and f.velocity is w.velocity_mps:
-                f.velocity = f.velocity.copy()
+                f.velocity = self._step_velocity
         for ship in hit:
             w.retire(ship)
         if endings:
@@ -573,6 +607,8 @@ class MarineTrafficEnv(ParallelEnv):
         f = self._frame_ref() if self._frame_ref is not None else None
         if f is None:
             f = _NavFrame(self, self.world)
+            if self._step_velocity is not None:  # built after this step's retirements (light infos)
+                f.velocity = self._step_velocity
             self._frame_ref = weakref.ref(f)
         return f
 
@@ -584,6 +620,7 @@ class MarineTrafficEnv(ParallelEnv):
             if f is not None:
                 f.detach()
             self._frame_ref = None
+        self._step_velocity = None
 
     def _info(self, a: str, terms: dict, ended: str | None, hit: dict[int, list]) -> dict:
         """Info: agent ``a``'s info dict after this reset or step (``ended``: how its episode ended, if it did)."""
@@ -604,6 +641,86 @@ class MarineTrafficEnv(ParallelEnv):
         return {"reward_terms": terms, "cr": cr, "dcpa_L": dcpa_L, "tcpa_nd": tcpa_nd, "critical": critical,
                 "events": events, "end": ended, "nav": NavState(self._nav_frame(), k), "return": self._returns[k],
                 "step": self.world.step_count}
+
+    def _light_infos(self, live: list[str], endings: dict[str, str], hit: dict[int, list]) -> dict[str, dict]:
+        """The ``infos="light"`` infos: per agent ``"events"`` (if any, the same list as the full info's) and
+        ``"end"`` (on the step its episode ends); an empty dict otherwise."""
+        envelope = self.world.new_envelope_events
+        if not endings and not envelope:
+            return {a: {} for a in live}
+        infos = {}
+        for a in live:
+            ended = endings.get(a)
+            events = [] if ended is None else self._events(a, ended, hit)
+            if envelope:
+                events = events + [e.as_dict() for e in envelope]
+            info = {"events": events} if events else {}
+            if ended is not None:
+                info["end"] = ended
+            infos[a] = info
+        return infos
+
+    def _last_live(self, what: str) -> tuple[list[str], dict[str, str], dict[int, list]]:
+        if self.world is None:
+            raise RuntimeError(f"call reset() before {what}")
+        return self._last
+
+    def info_arrays(self) -> dict[str, Any]:
+        """The per-agent values of the full infos of the last ``reset`` or ``step``, as arrays over
+        ``possible_agents`` (built on each call; for ``infos="light"``, but valid in either mode).
+
+        ``live`` (bool: the agent was live in that step, so the other rows are defined; rows of agents that had
+        already left are NaN, ``critical`` -1); ``reward_terms`` (A, 4): r1, r2, r3, terminal (zeros after a reset);
+        ``cr``, ``dcpa_L``, ``tcpa_nd`` of the critical body (0, inf, 0 when there is none); ``critical``: its index
+        (ships in ``snapshot().names`` order, then the static bodies; -1 for none); ``return``; ``step``.  The
+        values are exactly those of ``full_info`` (and of the infos of ``infos="full"``)."""
+        live, _, _ = self._last_live("info_arrays()")
+        n = len(self.possible_agents)
+        k = np.array([self._index[a] for a in live], dtype=np.int64)
+        alive = np.zeros(n, dtype=bool)
+        alive[k] = True
+        terms = np.full((n, 4), np.nan)
+        if self._last_was_reset:
+            terms[k] = 0.0
+        else:
+            terms[k, :3] = self._terms[k]
+            terms[k, 3] = np.asarray(self._terminals)[k]
+        critical = np.full(n, risk.NO_OBSTACLE, dtype=np.int64)
+        critical[k] = self._critical[k]
+        cr, dcpa_L, tcpa_nd, returns = (np.full(n, np.nan) for _ in range(4))
+        cr[k], dcpa_L[k], tcpa_nd[k] = 0.0, math.inf, 0.0
+        rows = k[critical[k] >= 0]
+        c = critical[rows]
+        L = self._agent_length[rows]
+        cr[rows] = self._cr[rows, c]
+        dcpa_L[rows] = self._dcpa[rows, c] / L
+        tcpa_nd[rows] = self._tcpa[rows, c] * self._agent_speed[rows] / L
+        returns[k] = np.asarray(self._returns)[k]
+        return {"live": alive, "reward_terms": terms, "cr": cr, "dcpa_L": dcpa_L, "tcpa_nd": tcpa_nd,
+                "critical": critical, "return": returns, "step": self.world.step_count}
+
+    def full_info(self, agent: str) -> dict:
+        """Agent ``agent``'s full info of the last ``reset`` or ``step`` (``nav`` included), built now: equal to
+        what ``infos="full"`` returns for it.  Only for an agent live in that step; ask before the next ``step``."""
+        live, endings, hit = self._last_live("full_info()")
+        if agent not in self._index or agent not in live:
+            raise KeyError(f"{_shown_action(agent)} was not a live agent in the last step; the agents live then: "
+                           f"{live}")
+        k = self._index[agent]
+        if self._last_was_reset:
+            terms = dict(_NO_TERMS)
+        else:
+            r1, r2, r3 = self._terms[k].tolist()
+            terms = {"r1": r1, "r2": r2, "r3": r3, "terminal": self._terminals[k]}
+        return self._info(agent, terms, endings.get(agent), hit)
+
+    def nav(self, agent: str) -> "NavState":
+        """Agent ``agent``'s :class:`NavState` of the last ``reset`` or ``step`` (``full_info(agent)["nav"]``)."""
+        live, _, _ = self._last_live("nav()")
+        if agent not in self._index or agent not in live:
+            raise KeyError(f"{_shown_action(agent)} was not a live agent in the last step; the agents live then: "
+                           f"{live}")
+        return NavState(self._nav_frame(), self._index[agent])
 
     def snapshot(self) -> "EnvSnapshot":
         """A read-only picture of the env after its last ``reset`` or ``step`` (:class:`EnvSnapshot`; copies, so it
