@@ -1,6 +1,7 @@
 """Environment speed: steps per second of the marinetraffic envs, side by side with highway-env and MPE, in one run.
 
     python benchmarks/env.py [--seconds S] [--quick] [--only-marinetraffic] [--json results.json]
+                             [--scaling | --scaling-only] [--cell-seconds S] [--write-readme]
 
 Rows (each timed over at least ``--seconds`` of wall time after a warm-up episode that also compiles the kernels;
 resets are part of the timed loop, as they are in training):
@@ -14,8 +15,18 @@ resets are part of the timed loop, as they are in training):
 * highway-env ``highway-fast-v0`` (random actions) and PettingZoo MPE ``simple_spread`` with N = 10 (package
   ``mpe2``, random actions), if installed, else "not installed".
 
+The scaling table (``--scaling``, or ``--scaling-only`` for the table alone): microseconds per joint step per CPU
+second for 1 to 1 000 ships and 1 to 100 agents, the ships on a grid of lanes at a fixed density (lanes 8 L apart
+in alternating directions, 16 L between ships along a lane, so the area grows with the fleet), agents spread
+evenly among autopilot ships, ``infos="light"`` (where the package has it); each cell is paired with a fixed peer
+measured just before it (Gymnasium's CartPole-v1, whose code does not change with ours), so that figures from runs
+on a loaded machine, or from the old code (``PYTHONPATH=old-checkout python benchmarks/env.py --scaling-only``),
+compare as "CartPole steps per joint step".  Then the issue-13 target rows on the lane fleets above: 100 agents,
+and 1 agent among 1 000 autopilot ships, with both info modes.
+
 Targets (issue 4, this 2-core machine): >= 20 000 steps/s single ship; >= 3 000 joint steps/s for 10 agents + 10
-autopilot ships (5x MPE simple_spread at N = 10).  The machine may be shared: the load average is printed with the
+autopilot ships (5x MPE simple_spread at N = 10).  Issue 13: <= 300 us per joint step at 100 agents, <= 1.2 ms at
+1 000 autopilot ships + 1 agent, cost growing no faster than linearly in the number of ships at fixed density.  The machine may be shared: the load average is printed with the
 figures, and wall-clock figures taken under load are lower bounds.  Every row therefore also gives steps per CPU
 second of this process (``time.process_time``), which a loaded machine disturbs far less; a target is "met in CPU
 time" when only that figure reaches it.
@@ -24,6 +35,7 @@ time" when only that figure reaches it.
 from __future__ import annotations
 
 import argparse
+import inspect
 import json
 import math
 import os
@@ -34,6 +46,10 @@ import numpy as np
 
 TARGET_SINGLE = 20_000.0
 TARGET_FLEET = 3_000.0
+TARGET_100_AGENTS_US = 300.0
+TARGET_1000_SHIPS_US = 1_200.0
+SCALING_SHIPS = (1, 10, 100, 1_000)
+SCALING_AGENTS = (1, 10, 100)
 
 
 # ---- marinetraffic rows -----------------------------------------------------------------------------------------
@@ -141,12 +157,52 @@ def fleet_scenario(n_agents: int, n_autopilot: int, *, max_steps: int = 160) -> 
     return _Fixed(instance)
 
 
-def bench_fleet(n_agents: int, n_autopilot: int, seconds: float) -> tuple[tuple[float, float], int]:
-    """Joint steps/s (wall, CPU), and the smallest number of live agents seen (must be n_agents: nobody ends
-    early)."""
+def grid_fleet(n_agents: int, n_ships: int, *, max_steps: int = 160) -> _Fixed:
+    """``n_ships`` ships at a fixed density: ceil(sqrt(2 N)) lanes 8 L apart, alternately north- and south-bound,
+    16 L between ships along a lane (southbound ones offset by 8 L), so that the field is about square and its area
+    grows with N; ``n_agents`` of them agents, spread evenly, the rest autopilot ships.  Routes run 200 L ahead."""
+    from marinetraffic.scenario.compiled import ScenarioInstance, Termination, VesselSpec
+    from marinetraffic.sim.vessels import KCS
+
+    if not 1 <= n_agents <= n_ships:
+        raise ValueError("need 1 <= agents <= ships")
+    L, U = KCS.length_m, KCS.design_speed_mps
+    lanes = math.ceil(math.sqrt(2 * n_ships))
+    agents = {round(k * n_ships / n_agents) for k in range(n_agents)}
+    vessels = []
+    for i in range(n_ships):
+        lane, slot = i % lanes, i // lanes
+        north = lane % 2 == 0
+        y = lane * 8.0 * L
+        x0 = slot * 16.0 * L + (0.0 if north else 8.0 * L)
+        x1 = x0 + (200.0 if north else -200.0) * L
+        control = "agent" if i in agents else "autopilot"
+        vessels.append(VesselSpec(f"{control}{i}", "kcs", control, x0, y, 0.0 if north else math.pi, U,
+                                  np.array([[x1, y]])))
+    instance = ScenarioInstance(
+        id=f"bench-grid-{n_agents}a-{n_ships}s-v1", family="bench", description="", content_hash="0" * 64,
+        seed=None, dt_s=0.3 * L / U, max_substep_nd=0.1, reference_length_m=L, reference_speed_mps=U,
+        current_mps=(0.0, 0.0), vessels=tuple(vessels), termination=Termination(0.5 * L, 0.5 * L, max_steps=max_steps))
+    return _Fixed(instance)
+
+
+def _env_options(infos: str | None) -> dict:
+    """``infos=...`` for the env, if this version of the package has info modes (the old code has not)."""
     from marinetraffic.envs.parallel import MarineTrafficEnv
 
-    env = MarineTrafficEnv(fleet_scenario(n_agents, n_autopilot))
+    if infos is None or "infos" not in inspect.signature(MarineTrafficEnv).parameters:
+        return {}
+    return {"infos": infos}
+
+
+def bench_fleet(n_agents: int, n_autopilot: int, seconds: float, *, infos: str | None = None,
+                scenario=None) -> tuple[tuple[float, float], int]:
+    """Joint steps/s (wall, CPU), and the smallest number of live agents seen (must be n_agents: nobody ends
+    early).  ``scenario`` replaces the lane fleet; ``infos`` the env's info mode (if it has them)."""
+    from marinetraffic.envs.parallel import MarineTrafficEnv
+
+    env = MarineTrafficEnv(fleet_scenario(n_agents, n_autopilot) if scenario is None else scenario,
+                           **_env_options(infos))
     hold = {a: 2 for a in env.possible_agents}  # index 2 = 0 deg rudder
     state = {"min_live": n_agents}
 
@@ -160,6 +216,73 @@ def bench_fleet(n_agents: int, n_autopilot: int, seconds: float) -> tuple[tuple[
         return not env.agents
 
     return _timed(step, reset, seconds), state["min_live"]
+
+
+def bench_cartpole(seconds: float) -> tuple[float, float]:
+    """The fixed peer of the scaling table: Gymnasium's CartPole-v1, constant actions."""
+    import gymnasium
+
+    env = gymnasium.make("CartPole-v1")
+    state = {"seed": 0}
+
+    def reset():
+        state["seed"] += 1
+        env.reset(seed=state["seed"])
+
+    def step():
+        _, _, terminated, truncated, _ = env.step(state["seed"] & 1)
+        return terminated or truncated
+
+    return _timed(step, reset, seconds)
+
+
+def _load() -> float:
+    return os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+
+
+def scaling_table(seconds: float) -> dict:
+    """Microseconds per joint step per CPU second for every (ships, agents) cell, each beside the fixed peer
+    (CartPole-v1) timed just before it, and the issue-13 target rows; printed as it goes."""
+    light = "light" if _env_options("light") else "full (no info modes in this version)"
+    print(f"scaling at a fixed density (grid of lanes), infos: {light}; us per joint step per CPU second, "
+          "in CartPole-v1 steps (peer timed just before each cell), us per ship-step, load average")
+    print(f"{'ships':>6} {'agents':>6} {'us/step':>10} {'x CartPole':>10} {'us/ship':>8} {'load':>5}")
+    cells = []
+    for n in SCALING_SHIPS:
+        for a in SCALING_AGENTS:
+            if a > n:
+                continue
+            peer = bench_cartpole(min(seconds, 0.5))
+            (_, cpu), live = bench_fleet(a, 0, seconds, infos="light", scenario=grid_fleet(a, n))
+            us, peer_us = 1e6 / cpu, 1e6 / peer[1]
+            cell = {"ships": n, "agents": a, "us_per_step": us, "cartpole_us_per_step": peer_us,
+                    "in_cartpole_steps": us / peer_us, "min_live_agents": live, "load": _load()}
+            cells.append(cell)
+            print(f"{n:>6} {a:>6} {us:10.1f} {us / peer_us:10.1f} {us / n:8.2f} {cell['load']:5.1f}"
+                  + ("" if live == a else f"  ({live} agents live at the least)"), flush=True)
+    growth = []
+    for a in SCALING_AGENTS:
+        by_n = {c["ships"]: c["us_per_step"] for c in cells if c["agents"] == a}
+        if 100 in by_n and 1_000 in by_n:
+            growth.append((a, by_n[1_000] / by_n[100]))
+    for a, g in growth:
+        print(f"  {a} agent(s): 1 000 ships cost {g:.1f}x 100 ships (linear: 10x)")
+    targets = {}
+    print("issue-13 target rows (lane fleets), us per joint step per CPU second:")
+    for name, (agents, autopilot), target in (("100 agents", (100, 0), TARGET_100_AGENTS_US),
+                                              ("1 agent + 1 000 autopilot ships", (1, 1_000), TARGET_1000_SHIPS_US)):
+        for mode in ("full", "light"):
+            if mode == "light" and not _env_options("light"):
+                continue
+            peer = bench_cartpole(min(seconds, 0.5))
+            (_, cpu), live = bench_fleet(agents, autopilot, seconds, infos=mode)
+            us, peer_us = 1e6 / cpu, 1e6 / peer[1]
+            targets[f"{name}, infos={mode}"] = {"us_per_step": us, "in_cartpole_steps": us / peer_us,
+                                                "target_us": target, "load": _load()}
+            verdict = "met" if us <= target else "NOT met"
+            print(f"  {name + ', infos=' + mode:<44} {us:9.1f} us  {us / peer_us:6.1f} x CartPole  target "
+                  f"{target:,.0f} us: {verdict}  load {_load():.1f}", flush=True)
+    return {"cells": cells, "growth_1000_over_100": dict(growth), "targets": targets}
 
 
 # ---- other benchmarks -------------------------------------------------------------------------------------------
@@ -242,9 +365,27 @@ def main(argv=None) -> dict:
     parser.add_argument("--only-marinetraffic", action="store_true", help="skip highway-env and MPE")
     parser.add_argument("--json", metavar="FILE", help="also write the figures as JSON")
     parser.add_argument("--write-readme", action="store_true",
-                        help="write the figures into README.md between its env-speed markers")
+                        help="write the figures into README.md between its env-speed (and, with the scaling "
+                             "table, env-scaling) markers")
+    parser.add_argument("--scaling", action="store_true", help="also print the scaling table (ships x agents)")
+    parser.add_argument("--scaling-only", action="store_true", help="print the scaling table alone")
+    parser.add_argument("--cell-seconds", type=float, default=None,
+                        help="timed wall seconds per scaling cell (default: 1, --quick 0.5)")
     args = parser.parse_args(argv)
     seconds = 1.0 if args.quick else args.seconds
+    cell_seconds = args.cell_seconds if args.cell_seconds is not None else (0.5 if args.quick else 1.0)
+    if args.scaling_only:
+        load = _load()
+        print(f"machine: {os.cpu_count()} cores, {platform.python_implementation()} {platform.python_version()}, "
+              f"numpy {np.__version__}, load average {load:.2f} at start; {cell_seconds:g} s per cell")
+        figures = {"scaling": scaling_table(cell_seconds), "load_average": [load, _load()]}
+        print(f"load average {figures['load_average'][1]:.2f} at the end")
+        if args.json:
+            with open(args.json, "w") as fh:
+                json.dump(figures, fh, indent=2)
+        if args.write_readme:
+            write_readme_scaling(figures)
+        return figures
 
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     print(f"machine: {os.cpu_count()} cores, {platform.python_implementation()} {platform.python_version()}, "
@@ -289,6 +430,8 @@ def main(argv=None) -> dict:
               f"{big[0] / mpe[0]:8.1f}x {big[1] / mpe[1]:8.1f}x")
     elif not args.only_marinetraffic:
         print("  MPE not installed (pip install mpe2)")
+    if args.scaling:
+        figures["scaling"] = scaling_table(cell_seconds)
     load_end = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     print(f"load average {load_end:.2f} at the end")
     figures["load_average"] = [load, load_end]
@@ -297,6 +440,8 @@ def main(argv=None) -> dict:
             json.dump(figures, fh, indent=2)
     if args.write_readme:
         write_readme(figures)
+        if args.scaling:
+            write_readme_scaling(figures)
     return figures
 
 
@@ -322,6 +467,34 @@ def write_readme(figures: dict) -> None:
     path = replace_marked_block(Path(__file__).resolve().parents[1] / "README.md", "env-speed",
                                 readme_sentence(figures))
     print(f"wrote the figures into {path}")
+
+
+def readme_scaling_table(figures: dict) -> str:
+    """The README's scaling table (markdown, on lines of its own), from one run's figures."""
+    scaling = figures["scaling"]
+    cells = {(c["ships"], c["agents"]): c for c in scaling["cells"]}
+    head = "| ships | " + " | ".join(f"{a} agent{'s' if a > 1 else ''}" for a in SCALING_AGENTS) + " |"
+    lines = ["", head, "|---:|" + "---:|" * len(SCALING_AGENTS)]
+    for n in SCALING_SHIPS:
+        row = [f"{cells[(n, a)]['us_per_step']:,.0f} us" if (n, a) in cells else "" for a in SCALING_AGENTS]
+        lines.append(f"| {n:,} | " + " | ".join(row) + " |")
+    t = scaling["targets"]
+    load = figures["load_average"]
+    notes = "; ".join(f"{name}: {row['us_per_step']:,.0f} us" for name, row in t.items())
+    lines += ["", f"Microseconds per joint step per CPU second, `infos=\"light\"`, ships at a fixed density "
+              f"(`python benchmarks/env.py --scaling-only`); lane fleets: {notes}; load average "
+              f"{load[0]:.1f}-{load[1]:.1f}.", ""]
+    return "\n".join(lines)
+
+
+def write_readme_scaling(figures: dict) -> None:
+    from pathlib import Path
+
+    from marinetraffic.files import replace_marked_block
+
+    path = replace_marked_block(Path(__file__).resolve().parents[1] / "README.md", "env-scaling",
+                                readme_scaling_table(figures))
+    print(f"wrote the scaling table into {path}")
 
 
 if __name__ == "__main__":
