@@ -22,14 +22,14 @@ evenly among autopilot ships, ``infos="light"`` (where the package has it); each
 measured just before it (Gymnasium's CartPole-v1, whose code does not change with ours), so that figures from runs
 on a loaded machine, or from the old code (``PYTHONPATH=old-checkout python benchmarks/env.py --scaling-only``),
 compare as "CartPole steps per joint step".  Then the issue-13 target rows on the lane fleets above: 100 agents,
-and 1 agent among 1 000 autopilot ships, with both info modes.
+and 1 agent among 1 000 autopilot ships, with both info modes (and 1 agent among 100, for the growth on lanes).
 
 Targets (issue 4, this 2-core machine): >= 20 000 steps/s single ship; >= 3 000 joint steps/s for 10 agents + 10
 autopilot ships (5x MPE simple_spread at N = 10).  Issue 13: <= 300 us per joint step at 100 agents, <= 1.2 ms at
-1 000 autopilot ships + 1 agent, cost growing no faster than linearly in the number of ships at fixed density.  The machine may be shared: the load average is printed with the
-figures, and wall-clock figures taken under load are lower bounds.  Every row therefore also gives steps per CPU
-second of this process (``time.process_time``), which a loaded machine disturbs far less; a target is "met in CPU
-time" when only that figure reaches it.
+1 000 autopilot ships + 1 agent, cost growing no faster than linearly in the number of ships at fixed density.
+The machine may be shared: the load average is printed with the figures, and wall-clock figures taken under load
+are lower bounds.  Every row therefore also gives steps per CPU second of this process (``time.process_time``),
+which a loaded machine disturbs far less; a target is "met in CPU time" when only that figure reaches it.
 """
 
 from __future__ import annotations
@@ -268,20 +268,26 @@ def scaling_table(seconds: float) -> dict:
     for a, g in growth:
         print(f"  {a} agent(s): 1 000 ships cost {g:.1f}x 100 ships (linear: 10x)")
     targets = {}
-    print("issue-13 target rows (lane fleets), us per joint step per CPU second:")
+    print("issue-13 target rows (lane fleets: every ship on a lane of its own, all starting at the same two x), "
+          "us per joint step per CPU second:")
     for name, (agents, autopilot), target in (("100 agents", (100, 0), TARGET_100_AGENTS_US),
+                                              ("1 agent + 100 autopilot ships", (1, 100), None),
                                               ("1 agent + 1 000 autopilot ships", (1, 1_000), TARGET_1000_SHIPS_US)):
-        for mode in ("full", "light"):
-            if mode == "light" and not _env_options("light"):
-                continue
+        modes = ("full", "light") if _env_options("light") else ("full",)
+        for mode in modes if target is not None else modes[-1:]:
             peer = bench_cartpole(min(seconds, 0.5))
             (_, cpu), live = bench_fleet(agents, autopilot, seconds, infos=mode)
             us, peer_us = 1e6 / cpu, 1e6 / peer[1]
             targets[f"{name}, infos={mode}"] = {"us_per_step": us, "in_cartpole_steps": us / peer_us,
                                                 "target_us": target, "load": _load()}
-            verdict = "met" if us <= target else "NOT met"
-            print(f"  {name + ', infos=' + mode:<44} {us:9.1f} us  {us / peer_us:6.1f} x CartPole  target "
-                  f"{target:,.0f} us: {verdict}  load {_load():.1f}", flush=True)
+            verdict = "" if target is None else f"target {target:,.0f} us: {'met' if us <= target else 'NOT met'}"
+            print(f"  {name + ', infos=' + mode:<44} {us:9.1f} us  {us / peer_us:6.1f} x CartPole  {verdict:<22} "
+                  f"load {_load():.1f}", flush=True)
+    mode = "light" if _env_options("light") else "full"
+    lanes = [targets.get(f"1 agent + {n} autopilot ships, infos={mode}", {}).get("us_per_step")
+             for n in ("100", "1 000")]
+    if all(lanes):
+        print(f"  lanes, 1 agent: 1 000 autopilot ships cost {lanes[1] / lanes[0]:.1f}x 100 (linear: 10x)")
     return {"cells": cells, "growth_1000_over_100": dict(growth), "targets": targets}
 
 

@@ -17,12 +17,12 @@ centre to the obstacle's shape is below s_i.  The boundary sees the hull only.
 
 Method.  A broad phase first: every ship's bounding circle (radius max(hull circumradius, s_i)); ship pairs by
 a uniform grid of cells one bounding diameter wide (:func:`_ship_contacts`; O(N log N) whatever the layout, where
-sorting on x alone is O(N^2) for ships sharing lanes), circles by centre distance, polygons by their bounding boxes.  Only pairs that survive go
-to the exact narrow phase, written here in numba: distances between segments (0 when two segments properly cross),
-point-in-polygon by crossing number for containment, and for the boundary a strict test (a hull vertex outside the
-boundary, a boundary vertex inside the hull, or two edges crossing properly).  The same tests give hull-to-hull and
-hull-to-obstacle clearances (:meth:`CollisionWorld.clearance`).  A shapely 2 implementation of the same contract
-(:func:`check_shapely`) is the test oracle and the benchmark's comparison (``benchmarks/collision.py``): on this
+sorting on x alone is O(N^2) for ships sharing lanes), circles by centre distance, polygons by their bounding
+boxes.  Only pairs that survive go to the exact narrow phase, written here in numba: distances between segments
+(0 when two segments properly cross), point-in-polygon by crossing number for containment, and for the boundary a
+strict test (a hull vertex outside the boundary, a boundary vertex inside the hull, or two edges crossing
+properly).  The same tests give hull-to-hull and hull-to-obstacle clearances (:meth:`CollisionWorld.clearance`).
+A shapely 2 implementation of the same contract (:func:`check_shapely`) is the test oracle and the benchmark's comparison (``benchmarks/collision.py``): on this
 machine the numba path is one to two orders of magnitude faster per step, so it is the one the world uses.
 
 Events are :class:`Contacts`: parallel arrays (ship, other, kind), sorted by ship, kind, other; a ship-ship contact
