@@ -22,8 +22,9 @@ boxes.  Only pairs that survive go to the exact narrow phase, written here in nu
 (0 when two segments properly cross), point-in-polygon by crossing number for containment, and for the boundary a
 strict test (a hull vertex outside the boundary, a boundary vertex inside the hull, or two edges crossing
 properly).  The same tests give hull-to-hull and hull-to-obstacle clearances (:meth:`CollisionWorld.clearance`).
-A shapely 2 implementation of the same contract (:func:`check_shapely`) is the test oracle and the benchmark's comparison (``benchmarks/collision.py``): on this
-machine the numba path is one to two orders of magnitude faster per step, so it is the one the world uses.
+A shapely 2 implementation of the same contract (:func:`check_shapely`) is the test oracle and the benchmark's
+comparison (``benchmarks/collision.py``): on this machine the numba path is one to two orders of magnitude faster
+per step, so it is the one the world uses.
 
 Events are :class:`Contacts`: parallel arrays (ship, other, kind), sorted by ship, kind, other; a ship-ship contact
 is reported from both sides, (i, j) and (j, i), so that every ship's events are the rows with ``ship == i``.
