@@ -93,6 +93,8 @@ CULL_NONE = 0
 CULL_CRITICAL = 1
 """``consts[K_CULL]``: sense only the pairs that can decide the critical obstacle; 1 + k also keeps the k nearest
 visible bodies exactly (the ``neighbours`` observation).  See :func:`sense_kernel`."""
+_CULL_MIN_TARGETS = 8
+"""Scenes with at most this many bodies are sensed pair by pair whatever ``consts[K_CULL]`` says."""
 OUT_OWN, OUT_FEATURES = 0, 7
 OUT_SIZE = 12
 """Columns of the per-agent float output: own state (7), obstacle features (5)."""
@@ -113,7 +115,8 @@ def sense_kernel(agent_int, agent_float, waypoints, leg, state, pos, vel, active
     Pair culling (``consts[K_CULL]``).  :data:`CULL_NONE` assesses every pair.  Otherwise
     (:func:`_sense_row_culled`) a pair is assessed only when its range leaves it a chance to matter: the outputs
     (critical obstacle, features, observation rows, ``visible``, and the pair planes of the critical obstacle and of
-    the k nearest visible bodies) are bit-identical to :data:`CULL_NONE`; the planes of the pairs skipped hold NaN.
+    the k nearest visible bodies) are bit-identical to :data:`CULL_NONE`; the planes of the pairs skipped hold NaN
+    (scenes of at most :data:`_CULL_MIN_TARGETS` bodies are never culled).
     Previous step's critical obstacle (``agent_int[:, AI_CRITICAL]``) is assessed first, so that the bounds are
     tight from the start."""
     risk_scaled = consts[K_RISK_SCALED] > 0.5
@@ -141,6 +144,8 @@ def sense_kernel(agent_int, agent_float, waypoints, leg, state, pos, vel, active
     noise = agent_float[:, AF_NOISE:AF_NOISE + 4]
     critical = agent_int[:, AI_CRITICAL]
     cull = int(consts[K_CULL])
+    if n_targets <= _CULL_MIN_TARGETS:
+        cull = CULL_NONE  # a few pairs cost less than the bounds (both paths give the same outputs)
     fastest = 0.0  # the fastest active ship's speed over ground bounds every relative speed (static bodies: 0)
     nearest = np.empty(max(cull - 1, 1))
     if cull != CULL_NONE:
