@@ -281,7 +281,7 @@ def scaling_table(seconds: float) -> dict:
             targets[f"{name}, infos={mode}"] = {"us_per_step": us, "in_cartpole_steps": us / peer_us,
                                                 "target_us": target, "load": _load()}
             verdict = "" if target is None else f"target {target:,.0f} us: {'met' if us <= target else 'NOT met'}"
-            print(f"  {name + ', infos=' + mode:<44} {us:9.1f} us  {us / peer_us:6.1f} x CartPole  {verdict:<22} "
+            print(f"  {name + ', infos=' + mode:<44} {us:9.1f} us  {us / peer_us:6.1f} x CartPole  {verdict:<26} "
                   f"load {_load():.1f}", flush=True)
     mode = "light" if _env_options("light") else "full"
     lanes = [targets.get(f"1 agent + {n} autopilot ships, infos={mode}", {}).get("us_per_step")
