@@ -121,3 +121,61 @@ def test_culled_sensing_is_bit_identical_to_sensing_every_pair(case):
         skipped += int((~kept & full["visible"][live]).sum())
         assessed += int(kept.sum())
     assert skipped > assessed  # the scenes are such that culling skips most visible pairs: the test tests it
+
+
+
+class _Fixed:
+    """A scenario object for the env: the same compiled instance for every seed."""
+
+    def __init__(self, instance):
+        self.instance, self.id, self.eval_seeds = instance, instance.id, (0,)
+
+    def sample(self, seed=None):
+        return self.instance
+
+
+def _melee(detection_m):
+    """14 agents crossing a 12 L circle to its far side, 6 autopilot ships through it, 4 buoys: 24 bodies (the
+    library's scenarios have at most 8, below the culling threshold), collisions and goals within a short episode."""
+    from marinetraffic.scenario.compiled import CircleObstacle, ScenarioInstance, Sensing, Termination, VesselSpec
+
+    rng = np.random.default_rng(11)
+    vessels = []
+    for k in range(20):
+        angle = 2 * math.pi * k / 20 + rng.uniform(-0.1, 0.1)
+        start = 12 * L * np.array([math.cos(angle), math.sin(angle)])
+        goal = -start + rng.normal(0.0, 2 * L, 2)
+        heading = math.atan2(*(goal - start)[::-1])
+        control = "agent" if k % 10 < 7 else "autopilot"
+        vessels.append(VesselSpec(f"s{k}", "kcs", control, *start, heading, U, goal[None, :]))
+    circles = tuple(CircleObstacle(*rng.uniform(-6 * L, 6 * L, 2), 0.3 * L, name=f"buoy{k}") for k in range(4))
+    instance = ScenarioInstance(
+        id="melee-v1", family="test", description="", content_hash="0" * 64, seed=None, dt_s=0.3 * L / U,
+        max_substep_nd=0.1, reference_length_m=L, reference_speed_mps=U, current_mps=(0.0, 0.0),
+        vessels=tuple(vessels), circles=circles, termination=Termination(0.5 * L, 0.5 * L, max_steps=120),
+        sensing=Sensing(detection_range_m=detection_m))
+    return _Fixed(instance)
+
+@pytest.mark.parametrize("observation,detection", [("paper", math.inf), ("neighbours", math.inf),
+                                                   ("paper", 6 * L)])
+def test_the_env_with_culling_steps_exactly_as_with_every_pair(observation, detection):
+    from marinetraffic.envs.parallel import MarineTrafficEnv
+
+    envs = [MarineTrafficEnv(_melee(detection), observation=observation, neighbours=3) for _ in range(2)]
+    for env in envs:
+        env.reset(seed=5)
+    envs[1]._consts[obs.K_CULL] = obs.CULL_NONE  # the every-pair path (the env turns culling on at reset)
+    assert envs[0]._consts[obs.K_CULL] != obs.CULL_NONE
+    rng = np.random.default_rng(5)
+    steps = skipped = 0
+    while envs[0].agents:
+        actions = {a: int(rng.integers(0, 5)) for a in envs[0].agents}
+        (o0, r0, t0, u0, i0), (o1, r1, t1, u1, i1) = (env.step(actions) for env in envs)
+        assert all(np.array_equal(o0[a], o1[a]) for a in o0) and (r0, t0, u0) == (r1, t1, u1)
+        assert i0 == i1  # CR, DCPA, TCPA and the critical body of every agent, and NavState (visible bodies)
+        steps += 1
+        skipped += int(np.isnan(envs[0]._range[envs[0]._alive]).sum())
+    assert steps > 50 and len(envs[0]._ended) == len(envs[0].possible_agents)
+    endings = set(envs[0]._ended.values())
+    assert "collision" in endings and len(endings) >= 2, endings
+    assert skipped > 0  # the culled path ran
