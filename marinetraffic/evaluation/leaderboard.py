@@ -564,7 +564,8 @@ def default_folder() -> Path:
 
 
 def build(results_dir: str | Path | None = None, out_dir: str | Path | None = None, *,
-          folder: str | Path | None = None, verify: bool = True) -> list[Path]:
+          folder: str | Path | None = None, verify: bool = True, policy_replays: int | None = None,
+          replay_seed: int | None = None) -> list[Path]:
     """Regenerate README.md, index.html and the entries' description pages (atomically), remove description pages
     of entries no longer on the board; return the paths written.  ``folder`` (default :func:`default_folder`)
     holds ``results/`` and receives the files unless ``results_dir`` / ``out_dir`` say otherwise.  With ``verify``
@@ -576,7 +577,7 @@ def build(results_dir: str | Path | None = None, out_dir: str | Path | None = No
     results_dir = Path(results_dir) if results_dir is not None else base / "results"
     out_dir = Path(out_dir) if out_dir is not None else base
     if verify:
-        count, problems = check(results_dir)
+        count, problems = check(results_dir, policy_replays=policy_replays, replay_seed=replay_seed)
         if problems:
             raise LeaderboardError("\n".join(problems))
     files = build_files(results_dir)  # everything rendered before the first byte is written
@@ -590,11 +591,16 @@ def build(results_dir: str | Path | None = None, out_dir: str | Path | None = No
     return written
 
 
-def check(results_dir: str | Path | None = None) -> tuple[int, list[str]]:
+def check(results_dir: str | Path | None = None, *, policy_replays: int | None = None,
+          replay_seed: int | None = None, notes: list | None = None) -> tuple[int, list[str]]:
     """(number of result files, problems).  No problems: every result is fit for the board.  A missing folder, or
-    one without result files, is a problem (it would build an empty board)."""
+    one without result files, is a problem (it would build an empty board).  Every public episode is replayed from
+    its compact records and its rows recomputed (:mod:`.audit`); ``policy_replays`` episodes of each result of a
+    package policy are played again by the policy (default :data:`.audit.DEFAULT_POLICY_REPLAYS`, drawn at random,
+    or from ``replay_seed``).  ``notes`` (a list) receives what was not verified and what was replayed."""
     from .. import scenario as scenario_module
-    from . import adhoc, metrics
+    from ..confined import shown_cell
+    from . import adhoc, audit, metrics
     from .golden import behaviour_fingerprint
     from .results import _finite
     from .suites import SuiteError, load_suite
@@ -605,9 +611,23 @@ def check(results_dir: str | Path | None = None) -> tuple[int, list[str]]:
     if not any(results_dir.glob("*.json")):
         return 0, [f"{results_dir}: no result files (*.json)"]
     loaded, problems = load_results(results_dir)
+    policy_replays = audit.DEFAULT_POLICY_REPLAYS if policy_replays is None else int(policy_replays)
     running_fingerprint = behaviour_fingerprint() if loaded else None
+    problems.extend(audit.identity_problems(loaded, notes))
+    checkout = audit.checkout_of(results_dir)
+    if checkout is None and notes is not None and loaded:
+        notes.append(f"{results_dir}: not in a git checkout: the results' commits were not verified")
     salts: dict[str, tuple[str | None, str]] = {}  # held-out suite -> (salt digest, first file with it)
-    current_hashes: dict[str, str | None] = {}
+    current: dict[str, object | None] = {}  # scenario id -> the library scenario (None: not in the library)
+
+    def library_scenario(scenario_id: str):
+        if scenario_id not in current:
+            try:
+                current[scenario_id] = scenario_module.load(scenario_id)
+            except scenario_module.ScenarioError:
+                current[scenario_id] = None
+        return current[scenario_id]
+
     suites: dict = {}
     owners: dict[tuple, str] = {}
     for path, r in loaded:
@@ -663,18 +683,21 @@ def check(results_dir: str | Path | None = None) -> tuple[int, list[str]]:
                 if digest != r.suite.salt_sha256:  # another salt: other episodes than the rest of the column
                     problems.append(f"{where}: evaluated with another salt than {first} (salt sha256 "
                                     f"{r.suite.salt_sha256[:12]}, not {digest[:12]})")
+        if checkout is not None and not own:
+            problems.extend(audit.commit_problems(path, r, checkout))
+        unchanged = set()
         for scenario_id, info in [] if own else sorted(r.scenarios.items()):
-            if scenario_id not in current_hashes:
-                try:
-                    current_hashes[scenario_id] = scenario_module.load(scenario_id).content_hash
-                except scenario_module.ScenarioError:
-                    current_hashes[scenario_id] = None
-            now = current_hashes[scenario_id]
+            now = library_scenario(scenario_id)
             if now is None:
                 problems.append(f"{where}: scenario {scenario_id} is no longer in the library")
-            elif now != info.content_hash:
+            elif now.content_hash != info.content_hash:
                 problems.append(f"{where}: scenario {scenario_id} changed since this result was computed (content "
-                                f"hash {info.content_hash[:12]}, now {now[:12]}): re-evaluate")
+                                f"hash {info.content_hash[:12]}, now {now.content_hash[:12]}): re-evaluate")
+            elif now.family != info.family:
+                problems.append(f"{where}: scenarios.{scenario_id}.family is {shown_cell(info.family)}; the scenario "
+                                f"is in family {shown_cell(now.family)}")
+            else:
+                unchanged.add(scenario_id)
         if r.is_heldout:
             continue  # no rows: the aggregate cannot be recomputed (that is the point of holding them out)
         try:
@@ -684,4 +707,8 @@ def check(results_dir: str | Path | None = None) -> tuple[int, list[str]]:
             continue
         if json.dumps(again, sort_keys=True) != json.dumps(_finite(r.aggregate), sort_keys=True):
             problems.append(f"{where}: its aggregate does not follow from its rows")
+        if r.suite.split == "public" and suite is not None:
+            problems.extend(audit.public_problems(
+                path, r, suite, lambda sid: library_scenario(sid) if sid in unchanged else None,
+                policy_replays=policy_replays, replay_seed=replay_seed, notes=notes))
     return len(list(results_dir.glob("*.json"))), problems

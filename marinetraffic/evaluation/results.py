@@ -43,6 +43,11 @@ RESULT_FORMAT_VERSION = 2
 MAX_RESULT_BYTES = 50_000_000
 THUMBNAIL_POINTS = 48
 """Samples kept per ship trajectory in a thumbnail (enough for a 200 px drawing)."""
+THUMBNAIL_REACH_M = 1.0e7
+"""|coordinate| of anything a thumbnail may draw: ten times the scenario bound (:data:`marinetraffic.scenario.bounds.
+MAX_COORDINATE_M`), room for a ship that sails on from the edge; 1e308 m would overflow the page's arithmetic."""
+MAX_HULL_M = 1.0e4
+"""A hull or obstacle size a thumbnail may draw (10 km)."""
 
 _SHA256 = r"^[0-9a-f]{64}$"
 
@@ -140,6 +145,36 @@ class Thumbnail(_Closed):
     circles_m: list[tuple[float, float, float]]
     polygons_m: list[list[tuple[float, float]]]
 
+    @model_validator(mode="after")
+    def _sane_extent(self):
+        x0, x1, y0, y1 = self.extent_m
+        if not all(math.isfinite(v) and abs(v) <= THUMBNAIL_REACH_M for v in self.extent_m):
+            raise ValueError(f"thumbnail {self.scenario_id}: extent_m beyond {THUMBNAIL_REACH_M:g} m (no scenario "
+                             "within bounds reaches there)")
+        if x0 > x1 or y0 > y1:
+            raise ValueError(f"thumbnail {self.scenario_id}: extent_m has a minimum above its maximum")
+        slack = 0.2  # every value is rounded to 0.1 m, the extent from the unrounded points
+        points = [p for ship in self.ships for p in ship.xy_m] + [p for r in self.routes_m.values() for p in r] \
+            + [p for poly in self.polygons_m for p in poly]
+        points += [(x + sx * r, y + sy * r) for x, y, r in self.circles_m for sx, sy in ((-1, -1), (1, 1))]
+        for x, y in points:
+            if not (x0 - slack <= x <= x1 + slack and y0 - slack <= y <= y1 + slack):
+                raise ValueError(f"thumbnail {self.scenario_id}: a point lies outside extent_m")
+        for ship in self.ships:
+            sizes = [ship.length_m, ship.beam_m] + ([ship.radius_m] if ship.radius_m is not None else [])
+            if any(v > MAX_HULL_M for v in sizes) or not math.isfinite(ship.heading_rad) \
+                    or abs(ship.heading_rad) > 8 * math.pi:
+                raise ValueError(f"thumbnail {self.scenario_id}: ship '{ship.name}' has an absurd size or heading")
+        return self
+
+
+class CompactInfo(_Closed):
+    """The compact records of a public result (:mod:`.compact`): the file beside it and its sha256."""
+
+    file: str = Field(pattern=r"^[^/\\]+\.compact$", max_length=300,
+                      description="the file name, in the result's folder (<policy>.<suite>.compact)")
+    sha256: str = Field(pattern=_SHA256)
+
 
 class RunInfo(_Closed):
     backend: Literal["serial", "process", "ray"]
@@ -170,6 +205,11 @@ class ResultFile(_Closed):
                                          description="public results only: one row per agent ship and episode")
     aggregate: dict[str, Any]
     thumbnails: list[Thumbnail] = Field(default_factory=list, max_length=16)
+    # left out when absent (held-out and adhoc results, and public ones written before compact records)
+    compact_records: CompactInfo | None = Field(
+        default=None, exclude_if=lambda v: v is None,
+        description="public results: the compact records beside the file, from which `leaderboard check` "
+                    "replays every episode and recomputes every row")
     run: RunInfo
 
     @model_validator(mode="after")
@@ -181,7 +221,8 @@ class ResultFile(_Closed):
             raise ValueError("suite.salt_sha256 is required for a held-out suite and forbidden for a public one")
         if self.suite.split == "heldout":
             published = [k for k, v in (("episodes", self.episodes), ("rows", self.rows),
-                                        ("thumbnails", self.thumbnails)) if v]
+                                        ("thumbnails", self.thumbnails),
+                                        ("compact_records", self.compact_records)) if v]
             if published:
                 raise ValueError(f"a held-out result carries aggregates only: remove {', '.join(published)}")
             return self

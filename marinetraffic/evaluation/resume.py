@@ -65,6 +65,7 @@ def from_records(result, identity: dict, records_dir, record_path, thumbnail_see
     episodes have no usable record (to play again).  Raises :class:`ResumeError` when a record's rows differ from
     the result's."""
     from . import metrics
+    from .compact import episode_of, episode_to_json
     from .record import EpisodeRecord, RecordError
     from .results import _finite, thumbnail
 
@@ -96,7 +97,7 @@ def from_records(result, identity: dict, records_dir, record_path, thumbnail_see
         done[f"{scenario_id}@{seed}"] = {
             "scenario_id": scenario_id, "seed": int(seed), "rows": recomputed,
             "thumbnail": thumbnail(record) if thumbnail_seeds.get(scenario_id) == seed else None,
-            "record_sha256": hashlib.sha256(data).hexdigest()}
+            "record_sha256": hashlib.sha256(data).hexdigest(), "compact": episode_to_json(episode_of(record))}
     if edited:
         raise ResumeError(f"the rows of {len(edited)} episode(s) differ from their records ({', '.join(edited[:3])}"
                           f"{', ...' if len(edited) > 3 else ''}): the result was edited; delete it or run without "

@@ -79,6 +79,7 @@ class Task:
     variant: bool = False  # play the salted variant keyed by the seed (held-out suites)
     scenario_file: str | None = None  # adhoc suites: the scenario file to play instead of the library's id
     timeout_s: float | None = None  # the per-episode time limit (:mod:`.faults`); None: none
+    compact: bool = False  # keep the episode's compact evidence (:mod:`.compact`; public suites only)
 
 
 # ---- the worker side ----------------------------------------------------------------------------------------------
@@ -137,6 +138,10 @@ def play(task: Task) -> dict:
         atomic_write_bytes(record_path(task.records_dir, task.scenario_id, task.seed), data)
         outcome["record_sha256"] = hashlib.sha256(data).hexdigest()  # what --resume checks the file against
     rows = [_finite(r.to_dict()) for r in metrics.evaluate_record(record)]
+    if task.compact:
+        from .compact import episode_of, episode_to_json
+
+        outcome["compact"] = episode_to_json(episode_of(record))
     return {**outcome, "rows": rows, "thumbnail": thumbnail(record) if task.thumbnail else None}
 
 
@@ -392,6 +397,11 @@ def _evaluate_locked(policy, suite, episodes, scenarios, options, policy_object,
         done, again = _read_checkpoint(checkpoint, identity, records)
     elif resume and out.exists() and not heldout:
         done, again = _done_from_result(out, identity, records, thumbs)
+    if suite.split == "public":  # an episode finished before compact records were kept is played again
+        stale = [key for key, outcome in done.items() if "compact" not in outcome]
+        for key in stale:
+            del done[key]
+        again += len(stale)
     if again and notice is not None:
         notice(f"{again} finished episode(s) have no record matching the checkpoint (deleted or changed): "
                "playing them again")
@@ -412,7 +422,7 @@ def _evaluate_locked(policy, suite, episodes, scenarios, options, policy_object,
                 progress(done[episode.key], count, total)
     tasks = [Task(policy, tuple(options.items()), e.scenario_id, e.seed, scenarios[e.scenario_id].content_hash,
                   str(records) if records is not None else None, thumbs.get(e.scenario_id) == e.seed, e.variant,
-                  e.scenario_file, episode_timeout_s)
+                  e.scenario_file, episode_timeout_s, suite.split == "public")
              for e in episodes if e.key not in done]
     workers = bounded_workers(workers, backend, len(tasks))
     started = time.perf_counter()
@@ -427,6 +437,8 @@ def _evaluate_locked(policy, suite, episodes, scenarios, options, policy_object,
     wall_time_s = time.perf_counter() - started
 
     rows = [row for e in episodes for row in done[e.key]["rows"]]
+    evidence = _save_compact(out, suite, policy_object, fingerprint, episodes, done) \
+        if suite.split == "public" else None
     files = adhoc.scenario_files(suite, out)  # adhoc suites: where each scenario file lies, seen from the result
     commit, dirty = provenance.git_commit()
     result = ResultFile(
@@ -446,6 +458,7 @@ def _evaluate_locked(policy, suite, episodes, scenarios, options, policy_object,
         aggregate=metrics.aggregate(rows, n_boot=N_BOOT, seed=0),
         thumbnails=[done[f"{sid}@{seed}"]["thumbnail"] for sid, seed in thumbs.items()
                     if done[f"{sid}@{seed}"].get("thumbnail") is not None],
+        compact_records=evidence,
         run={"backend": backend, "workers": workers, "wall_time_s": round(wall_time_s, 3),
              "python": platform.python_version(), "platform": sys.platform},
     )
@@ -456,6 +469,18 @@ def _evaluate_locked(policy, suite, episodes, scenarios, options, policy_object,
         except FileNotFoundError:
             pass
     return result
+
+
+def _save_compact(out: Path, suite, policy_object, fingerprint: str, episodes, done: dict) -> dict:
+    """Write the public result's compact records beside it (:mod:`.compact`); what the result says of them."""
+    from . import compact
+
+    evidence = compact.CompactRecords(
+        policy={"name": policy_object.name, "version": str(policy_object.version)},
+        suite={"name": suite.name, "content_hash": suite.content_hash}, behaviour_fingerprint=fingerprint,
+        episodes=tuple(compact.episode_from_json(done[e.key]["compact"], e.scenario_id, e.seed) for e in episodes))
+    path, digest = compact.save(evidence, compact.compact_path(out))
+    return {"file": path.name, "sha256": digest}
 
 
 def _read_checkpoint(path: Path, identity: dict, records) -> tuple[dict[str, dict], int]:
