@@ -42,7 +42,10 @@ MAX_ROW_PROBLEMS = 10
 # ---- comparing recomputed values -----------------------------------------------------------------------------------
 
 def _shown(value) -> str:
-    return shown_cell(value) if isinstance(value, str) else shown_cell(repr(value))
+    """A value for a message: numbers as they are, text quoted and cut (:func:`~marinetraffic.confined.shown_cell`)."""
+    if value is None or isinstance(value, (bool, int, float)):
+        return repr(value)
+    return shown_cell(value if isinstance(value, str) else repr(value))
 
 
 def first_difference(stored, again, tolerance: float, where: str = "", absolute: bool = False) -> str | None:
