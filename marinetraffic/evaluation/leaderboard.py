@@ -388,12 +388,16 @@ trajectories, per-scenario results and an episode replay.
    ```
 
    The result file records the package version and commit, the score version, the suite and scenario hashes, the
-   seeds, every episode's metrics and a few trajectories. Episode records (`.npz`, for audits) go next to it in
-   `<name>.records/`; do not commit them.
-3. **Open a pull request** that adds the JSON file (and, if you like, a link to your code). A maintainer runs
-   `marinetraffic leaderboard check`, evaluates the held-out suite with the secret salt, and rebuilds this page
-   with `marinetraffic leaderboard build`. Results on a changed scenario or suite (another content hash) or an
-   older score version are refused by `check` and must be recomputed.
+   seeds, every episode's metrics and a few trajectories. Beside it, `<policy-name>.{public}.compact` holds the
+   compact records (every step's rudder commands and a trajectory digest, a few tens of KB), from which `check`
+   replays every episode through the simulator and recomputes every row: commit it with the JSON file. Episode
+   records (`.npz`, for audits) go next to it in `<name>.records/`; do not commit them.
+3. **Open a pull request** that adds the JSON and `.compact` files (and, if you like, a link to your code). A
+   maintainer runs `marinetraffic leaderboard check`, evaluates the held-out suite with the secret salt, and
+   rebuilds this page with `marinetraffic leaderboard build` (which runs `check` first). Results on a changed
+   scenario or suite (another content hash) or an older score version are refused by `check` and must be
+   recomputed; so is a row that its replay does not reproduce. Your policy's `privileged` flag is shown as you
+   declare it: `check` verifies the flags of the package's own policies only, and never runs submitted code.
 
 ## Reproduce
 
