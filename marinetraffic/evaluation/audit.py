@@ -150,6 +150,10 @@ def public_problems(path: Path, result, suite, scenario_of, *, policy_replays: i
         except ReplayError as exc:
             problems.append(f"{where}: episode {episode.key} in {expected.name}: {exc}")
             continue
+        except (ValueError, RuntimeError, KeyError) as exc:  # the env refusing what the file says (its modes...)
+            problems.append(f"{where}: episode {episode.key} in {expected.name} cannot be replayed "
+                            f"({type(exc).__name__}: {shown_cell(str(exc), 80)})")
+            continue
         if compact.trajectory_digest(record) != episode.trajectory_sha256:
             problems.append(f"{where}: episode {episode.key}: the recorded commands do not give the recorded "
                             "trajectory (digest differs)")
@@ -212,7 +216,7 @@ def policy_replay_problems(path: Path, result, records, scenario_of, count: int,
     """Play ``count`` episodes, drawn at random (from ``seed`` when given), with the package's policy again: its
     commands and trajectory must be the recorded ones.  A submitted policy is never run (a note says so)."""
     from .compact import episode_of
-    from .faults import guarded_episode
+    from .faults import EpisodeFailure, guarded_episode
     from .record import run_episode
 
     where = path.name
@@ -234,8 +238,12 @@ def policy_replay_problems(path: Path, result, records, scenario_of, count: int,
         scenario = scenario_of(episode.scenario_id)
         if scenario is None:
             continue
-        record = guarded_episode(lambda watched: run_episode(scenario, watched, episode.seed), policy, spec,
-                                 episode.scenario_id, episode.seed, None)
+        try:
+            record = guarded_episode(lambda watched: run_episode(scenario, watched, episode.seed), policy, spec,
+                                     episode.scenario_id, episode.seed, None)
+        except EpisodeFailure as exc:
+            problems.append(f"{where}: episode {episode.key} cannot be played again: {exc}")
+            continue
         played = episode_of(record)
         if played.commands_rad.shape != episode.commands_rad.shape or not np.array_equal(
                 played.commands_rad, episode.commands_rad, equal_nan=True):

@@ -100,6 +100,22 @@ def test_evaluate_writes_small_deterministic_compact_records_named_in_the_result
                                                                    for e in result.episodes]
 
 
+def test_a_resumed_run_writes_the_compact_records_of_an_uninterrupted_one(board, tmp_path):
+    out = tmp_path / "random.forge-v1.json"
+
+    def stop(outcome, done, total):
+        if done >= 2:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        runner.evaluate("random", board.parent / "forge-v1.yaml", out=out, backend="serial", progress=stop)
+    runner.evaluate("random", board.parent / "forge-v1.yaml", out=out, backend="serial", resume=True)
+    assert (tmp_path / "random.forge-v1.compact").read_bytes() == (board / "random.forge-v1.compact").read_bytes()
+    (tmp_path / "random.forge-v1.compact").unlink()  # a finished run resumed from its records writes them again
+    runner.evaluate("random", board.parent / "forge-v1.yaml", out=out, backend="serial", resume=True)
+    assert (tmp_path / "random.forge-v1.compact").read_bytes() == (board / "random.forge-v1.compact").read_bytes()
+
+
 # ---- edited rows ---------------------------------------------------------------------------------------------------
 
 def test_every_row_set_to_score_100_and_success_with_end_still_collision(results):
