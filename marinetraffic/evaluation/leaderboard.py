@@ -24,10 +24,14 @@ is deterministic: the same results give byte-identical files (no clock, sorted i
 the page alike.
 
 :func:`check` lists the problems that make a result unfit for the board: it does not validate (a format 1 file:
-re-evaluate), its suite or a scenario changed since it was computed (content hashes), it was scored with another
-score or metrics version, its behaviour fingerprint is not the one the running code computes (the simulation
-changed since: :func:`.golden.behaviour_fingerprint`, recomputed once per check), its aggregate does not follow from
-its rows, or its file name is not ``<policy>.<suite>.json``.  A held-out result carries no rows: it is checked by
+re-evaluate), its suite or a scenario changed since it was computed (content hashes), a scenario's family is not
+the library's, it was scored with another score or metrics version, its behaviour fingerprint is not the one the
+running code computes (the simulation changed since: :func:`.golden.behaviour_fingerprint`, recomputed once per
+check), its aggregate does not follow from its rows, or its file name is not ``<policy>.<suite>.json``; and what
+:mod:`.audit` finds: a public result's rows and thumbnails that its episodes, replayed from its compact records
+(:mod:`.compact`), do not reproduce, records the package's policy does not reproduce when a sample is played again,
+a package policy's flags that are not its own, a name taken from one of the package's policies or spelled two
+ways, and a commit the board's git checkout does not have in its history.  A held-out result carries no rows: it is checked by
 schema, versions, suite hash, scenario hashes, fingerprint and the episode count its aggregate reports.  An adhoc
 result (:mod:`.adhoc`: an author's own suite or ``evaluate --scenario``) is checked as a public one, except that its
 suite is nobody's library suite and its scenario files are compared by hash where they can be reached; the board
@@ -711,7 +715,8 @@ def check(results_dir: str | Path | None = None, *, policy_replays: int | None =
             continue
         if json.dumps(again, sort_keys=True) != json.dumps(_finite(r.aggregate), sort_keys=True):
             problems.append(f"{where}: its aggregate does not follow from its rows")
-        if r.suite.split == "public" and suite is not None:
+        # replayed only by the simulation that computed it (a changed one is reported above: re-evaluate)
+        if r.suite.split == "public" and suite is not None and r.behaviour_fingerprint == running_fingerprint:
             problems.extend(audit.public_problems(
                 path, r, suite, lambda sid: library_scenario(sid) if sid in unchanged else None,
                 policy_replays=policy_replays, replay_seed=replay_seed, notes=notes))

@@ -13,7 +13,8 @@ the page builder needs JSON only and never runs anything.
 Format 2 (0.2).  ``behaviour_fingerprint`` is required.  A held-out result (``suite.split == "heldout"``) carries
 aggregates only: no ``episodes`` (seeds), no ``rows``, no ``thumbnails``; its ``aggregate`` is computed from the
 rows in memory, and ``aggregate.counts`` says how many episodes and rows it summarises.  A public result carries
-all three as in format 1.  An adhoc result (``suite.split == "adhoc"``, :mod:`.adhoc`) is a public one that the
+all three as in format 1, and names its compact records (``compact_records``: the file beside it and its sha256,
+:mod:`.compact`), from which ``leaderboard check`` replays every episode; a held-out result may not.  An adhoc result (``suite.split == "adhoc"``, :mod:`.adhoc`) is a public one that the
 leaderboard never shows: a scenario author's own suite or ``evaluate --scenario``; its scenarios may be files
 (``scenarios.<id>.file``, relative to the result's folder), each with its content hash.  Format 1 files (no fingerprint; held-out results that publish their seeds) are refused
 with the advice to re-evaluate.

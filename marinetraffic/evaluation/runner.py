@@ -14,7 +14,9 @@ number of workers (rows are put in suite order at the end).  Backends:
   ``RAY_ADDRESS`` selects a cluster, otherwise a local one with ``workers`` CPUs).
 
 Each episode's record (``.npz``, :mod:`.record`) is written to ``records/<scenario>/seed-<seed>.npz``, so every
-score can be audited and recomputed.  Progress is kept in a checkpoint next to the output (``OUT.partial``),
+score can be audited and recomputed. A public suite's result ``P.S.json`` gets its compact records ``P.S.compact`` beside it
+(:mod:`.compact`: every step's rudder commands and a trajectory digest, kept with each episode in the checkpoint),
+from which ``leaderboard check`` replays and rescores every episode; a held-out suite's never.  Progress is kept in a checkpoint next to the output (``OUT.partial``),
 rewritten atomically after each episode; ``resume=True`` skips the episodes it holds (after checking it belongs to
 the same suite, salt, policy and code versions), and an interruption (Ctrl-C, a crash) leaves it valid.  The
 result is written atomically and the checkpoint removed.  The library never prints: pass ``progress`` to be told

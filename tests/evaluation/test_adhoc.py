@@ -80,7 +80,8 @@ def test_direct_form_writes_an_adhoc_result_that_check_accepts_and_build_leaves_
 
     # on a board beside a public result: check accepts both, build shows the public one only
     (board / "results").mkdir(parents=True)
-    shutil.copy(ROOT / "leaderboard" / "results" / "los-pid.public-v2.json", board / "results")
+    for name in ("los-pid.public-v2.json", "los-pid.public-v2.compact"):  # a public result and its compact records
+        shutil.copy(ROOT / "leaderboard" / "results" / name, board / "results")
     before = leaderboard.build_files(board / "results")
     shutil.copy(out, board / "results")
     shutil.copytree(tmp_path / "mine", board / "results" / "mine")  # the scenario travels with the result
