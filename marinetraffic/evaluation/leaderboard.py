@@ -500,8 +500,11 @@ def _suites_md(loaded: list[tuple[Path, ResultFile]]) -> str:
 
 
 def _sources_md(loaded: list[tuple[Path, ResultFile]]) -> str:
+    from .audit import package_policies
+
     if not loaded:
         return "No results yet."
+    ours = package_policies()  # check verifies these policies' flags; a submitted policy's are as declared
     lines = ["| File | Policy | Suite | Package | Commit | Score version | Behaviour fingerprint | Privileged |",
              "|:---|:---|:---|:---|:---|:---|:---|:---|"]
     for path, r in loaded:
@@ -509,7 +512,8 @@ def _sources_md(loaded: list[tuple[Path, ResultFile]]) -> str:
         lines.append(f"| {_code(path.name)} | {_md(r.policy.name)} v{_md(r.policy.version)} | {_md(r.suite.name)} | "
                      f"{_md(r.package_version)} | {commit} | {_md(r.score_version)} | "
                      + (_code(fingerprint(r)[:16]) if fingerprint(r) else "–")
-                     + f" | {'yes' if r.policy.privileged else 'no'} |")
+                     + f" | {'yes' if r.policy.privileged else 'no'}"
+                     + ("" if r.policy.spec in ours else " (declared, unverified)") + " |")
     return "\n".join(lines)
 
 
