@@ -181,6 +181,8 @@ def from_bytes(data: bytes, source: str = "<compact>") -> CompactRecords:
         header = json.loads(line.decode("ascii"), parse_constant=lambda c: (_ for _ in ()).throw(ValueError(c)))
     except (UnicodeDecodeError, ValueError):
         raise CompactError(f"{source}: the header is not JSON") from None
+    if isinstance(header, dict) and header.get("format") != MAGIC.decode().strip():
+        raise CompactError(f"{source}: not a marinetraffic compact-records file (its header names another format)")
     if not isinstance(header, dict) or header.get("format_version") != COMPACT_VERSION:
         raise CompactError(f"{source}: compact-records format version "
                            f"{header.get('format_version') if isinstance(header, dict) else None!r}; this "

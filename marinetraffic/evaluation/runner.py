@@ -356,6 +356,11 @@ def evaluate(policy: str, suite, *, out: str | os.PathLike, workers: int = 1, ba
         records = Path(records_dir) if records_dir is not None else default_records_dir(out)
         checkpoint = checkpoint_path(out)
     problem = output_problem(out, records, checkpoint)
+    if not problem and suite.split == "public":
+        from .compact import compact_path
+
+        if compact_path(out).is_dir():
+            problem = f"--out: the compact records path {compact_path(out)} is a folder; move it away"
     if problem:
         raise RunnerError(problem)
     try:

@@ -116,6 +116,13 @@ def test_a_resumed_run_writes_the_compact_records_of_an_uninterrupted_one(board,
     assert (tmp_path / "random.forge-v1.compact").read_bytes() == (board / "random.forge-v1.compact").read_bytes()
 
 
+def test_evaluate_refuses_a_folder_where_the_compact_records_go_before_playing(board, tmp_path):
+    (tmp_path / "r.compact").mkdir()
+    with pytest.raises(runner.RunnerError, match="the compact records path .*r.compact is a folder"):
+        runner.evaluate("random", board.parent / "forge-v1.yaml", out=tmp_path / "r.json", backend="serial")
+    assert not (tmp_path / "r.json").exists()
+
+
 # ---- edited rows ---------------------------------------------------------------------------------------------------
 
 def test_every_row_set_to_score_100_and_success_with_end_still_collision(results):
@@ -173,7 +180,9 @@ def test_a_result_without_compact_records_is_refused_with_the_advice_to_re_evalu
     (lambda b: b"garbage" * 10, "not a marinetraffic compact-records file"),
     (lambda b: compact.MAGIC + b"\x78\x9c not zlib", "corrupt compressed data"),
     (lambda b: b + b"\x00extra", "trailing bytes"),
-    (lambda b: compact.MAGIC + zlib.compress(b"{}\n"), "format version"),
+    (lambda b: compact.MAGIC + zlib.compress(b"{}\n"), "its header names another format"),
+    (lambda b: compact.MAGIC + zlib.compress(b'{"format": "marinetraffic-compact-records", "format_version": 9}\n'),
+     "compact-records format version 9"),
     (lambda b: compact.MAGIC + zlib.compress(b"[1, 2\n"), "the header is not JSON"),
 ])
 def test_corrupt_records_are_refused_with_a_reason(results, damage, reason):
