@@ -57,52 +57,98 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from .. import PAPER_STATIC_SCENARIO
-from ..sim import dynamics
+from ..sim import dynamics, telegraph
 from . import observations as obs
 from . import rewards as rw
 from . import vector_kernel as vk
-from .parallel import ACTION_CONTINUOUS, ACTION_PAPER, PAPER_RUDDER_DEG, MarineTrafficEnv, check_seed
+from .parallel import (_PAPER_RUDDER_RAD, ACTION_CONTINUOUS, ACTION_CONTINUOUS_NORMALISED, ACTION_PAPER,
+                       ACTION_RUDDER_SPEED, ACTION_RUDDER_SPEED_DISCRETE, DISCRETE_SPEEDS, PAPER_RUDDER_DEG,
+                       RUDDER_RANGE_DEG, MarineTrafficEnv, check_seed)
 from .vector_layout import (N_ENVELOPE, N_PARAMS, N_SEED, N_STEP, F, Layout, ParamTable, pack_episode, relayout,
                             unsupported)
 
 INFO_MODES = ("minimal", "terms")
-_PAPER_RUDDER = np.radians(np.array(PAPER_RUDDER_DEG, dtype=np.float64))
+_PAPER_RUDDER = np.array(_PAPER_RUDDER_RAD, dtype=np.float64)  # the standard env's own table (math.radians)
+_DISCRETE_SPEEDS = np.array(DISCRETE_SPEEDS, dtype=np.float64)
 
 
-def _decode_paper(actions, num_envs: int, space) -> tuple[np.ndarray, None]:
+def _discrete(actions, num_envs: int, size: int, what: str) -> np.ndarray:
+    """``actions`` as N integer indices of a Discrete(size) space (refused otherwise, naming the copy)."""
     a = np.asarray(actions)
     if a.shape == (num_envs, 1):
         a = a.reshape(num_envs)
     if a.shape != (num_envs,) or a.dtype.kind not in "iu":
-        raise ValueError(f"actions must be {num_envs} integers 0..{len(PAPER_RUDDER_DEG) - 1} (an integer array of "
-                         f"shape ({num_envs},)), got an array of shape {a.shape} and dtype {a.dtype}")
-    if a.size and (a.min() < 0 or a.max() >= len(PAPER_RUDDER_DEG)):
-        bad = int(np.flatnonzero((a < 0) | (a >= len(PAPER_RUDDER_DEG)))[0])
-        raise ValueError(f"copy {bad}: action {a[bad]!r} is not in Discrete({len(PAPER_RUDDER_DEG)})")
+        raise ValueError(f"actions must be {num_envs} integers 0..{size - 1} ({what}; an integer array of shape "
+                         f"({num_envs},)), got an array of shape {a.shape} and dtype {a.dtype}")
+    if a.size and (a.min() < 0 or a.max() >= size):
+        bad = int(np.flatnonzero((a < 0) | (a >= size))[0])
+        raise ValueError(f"copy {bad}: action {a[bad]!r} is not in Discrete({size})")
+    return a
+
+
+def _box(actions, num_envs: int, size: int, what: str) -> np.ndarray:
+    """``actions`` as an (N, size) float64 array of finite numbers (refused otherwise, naming the copy); one value
+    per copy may also come as shape (N,)."""
+    a = np.asarray(actions)
+    shapes = ((num_envs, size), (num_envs,)) if size == 1 else ((num_envs, size),)
+    if a.shape not in shapes or a.dtype.kind not in "fiu":
+        raise ValueError(f"actions must be {num_envs} {what} (an array of shape ({num_envs}, {size})), got an array "
+                         f"of shape {a.shape} and dtype {a.dtype}")
+    a = a.reshape(num_envs, size).astype(np.float64)
+    finite = np.isfinite(a).all(axis=1)
+    if not finite.all():
+        noun = "rudder command" if size == 1 else "rudder and speed commands"
+        raise ValueError(f"copy {int(np.flatnonzero(~finite)[0])}: {noun} must be finite")
+    return a
+
+
+def _rpm(fraction: np.ndarray, anchors: np.ndarray) -> np.ndarray:
+    """The rpm commands (rev/min) of speed fractions, each copy through its agent hull's telegraph: the standard
+    env's ``60.0 * telegraph.rps(fraction)``, bit for bit."""
+    return 60.0 * telegraph.rps_of_fractions(fraction, anchors[:, 0], anchors[:, 1], anchors[:, 2])
+
+
+def _decode_paper(actions, num_envs: int, anchors) -> tuple[np.ndarray, None]:
+    a = _discrete(actions, num_envs, len(PAPER_RUDDER_DEG), "rudder commands")
     return _PAPER_RUDDER[a], None
 
 
-def _decode_continuous(actions, num_envs: int, space) -> tuple[np.ndarray, None]:
-    a = np.asarray(actions)
-    if a.shape not in ((num_envs, 1), (num_envs,)) or a.dtype.kind not in "fiu":
-        raise ValueError(f"actions must be {num_envs} rudder commands in degrees (an array of shape ({num_envs}, 1)),"
-                         f" got an array of shape {a.shape} and dtype {a.dtype}")
-    a = a.reshape(num_envs).astype(np.float64)
-    finite = np.isfinite(a)
-    if not finite.all():
-        raise ValueError(f"copy {int(np.flatnonzero(~finite)[0])}: rudder command must be finite")
+def _decode_continuous(actions, num_envs: int, anchors) -> tuple[np.ndarray, None]:
+    a = _box(actions, num_envs, 1, "rudder commands in degrees")[:, 0]
     # The standard env's rule: clipped to +-35 deg, then radians (x * pi / 180, as math.radians).
     return np.radians(np.clip(a, -35.0, 35.0)), None
 
 
-ACTION_DECODERS: dict[str, Callable[[Any, int, Any], tuple[np.ndarray, np.ndarray | None]]] = {
+def _decode_continuous_normalised(actions, num_envs: int, anchors) -> tuple[np.ndarray, None]:
+    a = _box(actions, num_envs, 1, "rudder fractions of 35 deg")[:, 0]
+    return np.radians(RUDDER_RANGE_DEG * np.clip(a, -1.0, 1.0)), None
+
+
+def _decode_rudder_speed(actions, num_envs: int, anchors) -> tuple[np.ndarray, np.ndarray]:
+    a = _box(actions, num_envs, 2, "[rudder fraction, speed fraction] pairs")
+    rudder = np.radians(RUDDER_RANGE_DEG * np.clip(a[:, 0], -1.0, 1.0))
+    return rudder, _rpm(np.clip(a[:, 1], -1.0, 1.0), anchors)
+
+
+def _decode_rudder_speed_discrete(actions, num_envs: int, anchors) -> tuple[np.ndarray, np.ndarray]:
+    a = _discrete(actions, num_envs, len(PAPER_RUDDER_DEG) * len(DISCRETE_SPEEDS), "3 * rudder + speed")
+    rudder, speed = np.divmod(a, len(DISCRETE_SPEEDS))
+    return _PAPER_RUDDER[rudder], _rpm(_DISCRETE_SPEEDS[speed], anchors)
+
+
+ACTION_DECODERS: dict[str, Callable[[Any, int, np.ndarray], tuple[np.ndarray, np.ndarray | None]]] = {
     ACTION_PAPER: _decode_paper,
     ACTION_CONTINUOUS: _decode_continuous,
+    ACTION_CONTINUOUS_NORMALISED: _decode_continuous_normalised,
+    ACTION_RUDDER_SPEED: _decode_rudder_speed,
+    ACTION_RUDDER_SPEED_DISCRETE: _decode_rudder_speed_discrete,
 }
-"""Action mode -> decoder ``(actions, num_envs, single_action_space) -> (rudder_rad (N,), rpm (N,) or None)``.  The
-hook for further action modes of the standard env (:data:`marinetraffic.envs.parallel.ACTION_MODES`): a mode is
-served once it has a decoder here that converts exactly as the standard env's ``rudder_command_rad`` does; a mode
-that commands the propeller returns rpm commands, which the kernel must then hand to the world's step."""
+"""Action mode -> decoder ``(actions, num_envs, anchors) -> (rudder_rad (N,), rpm (N,) or None)``, one for each of
+the standard env's modes (:data:`marinetraffic.envs.parallel.ACTION_MODES`), each converting exactly as the standard
+env's ``_act`` does (``anchors`` (N, 3): each copy's agent telegraph, the rpm anchors in rev/s of the speed fractions
+-1, 0 and +1, :mod:`marinetraffic.sim.telegraph`).  A mode that commands the propeller returns rpm commands (rev/min),
+which the kernel hands to the agent's propeller as ``World.step``'s ``agent_rpm`` does; the others return None and
+the propeller keeps its rpm."""
 
 
 def _seeds_of(seed, num_envs: int) -> tuple[list[int], int]:
@@ -132,7 +178,9 @@ class _Batch:
         self.num_envs = int(num_envs)
         self.info_mode = infos
         self._kwargs = dict(kwargs)
-        self._sampler = MarineTrafficEnv(scenario, **kwargs)
+        # Light infos: the batched envs read only observations, rewards, endings and envelope events from the
+        # standard envs (which do not depend on the info mode), and reward terms from info_arrays.
+        self._sampler = MarineTrafficEnv(scenario, infos="light", **kwargs)
         agents = self._sampler.possible_agents
         if len(agents) != 1:
             raise ValueError(f"scenario {self._sampler.scenario.id} has {len(agents)} agent ships {agents}; the "
@@ -210,6 +258,7 @@ class MarineTrafficVectorEnv(_Batch, VectorEnv):
         self._moving = np.zeros(n, dtype=np.bool_)
         self._terms = np.zeros((n, 3))
         self._assign = np.full(n, -1, dtype=np.int64)
+        self._no_rpm = np.zeros(n)
         self._layout: Layout | None = None
         self._slots = None
         self._queue = None
@@ -270,15 +319,13 @@ class MarineTrafficVectorEnv(_Batch, VectorEnv):
     def step(self, actions):
         if self._layout is None:
             raise RuntimeError("call reset() before step()")
-        rudder, rpm = ACTION_DECODERS[self.action_mode](actions, self.num_envs, self.single_action_space)
-        if rpm is not None:
-            raise NotImplementedError(f"action mode {self.action_mode!r} commands rpm, which the batched kernel does "
-                                      "not take yet")
         slots = self._slots
+        rudder, rpm = ACTION_DECODERS[self.action_mode](actions, self.num_envs, slots[F["telegraph"]])
         if self.threads > 1:
             numba.set_num_threads(self.threads)
-        self._step_kernel(slots, self._param_array, rudder, self._chunks, self._obs_kind, self._width, self._neighbours, self._obs,
-                          self._reward, self._code, self._status, self._moving, self._terms)
+        self._step_kernel(slots, self._param_array, rudder, self._no_rpm if rpm is None else rpm, rpm is not None,
+                          self._chunks, self._obs_kind, self._width, self._neighbours, self._obs, self._reward,
+                          self._code, self._status, self._moving, self._terms)
         status = self._status
         counts = slots[F["n"]]
         if status.max() != vk.ERR_NONE:
@@ -336,7 +383,7 @@ class SteppedVectorEnv(_Batch, VectorEnv):
     def __init__(self, scenario=PAPER_STATIC_SCENARIO, num_envs: int = 1, *, infos: str = "minimal",
                  max_episode_steps: int | None = None, **kwargs):
         self._setup(scenario, num_envs, infos, max_episode_steps, kwargs)
-        self._envs = [MarineTrafficEnv(self.scenario, **self._kwargs) for _ in range(self.num_envs)]
+        self._envs = [MarineTrafficEnv(self.scenario, infos="light", **self._kwargs) for _ in range(self.num_envs)]
         self._agent = self._sampler.possible_agents[0]
         self._started = False
 
@@ -367,14 +414,17 @@ class SteppedVectorEnv(_Batch, VectorEnv):
         code = np.full(n, rw.NO_END, dtype=np.int64)
         terms = np.zeros((n, 3))
         a = self._agent
+        want_terms = self.info_mode == "terms"
         for i, env in enumerate(self._envs):
             o, r, _, _, info = env.step({a: actions[i]})
             observations[i] = o[a]
             rewards[i] = r[a]
-            t = info[a]["reward_terms"]
-            terms[i] = (t["r1"], t["r2"], t["r3"])
-            self._envelope[i] += sum(1 for e in info[a]["events"] if e["type"] == "envelope")
-            code[i] = rw._CODES[info[a]["end"]]
+            if want_terms:
+                terms[i] = env.info_arrays()["reward_terms"][0, :3]
+            info = info[a]
+            if info:
+                self._envelope[i] += sum(1 for e in info.get("events", ()) if e["type"] == "envelope")
+                code[i] = rw._CODES[info.get("end")]
         self._returns += rewards
         ended = code != rw.NO_END
         infos: dict[str, Any] = {}

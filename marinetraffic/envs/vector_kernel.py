@@ -29,7 +29,7 @@ import numpy as np
 
 from ..sim import collision
 from ..sim import world as W
-from ..sim.dynamics import weather
+from ..sim.dynamics import C_N, weather
 from . import observations as obs
 from . import rewards as rw
 from .parallel import _OUT_SIZE, _OUT_TERMS, _OUT_WANDER, _sense_and_score
@@ -46,7 +46,8 @@ _KERNEL_FIELDS = (
     "ap_table", "ap_wp", "y_int", "beta_hat", "pid", "z", "prev_error", "psi_d", "state", "command", "watch",
     "environment", "step_consts", "position", "velocity", "heading", "size", "circle_radius", "agent_wp",
     "agent_float", "bodies", "consts", "static_pos", "static_size", "hull_length", "hull_beam", "circles", "pv",
-    "pbox", "lv", "lbox", "bv", "collide", "const_start", "const_velocity", "terminal", "gust", "wind", "clock", "ids",
+    "pbox", "lv", "lbox", "bv", "collide", "safety", "const_start", "const_velocity", "terminal", "gust", "wind",
+    "clock", "telegraph", "ids",
     "ap_leg", "agent_leg", "agent_int", "hull_ids", "circle_ids", "const_ids", "poff", "loff", "n", "ap_finished",
     "primed", "active", "agent_finished", "moving")
 if _KERNEL_FIELDS != tuple(f[0] for f in FIELDS):
@@ -55,9 +56,10 @@ if _KERNEL_FIELDS != tuple(f[0] for f in FIELDS):
 _jit = numba.njit(cache=True, nogil=True)
 
 
-def _step_copies(fields, param_table, rudder, chunks, obs_kind, width, k_neigh, out_obs, out_reward, out_code, status,
-                 out_moving, out_terms):
-    """Step every copy once (no reset); per copy its observation row, reward, ending code (rewards.NO_END or an
+def _step_copies(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, width, k_neigh, out_obs, out_reward,
+                 out_code, status, out_moving, out_terms):
+    """Step every copy once (no reset), copy c's agent on rudder command ``rudder[c]`` (rad) and, when ``has_rpm``,
+    propeller command ``rpm[c]`` (rev/min, held from this step on, as ``World.step``'s ``agent_rpm``); per copy its observation row, reward, ending code (rewards.NO_END or an
     index into rewards.ENDINGS), ``status`` (ERR_NONE or a diverged MMG row), whether a collision's other party
     moves, and the step's reward terms r1, r2, r3.  ``fields``: the buffers (:mod:`.vector_layout`), in
     :data:`FIELDS` order; ``param_table``: the shared hull parameter blocks (:class:`.vector_layout.ParamTable`).
@@ -65,8 +67,8 @@ def _step_copies(fields, param_table, rudder, chunks, obs_kind, width, k_neigh, 
     (ap_table_a, ap_wp_a, y_int_a, beta_a, pid_a, z_a, prev_a, psi_d_a, state_a, command_a, watch_a, env_a,
      step_consts_a, pos_a, vel_a, heading_a, size_a, circle_r_a, agent_wp_a, agent_float_a, bodies_a, consts_a,
      static_pos_a, static_size_a, hull_len_a, hull_beam_a, circles_a, pv_a, pbox_a, lv_a, lbox_a, bv_a, collide_a,
-     cstart_a, cvel_a, terminal_a, gust_a, wind_a, clock_a, ids_a, ap_leg_a, agent_leg_a, agent_int_a, hull_ids_a,
-     circle_ids_a, const_ids_a, poff_a, loff_a, n_a, ap_fin_a, primed_a, active_a, agent_fin_a, moving_a) = fields
+     safety_a, cstart_a, cvel_a, terminal_a, gust_a, wind_a, clock_a, _telegraph_a, ids_a, ap_leg_a, agent_leg_a,
+     agent_int_a, hull_ids_a, circle_ids_a, const_ids_a, poff_a, loff_a, n_a, ap_fin_a, primed_a, active_a, agent_fin_a, moving_a) = fields
     n_copies = n_a.shape[0]
     per = (n_copies + chunks - 1) // chunks
     for chunk in numba.prange(chunks):
@@ -120,6 +122,9 @@ def _step_copies(fields, param_table, rudder, chunks, obs_kind, width, k_neigh, 
                 wind = wind_a[c]
                 weather._set_air_velocity(envv, gust[0], gust[1], gust[2], wind[0], wind[1], clock[0])
             r = rudder[c:c + 1]
+            if has_rpm:
+                # World._command_rpm: the agent's row (the first of ids) takes the command in rev/s.
+                command[ids[0], C_N] = rpm[c] * (1.0 / 60.0)
             if n[N_HAS_ENV]:
                 bad = W._step_impl(
                     W._STAGE_ALL, r, ids, ap_table_a[c, :npp], ap_wp_a[c, :npp], ap_leg_a[c, :npp], y_int_a[c, :npp],
@@ -180,12 +185,12 @@ def _step_copies(fields, param_table, rudder, chunks, obs_kind, width, k_neigh, 
             hull_len = hull_len_a[c, :nh]
             hull_beam = hull_beam_a[c, :nh]
             count = collision.check_kernel(hx[:nh], hy[:nh], hpsi[:nh], hull_len, hull_beam, collide[0],
-                                           collide[1:2], hact[:nh], mxy[:m], mr[:m], args_c, pv, poff, pbox, lv,
+                                           safety_a[c, :nh], hact[:nh], mxy[:m], mr[:m], args_c, pv, poff, pbox, lv,
                                            loff, lbox, bv, collision.CONTACT_TOL_M, rows)
             if count > rows.shape[0]:
                 rows = np.empty((2 * count, 3), dtype=np.int64)
                 count = collision.check_kernel(hx[:nh], hy[:nh], hpsi[:nh], hull_len, hull_beam, collide[0],
-                                               collide[1:2], hact[:nh], mxy[:m], mr[:m], args_c, pv, poff, pbox,
+                                               safety_a[c, :nh], hact[:nh], mxy[:m], mr[:m], args_c, pv, poff, pbox,
                                                lv, loff, lbox, bv, collision.CONTACT_TOL_M, rows)
             moving_flags = moving_a[c, :ns]
             collided = False

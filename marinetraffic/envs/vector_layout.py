@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..sim import telegraph
 from ..sim import world as world_module
 from ..sim.dynamics import kernel as dyn_kernel
 from ..sim.dynamics import weather
@@ -43,6 +44,10 @@ gusting wind, time limit, wandering enabled, the agent's index among the hull sh
 episode seed, the step count, envelope events so far, the row of the hull parameter table its MMG ships use)."""
 
 _WATCH = world_module._WATCH_SIZE
+STEP_CONSTS_SIZE = 6
+"""Entries of ``World._step_consts`` (current x, y, dt, waypoint and success radii, the waypoint rule); checked
+against every packed episode (:func:`pack_episode`), so that a change of the world's packing is an error here, not
+a misread constant."""
 _G = weather.GUST_COMPONENTS
 
 FIELDS = (
@@ -59,7 +64,7 @@ FIELDS = (
     ("command", "f", ("M", 2)),
     ("watch", "f", ("M", _WATCH)),
     ("environment", "f", ("M", "ECOL")),
-    ("step_consts", "f", (5,)),
+    ("step_consts", "f", (STEP_CONSTS_SIZE,)),
     ("position", "f", ("S", 2)),
     ("velocity", "f", ("S", 2)),
     ("heading", "f", ("S",)),
@@ -79,13 +84,15 @@ FIELDS = (
     ("lv", "f", ("LV", 2)),
     ("lbox", "f", ("LG1", 4)),
     ("bv", "f", ("B", 2)),
-    ("collide", "f", (2,)),  # bow fraction, safety radius
+    ("collide", "f", (1,)),  # the hull outlines' bow fraction
+    ("safety", "f", ("H",)),  # each hull ship's safety radius (the agent's the scenario's, traffic's 0)
     ("const_start", "f", ("K", 2)),
     ("const_velocity", "f", ("K", 2)),
     ("terminal", "f", (4,)),  # rewards.terminal_constants
     ("gust", "f", (3, _G)),  # frequencies, amplitudes, phases
     ("wind", "f", (2,)),  # mean speed, from
     ("clock", "f", (2,)),  # t_s, the episode's return so far
+    ("telegraph", "f", (3,)),  # the agent's rpm anchors (rev/s): speed fractions -1, 0, +1 (sim.telegraph)
     ("ids", "i", ("I",)),
     ("ap_leg", "i", ("P",)),
     ("agent_leg", "i", (1,)),
@@ -198,6 +205,10 @@ def pack_episode(env, seed: int) -> tuple[dict[str, np.ndarray], dict[str, int],
         f, a, ph = w.wind._components
         gust[0, :len(f)], gust[1, :len(a)], gust[2, :len(ph)] = f, a, ph
         wind[:] = (w.wind.speed_mps, w.wind.from_rad)
+    if w._step_consts.shape != (STEP_CONSTS_SIZE,):
+        raise RuntimeError(f"World._step_consts has {w._step_consts.shape[0]} entries; the batched env's layout "
+                           f"packs {STEP_CONSTS_SIZE} (vector_layout.STEP_CONSTS_SIZE)")
+    tel = telegraph.for_vessel(w.hulls[agent])
     n = np.zeros(N_SIZE, dtype=np.int64)
     ap_wp = w._ap_routes.waypoints_m
     agent_wp = w.routes.waypoints_m
@@ -211,10 +222,11 @@ def pack_episode(env, seed: int) -> tuple[dict[str, np.ndarray], dict[str, int],
         "consts": env._consts, "static_pos": env._static_pos, "static_size": env._static_size,
         "hull_length": w._hull_length, "hull_beam": w._hull_beam, "circles": c.circles,
         "pv": c.polygon_vertices, "pbox": c.polygon_boxes, "lv": c.land_vertices, "lbox": c.land_boxes,
-        "bv": c.boundary, "collide": np.array([c.bow_fraction, float(inst.termination.safety_radius_m)]),
+        "bv": c.boundary, "collide": np.array([c.bow_fraction]), "safety": w._safety_m[hull_ids],
         "const_start": w._constant_start, "const_velocity": w._constant_velocity,
         "terminal": np.array(rw.terminal_constants(inst.rewards)), "gust": gust, "wind": wind,
-        "clock": np.array([w.t_s, 0.0]), "ids": w._step_ids, "ap_leg": g.leg, "agent_leg": w._route_leg,
+        "clock": np.array([w.t_s, 0.0]), "telegraph": np.array([tel.rps_low, tel.rps_design, tel.rps_high]),
+        "ids": w._step_ids, "ap_leg": g.leg, "agent_leg": w._route_leg,
         "agent_int": env._agent_int, "hull_ids": hull_ids, "circle_ids": w._circle_ids.astype(np.int64),
         "const_ids": w._constant_ids, "poff": c.polygon_offsets, "loff": c.land_offsets, "n": n,
         "ap_finished": g.finished, "primed": p.primed, "active": w.active, "agent_finished": w._route_finished,
@@ -277,8 +289,8 @@ def unsupported(env) -> str | None:
     inst = env.instance
     if len(w.agent_ids) != 1:
         return f"{len(w.agent_ids)} agent ships (the batched env serves one)"
-    if w._avoider is not None:
-        return "autopilot traffic that avoids (SB-MPC plans in Python every step)"
+    if w._steers:
+        return "autopilot traffic that avoids (its planner, SB-MPC or port-turn, runs in Python every step)"
     if len(w._replay_ids):
         return "replayed traffic"
     if inst.sensing.position_noise_m > 0.0 or inst.sensing.velocity_noise_mps > 0.0:

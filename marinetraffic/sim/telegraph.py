@@ -24,6 +24,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 from . import dynamics
 from .vessels import Vessel
 
@@ -71,4 +73,13 @@ def for_vessel(vessel: Vessel) -> Telegraph:
     return Telegraph(vessel.name, low_nd * u0, u0, speed_high, rps_low, vessel.design_rps, rps_high)
 
 
-__all__ = ["Telegraph", "for_vessel"]
+def rps_of_fractions(fraction: np.ndarray, rps_low: np.ndarray, rps_design: np.ndarray,
+                     rps_high: np.ndarray) -> np.ndarray:
+    """:meth:`Telegraph.rps` of many ships at once (the batched env's copies, each its own hull's anchors): the same
+    two pieces with the same floating-point operations in the same order, so each entry equals the scalar method's
+    result bit for bit (tested)."""
+    return np.where(fraction >= 0.0, rps_design + fraction * (rps_high - rps_design),
+                    rps_design + fraction * (rps_design - rps_low))
+
+
+__all__ = ["Telegraph", "for_vessel", "rps_of_fractions"]

@@ -11,7 +11,11 @@ import marinetraffic  # noqa: F401  (registers the Gymnasium ids)
 from marinetraffic.envs import rewards as rw
 from marinetraffic.envs.single import SingleShipEnv
 from marinetraffic.envs.vector import MarineTrafficVectorEnv, SteppedVectorEnv, make_vector_env
+from marinetraffic.envs.parallel import ACTION_MODES
+from marinetraffic.gnc import route
 from marinetraffic.gym_ids import NAMESPACE, register_all
+from marinetraffic.sim import telegraph, vessels
+from marinetraffic.sim.dynamics import C_N
 
 # One agent with land on both sides, a static polygon and a static circle, a boundary, a 1 kn current, a circular
 # constant-velocity obstacle, a hull on constant course and an LOS-PID autopilot ship: every kind of body the kernel
@@ -53,17 +57,39 @@ def _actions(space_kind: str, steps: int, n: int, seed: int) -> np.ndarray:
     if space_kind == "paper":
         # Mostly straight with random turns, so that goals, collisions and time limits all occur.
         return rng.choice(5, size=(steps, n), p=[0.1, 0.15, 0.5, 0.15, 0.1])
+    if space_kind == "rudder+speed-discrete":
+        # The same rudders, each with design speed, slow and stop (index 3 * rudder + speed).
+        rudder = rng.choice(5, size=(steps, n), p=[0.1, 0.15, 0.5, 0.15, 0.1])
+        return 3 * rudder + rng.choice(3, size=(steps, n), p=[0.5, 0.25, 0.25])
+    if space_kind == "continuous-normalised":
+        return rng.uniform(-1.2, 1.2, size=(steps, n, 1)).astype(np.float32)  # past the bounds too (clipped)
+    if space_kind == "rudder+speed":
+        return rng.uniform(-1.2, 1.2, size=(steps, n, 2)).astype(np.float32)
     return rng.uniform(-40.0, 40.0, size=(steps, n, 1)).astype(np.float32)
 
 
-def _run(venv, actions, seed):
-    """Step ``venv`` through ``actions``; every transition per copy: (obs after reset or step, reward, terminated,
-    truncated, seed of the next episode or None)."""
+def _steer(obs, rng):
+    """A paper-action policy on the paper-static observation that sails a route past obstacles on it (turn away from
+    an obstacle ahead, else steer the course error chi_e to zero), with one random action in five."""
+    d_obs, psi_obs, s_obs, chi_e = obs[:, 4], obs[:, 5], obs[:, 6], obs[:, 1]
+    a = np.where(chi_e > 0.05, 1, np.where(chi_e < -0.05, 3, 2))
+    ahead = (d_obs - s_obs < 4.0) & (np.abs(psi_obs) < 0.6)
+    a = np.where(ahead, np.where(psi_obs > 0, 0, 4), a)
+    return np.where(rng.random(a.shape) < 0.2, rng.integers(0, 5, a.shape), a).astype(np.int64)
+
+
+def _run(venv, actions, seed, steps=None):
+    """Step ``venv`` through ``actions`` (an array, or a policy ``(obs, rng) -> actions`` run ``steps`` times, its
+    actions kept in the log); every transition per copy: (obs after reset or step, reward, terminated, truncated,
+    seed of the next episode or None)."""
     first, info = venv.reset(seed=seed)
-    log = {"first": first.copy(), "reset_seeds": info["episode_seed"].copy(), "steps": []}
-    for a in actions:
+    log = {"first": first.copy(), "reset_seeds": info["episode_seed"].copy(), "steps": [], "actions": []}
+    obs, rng = first, np.random.default_rng(seed)
+    for k in range(steps if callable(actions) else len(actions)):
+        a = actions(obs, rng) if callable(actions) else actions[k]
         obs, reward, term, trunc, info = venv.step(a)
         log["steps"].append((obs.copy(), reward.copy(), term.copy(), trunc.copy(), info))
+        log["actions"].append(a)
     return log
 
 
@@ -75,10 +101,15 @@ def _replay(scenario, log, actions, copy: int, env_kwargs: dict) -> dict:
     obs, _ = env.reset(seed=seed)
     np.testing.assert_array_max_ulp(obs, log["first"][copy], maxulp=1)
     endings = []
+    legs = 0  # the most waypoints passed in an episode
+    rpm = set()  # the agent's propeller commands seen (rev/s)
     for k, (vobs, vrew, vterm, vtrunc, info) in enumerate(log["steps"]):
         a = actions[k][copy]
         obs, reward, term, trunc, sinfo = env.step(a if np.ndim(a) else int(a))
         done = term or trunc
+        w = env.parallel.world
+        legs = max(legs, int(w.route_leg[0]))
+        rpm.add(float(w.command[w.mmg_index(int(w.agent_ids[0])), C_N]))
         seen = info["final_obs"][copy] if done else vobs[copy]
         np.testing.assert_array_max_ulp(obs, seen, maxulp=1)
         assert reward == vrew[copy], (copy, k, reward, vrew[copy])
@@ -94,7 +125,7 @@ def _replay(scenario, log, actions, copy: int, env_kwargs: dict) -> dict:
             seed = int(info["episode_seed"][copy])
             obs, _ = env.reset(seed=seed)
             np.testing.assert_array_max_ulp(obs, vobs[copy], maxulp=1)
-    return {"endings": endings}
+    return {"endings": endings, "legs": legs, "rpm": rpm}
 
 
 CASES = [
@@ -105,6 +136,13 @@ CASES = [
     ("crossing-random-v1", {"action": "continuous"}, {}, 180),
     ("square-wind-current-v1", {}, {}, 200),
     ("crossing-random-weather-v1", {}, {}, 180),
+    # Format 2: along-track waypoint acceptance on a four-leg route, in gusting wind and a current (steered: every
+    # waypoint is passed).
+    ("square-wind-current-v2", {}, {"policy": _steer}, 400),
+    # The action modes with a speed command (the rpm path) and the normalised rudder.
+    ("crossing-random-v2", {"action": "rudder+speed"}, {}, 180),
+    ("paper-dynamic-v1", {"action": "rudder+speed-discrete"}, {"pool_size": 4}, 200),
+    ("paper-static-v1", {"action": "continuous-normalised"}, {}, 200),
 ]
 
 
@@ -112,14 +150,41 @@ CASES = [
                          ids=[f"{c[0]}-{'-'.join(map(str, c[1].values())) or 'default'}" for c in CASES])
 def test_same_episodes_as_the_standard_env(scenario, env_kwargs, vec_kwargs, steps):
     n = 3
+    vec_kwargs = dict(vec_kwargs)
+    policy = vec_kwargs.pop("policy", None)
     venv = MarineTrafficVectorEnv(scenario, n, **env_kwargs, **vec_kwargs)
-    actions = _actions(env_kwargs.get("action", "paper"), steps, n, seed=7)
-    log = _run(venv, actions, seed=40)
+    if policy is None:
+        actions = _actions(env_kwargs.get("action", "paper"), steps, n, seed=7)
+        log = _run(venv, actions, seed=40)
+    else:
+        log = _run(venv, policy, seed=40, steps=steps)
+        actions = log["actions"]
     assert list(log["reset_seeds"]) == [40, 41, 42]
-    endings = []
+    endings, legs, rpm = [], 0, set()
     for c in range(n):
-        endings += _replay(scenario, log, actions, c, env_kwargs)["endings"]
+        replayed = _replay(scenario, log, actions, c, env_kwargs)
+        endings += replayed["endings"]
+        legs = max(legs, replayed["legs"])
+        rpm |= replayed["rpm"]
     assert endings, "no episode ended: the test would not see an auto-reset"
+    if policy is not None:
+        assert venv._sampler.world.waypoint_rule == route.RULE_PERPENDICULAR  # format 2's along-track default
+        assert legs >= 2, "no copy passed two waypoints: the test would not see the waypoint rule"
+    if env_kwargs.get("action", "").startswith("rudder+speed"):
+        assert len(rpm) >= 3, "the propeller commands never changed: the test would not see the rpm path"
+
+
+def test_every_action_mode_has_a_decoder_and_the_telegraph_arrays_match_the_scalar_mapping():
+    from marinetraffic.envs.vector import ACTION_DECODERS
+
+    assert set(ACTION_DECODERS) == set(ACTION_MODES)
+    fractions = np.concatenate([[-1.0, -0.5, -0.0, 0.0, 0.5, 1.0], np.random.default_rng(0).uniform(-1, 1, 200)])
+    for name in ("kcs", "kcs-mmg-standard", "kvlcc2"):
+        tel = telegraph.for_vessel(vessels.get_vessel(name))
+        n = len(fractions)
+        arrays = telegraph.rps_of_fractions(fractions, np.full(n, tel.rps_low), np.full(n, tel.rps_design),
+                                            np.full(n, tel.rps_high))
+        assert arrays.tolist() == [tel.rps(f) for f in fractions.tolist()], name
 
 
 def test_channel_with_land_polygon_current_and_traffic(channel):
@@ -221,14 +286,14 @@ def test_make_vec_builds_and_steps_every_registered_id():
         assert obs.shape == (2, venv.single_observation_space.shape[0]) and np.isfinite(reward).all()
         (batched if isinstance(venv, MarineTrafficVectorEnv) else stepped).append(env_id)
         assert isinstance(venv, (MarineTrafficVectorEnv, SteppedVectorEnv))
-    # What falls back to per-copy stepping: avoiding (SB-MPC) and replayed traffic only.
+    # What falls back to per-copy stepping: avoiding (SB-MPC v1 or v2, port-turn) and replayed traffic only.
     assert f"{NAMESPACE}/PaperStatic-v0" in batched and f"{NAMESPACE}/imazu-01-v1" in batched
     for env_id in stepped:
         venv = gymnasium.make_vec(env_id, num_envs=1, **({"scenario": "head-on-v1"} if "Scenario" in env_id else {}))
         env = venv.unwrapped._sampler
         env.reset(seed=0)
         w = env.world
-        assert w._avoider is not None or len(w._replay_ids), env_id
+        assert w._steers or len(w._replay_ids), env_id
 
 
 def test_stepped_fallback_matches_the_standard_env():
