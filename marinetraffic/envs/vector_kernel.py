@@ -9,7 +9,8 @@ and runs the standard env's own compiled phases on them, in the standard env's o
   their poses, the agent's route progress, the envelope check), the gust update before it
   (:func:`marinetraffic.sim.dynamics.weather._set_air_velocity`), the constant-velocity ships after it
   (:func:`marinetraffic.sim.world.constant_poses`), then contacts (:func:`marinetraffic.sim.collision.check_kernel`
-  on the same arguments :meth:`World.contacts <marinetraffic.sim.world.World.contacts>` builds);
+  on the same arguments :meth:`World.contacts <marinetraffic.sim.world.World.contacts>` builds, each hull's own
+  safety radius included); in the speed action modes the agent's rpm command first, as ``World.step`` sets it;
 * observe and score: :func:`marinetraffic.envs.parallel._sense_and_score` (sensing, the paper observation, the
   reward terms and the wandering test) and :func:`marinetraffic.envs.observations.neighbours_kernel`;
 * end and reward: :data:`marinetraffic.envs.rewards.ending_kernel` and :data:`~marinetraffic.envs.rewards.reward_kernel`
