@@ -60,8 +60,8 @@ _jit = numba.njit(cache=True, nogil=True)
 def _step_copies(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, width, k_neigh, out_obs, out_reward,
                  out_code, status, out_moving, out_terms):
     """Step every copy once (no reset), copy c's agent on rudder command ``rudder[c]`` (rad) and, when ``has_rpm``,
-    propeller command ``rpm[c]`` (rev/min, held from this step on, as ``World.step``'s ``agent_rpm``); per copy its observation row, reward, ending code (rewards.NO_END or an
-    index into rewards.ENDINGS), ``status`` (ERR_NONE or a diverged MMG row), whether a collision's other party
+    propeller command ``rpm[c]`` (rev/min, held from this step on, as ``World.step``'s ``agent_rpm``); per copy its
+    observation row, reward, ending code (rewards.NO_END or an index into rewards.ENDINGS), ``status`` (ERR_NONE or a diverged MMG row), whether a collision's other party
     moves, and the step's reward terms r1, r2, r3.  ``fields``: the buffers (:mod:`.vector_layout`), in
     :data:`FIELDS` order; ``param_table``: the shared hull parameter blocks (:class:`.vector_layout.ParamTable`).
     Compiled twice: serial and with ``prange`` over ``chunks`` blocks."""
@@ -69,7 +69,8 @@ def _step_copies(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, wi
      step_consts_a, pos_a, vel_a, heading_a, size_a, circle_r_a, agent_wp_a, agent_float_a, bodies_a, consts_a,
      static_pos_a, static_size_a, hull_len_a, hull_beam_a, circles_a, pv_a, pbox_a, lv_a, lbox_a, bv_a, collide_a,
      safety_a, cstart_a, cvel_a, terminal_a, gust_a, wind_a, clock_a, _telegraph_a, ids_a, ap_leg_a, agent_leg_a,
-     agent_int_a, hull_ids_a, circle_ids_a, const_ids_a, poff_a, loff_a, n_a, ap_fin_a, primed_a, active_a, agent_fin_a, moving_a) = fields
+     agent_int_a, hull_ids_a, circle_ids_a, const_ids_a, poff_a, loff_a, n_a, ap_fin_a, primed_a, active_a,
+     agent_fin_a, moving_a) = fields
     n_copies = n_a.shape[0]
     per = (n_copies + chunks - 1) // chunks
     for chunk in numba.prange(chunks):
