@@ -511,6 +511,14 @@ class MarineTrafficEnv(ParallelEnv):
             speed = min(max(values[1], -1.0), 1.0)
         return math.radians(RUDDER_RANGE_DEG * min(max(values[0], -1.0), 1.0)), speed
 
+    @property
+    def agent_rpm_command(self) -> np.ndarray | None:
+        """The agents' propeller commands (rev/min, ``possible_agents`` order) held over the last step (before the
+        first step: the rpm each ship started with), a copy; None in an action mode without a speed command (there
+        every ship keeps the rpm it started with).  What recorders keep to replay a ``rudder+speed`` episode."""
+        rpm = getattr(self, "_rpm", None)  # set by reset()
+        return None if rpm is None else rpm.copy()
+
     def _act(self, live: list[str], actions: dict[str, Any]) -> None:
         """Act: every live agent's action into its rudder command (held over the step)."""
         if type(actions) is not dict and not isinstance(actions, Mapping):

@@ -5,7 +5,8 @@
   replayed through the simulator (:mod:`.replay`), must give the recorded trajectory digest, and every row's
   metrics, verdicts and score, and every thumbnail, are recomputed from the replayed record and compared with the
   file's (the first differing field of each row is named); a sample of episodes is played again by the policy
-  itself when it is one of the package's (:func:`policy_replay_problems`: its commands must be the recorded ones).
+  itself when it is one of the package's (:func:`policy_replay_problems`: its commands, rudder and rpm, must be the
+  recorded ones).
 - :func:`identity_problems`: the package's own policies (registered by marinetraffic itself) are built from the
   registry and their declared name, version, privilege and modes must be theirs; a result computed with another
   policy may not take the name of one of them; two files may not give one policy name two spellings (case,
@@ -245,8 +246,8 @@ def policy_replay_problems(path: Path, result, records, scenario_of, count: int,
             problems.append(f"{where}: episode {episode.key} cannot be played again: {exc}")
             continue
         played = episode_of(record)
-        if played.commands_rad.shape != episode.commands_rad.shape or not np.array_equal(
-                played.commands_rad, episode.commands_rad, equal_nan=True):
+        if not _same_commands(played.commands_rad, episode.commands_rad) or not _same_commands(
+                played.rpm_command, episode.rpm_command):
             problems.append(f"{where}: episode {episode.key} played again by {spec} does not give the recorded "
                             "commands: the records are not this policy's")
         elif played.trajectory_sha256 != episode.trajectory_sha256:
@@ -256,6 +257,13 @@ def policy_replay_problems(path: Path, result, records, scenario_of, count: int,
         notes.append(f"{where}: {len(chosen)} episode(s) played again by {spec}: "
                      + ", ".join(sorted(e.key for e in chosen)))
     return problems
+
+
+def _same_commands(played, recorded) -> bool:
+    """Whether two command arrays (either may be None: no rpm commands) are the same, bit for bit."""
+    if played is None or recorded is None:
+        return played is None and recorded is None
+    return played.shape == recorded.shape and np.array_equal(played, recorded, equal_nan=True)
 
 
 def normalised_name(name: str) -> str:

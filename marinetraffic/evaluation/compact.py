@@ -4,15 +4,20 @@ A public result ``P.S.json`` travels with ``P.S.compact`` beside it (:func:`comp
 ``marinetraffic evaluate`` and never for a held-out suite (its episodes are secret).  For every episode it keeps
 the least from which the whole episode follows: the scenario and seed (the library scenario, whose content hash the
 result carries, gives the initial state of every ship), the agents' rudder commands at every step (float64,
-exactly as the env applied them; NaN once an agent has finished) and the digest of the trajectory they produced
+exactly as the env applied them; NaN once an agent has finished), in an action mode that commands the propeller
+(``rudder+speed``, ``rudder+speed-discrete``: :data:`~marinetraffic.envs.parallel.SPEED_ACTION_MODES`) also their
+propeller commands (rev/min, float64, the same NaN pattern) and the digest of the trajectory they produced
 (:func:`trajectory_digest`).  ``check`` plays the commands through the simulator (:mod:`.replay`), requires the
 digest, recomputes each row's metrics, verdicts and score from the replayed record and compares them with the
 result's rows (:mod:`.audit`).  The result names the file and its sha256 (``compact_records``), so the two cannot
 be paired with others (content-addressed).
 
-File format (version 1): the line ``marinetraffic-compact-records\\n``, then one zlib stream holding a JSON header
-(ASCII, one line), a newline, and the commands of every episode in header order, each a little-endian float64
-array of shape (steps, agents).  Deterministic: the same episodes give the same bytes.  Reading is bounded: at
+File format (version 2): the line ``marinetraffic-compact-records\\n``, then one zlib stream holding a JSON header
+(ASCII, one line), a newline, and the commands of every episode in header order.  The header's ``commands`` names
+what each episode holds, in order: ``["rudder_rad"]`` or, for the speed modes, ``["rudder_rad", "rpm"]``; each is a
+little-endian float64 array of shape (steps, agents), an episode's rudder commands then its rpm commands.  (Version
+1, before the speed modes, had no ``commands`` field and rudder commands only; it is not read: re-evaluate.)
+Deterministic: the same episodes give the same bytes.  Reading is bounded: at
 most :data:`MAX_COMPACT_BYTES` on disk and :data:`MAX_INFLATED_BYTES` inflated, so a small file cannot expand
 into a memory bomb; nothing in it is ever executed (no pickles).
 
@@ -36,7 +41,11 @@ import numpy as np
 from ..files import atomic_write_bytes
 
 MAGIC = b"marinetraffic-compact-records\n"
-COMPACT_VERSION = 1
+COMPACT_VERSION = 2
+RUDDER = "rudder_rad"
+RPM = "rpm"
+LAYOUTS = ((RUDDER,), (RUDDER, RPM))
+"""What an episode may hold, in the file's order: rudder commands alone, or rudder and propeller commands."""
 SUFFIX = ".compact"
 MAX_COMPACT_BYTES = 20_000_000
 MAX_INFLATED_BYTES = 200_000_000
@@ -57,6 +66,11 @@ class CompactEpisode:
     agents: tuple[str, ...]
     commands_rad: np.ndarray  # (steps, agents) float64; NaN once an agent has finished
     trajectory_sha256: str
+    rpm_command: np.ndarray | None = None  # (steps, agents) rev/min, the same NaN pattern; only the speed modes
+
+    @property
+    def layout(self) -> tuple[str, ...]:
+        return (RUDDER,) if self.rpm_command is None else (RUDDER, RPM)
 
     @property
     def key(self) -> str:
@@ -109,33 +123,55 @@ def trajectory_digest(record) -> str:
 def episode_of(record) -> CompactEpisode:
     """The compact evidence of a full episode record."""
     scenario = record.meta["scenario"]
+    rpm = record.rpm_command
     return CompactEpisode(str(scenario["id"]), int(scenario["seed"]), tuple(record.agents),
                           np.ascontiguousarray(record.rudder_command_rad, dtype=np.float64),
-                          trajectory_digest(record))
+                          trajectory_digest(record),
+                          None if rpm is None else np.ascontiguousarray(rpm, dtype=np.float64))
 
 
 def episode_to_json(episode: CompactEpisode) -> dict:
     """An episode's evidence as JSON (an evaluation checkpoint keeps it with the episode's rows): the commands as
     base64 of their float64 bytes, so that they come back exactly."""
-    return {"agents": list(episode.agents), "steps": episode.steps, "trajectory_sha256": episode.trajectory_sha256,
-            "commands_b64": base64.b64encode(episode.commands_rad.astype("<f8").tobytes()).decode("ascii")}
+    data = {"agents": list(episode.agents), "steps": episode.steps, "trajectory_sha256": episode.trajectory_sha256,
+            "commands_b64": _b64(episode.commands_rad)}
+    if episode.rpm_command is not None:
+        data["rpm_b64"] = _b64(episode.rpm_command)
+    return data
+
+
+def _b64(array: np.ndarray) -> str:
+    return base64.b64encode(array.astype("<f8").tobytes()).decode("ascii")
 
 
 def episode_from_json(data: dict, scenario_id: str, seed: int) -> CompactEpisode:
     """The inverse of :func:`episode_to_json` (the checkpoint that held it was verified by its digest)."""
     agents = tuple(data["agents"])
-    raw = base64.b64decode(data["commands_b64"])
-    commands = np.frombuffer(raw, dtype="<f8").reshape(int(data["steps"]), len(agents)).astype(np.float64)
-    return CompactEpisode(scenario_id, int(seed), agents, commands, str(data["trajectory_sha256"]))
+    shape = (int(data["steps"]), len(agents))
+
+    def array(name):
+        return np.frombuffer(base64.b64decode(data[name]), dtype="<f8").reshape(shape).astype(np.float64)
+
+    return CompactEpisode(scenario_id, int(seed), agents, array("commands_b64"), str(data["trajectory_sha256"]),
+                          array("rpm_b64") if "rpm_b64" in data else None)
 
 
 def to_bytes(records: CompactRecords) -> bytes:
-    header = {"format": MAGIC.decode().strip(), "format_version": COMPACT_VERSION, "policy": records.policy,
+    layouts = {e.layout for e in records.episodes}
+    if len(layouts) > 1:
+        raise ValueError("compact records: every episode of a result holds the same commands (one action mode)")
+    layout = layouts.pop() if layouts else (RUDDER,)
+    header = {"format": MAGIC.decode().strip(), "format_version": COMPACT_VERSION, "commands": list(layout),
+              "policy": records.policy,
               "suite": records.suite, "behaviour_fingerprint": records.behaviour_fingerprint,
               "episodes": [{"scenario_id": e.scenario_id, "seed": e.seed, "agents": list(e.agents),
                             "steps": e.steps, "trajectory_sha256": e.trajectory_sha256} for e in records.episodes]}
     text = json.dumps(header, sort_keys=True, separators=(",", ":"), ensure_ascii=True, allow_nan=False)
-    body = [text.encode("ascii"), b"\n"] + [e.commands_rad.astype("<f8").tobytes() for e in records.episodes]
+    body = [text.encode("ascii"), b"\n"]
+    for e in records.episodes:
+        body.append(e.commands_rad.astype("<f8").tobytes())
+        if e.rpm_command is not None:
+            body.append(e.rpm_command.astype("<f8").tobytes())
     return MAGIC + zlib.compress(b"".join(body), 9)
 
 
@@ -186,11 +222,14 @@ def from_bytes(data: bytes, source: str = "<compact>") -> CompactRecords:
     if not isinstance(header, dict) or header.get("format_version") != COMPACT_VERSION:
         raise CompactError(f"{source}: compact-records format version "
                            f"{header.get('format_version') if isinstance(header, dict) else None!r}; this "
-                           f"marinetraffic reads version {COMPACT_VERSION}")
+                           f"marinetraffic reads version {COMPACT_VERSION} (re-evaluate to write it)")
     policy = _field(header, "policy", dict, source)
     suite = _field(header, "suite", dict, source)
     fingerprint = _field(header, "behaviour_fingerprint", str, source)
     listed = _field(header, "episodes", list, source)
+    layout = tuple(_field(header, "commands", list, source))
+    if layout not in LAYOUTS:
+        raise CompactError(f"{source}: field 'commands' must be one of {[list(x) for x in LAYOUTS]}")
     episodes, offset = [], 0
     for i, item in enumerate(listed):
         where = f"{source}: episodes[{i}]"
@@ -204,12 +243,15 @@ def from_bytes(data: bytes, source: str = "<compact>") -> CompactRecords:
         if len(set(agents)) != len(agents):
             raise CompactError(f"{where}: an agent is listed twice")
         size = steps * len(agents) * 8
-        if offset + size > len(blob):
+        if offset + size * len(layout) > len(blob):
             raise CompactError(f"{where}: its commands run past the end of the file (truncated)")
-        commands = np.frombuffer(blob, dtype="<f8", count=steps * len(agents), offset=offset)
-        episodes.append(CompactEpisode(scenario_id, seed, tuple(agents),
-                                       commands.reshape(steps, len(agents)).astype(np.float64), digest))
-        offset += size
+        arrays = []
+        for _ in layout:
+            arrays.append(np.frombuffer(blob, dtype="<f8", count=steps * len(agents), offset=offset)
+                          .reshape(steps, len(agents)).astype(np.float64))
+            offset += size
+        episodes.append(CompactEpisode(scenario_id, seed, tuple(agents), arrays[0], digest,
+                                       arrays[1] if len(arrays) > 1 else None))
     if offset != len(blob):
         raise CompactError(f"{source}: {len(blob) - offset} bytes of commands belong to no episode")
     keys = [e.key for e in episodes]
@@ -252,4 +294,17 @@ def commands_valid(commands: np.ndarray, max_rudder_rad: float) -> str | None:
         return "an agent that finished is commanded again"
     if not (~finished).any(axis=1).all():
         return "a step in which no agent is live (the episode had ended)"
+    return None
+
+
+def rpm_valid(rpm: np.ndarray, commands: np.ndarray) -> str | None:
+    """Why an episode's propeller commands cannot be what the env applied beside its rudder commands ``commands``
+    (already valid), or None: a finite rpm for exactly the live agents of each step (the hull's range is checked
+    where the hull is known, :mod:`.replay`)."""
+    if rpm.shape != commands.shape:
+        return f"{rpm.shape[0]} steps of rpm commands for {commands.shape[0]} steps of rudder commands"
+    if np.any(np.isnan(rpm) != np.isnan(commands)):
+        return "an rpm command for an agent that has finished, or none for a live agent"
+    if np.any(np.isinf(rpm)):
+        return "an infinite rpm command"
     return None

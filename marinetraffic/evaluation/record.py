@@ -14,6 +14,9 @@ Arrays (T = steps taken, N = vessels, A = agents, all SI / radians, x north / y 
 ``heading_rad``           (T+1, N)         headings
 ``rudder_rad``            (T+1, N)         actual rudder angles (NaN for kinematic ships)
 ``rudder_command_rad``    (T, A)           the agents' rudder commands over each step (NaN once finished)
+``rpm_command``           (T, A)           the agents' propeller commands (rev/min) over each step (NaN once
+                                           finished); only in an action mode that commands the propeller
+                                           (``rudder+speed``, ``rudder+speed-discrete``), None and absent otherwise
 ``active``                (T+1, N)         ship still in the water
 ``leg``                   (T+1, A)         index of each agent's current leg
 ``routes_m``              (A, K, 2)        each agent's route, row 0 = its start, padded with the last point
@@ -56,6 +59,8 @@ RECORD_VERSION = 1
 
 _ARRAYS = ("t_s", "position_m", "velocity_mps", "heading_rad", "rudder_rad", "rudder_command_rad", "active", "leg",
            "routes_m", "route_len", "reward", "circles", "polygon_vertices_m", "polygon_offsets")
+_OPTIONAL_ARRAYS = ("rpm_command",)
+"""Written only when there is one (records of the rudder-only modes stay as they were, version 1 reads both)."""
 
 
 class RecordError(ValueError):
@@ -81,6 +86,7 @@ class EpisodeRecord:
     circles: np.ndarray
     polygon_vertices_m: np.ndarray
     polygon_offsets: np.ndarray
+    rpm_command: np.ndarray | None = None
     _cache: dict = field(default_factory=dict, repr=False, compare=False)
 
     # ---- convenient views -------------------------------------------------------------------------------------
@@ -157,7 +163,9 @@ class EpisodeRecord:
         buffer = io.BytesIO()
         meta = dict(self.meta, format=RECORD_FORMAT, format_version=RECORD_VERSION)
         np.savez_compressed(buffer, meta=np.array(json.dumps(meta, sort_keys=True)),
-                            **{name: getattr(self, name) for name in _ARRAYS})
+                            **{name: getattr(self, name) for name in _ARRAYS},
+                            **{name: getattr(self, name) for name in _OPTIONAL_ARRAYS
+                               if getattr(self, name) is not None})
         return buffer.getvalue()
 
     def save(self, path: str | os.PathLike) -> Path:
@@ -173,7 +181,7 @@ class EpisodeRecord:
                 if missing:
                     raise RecordError(f"{source}: not a marinetraffic episode record (missing {missing})")
                 meta = json.loads(str(npz["meta"]))
-                arrays = {name: npz[name] for name in _ARRAYS}
+                arrays = {name: npz[name] for name in _ARRAYS + _OPTIONAL_ARRAYS if name in files}
         except RecordError:
             raise
         except Exception as exc:  # zipfile, numpy and json errors all mean the same thing to the caller
@@ -204,6 +212,8 @@ class EpisodeRecord:
         expected = {"position_m": (t1, n, 2), "velocity_mps": (t1, n, 2), "heading_rad": (t1, n),
                     "rudder_rad": (t1, n), "rudder_command_rad": (t1 - 1, a), "active": (t1, n), "leg": (t1, a),
                     "reward": (t1 - 1, a), "route_len": (a,)}
+        if self.rpm_command is not None:
+            expected["rpm_command"] = (t1 - 1, a)
         for name, shape in expected.items():
             if getattr(self, name).shape != shape:
                 raise RecordError(f"{source}: {name} has shape {getattr(self, name).shape}, expected {shape}")
@@ -227,6 +237,7 @@ class _Recorder:
         self.samples: dict[str, list] = {k: [] for k in ("t_s", "position_m", "velocity_mps", "heading_rad",
                                                          "rudder_rad", "active", "leg")}
         self.commands: list[np.ndarray] = []
+        self.rpm: list[np.ndarray] | None = [] if env.agent_rpm_command is not None else None
         self.rewards: list[np.ndarray] = []
         self.endings = {a: {"end": None, "step": None, "collisions": []} for a in self.agents}
         self.sample()
@@ -255,6 +266,12 @@ class _Recorder:
                 self.endings[a] = {"end": info["end"], "step": int(info["step"]),
                                    "collisions": [e for e in info["events"] if e["type"] == "collision"]}
         self.commands.append(command)
+        if self.rpm is not None:
+            held = self.env.agent_rpm_command
+            rpm = np.full(len(self.agents), np.nan)
+            for a in live:
+                rpm[a_index[a]] = held[a_index[a]]
+            self.rpm.append(rpm)
         self.rewards.append(reward)
         self.sample()
 
@@ -286,6 +303,7 @@ class _Recorder:
             circles=np.array([(c.x_m, c.y_m, c.radius_m) for c in inst.circles]).reshape(-1, 3),
             polygon_vertices_m=np.concatenate(polys).reshape(-1, 2) if polys else np.zeros((0, 2)),
             polygon_offsets=offsets,
+            rpm_command=None if self.rpm is None else np.array(self.rpm).reshape(-1, a),
         )
 
 

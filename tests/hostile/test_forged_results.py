@@ -14,6 +14,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from marinetraffic import scenario
 from marinetraffic.evaluation import compact, leaderboard, metrics, runner
 from marinetraffic.evaluation.leaderboard import LeaderboardError, check
 from marinetraffic.evaluation.results import ResultError, _finite, load_result, parse_result
@@ -32,10 +33,11 @@ entries:
 
 @pytest.fixture(scope="module")
 def board(tmp_path_factory):
-    """Real results of random (paper actions, unprivileged) and los-pid (continuous, privileged)."""
+    """Real results of random (paper actions, unprivileged), los-pid (continuous, privileged) and sbmpc (SB-MPC v2:
+    rudder+speed, privileged: its compact records carry rpm commands)."""
     root = tmp_path_factory.mktemp("forge")
     (root / "forge-v1.yaml").write_text(TINY)
-    for policy in ("random", "los-pid"):
+    for policy in ("random", "los-pid", "sbmpc"):
         runner.evaluate(policy, root / "forge-v1.yaml", out=root / "results" / f"{policy}.forge-v1.json",
                         backend="serial")
     return root / "results"
@@ -83,9 +85,9 @@ def _with_episode(records, key, episode):
 def test_the_real_results_pass_with_every_episode_replayed_by_the_policy(results):
     notes = []
     count, problems = check(results, policy_replays=4, replay_seed=0, notes=notes)
-    assert count == 2 and problems == []
-    assert any("4 episode(s) played again by los-pid" in n for n in notes)
-    assert any("4 episode(s) played again by random" in n for n in notes)
+    assert count == 3 and problems == []
+    for policy in ("los-pid", "random", "sbmpc"):
+        assert any(f"4 episode(s) played again by {policy}" in n for n in notes)
 
 
 def test_evaluate_writes_small_deterministic_compact_records_named_in_the_result(board, tmp_path):
@@ -100,20 +102,22 @@ def test_evaluate_writes_small_deterministic_compact_records_named_in_the_result
                                                                    for e in result.episodes]
 
 
-def test_a_resumed_run_writes_the_compact_records_of_an_uninterrupted_one(board, tmp_path):
-    out = tmp_path / "random.forge-v1.json"
+@pytest.mark.parametrize("policy", ["random", "sbmpc"])
+def test_a_resumed_run_writes_the_compact_records_of_an_uninterrupted_one(board, tmp_path, policy):
+    out = tmp_path / f"{policy}.forge-v1.json"
+    written, expected = tmp_path / f"{policy}.forge-v1.compact", (board / f"{policy}.forge-v1.compact").read_bytes()
 
     def stop(outcome, done, total):
         if done >= 2:
             raise KeyboardInterrupt
 
     with pytest.raises(KeyboardInterrupt):
-        runner.evaluate("random", board.parent / "forge-v1.yaml", out=out, backend="serial", progress=stop)
-    runner.evaluate("random", board.parent / "forge-v1.yaml", out=out, backend="serial", resume=True)
-    assert (tmp_path / "random.forge-v1.compact").read_bytes() == (board / "random.forge-v1.compact").read_bytes()
-    (tmp_path / "random.forge-v1.compact").unlink()  # a finished run resumed from its records writes them again
-    runner.evaluate("random", board.parent / "forge-v1.yaml", out=out, backend="serial", resume=True)
-    assert (tmp_path / "random.forge-v1.compact").read_bytes() == (board / "random.forge-v1.compact").read_bytes()
+        runner.evaluate(policy, board.parent / "forge-v1.yaml", out=out, backend="serial", progress=stop)
+    runner.evaluate(policy, board.parent / "forge-v1.yaml", out=out, backend="serial", resume=True)
+    assert written.read_bytes() == expected  # the checkpoint kept the rudder (and rpm) commands exactly
+    written.unlink()  # a finished run resumed from its records writes them again
+    runner.evaluate(policy, board.parent / "forge-v1.yaml", out=out, backend="serial", resume=True)
+    assert written.read_bytes() == expected
 
 
 def test_evaluate_refuses_a_folder_where_the_compact_records_go_before_playing(board, tmp_path):
@@ -282,6 +286,124 @@ def test_another_policys_episode_with_consistent_rows_is_caught_by_playing_the_p
     assert f"los-pid.forge-v1.json: episode {key} played again by los-pid does not give the recorded commands" in text
 
 
+# ---- speed commands (rudder+speed: sbmpc) --------------------------------------------------------------------------
+
+def _forge_rpm(records, key, change):
+    e = records.by_key()[key]
+    rpm = e.rpm_command.copy()
+    change(rpm)
+    return _with_episode(records, key, replace(e, rpm_command=rpm))
+
+
+def _slower_late_on(rpm):
+    rpm[-4:, 0] *= 0.9  # the engine eased for the last few steps: the same ending, another trajectory
+
+
+def test_a_speed_mode_result_carries_the_rpm_commands_the_env_applied(board):
+    ours = compact.load(board / "sbmpc.forge-v1.compact")
+    assert all(e.layout == ("rudder_rad", "rpm") for e in ours.episodes)
+    assert all(e.layout == ("rudder_rad",) for e in compact.load(board / "los-pid.forge-v1.compact").episodes)
+    header = zlib.decompress((board / "sbmpc.forge-v1.compact").read_bytes()[len(compact.MAGIC):]).split(b"\n")[0]
+    assert json.loads(header)["commands"] == ["rudder_rad", "rpm"] and json.loads(header)["format_version"] == 2
+    for e in ours.episodes:
+        live = ~np.isnan(e.commands_rad)
+        assert np.array_equal(live, ~np.isnan(e.rpm_command)) and np.isfinite(e.rpm_command[live]).all()
+        assert 0.0 < e.rpm_command[live].min() and e.rpm_command[live].max() < 200.0  # rev/min of the hulls here
+
+
+def test_a_record_keeps_its_rpm_commands_through_its_file(board, tmp_path):
+    from marinetraffic.evaluation.record import EpisodeRecord, run_episode
+    from marinetraffic.policies import load_policy
+
+    record = run_episode("static-line-1-v1", load_policy("sbmpc"), 0)
+    again = EpisodeRecord.load(record.save(tmp_path / "r.npz"))
+    assert again.rpm_command is not None and np.array_equal(again.rpm_command, record.rpm_command, equal_nan=True)
+    assert compact.episode_of(again).rpm_command.tobytes() == \
+        compact.load(board / "sbmpc.forge-v1.compact").by_key()["static-line-1-v1@0"].rpm_command.tobytes()
+    paper = run_episode("static-line-1-v1", load_policy("random"), 0)
+    assert paper.rpm_command is None and EpisodeRecord.load(paper.save(tmp_path / "p.npz")).rpm_command is None
+
+
+def test_a_forged_rpm_command_is_refused_and_with_its_digest_redone_the_rows_are_named(results):
+    from marinetraffic.evaluation.replay import replay
+
+    key = "static-line-1-v1@0"
+    _rewrite_compact(results, "sbmpc", lambda r: _forge_rpm(r, key, _slower_late_on))
+    assert f"sbmpc.forge-v1.json: episode {key}: the recorded commands do not give the recorded trajectory" in \
+        _problems(results)
+
+    def redo_digest(records):  # what a careful forger does: replay the forged commands and record their digest
+        e = records.by_key()[key]
+        policy = load_result(results / "sbmpc.forge-v1.json").policy.model_dump(mode="json")
+        played = replay(scenario.load("static-line-1-v1"), e, policy)
+        return _with_episode(records, key, replace(e, trajectory_sha256=compact.trajectory_digest(played)))
+
+    _rewrite_compact(results, "sbmpc", redo_digest)
+    text = _problems(results)
+    assert "sbmpc.forge-v1.json: rows[0] (static-line-1-v1 seed 0, agent 'own') differs from its replay: field " \
+        in text
+
+
+def test_forged_rpm_with_consistent_rows_is_caught_by_playing_the_policy_again(results):
+    """The strongest speed forgery: rpm commands changed and everything recomputed from their replay (digest, rows,
+    aggregate).  The simulator follows it; sbmpc played again commands other rpm."""
+    from marinetraffic.evaluation.replay import replay
+
+    key = "static-line-1-v1@0"
+    path = results / "sbmpc.forge-v1.json"
+    policy = load_result(path).policy.model_dump(mode="json")
+    forged = _forge_rpm(compact.load(results / "sbmpc.forge-v1.compact"), key, _slower_late_on)
+    played = replay(scenario.load("static-line-1-v1"), forged.by_key()[key], policy)
+    forged = _with_episode(forged, key, replace(forged.by_key()[key],
+                                                trajectory_sha256=compact.trajectory_digest(played)))
+    rows = {r["agent"]: r for r in (_finite(x.to_dict()) for x in metrics.evaluate_record(played))}
+
+    def forge(d):
+        d["rows"] = [rows[r["agent"]] if f"{r['scenario_id']}@{r['seed']}" == key else r for r in d["rows"]]
+        _reaggregate(d)
+
+    _edit(path, forge)
+    _rewrite_compact(results, "sbmpc", lambda r: forged)
+    assert _problems(results, policy_replays=0) == ""  # the evidence is physically consistent
+    text = _problems(results, policy_replays=5, replay_seed=0)
+    assert f"sbmpc.forge-v1.json: episode {key} played again by sbmpc does not give the recorded commands" in text
+
+
+@pytest.mark.parametrize("name, forge, reason", [
+    ("sbmpc", lambda r: _forge_rpm(r, "static-line-1-v1@0", lambda c: c.__setitem__((5, 0), 1000.0)),
+     "agent own: an rpm command outside the range"),
+    ("sbmpc", lambda r: _forge_rpm(r, "static-line-1-v1@0", lambda c: c.__setitem__((5, 0), -30.0)),
+     "agent own: an rpm command outside the range"),
+    ("sbmpc", lambda r: _forge_rpm(r, "static-line-1-v1@0", lambda c: c.__setitem__((5, 0), np.inf)),
+     "an infinite rpm command"),
+    ("sbmpc", lambda r: _forge_rpm(r, "static-line-1-v1@0", lambda c: c.__setitem__((5, 0), np.nan)),
+     "an rpm command for an agent that has finished, or none for a live agent"),
+    ("sbmpc", lambda r: replace(r, episodes=tuple(replace(e, rpm_command=None) for e in r.episodes)),
+     "the action mode rudder+speed commands the propeller, the records hold no rpm commands"),
+    ("los-pid", lambda r: replace(r, episodes=tuple(replace(e, rpm_command=np.where(np.isnan(e.commands_rad),
+                                                                                      np.nan, 115.5))
+                                                    for e in r.episodes)),
+     "the action mode continuous commands no propeller, the records hold rpm commands"),
+])
+def test_rpm_commands_the_action_mode_cannot_give_are_refused(results, name, forge, reason):
+    _rewrite_compact(results, name, forge)
+    text = _problems(results)
+    assert f"{name}.forge-v1.json: episode static-line-1-v1@0 in {name}.forge-v1.compact: " in text and reason in text
+
+
+def test_a_header_naming_other_commands_or_the_old_version_is_refused(results):
+    path = results / "sbmpc.forge-v1.compact"
+    header, newline, blob = zlib.decompress(path.read_bytes()[len(compact.MAGIC):]).partition(b"\n")
+    for change, reason in ((lambda h: h.update(commands=["rpm"]), "field 'commands' must be one of"),
+                           (lambda h: h.update(format_version=1), "compact-records format version 1; this "
+                                                                  "marinetraffic reads version 2 (re-evaluate")):
+        data = json.loads(header)
+        change(data)
+        path.write_bytes(compact.MAGIC + zlib.compress(json.dumps(data).encode() + newline + blob))
+        text = _problems(results)
+        assert f"sbmpc.forge-v1.json: {path}: " in text and reason in text
+
+
 # ---- thumbnails ----------------------------------------------------------------------------------------------------
 
 @pytest.mark.parametrize("extent, reason", [
@@ -415,7 +537,7 @@ def checkout(results, tmp_path):
     _git(repo, "commit", "-qam", "side")
     side = _git(repo, "rev-parse", "HEAD")
     _git(repo, "checkout", "-q", "-")
-    for name in ("random", "los-pid"):
+    for name in ("random", "los-pid", "sbmpc"):
         _edit(results / f"{name}.forge-v1.json", lambda d: d.update(git_commit=main, git_dirty=False,
                                                                     package_version="0.1.0"))
     return {"main": main, "side": side}
