@@ -1,8 +1,8 @@
 """The built wheel works outside the repository (issue 14): installed into a fresh virtual environment with
 ``--no-deps`` (its dependencies come from this environment's site-packages, as ``.ci/run``'s non-editable check
 installs over an environment that has them), it runs the README's main job and ``leaderboard check`` on a copy of
-the committed board, from a folder outside the checkout.  Skipped outside a git checkout (the wheel is built from
-the tracked files)."""
+the committed board (its held-out results and one public result), from a folder outside the checkout.  Skipped
+outside a git checkout (the wheel is built from the tracked files)."""
 
 from __future__ import annotations
 
@@ -104,11 +104,17 @@ def test_the_wheel_runs_the_main_job_and_checks_the_board_outside_the_repository
     assert run.returncode == 0, run.stderr
     assert (work / "x.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
+    # The committed board's held-out results and one public result with its compact records (every public result
+    # plays the same suite, so one replays every public scenario from the wheel's library; the whole board's full
+    # check, about 40 CPU s, is test_leaderboard's test_committed_leaderboard_is_built_from_the_committed_results).
     board = work / "board"
-    shutil.copytree(ROOT / "leaderboard", board)
+    shutil.copytree(ROOT / "leaderboard", board,
+                    ignore=lambda folder, names: [n for n in names if Path(folder).name == "results"
+                                                  and ".public-" in n and not n.startswith("los-pid.")])
     check = subprocess.run([str(cli), "leaderboard", "check", "--dir", str(board)], cwd=work, env=env,
                            capture_output=True, text=True, timeout=600)
-    results = len(list((ROOT / "leaderboard" / "results").glob("*.json")))
+    results = len(list((board / "results").glob("*.json")))
+    assert (board / "results" / "los-pid.public-v2.json").exists() and results > 1
     assert check.returncode == 0, check.stderr
     assert f"{results} result file(s) fine" in check.stdout
     # without --dir it looks at ./leaderboard of the working directory (none here): a failure, not "0 files fine"

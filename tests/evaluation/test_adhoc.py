@@ -21,6 +21,17 @@ LIBRARY_CROSSING = ROOT / "scenarios" / "training" / "crossing-random-v1.yaml"
 EXAMPLE = ROOT / "examples" / "my-scenario-v1.yaml"
 
 
+TINY_PUBLIC = """\
+name: tiny-v1
+split: public
+description: two short episodes
+thumbnails: [static-line-1-v1]
+entries:
+  - {scenario: static-line-1-v1, seeds: [0]}
+  - {scenario: dynamic-2-v1, seeds: [0]}
+"""
+
+
 def _own_crossing(folder: Path, scenario_id: str = "my-crossing-v1", near: float = 14, far: float = 22) -> Path:
     """A copy of the library's random crossing under another id; ``near`` < 1 L lets some draws overlap."""
     text = LIBRARY_CROSSING.read_text().replace("id: crossing-random-v1", f"id: {scenario_id}")
@@ -78,10 +89,13 @@ def test_direct_form_writes_an_adhoc_result_that_check_accepts_and_build_leaves_
     assert info.content_hash == scenario_module.load(scenario).content_hash
     assert info.family == "custom" and len(result.thumbnails) == 1
 
-    # on a board beside a public result: check accepts both, build shows the public one only
-    (board / "results").mkdir(parents=True)
-    for name in ("los-pid.public-v2.json", "los-pid.public-v2.compact"):  # a public result and its compact records
-        shutil.copy(ROOT / "leaderboard" / "results" / name, board / "results")
+    # on a board beside a public result (of a two-episode public suite: its compact records replay in no time)
+    # check accepts both, build shows the public one only
+    (tmp_path / "suites").mkdir()
+    (tmp_path / "suites" / "tiny-v1.yaml").write_text(TINY_PUBLIC)
+    monkeypatch.setattr("marinetraffic.evaluation.suites.suite_folder", lambda: tmp_path / "suites")
+    runner.evaluate("los-pid", tmp_path / "suites" / "tiny-v1.yaml", out=board / "results" / "los-pid.tiny-v1.json",
+                    backend="serial")
     before = leaderboard.build_files(board / "results")
     shutil.copy(out, board / "results")
     shutil.copytree(tmp_path / "mine", board / "results" / "mine")  # the scenario travels with the result
@@ -92,12 +106,12 @@ def test_direct_form_writes_an_adhoc_result_that_check_accepts_and_build_leaves_
     # the file changed since: check says so; the file gone: nothing to compare, the rest is still checked
     edited = board / "results" / "mine" / "my-crossing-v1.yaml"
     edited.write_text(edited.read_text().replace("description: \"", "description: \"Edited. "))
-    _, problems = leaderboard.check(board / "results")
+    _, problems = leaderboard.check(board / "results", policy_replays=0)  # about the file, not the policy
     assert len(problems) == 1 and problems[0].startswith("los-pid.my-crossing-v1.json: scenario my-crossing-v1 "
                                                          "changed since this result was computed")
     assert "mine/my-crossing-v1.yaml's now" in problems[0]
     edited.unlink()
-    assert leaderboard.check(board / "results") == (2, [])
+    assert leaderboard.check(board / "results", policy_replays=0) == (2, [])
 
 
 def test_direct_form_on_a_library_id_and_its_checks(tmp_path, capsys):
@@ -139,9 +153,8 @@ def test_a_result_that_is_not_adhoc_may_not_look_like_one():
         parse_result(json.dumps(data))
 
 
-def test_committed_results_still_pass_check():
-    count, problems = leaderboard.check(ROOT / "leaderboard" / "results")
-    assert count >= 1 and problems == []
+# The committed board's full check is test_leaderboard.py's test_committed_leaderboard_is_built_from_the_committed_
+# results (one full check of it per test run: it replays every public episode, about 40 CPU s).
 
 
 @pytest.mark.parametrize("args, message", [

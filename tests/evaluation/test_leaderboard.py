@@ -122,7 +122,7 @@ def test_check_catches_a_changed_scenario_hash(results_copy, monkeypatch, board)
                 row["scenario_hash"] = "1" * 64
 
     _edit(results_copy / "random.mini-v1.json", change)
-    count, problems = check(results_copy)
+    count, problems = check(results_copy, policy_replays=0)
     assert count == 3
     assert problems == ["random.mini-v1.json: scenario dynamic-2-v1 changed since this result was computed "
                         "(content hash 111111111111, now " + problems[0].split("now ")[1]]
@@ -138,7 +138,7 @@ def test_check_catches_a_changed_suite_stale_score_bad_name_and_doctored_aggrega
     _edit(results_copy / "random.mini-v1.json", lambda d: d["aggregate"]["score"].update(mean=99.0))
     _edit(results_copy / "los-pid.mini-v1.json", lambda d: d.update(score_version="0"))
     (results_copy / "hold-rudder.mini-v1.json").rename(results_copy / "hold.json")
-    _, problems = check(results_copy)
+    _, problems = check(results_copy, policy_replays=0)
     text = "\n".join(problems)
     assert text.count("suite mini-v1 changed since this result was computed") == 3
     assert "random.mini-v1.json: its aggregate does not follow from its rows" in text
@@ -149,7 +149,7 @@ def test_check_catches_a_changed_suite_stale_score_bad_name_and_doctored_aggrega
 def test_cli_check_exit_codes(results_copy, board):
     cli = [sys.executable, "-m", "marinetraffic.cli", "leaderboard"]
     (results_copy / "broken.json").write_text("{")
-    done = subprocess.run(cli + ["check", "--results", str(results_copy)], capture_output=True, text=True,
+    done = subprocess.run(cli + ["check", "--results", str(results_copy), "--replay", "0"], capture_output=True, text=True,
                           timeout=120)
     assert done.returncode == 1 and "broken.json:1:2: invalid JSON" in done.stderr
     refused = subprocess.run(cli + ["build", "--results", str(results_copy), "--out", str(results_copy)],
@@ -162,6 +162,8 @@ def test_cli_check_exit_codes(results_copy, board):
 
 
 def test_committed_leaderboard_is_built_from_the_committed_results():
+    """The one full check of the committed board in the test suite (every public episode replayed from its compact
+    records, the default policy replays): the other tests check small boards of their own."""
     folder = leaderboard.leaderboard_folder()
     results = sorted((folder / "results").glob("*.json"))
     if not results:
@@ -225,7 +227,7 @@ def test_check_passes_on_heldout_results_and_build_shows_them(held_copy):
 def test_check_names_every_file_whose_fingerprint_differs(held_copy):
     for name in ("random.mini-v1.json", "los-pid.mini-held-v1.json"):
         _edit(held_copy / name, lambda d: d.update(behaviour_fingerprint="0" * 64))
-    _, problems = check(held_copy)
+    _, problems = check(held_copy, policy_replays=0)
     assert sorted(problems) == sorted(
         f"{name}: behaviour fingerprint 000000000000 differs from this code's {problems[0].split('code')[1][3:15]}: "
         "the simulation changed since the result was computed; re-evaluate"
@@ -239,7 +241,7 @@ def test_check_recomputes_the_fingerprint(held_copy, monkeypatch):
     golden.behaviour_fingerprint.cache_clear()
     monkeypatch.setattr(golden, "fingerprint", lambda: "f" * 64)
     try:
-        _, problems = check(held_copy)
+        _, problems = check(held_copy, policy_replays=0)
     finally:
         golden.behaviour_fingerprint.cache_clear()
     assert len(problems) == 5 and all("differs from this code's ffffffffffff" in p for p in problems)
@@ -250,13 +252,13 @@ def test_check_verifies_heldout_versions_counts_scenarios_and_suite(held_copy, t
     _edit(held_copy / "los-pid.mini-held-v1.json", lambda d: d["aggregate"]["counts"].update(episodes=3))
     _edit(held_copy / "random.mini-held-v1.json", lambda d: (d.update(metrics_version="0"),
                                                              d["scenarios"].pop("dynamic-2-v1")))
-    _, problems = check(held_copy)
+    _, problems = check(held_copy, policy_replays=0)
     text = "\n".join(problems)
     assert "los-pid.mini-held-v1.json: its aggregate counts 3 episodes; suite mini-held-v1 has 4" in text
     assert "random.mini-held-v1.json: metrics version 0" in text
     assert "random.mini-held-v1.json: its scenarios are not those of suite mini-held-v1" in text
     _edit(held_copy / "random.mini-held-v1.json", lambda d: d["suite"].update(salt_sha256="a" * 64))
-    _, problems = check(held_copy)
+    _, problems = check(held_copy, policy_replays=0)
     assert ("random.mini-held-v1.json: evaluated with another salt than los-pid.mini-held-v1.json (salt sha256 "
             "aaaaaaaaaaaa, not ") in "\n".join(problems)
     suites = tmp_path / "suites"
@@ -264,13 +266,13 @@ def test_check_verifies_heldout_versions_counts_scenarios_and_suite(held_copy, t
     (suites / "mini-v1.yaml").write_text(MINI)
     (suites / "mini-held-v1.yaml").write_text(HELD.replace("count: 2", "count: 3"))
     monkeypatch.setattr("marinetraffic.evaluation.suites.suite_folder", lambda: suites)
-    _, problems = check(held_copy)
+    _, problems = check(held_copy, policy_replays=0)
     assert sum("suite mini-held-v1 changed since this result was computed" in p for p in problems) == 2
 
 
 def test_check_refuses_format_1_results_with_the_advice_to_re_evaluate(held_copy):
     _edit(held_copy / "random.mini-v1.json", lambda d: (d.update(format_version=1), d.pop("behaviour_fingerprint")))
-    count, problems = check(held_copy)
+    count, problems = check(held_copy, policy_replays=0)
     assert count == 5 and len(problems) == 1
     assert problems[0].startswith(str(held_copy / "random.mini-v1.json")) and problems[0].endswith("re-evaluate the policy")
 
