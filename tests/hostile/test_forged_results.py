@@ -404,6 +404,55 @@ def test_a_header_naming_other_commands_or_the_old_version_is_refused(results):
         assert f"sbmpc.forge-v1.json: {path}: " in text and reason in text
 
 
+class _Telegraphist:
+    """A scripted policy of a speed mode whose rudder and speed change every few steps (sbmpc keeps its speed in
+    these short episodes: this shows that replay feeds the rpm commands, not only that it keeps a constant one)."""
+
+    name, version, privileged, observation = "telegraphist", "1", False, "paper"
+
+    def __init__(self, action):
+        self.action = action
+
+    def reset(self, seed=None):
+        self.t = 0
+
+    def act(self, observations, infos):
+        self.t += 1
+        if self.action == "rudder+speed-discrete":
+            action = 3 * ((self.t // 7) % 5) + (self.t // 5) % 3
+        else:
+            action = np.array([0.6 * np.sin(self.t / 9), np.cos(self.t / 4)], dtype=np.float32)
+        return {agent: action for agent in observations}
+
+
+@pytest.mark.parametrize("action", ["rudder+speed", "rudder+speed-discrete"])
+def test_changing_speed_commands_replay_exactly_and_other_ones_do_not(action):
+    from marinetraffic.evaluation.record import run_episode
+    from marinetraffic.evaluation.replay import ReplayError, replay
+
+    library = scenario.load("static-line-1-v1")
+    record = run_episode(library, _Telegraphist(action), 0)
+    e = compact.episode_of(record)
+    live = ~np.isnan(e.rpm_command)
+    assert len(np.unique(e.rpm_command[live])) >= 3  # the speed command changed during the episode
+    assert compact.trajectory_digest(replay(library, e, record.meta["policy"])) == e.trajectory_sha256
+    held = replace(e, rpm_command=np.where(live, e.rpm_command[0, 0], np.nan))  # the first rpm held throughout
+    try:
+        other = compact.trajectory_digest(replay(library, held, record.meta["policy"]))
+    except ReplayError as exc:  # or the episode ends at another step
+        other = str(exc)
+    assert other != e.trajectory_sha256
+    if action == "rudder+speed-discrete":
+        off = e.rpm_command.copy()
+        off[2, 0] += 0.5
+        with pytest.raises(ReplayError, match="agent own: an rpm command that is none of the three speeds"):
+            replay(library, replace(e, rpm_command=off), record.meta["policy"])
+        rudder = e.commands_rad.copy()
+        rudder[2, 0] = np.radians(7.0)
+        with pytest.raises(ReplayError, match="none of the rudder[+]speed-discrete action mode's five angles"):
+            replay(library, replace(e, commands_rad=rudder), record.meta["policy"])
+
+
 # ---- thumbnails ----------------------------------------------------------------------------------------------------
 
 @pytest.mark.parametrize("extent, reason", [
