@@ -1,9 +1,9 @@
 """Score sensitivity table: does the score order policies as a mariner would?
 
-    python benchmarks/score_sensitivity.py [--suite public-v2] [--workers 2] [--work DIR] [--rescore] [--no-docs]
+    python benchmarks/score_sensitivity.py [--suite public-v3] [--workers 2] [--work DIR] [--rescore] [--no-docs]
 
 Evaluates SB-MPC with ``safety_distance_L`` 0.5, 2 (default) and 4, LOS-PID, hold-rudder at 0 and 35 deg of
-rudder (circling) and random on the public suite (default ``leaderboard/suites/public-v2.yaml``) with
+rudder (circling) and random on the public suite (default ``leaderboard/suites/public-v3.yaml``) with
 :func:`marinetraffic.evaluation.runner.evaluate`, keeping every episode record in ``--work`` (default
 ``/tmp/marinetraffic-score-sensitivity``, never the repository).  The table is then computed from those records
 by the current metrics and score code, so ``--rescore`` re-grades existing records without simulating again
@@ -25,7 +25,7 @@ if str(ROOT) not in sys.path:  # the worker processes import the factories below
     sys.path.insert(0, str(ROOT))
 
 MARKER = "sensitivity"  # docs/scoring.md's <!-- sensitivity:begin --> ... <!-- sensitivity:end -->
-SUITE = "public-v2"  # the current public suite (public-v1 with the scenarios issue 12 changed, and weather)
+SUITE = "public-v3"  # the current public suite (public-v2 with issue 11's scenarios and issue 13's distributions)
 BASELINE = "sbmpc_default"  # the paired differences are taken against it
 MODULE = "benchmarks.score_sensitivity"
 
