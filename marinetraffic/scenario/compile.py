@@ -270,7 +270,7 @@ def _check_substeps(ctx: _Context, spec: ScenarioFile, dt_s: float, max_substep_
     types = {v.type for v in spec.vessels}
     chosen = spec.generator.chosen() if spec.generator is not None else None
     if chosen is not None:
-        types |= {getattr(chosen[1], "type", "kcs"), getattr(chosen[1], "obstacle_type", "kcs")}
+        types |= {getattr(chosen[1], k, "kcs") for k in ("type", "obstacle_type", "target_type")}
     scale_s = min(CATALOGUE[name].time_scale_s for name in types) if types else ctx.ref.length_m / ctx.ref.speed_mps
     substeps = dt_s / (max_substep_nd * scale_s)
     if substeps > bounds.MAX_SUBSTEPS_PER_STEP:
@@ -383,7 +383,9 @@ def _run_generator(key: str, params, ref: Reference, success_m: float, rng) -> g
             circle_fraction=pair(params.circle_fraction, 1.0, "fraction", ""),
             obstacle_radius_m=pair(params.obstacle_radius), start_clearance_m=si(params.start_clearance, D,
                                                                                    "clearance", "m"),
-            success_radius_m=success_m)
+            success_radius_m=success_m, free_water_probability=params.free_water_probability,
+            free_water_distance_m=(pair(params.free_water_distance) if params.free_water_distance is not None
+                                   else None))
         return generate.paper_static(rng, p)
     if key == "paper-dynamic":
         if params.count[0] > params.count[1]:
@@ -397,6 +399,46 @@ def _run_generator(key: str, params, ref: Reference, success_m: float, rng) -> g
             obstacle_radius_m=pair(params.obstacle_radius), obstacle_type=params.obstacle_type,
             separation_m=si(params.separation, D, "separation", "m"))
         return generate.paper_dynamic(rng, p)
+    if key == "encounter-dynamic":
+        if params.count[0] > params.count[1]:
+            raise generate.GeneratorError(f"count {params.count} has its low end above its high end")
+        p = generate.EncounterDynamic(
+            length_m=L, name=params.name, type=params.type,
+            speed_mps=si(params.speed, ship_speed(params.type), "speed", "m/s"),
+            distance_m=pair(params.distance), count=tuple(params.count),
+            free_water_probability=params.free_water_probability,
+            meeting_fraction=pair(params.meeting_fraction, 1.0, "fraction", ""),
+            meeting_gap_m=si(params.meeting_gap, D, "meeting gap", "m"),
+            turn_time_s=si(params.turn_time, bounds.MAX_TIME_S, "turn time", "s"),
+            timing_spread=params.timing_spread,
+            obstacle_speed_mps=pair(params.obstacle_speed, bounds.MAX_KINEMATIC_SPEED_MPS, "obstacle speed", "m/s"),
+            obstacle_radius_m=pair(params.obstacle_radius), aim_offset_m=si(params.aim_offset, D, "aim offset", "m"),
+            start_range_m=si(params.start_range, D, "start range", "m"),
+            separation_m=si(params.separation, D, "separation", "m"), obstacle_type=params.obstacle_type)
+        if p.speed_mps <= 0.0:
+            raise generate.GeneratorError("speed must be positive (the meeting times divide by it)")
+        return generate.encounter_dynamic(rng, p)
+    if key == "colregs-encounter":
+        p = generate.ColregsEncounter(
+            length_m=L, name=params.name, type=params.type,
+            speed_mps=si(params.speed, ship_speed(params.type), "speed", "m/s"),
+            route_length_m=si(params.route_length, D, "route length", "m"), target_name=params.target_name,
+            target_type=params.target_type, situations=tuple(params.situations),
+            meeting_distance_m=pair(params.meeting_distance), aim_offset_m=si(params.aim_offset, D, "aim offset", "m"),
+            run_on_m=si(params.run_on, D, "run on", "m"), target_avoid=tuple(params.target_avoid),
+            target_avoid_weights=(tuple(float(w) for w in params.target_avoid_weights)
+                                  if params.target_avoid_weights is not None else (1.0,) * len(params.target_avoid)),
+            start_separation_m=si(params.start_separation, D, "start separation", "m"))
+        if len(p.target_avoid_weights) != len(p.target_avoid):
+            raise generate.GeneratorError(f"target_avoid_weights has {len(p.target_avoid_weights)} entries for "
+                                          f"{len(p.target_avoid)} target_avoid models")
+        if p.speed_mps <= 0.0:
+            raise generate.GeneratorError("speed must be positive (the meeting times divide by it)")
+        fastest = max(generate.SITUATION_GEOMETRY[s][1][1] for s in p.situations) * p.speed_mps
+        if fastest > ship_speed(p.target_type):
+            raise generate.GeneratorError(f"the fastest target ({fastest:.4g} m/s) is above {bounds.MAX_SHIP_SPEED_U:g}"
+                                          f" x the {p.target_type} design speed; lower the own ship's speed")
+        return generate.colregs_encounter(rng, p)
     p = generate.MultiCrossing(
         length_m=L, count=params.count, type=params.type, name_prefix=params.name_prefix,
         speed_mps=pair(params.speed, ship_speed(params.type), "speed", "m/s"),

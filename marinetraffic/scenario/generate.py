@@ -20,6 +20,10 @@ start a ship inside an obstacle.
     dynamic-obstacle size range (0-1 L, read as a radius), bounded away from a point.  Off-line obstacles closer
     than ``start_clearance`` (1 L) from the ship's midship to their edge, or covering the destination's success
     circle, are redrawn (on-line obstacles never need it: 0.25 x 8 L - 1 L = 1 L).
+    Option ``free_water_probability`` (ours, default 0: the paper's draw, bit for bit, since nothing extra is drawn):
+    with that probability an episode has no obstacle and its destination distance is drawn from
+    ``free_water_distance`` (default: ``distance``), so that a policy sees "nothing in view" and learns to hold its
+    track (the paper's networks never see it and weave in open water).
 ``paper_dynamic`` (Section 3.4, dynamic obstacle environment)
     Same ship and destination.  The number of obstacles is not given in the paper; we draw it uniform in {1..4}.
     Each obstacle starts at a distance uniform in [5 L, 20 L] from the origin at a uniform bearing, moves at constant
@@ -40,7 +44,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .compiled import CONTROL_AGENT, CONTROL_CONSTANT, CircleObstacle, VesselSpec, _frozen_array
+from .compiled import CONTROL_AGENT, CONTROL_AUTOPILOT, CONTROL_CONSTANT, CircleObstacle, VesselSpec, _frozen_array
 
 MAX_TRIES = 1000
 
@@ -71,6 +75,8 @@ class PaperStatic:
     obstacle_radius_m: tuple[float, float] = (0.25 * 230.0, 1.0 * 230.0)
     start_clearance_m: float = 230.0
     success_radius_m: float = 115.0
+    free_water_probability: float = 0.0
+    free_water_distance_m: tuple[float, float] | None = None  # None: distance_m
 
 
 @dataclass(frozen=True)
@@ -102,6 +108,59 @@ class MultiCrossing:
     min_separation_m: float = 690.0
 
 
+@dataclass(frozen=True)
+class EncounterDynamic:
+    length_m: float
+    name: str = "own"
+    type: str = "kcs"
+    speed_mps: float = 12.35
+    distance_m: tuple[float, float] = (8 * 230.0, 18 * 230.0)
+    count: tuple[int, int] = (1, 3)
+    free_water_probability: float = 0.15
+    meeting_fraction: tuple[float, float] = (0.3, 0.8)
+    meeting_gap_m: float = 3 * 230.0
+    turn_time_s: float = 18.63  # per radian of the initial turn onto the route (1 L/U)
+    timing_spread: float = 0.1
+    obstacle_speed_mps: tuple[float, float] = (0.2 * 12.35, 1.67 * 12.35)
+    obstacle_radius_m: tuple[float, float] = (0.0, 230.0)
+    aim_offset_m: float = 0.5 * 230.0
+    start_range_m: float = 3 * 230.0
+    separation_m: float = 115.0
+    obstacle_type: str = "kcs"
+
+
+SITUATIONS = ("head-on", "crossing-give-way", "crossing-stand-on", "overtaking", "being-overtaken")
+"""The encounter families of ``colregs_encounter`` (named as :mod:`marinetraffic.gnc.colregs` names situations, from
+the own ship's side)."""
+
+SITUATION_GEOMETRY: dict[str, tuple[tuple[float, float], tuple[float, float]]] = {
+    # situation: (target course relative to the own ship's, deg), (target speed / own speed)
+    "head-on": ((174.0, 186.0), (0.7, 1.1)),             # within Rule 14's "nearly reciprocal"
+    "crossing-give-way": ((-135.0, -45.0), (0.6, 1.2)),  # heading west-ish: comes from starboard (Rule 15)
+    "crossing-stand-on": ((45.0, 135.0), (0.6, 1.2)),    # heading east-ish: comes from port (Rule 17)
+    "overtaking": ((-10.0, 10.0), (0.3, 0.6)),           # slower, ahead, same way (Rule 13, own overtakes)
+    "being-overtaken": ((-10.0, 10.0), (1.15, 1.3)),     # faster, astern (kcs-mmg-standard is valid to 1.3 U0)
+}
+
+
+@dataclass(frozen=True)
+class ColregsEncounter:
+    length_m: float
+    name: str = "own"
+    type: str = "kcs-mmg-standard"
+    speed_mps: float = 12.35
+    route_length_m: float = 30 * 230.0
+    target_name: str = "target"
+    target_type: str = "kcs-mmg-standard"
+    situations: tuple[str, ...] = SITUATIONS
+    meeting_distance_m: tuple[float, float] = (10 * 230.0, 18 * 230.0)
+    aim_offset_m: float = 0.5 * 230.0
+    run_on_m: float = 15 * 230.0
+    target_avoid: tuple[str, ...] = ("none",)
+    target_avoid_weights: tuple[float, ...] = (1.0,)
+    start_separation_m: float = 3 * 230.0
+
+
 def _ship(name, type_, control, x, y, psi, speed, route=(), radius=None) -> VesselSpec:
     return VesselSpec(name=name, type=type_, control=control, x_m=float(x), y_m=float(y), psi_rad=float(psi),
                       speed_mps=float(speed), route_m=_frozen_array(list(route), (2,)), radius_m=radius)
@@ -115,6 +174,11 @@ def _destination(rng: np.random.Generator, distance_m: tuple[float, float]) -> t
 
 def paper_static(rng: np.random.Generator, p: PaperStatic) -> Generated:
     """One episode of the paper's static-obstacle training distribution."""
+    # Drawn only when asked for, so that the paper's distribution keeps its exact stream.
+    if p.free_water_probability > 0.0 and rng.uniform() < p.free_water_probability:
+        distance, gx, gy = _destination(rng, p.free_water_distance_m or p.distance_m)
+        own = _ship(p.name, p.type, CONTROL_AGENT, 0.0, 0.0, 0.0, p.speed_mps, [(gx, gy)])
+        return Generated((own,), (), {"placement": "free-water", "distance_m": distance, "circle_radius_m": None})
     distance, gx, gy = _destination(rng, p.distance_m)
     own = _ship(p.name, p.type, CONTROL_AGENT, 0.0, 0.0, 0.0, p.speed_mps, [(gx, gy)])
     on_line = bool(rng.uniform() < p.on_line_probability)
@@ -203,6 +267,96 @@ def multi_crossing(rng: np.random.Generator, p: MultiCrossing) -> Generated:
     return Generated(vessels, (), {"arrival_time_s": arrival})
 
 
+def own_arrival_time(route_distance_m: float, turn_rad: float, speed_mps: float, turn_time_s: float) -> float:
+    """When a ship starting on a heading ``turn_rad`` off its route reaches ``route_distance_m`` along it: sailing
+    the distance at its speed, plus ``turn_time_s`` per radian of the initial turn (the turn costs time before the
+    ship makes way along the route)."""
+    return route_distance_m / speed_mps + abs(turn_rad) * turn_time_s
+
+
+def _meeting_fractions(rng: np.random.Generator, count: int, distance: float, p: EncounterDynamic) -> list[float]:
+    """``count`` meeting fractions in ``meeting_fraction``, at least ``meeting_gap`` apart along the route (fewer
+    when the route is too short to hold them all), uniform over the spacings that keep the gap: sorted uniform
+    draws on the span less the gaps, each then moved on by the gaps before it."""
+    lo, hi = p.meeting_fraction
+    span = (hi - lo) * distance
+    fits = 1 + int(span // p.meeting_gap_m) if p.meeting_gap_m > 0 else count
+    count = min(count, fits)
+    free = span - (count - 1) * p.meeting_gap_m
+    starts = np.sort(rng.uniform(0.0, free, count))
+    return [lo + (float(x) + i * p.meeting_gap_m) / distance for i, x in enumerate(starts)]
+
+
+def encounter_dynamic(rng: np.random.Generator, p: EncounterDynamic) -> Generated:
+    """One episode of the encounter-rich dynamic distribution (moving circles drawn to meet the own ship)."""
+    distance, gx, gy = _destination(rng, p.distance_m)
+    own = _ship(p.name, p.type, CONTROL_AGENT, 0.0, 0.0, 0.0, p.speed_mps, [(gx, gy)])
+    if rng.uniform() < p.free_water_probability:
+        return Generated((own,), (), {"count": 0, "distance_m": distance, "meetings": []})
+    route_angle = math.atan2(gy, gx)
+    ux, uy = gx / distance, gy / distance
+    wanted = int(rng.integers(p.count[0], p.count[1], endpoint=True))
+    fractions = _meeting_fractions(rng, wanted, distance, p)
+    half_length = 0.5 * p.length_m
+    placed: list[tuple[float, float, float]] = []
+    obstacles, meetings = [], []
+    for index, fraction in enumerate(fractions):
+        mx, my = fraction * distance * ux, fraction * distance * uy
+        nominal = own_arrival_time(fraction * distance, route_angle, p.speed_mps, p.turn_time_s)
+        for _ in range(MAX_TRIES):
+            t = nominal * (1.0 + rng.uniform(-p.timing_spread, p.timing_spread))
+            course = route_angle + rng.uniform(-math.pi, math.pi)
+            speed = rng.uniform(*p.obstacle_speed_mps)
+            radius = rng.uniform(*p.obstacle_radius_m)
+            offset = rng.uniform(-p.aim_offset_m, p.aim_offset_m)
+            cx, cy = math.cos(course), math.sin(course)
+            # At time t the obstacle is at the meeting point shifted `offset` across its own course.
+            ax, ay = mx - offset * cy, my + offset * cx
+            ox, oy = ax - speed * t * cx, ay - speed * t * cy
+            clear_own = math.hypot(ox, oy) - radius >= max(p.start_range_m, half_length + p.separation_m)
+            clear_others = all(math.hypot(ox - x, oy - y) > radius + rr + p.separation_m for x, y, rr in placed)
+            if clear_own and clear_others:
+                break
+        else:
+            raise GeneratorError("encounter-dynamic: cannot place an obstacle clear of the ship and the others; "
+                                 "reduce start_range, separation or obstacle_radius")
+        placed.append((ox, oy, radius))
+        obstacles.append(_ship(f"obstacle{index + 1}", p.obstacle_type, CONTROL_CONSTANT, ox, oy,
+                               math.atan2(cy, cx), speed, radius=float(radius)))
+        meetings.append({"point_m": (mx, my), "time_s": t, "offset_m": offset})
+    return Generated((own, *obstacles), (), {"count": len(obstacles), "distance_m": distance, "meetings": meetings})
+
+
+def colregs_encounter(rng: np.random.Generator, p: ColregsEncounter) -> Generated:
+    """One own ship and one scripted hull ship in a random COLREG situation."""
+    own = _ship(p.name, p.type, CONTROL_AGENT, 0.0, 0.0, 0.0, p.speed_mps, [(p.route_length_m, 0.0)])
+    situation = p.situations[int(rng.integers(len(p.situations)))]
+    weights = np.asarray(p.target_avoid_weights, dtype=float)
+    model = p.target_avoid[int(rng.choice(len(p.target_avoid), p=weights / weights.sum()))]
+    (course_lo, course_hi), (speed_lo, speed_hi) = SITUATION_GEOMETRY[situation]
+    for _ in range(MAX_TRIES):
+        meet = rng.uniform(*p.meeting_distance_m)
+        t = meet / p.speed_mps
+        course = math.radians(rng.uniform(course_lo, course_hi))
+        speed = rng.uniform(speed_lo, speed_hi) * p.speed_mps
+        offset = rng.uniform(-p.aim_offset_m, p.aim_offset_m)
+        cx, cy = math.cos(course), math.sin(course)
+        ax, ay = meet - offset * cy, offset * cx
+        sx, sy = ax - speed * t * cx, ay - speed * t * cy
+        if math.hypot(sx, sy) >= p.start_separation_m:
+            break
+    else:
+        raise GeneratorError(f"colregs-encounter: cannot start the {situation} target {p.start_separation_m:g} m "
+                             "from the own ship; lower start_separation or lengthen meeting_distance")
+    ex, ey = ax + p.run_on_m * cx, ay + p.run_on_m * cy
+    target = VesselSpec(name=p.target_name, type=p.target_type, control=CONTROL_AUTOPILOT, x_m=float(sx),
+                        y_m=float(sy), psi_rad=float(math.atan2(cy, cx)), speed_mps=float(speed),
+                        route_m=_frozen_array([(ex, ey)], (2,)), avoid_model=model)
+    notes = {"situation": situation, "target_avoid": model, "meeting_point_m": (meet, 0.0), "time_s": t,
+             "offset_m": offset}
+    return Generated((own, target), (), notes)
+
+
 def agent_names(generator: str, params) -> tuple[str, ...]:
     """The agents a generator creates (known before sampling)."""
     if generator == "multi-crossing":
@@ -212,6 +366,8 @@ def agent_names(generator: str, params) -> tuple[str, ...]:
 
 def vessel_names(generator: str, params) -> tuple[str, ...]:
     """Every vessel name a generator may create."""
-    if generator == "paper-dynamic":
+    if generator in ("paper-dynamic", "encounter-dynamic"):
         return (params.name, *(f"obstacle{i + 1}" for i in range(max(params.count))))
+    if generator == "colregs-encounter":
+        return (params.name, params.target_name)
     return agent_names(generator, params)

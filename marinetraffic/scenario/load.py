@@ -24,7 +24,7 @@ from . import generate
 from .compile import compile_instance
 from .errors import Problem, ScenarioError, format_field
 from .quantities import Expr
-from .schema import SUPPORTED_FORMATS, HeadingExpr, PointExpr, ScenarioFile, UnitsSpec, allowed_keys, model_at
+from .schema import GENERATOR_NAMES, SUPPORTED_FORMATS, HeadingExpr, PointExpr, ScenarioFile, UnitsSpec, allowed_keys, model_at
 from ..confined import shown_cell
 from .tracks import RawTrack, TrackError, read_track
 
@@ -259,9 +259,9 @@ def _cross_checks(spec: ScenarioFile, path, base: Path, problem, problems, track
     chosen = spec.generator.chosen() if spec.generator is not None else None
     generated_agents: tuple[str, ...] = ()
     if spec.generator is not None:
-        given = [k for k in ("paper_static", "paper_dynamic", "multi_crossing") if getattr(spec.generator, k)]
+        given = [k for k in GENERATOR_NAMES if getattr(spec.generator, k.replace("-", "_"))]
         if len(given) != 1:
-            fail(("generator",), "name exactly one generator: paper-static, paper-dynamic or multi-crossing")
+            fail(("generator",), f"name exactly one generator: {', '.join(GENERATOR_NAMES)}")
         if chosen is not None:
             key, params = chosen
             generated_agents = generate.agent_names(key, params)

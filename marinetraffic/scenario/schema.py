@@ -57,6 +57,7 @@ NonNegativeLength = _quantity("length", "nonnegative")
 Speed = _quantity("speed", "nonnegative")
 Angle = _quantity("angle")
 PositiveTime = _quantity("time", "positive")
+NonNegativeTime = _quantity("time", "nonnegative")
 Time = _quantity("time")
 Number = _quantity("number")
 Probability = _quantity("number", "nonnegative")
@@ -308,6 +309,8 @@ class PaperStaticParams(_ShipParams):
     circle_fraction: NumberRange = (Fixed(0.25, None, "number"), Fixed(0.75, None, "number"))
     obstacle_radius: LengthRange = (Fixed(0.25, "L", "length"), Fixed(1.0, "L", "length"))
     start_clearance: NonNegativeLength = Fixed(1.0, "L", "length")
+    free_water_probability: Annotated[float, Field(strict=True, ge=0.0, le=1.0)] = 0.0  # ours; 0: the paper
+    free_water_distance: LengthRange | None = None  # None: distance
 
 
 class PaperDynamicParams(_ShipParams):
@@ -323,6 +326,59 @@ class PaperDynamicParams(_ShipParams):
     @classmethod
     def _obstacle_catalogue(cls, name):
         return _check_type(name)
+
+
+class EncounterDynamicParams(_ShipParams):
+    distance: LengthRange = (Fixed(8.0, "L", "length"), Fixed(18.0, "L", "length"))
+    count: Annotated[list[Annotated[int, Field(strict=True, ge=1, le=8)]], Field(min_length=2, max_length=2)] = [1, 3]
+    free_water_probability: Annotated[float, Field(strict=True, ge=0.0, le=1.0)] = 0.15
+    meeting_fraction: NumberRange = (Fixed(0.3, None, "number"), Fixed(0.8, None, "number"))
+    meeting_gap: NonNegativeLength = Fixed(3.0, "L", "length")
+    turn_time: NonNegativeTime = Fixed(1.0, "L/U", "time")  # per radian of the initial turn onto the route
+    timing_spread: Annotated[float, Field(strict=True, ge=0.0, le=0.5)] = 0.1
+    obstacle_speed: SpeedRange = (Fixed(0.2, "U", "speed"), Fixed(1.67, "U", "speed"))
+    obstacle_radius: LengthRange = (Fixed(0.0, "L", "length"), Fixed(1.0, "L", "length"))
+    aim_offset: NonNegativeLength = Fixed(0.5, "L", "length")
+    start_range: NonNegativeLength = Fixed(3.0, "L", "length")
+    separation: NonNegativeLength = Fixed(0.5, "L", "length")
+    obstacle_type: str = "kcs"
+
+    @field_validator("obstacle_type")
+    @classmethod
+    def _obstacle_catalogue(cls, name):
+        return _check_type(name)
+
+
+Situation = Literal["head-on", "crossing-give-way", "crossing-stand-on", "overtaking", "being-overtaken"]
+AvoidModel = Literal["sbmpc", "sbmpc-v1", "none", "port-turn"]
+
+
+class ColregsEncounterParams(_ShipParams):
+    type: str = "kcs-mmg-standard"
+    route_length: PositiveLength = Fixed(30.0, "L", "length")
+    target_name: Name = "target"
+    target_type: str = "kcs-mmg-standard"
+    situations: Annotated[list[Situation], Field(min_length=1, max_length=5)] = [
+        "head-on", "crossing-give-way", "crossing-stand-on", "overtaking", "being-overtaken"]
+    meeting_distance: LengthRange = (Fixed(10.0, "L", "length"), Fixed(18.0, "L", "length"))
+    aim_offset: NonNegativeLength = Fixed(0.5, "L", "length")
+    run_on: NonNegativeLength = Fixed(15.0, "L", "length")
+    start_separation: NonNegativeLength = Fixed(3.0, "L", "length")
+    target_avoid: Annotated[list[AvoidModel], Field(min_length=1, max_length=4)] = ["none"]
+    target_avoid_weights: Annotated[list[Annotated[float, Field(strict=False, gt=0.0, le=1e6)]],
+                                    Field(min_length=1, max_length=4)] | None = None  # None: equal
+
+    @field_validator("target_type")
+    @classmethod
+    def _target_catalogue(cls, name):
+        return _check_type(name)
+
+    @field_validator("situations", "target_avoid")
+    @classmethod
+    def _distinct(cls, names):
+        if len(set(names)) != len(names):
+            raise ValueError("list each name once")
+        return names
 
 
 class MultiCrossingParams(Closed):
@@ -348,16 +404,19 @@ class GeneratorSpec(Closed):
     paper_static: PaperStaticParams | None = Field(default=None, alias="paper-static")
     paper_dynamic: PaperDynamicParams | None = Field(default=None, alias="paper-dynamic")
     multi_crossing: MultiCrossingParams | None = Field(default=None, alias="multi-crossing")
+    encounter_dynamic: EncounterDynamicParams | None = Field(default=None, alias="encounter-dynamic")
+    colregs_encounter: ColregsEncounterParams | None = Field(default=None, alias="colregs-encounter")
 
     def chosen(self) -> tuple[str, Closed] | None:
         for key, params in (("paper-static", self.paper_static), ("paper-dynamic", self.paper_dynamic),
-                            ("multi-crossing", self.multi_crossing)):
+                            ("multi-crossing", self.multi_crossing), ("encounter-dynamic", self.encounter_dynamic),
+                            ("colregs-encounter", self.colregs_encounter)):
             if params is not None:
                 return key, params
         return None
 
 
-GENERATOR_NAMES = ("paper-static", "paper-dynamic", "multi-crossing")
+GENERATOR_NAMES = ("paper-static", "paper-dynamic", "multi-crossing", "encounter-dynamic", "colregs-encounter")
 
 
 class ScenarioFile(Closed):

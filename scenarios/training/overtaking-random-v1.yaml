@@ -1,0 +1,29 @@
+# Random COLREG encounters (generator colregs-encounter): the own ship (kcs-mmg-standard, 1 U) sails north on a
+# straight 30 L route; one scripted hull ship (autopilot kcs-mmg-standard) is drawn to meet it 10-18 L up the route,
+# missing by at most 0.1 L centre to centre (less than a beam: the hulls touch) if neither gives way
+# (marinetraffic/scenario/generate.py: SITUATION_GEOMETRY gives each situation's course and speed ranges).
+# Until the scripted behaviours of issue 11 are merged, "port-turn" (like "sbmpc") runs the version-1 planner.
+# Overtaking (Rule 13: the own ship keeps out of the way): a target ahead on nearly the same course (+-10 deg) at
+# 0.3-0.6 U, holding course and speed as a stand-on ship.
+format_version: 2
+id: overtaking-random-v1
+description: "Random overtaking (Rule 13: own ship overtakes a slower target ahead, which holds on)."
+tags: [training, colregs, random, encounters]
+eval_seeds: [1000, 1001, 1002, 1003, 1004]
+
+generator:
+  colregs-encounter:
+    type: kcs-mmg-standard
+    speed: 1 U
+    route_length: 30 L
+    target_type: kcs-mmg-standard
+    situations: [overtaking]
+    meeting_distance: [10 L, 18 L]
+    aim_offset: 0.1 L
+    run_on: 15 L
+    target_avoid: [none]
+    target_avoid_weights: [1]
+    start_separation: 3 L
+
+termination:
+  time_limit: 50 L/U      # 30 L at 1 U plus room to manoeuvre
