@@ -216,6 +216,36 @@ IMPROVED_STATIC_COLLISION400 = IMPROVED_STATIC.replace(
     eval_scenario=PAPER_STATIC_SCENARIO, deviations=_IMPROVEMENTS + _COLLISION400)
 """``IMPROVED_STATIC`` with the stronger collision penalty."""
 
+_PLUS_COMMON = (
+    "trained with a safety radius of 1 L (termination.safety_radius: an approach of the ship's centre within 1 L of "
+    "a body's edge ends the episode as a collision), so that the hull keeps at least 0.5 L clear; evaluation "
+    "uses the scenarios as they are (hull contact)",
+    "collision rewards -400 (paper: -100 static, -200 moving)",
+)
+
+STATIC_PLUS = IMPROVED_STATIC.replace(
+    name="dqn-static-plus", scenario="paper-static-plus-v1.yaml", eval_scenario=PAPER_STATIC_SCENARIO,
+    episodes=7_000, epsilon_episodes=3_500,
+    deviations=_IMPROVEMENTS + _PLUS_COMMON + (
+        "trained on paper-static-plus-v1.yaml: paper-static-v1's draw in 85 % of the episodes, free water (no "
+        "obstacle, destination 8-30 L away) in 15 %, so that the network learns to hold its track with nothing "
+        "in view (the paper's observation and its 50 L placeholder, unchanged)",
+        "7 000 episodes (paper: 9 000; fewer to fit the CPU this machine had), epsilon 1 -> 0.02 over the first 3 500"))
+"""``dqn-static-plus``: the paper's static network earning the paper's claims (issue 13); its model card says what
+was tried and measured."""
+
+DYNAMIC_PLUS = IMPROVED_DYNAMIC.replace(
+    name="dqn-dynamic-plus", scenario="encounter-dynamic-plus-v1.yaml", eval_scenario="encounter-dynamic-v1",
+    observation="paper-dynamic", episodes=12_000, epsilon_episodes=6_000,
+    deviations=_IMPROVEMENTS + _PLUS_COMMON + (
+        "trained on encounter-dynamic-plus-v1.yaml: the encounter-rich distribution encounter-dynamic-v1 (each "
+        "moving circle drawn to meet the ship on its route; 15 % free water) instead of paper-dynamic-v1, whose "
+        "obstacles rarely meet the ship (LOS-PID, which avoids nothing, succeeds in 92.5 % of its episodes)",
+        "observation mode paper-dynamic named explicitly (the paper's 9 values; 'paper' would give 7 in a "
+        "free-water episode, where nothing moves)",
+        "7 000 episodes (paper: 8 000), epsilon 1 -> 0.02 over the first 3 500"))
+"""``dqn-dynamic-plus``: the paper's dynamic network trained where avoidance is needed (issue 13)."""
+
 CONFIGS: dict[str, DQNConfig] = {
     "static": PAPER_STATIC,
     "dynamic": PAPER_DYNAMIC,
@@ -225,6 +255,8 @@ CONFIGS: dict[str, DQNConfig] = {
     "static-collision400": PAPER_STATIC_COLLISION400,
     "static-ddqn-collision400": IMPROVED_STATIC_COLLISION400,
     "dynamic-improved": IMPROVED_DYNAMIC,
+    "static-plus": STATIC_PLUS,
+    "dynamic-plus": DYNAMIC_PLUS,
 }
 """Configurations by the name given to ``marinetraffic train dqn --config``."""
 

@@ -93,3 +93,13 @@ def dqn_dynamic() -> DQNPolicy:
 def dqn_paper_static() -> DQNPolicy:
     """Entry point ``dqn-paper-static``: Table 1 exactly as written."""
     return DQNPolicy("dqn-paper-static")
+
+
+def dqn_static_plus() -> DQNPolicy:
+    """Entry point ``dqn-static-plus``: the static network with issue 13's documented deviations (its model card)."""
+    return DQNPolicy("dqn-static-plus")
+
+
+def dqn_dynamic_plus() -> DQNPolicy:
+    """Entry point ``dqn-dynamic-plus``: the dynamic network trained on the encounter-rich distribution."""
+    return DQNPolicy("dqn-dynamic-plus")

@@ -1,0 +1,67 @@
+"""The DQN-plus configurations (issue 13): what they change from the improved Table 1 runs is what their deviations
+say, and their training variants differ from the evaluation distributions only where documented."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+pytest.importorskip("torch")
+
+import marinetraffic  # noqa: E402
+from marinetraffic.baselines.dqn import config as cfgmod  # noqa: E402
+
+
+@pytest.mark.parametrize("base, plus", [(cfgmod.IMPROVED_STATIC, cfgmod.STATIC_PLUS),
+                                        (cfgmod.IMPROVED_DYNAMIC, cfgmod.DYNAMIC_PLUS)])
+def test_plus_configs_change_only_documented_fields(base, plus):
+    a, b = base.to_dict(), plus.to_dict()
+    changed = {k for k in a if a[k] != b[k]}
+    allowed = {"name", "scenario", "eval_scenario", "episodes", "epsilon_episodes", "deviations", "observation"}
+    assert changed <= allowed
+    assert plus.deviations[:3] == base.deviations and len(plus.deviations) > 3
+    assert plus.double_dqn and plus.evaluation_scenario != plus.scenario
+    assert plus.epsilon(plus.epsilon_episodes - 1) == pytest.approx(plus.epsilon_end)
+    # Table 1 itself is untouched.
+    assert cfgmod.CONFIGS["static"] is cfgmod.PAPER_STATIC and cfgmod.CONFIGS["dynamic"] is cfgmod.PAPER_DYNAMIC
+
+
+def test_static_plus_training_variant_is_the_paper_draw_outside_free_water():
+    c = cfgmod.STATIC_PLUS
+    train = marinetraffic.parallel_env(c.resolved_scenario())
+    test = marinetraffic.parallel_env(c.evaluation_scenario)
+    free = 0
+    for seed in range(300):
+        train.reset(seed=seed)
+        test.reset(seed=seed)
+        if not train.instance.circles:
+            free += 1
+            continue
+        # The free-water draw comes first, so an obstacle episode is the paper's draw from the rest of the stream:
+        # same kind of obstacle, same ranges.
+        ob = train.instance.circles[0]
+        assert 0.25 * 230 - 1e-9 <= ob.radius_m <= 230 + 1e-9
+    assert 20 <= free <= 75  # 15 % of 300, +-4 sigma
+    t = train.instance.termination
+    assert t.safety_radius_m == pytest.approx(230.0) and test.instance.termination.safety_radius_m == 0.0
+    assert train.instance.rewards.collision_static == -400.0
+    rest = [f.name for f in dataclasses.fields(train.instance.rewards) if f.name != "collision_static"]
+    assert all(getattr(train.instance.rewards, n) == getattr(test.instance.rewards, n) for n in rest)
+
+
+def test_dynamic_plus_trains_on_the_encounter_distribution_with_the_papers_observation():
+    c = cfgmod.DYNAMIC_PLUS
+    train = marinetraffic.parallel_env(c.resolved_scenario(), observation=c.observation)
+    test = marinetraffic.parallel_env(c.evaluation_scenario, observation=c.observation)
+    sizes = set()
+    for seed in (0, 1, 2, 1_000_003, 2**62 + 9):
+        obs_train, _ = train.reset(seed=seed)
+        obs_test, _ = test.reset(seed=seed)
+        sizes.add(obs_train["own"].shape[0])
+        # Same generator, same parameters: the same ships for every seed.
+        assert [(v.x_m, v.y_m, v.psi_rad, v.radius_m) for v in train.instance.vessels] == \
+            [(v.x_m, v.y_m, v.psi_rad, v.radius_m) for v in test.instance.vessels]
+        np.testing.assert_array_equal(obs_train["own"], obs_test["own"])
+    assert sizes == {9}
+    assert train.instance.termination.safety_radius_m == pytest.approx(230.0)
+    assert train.instance.rewards.collision_moving == -400.0 and test.instance.rewards.collision_moving == -200.0
