@@ -5,7 +5,7 @@
 # Until the scripted behaviours of issue 11 are merged, "port-turn" (like "sbmpc") runs the version-1 planner.
 # Being overtaken (Rule 13: the target keeps out of the way, the own ship stands on; Rule 17 when it does not):
 # a target from astern on nearly the same course (+-10 deg) at 1.15-1.3 U (kcs-mmg-standard is valid to 1.3 U0);
-# it keeps clear by the rules in half of the episodes, holds on in a quarter, turns to port in a quarter.
+# it keeps clear by the rules in a fifth of the episodes, holds on in three fifths, turns to port in a fifth.
 format_version: 2
 id: being-overtaken-random-v1
 description: "Random being-overtaken encounters (Rule 13: a faster target from astern); it may not keep clear."
@@ -23,7 +23,7 @@ generator:
     aim_offset: 0.1 L
     run_on: 15 L
     target_avoid: [sbmpc, none, port-turn]
-    target_avoid_weights: [2, 1, 1]
+    target_avoid_weights: [1, 3, 1]
     start_separation: 3 L
 
 termination:

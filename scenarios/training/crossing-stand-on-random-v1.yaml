@@ -5,7 +5,7 @@
 # Until the scripted behaviours of issue 11 are merged, "port-turn" (like "sbmpc") runs the version-1 planner.
 # Crossing from port (Rule 16 for the target, Rule 17 for the own ship: stand on, and act when the give-way ship
 # does not): target course 45-135 deg to starboard of the own course at 0.6-1.2 U; it gives way by the rules in
-# half of the episodes, holds on in a quarter, turns to port in a quarter.
+# a fifth of the episodes, holds on in three fifths, turns to port in a fifth.
 format_version: 2
 id: crossing-stand-on-random-v1
 description: "Random crossings from port (Rule 17: own ship stands on); the target may not give way."
@@ -23,7 +23,7 @@ generator:
     aim_offset: 0.1 L
     run_on: 15 L
     target_avoid: [sbmpc, none, port-turn]
-    target_avoid_weights: [2, 1, 1]
+    target_avoid_weights: [1, 3, 1]
     start_separation: 3 L
 
 termination:

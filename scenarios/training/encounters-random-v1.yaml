@@ -3,8 +3,8 @@
 # missing by at most 0.1 L centre to centre (less than a beam: the hulls touch) if neither gives way
 # (marinetraffic/scenario/generate.py: SITUATION_GEOMETRY gives each situation's course and speed ranges).
 # Until the scripted behaviours of issue 11 are merged, "port-turn" (like "sbmpc") runs the version-1 planner.
-# All five situations, drawn uniformly; the target's behaviour: the rules (sbmpc) in half of the episodes, holding
-# course and speed in a quarter, turning to port (non-compliant) in a quarter, so that an own ship that leaves
+# All five situations, drawn uniformly; the target's behaviour: the rules (sbmpc) in a fifth of the episodes, holding
+# course and speed in three fifths, turning to port (non-compliant) in a fifth, so that an own ship that leaves
 # avoidance to the other is caught out.
 format_version: 2
 id: encounters-random-v1
@@ -23,7 +23,7 @@ generator:
     aim_offset: 0.1 L
     run_on: 15 L
     target_avoid: [sbmpc, none, port-turn]
-    target_avoid_weights: [2, 1, 1]
+    target_avoid_weights: [1, 3, 1]
     start_separation: 3 L
 
 termination:

@@ -4,8 +4,8 @@
 # (marinetraffic/scenario/generate.py: SITUATION_GEOMETRY gives each situation's course and speed ranges).
 # Until the scripted behaviours of issue 11 are merged, "port-turn" (like "sbmpc") runs the version-1 planner.
 # Head-on (Rule 14: both alter to starboard): target on a nearly reciprocal course (174-186 deg off the own
-# course) at 0.7-1.1 U; it follows the rules in half of the episodes, holds on in a quarter, turns to port in a
-# quarter.
+# course) at 0.7-1.1 U; it follows the rules in a fifth of the episodes, holds on in three fifths, turns to port in
+# a fifth.
 format_version: 2
 id: head-on-random-v1
 description: "Random head-on encounters (Rule 14); the target gives way by the rules, holds on, or turns to port."
@@ -23,7 +23,7 @@ generator:
     aim_offset: 0.1 L
     run_on: 15 L
     target_avoid: [sbmpc, none, port-turn]
-    target_avoid_weights: [2, 1, 1]
+    target_avoid_weights: [1, 3, 1]
     start_separation: 3 L
 
 termination:
