@@ -139,7 +139,9 @@ SITUATION_GEOMETRY: dict[str, tuple[tuple[float, float], tuple[float, float]]] =
     "crossing-give-way": ((-135.0, -45.0), (0.6, 1.2)),  # heading west-ish: comes from starboard (Rule 15)
     "crossing-stand-on": ((45.0, 135.0), (0.6, 1.2)),    # heading east-ish: comes from port (Rule 17)
     "overtaking": ((-10.0, 10.0), (0.3, 0.6)),           # slower, ahead, same way (Rule 13, own overtakes)
-    "being-overtaken": ((-10.0, 10.0), (1.15, 1.3)),     # faster, astern (kcs-mmg-standard is valid to 1.3 U0)
+    # Nearly parallel (+-3 deg): the target closes at 0.15-0.3 U, so a small error in its speed moves the meeting
+    # far along the route; on parallel courses it still passes within the aim offset.
+    "being-overtaken": ((-3.0, 3.0), (1.15, 1.3)),       # faster, astern (kcs-mmg-standard is valid to 1.3 U0)
 }
 
 

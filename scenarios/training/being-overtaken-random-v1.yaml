@@ -4,7 +4,7 @@
 # (marinetraffic/scenario/generate.py: SITUATION_GEOMETRY gives each situation's course and speed ranges).
 # Until the scripted behaviours of issue 11 are merged, "port-turn" (like "sbmpc") runs the version-1 planner.
 # Being overtaken (Rule 13: the target keeps out of the way, the own ship stands on; Rule 17 when it does not):
-# a target from astern on nearly the same course (+-10 deg) at 1.15-1.3 U (kcs-mmg-standard is valid to 1.3 U0);
+# a target from astern on nearly the same course (+-3 deg) at 1.15-1.3 U (kcs-mmg-standard is valid to 1.3 U0);
 # it keeps clear by the rules in a fifth of the episodes, holds on in three fifths, turns to port in a fifth.
 format_version: 2
 id: being-overtaken-random-v1
