@@ -230,8 +230,8 @@ STATIC_PLUS = IMPROVED_STATIC.replace(
         "trained on paper-static-plus-v1.yaml: paper-static-v1's draw in 85 % of the episodes, free water (no "
         "obstacle, destination 8-30 L away) in 15 %, so that the network learns to hold its track with nothing "
         "in view (the paper's observation and its 50 L placeholder, unchanged)",
-        "7 000 episodes (paper: 9 000; fewer, to fit the CPU this shared machine had), epsilon 1 -> 0.02 over "
-        "the first 3 500"))
+        "7 000 episodes (paper: 9 000; fewer to fit the CPU this machine had), epsilon 1 -> 0.02 over the first "
+        "3 500"))
 """``dqn-static-plus``: the paper's static network earning the paper's claims (issue 13); its model card says what
 was tried and measured."""
 
