@@ -265,6 +265,7 @@ SHIPPED_POLICIES: dict[str, str] = {
     "static": "dqn-paper-static",
     "static-improved": "dqn-static",
     "dynamic": "dqn-dynamic",
+    "static-plus": "dqn-static-plus",
 }
 """``--config`` -> the shipped policy (``--policy``) whose checkpoint that configuration trained; a test checks
 each against the checkpoint's own configuration.  (``dqn-dynamic`` is Table 1 as written, which met the dynamic

@@ -29,6 +29,9 @@ SHIPPED = {
     # The static networks fall short of the static target (see their cards): held to the far-above-random floor.
     "dqn-static": (7, 6, 4),
     "dqn-paper-static": (7, 6, 4),
+    # Issue 13's networks: held to what their 200-seed evaluations recorded on these ten seeds (the seed-by-seed
+    # check below is the stronger one); their cards say which of issue 13's targets they meet.
+    "dqn-static-plus": (7, 9, 1),
 }
 
 
