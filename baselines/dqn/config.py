@@ -266,6 +266,7 @@ SHIPPED_POLICIES: dict[str, str] = {
     "static-improved": "dqn-static",
     "dynamic": "dqn-dynamic",
     "static-plus": "dqn-static-plus",
+    "dynamic-plus": "dqn-dynamic-plus",
 }
 """``--config`` -> the shipped policy (``--policy``) whose checkpoint that configuration trained; a test checks
 each against the checkpoint's own configuration.  (``dqn-dynamic`` is Table 1 as written, which met the dynamic
