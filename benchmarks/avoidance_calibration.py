@@ -15,7 +15,6 @@ and the load average.  The rates are measured, never asserted by a test.
 from __future__ import annotations
 
 import argparse
-import os
 import subprocess
 import sys
 import time

@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 import time
 from pathlib import Path
@@ -89,7 +88,8 @@ def report(m: dict) -> str:
     lines = [f"### `{m['policy']}` ({m['kind']})", "",
              "| target | measured | met |", "|---|---|---|",
              f"| success on `{m['distribution']}`, held-out seeds {m['seeds']} >= {target:.0%} | {m['success']:.1%} "
-             f"({', '.join(f'{k} {v}' for k, v in m['ends'].items() if v)}) | {'yes' if m['success'] >= target else 'no'} |"]
+             f"({', '.join(f'{k} {v}' for k, v in m['ends'].items() if v)}) | "
+             f"{'yes' if m['success'] >= target else 'no'} |"]
     if "paper_dynamic_success" in m:
         lines.append(f"| (for comparison) success on `paper-dynamic-v1`, same seeds | {m['paper_dynamic_success']:.1%} "
                      "| - |")

@@ -24,7 +24,8 @@ from . import generate
 from .compile import compile_instance
 from .errors import Problem, ScenarioError, format_field
 from .quantities import Expr
-from .schema import GENERATOR_NAMES, SUPPORTED_FORMATS, HeadingExpr, PointExpr, ScenarioFile, UnitsSpec, allowed_keys, model_at
+from .schema import (GENERATOR_NAMES, SUPPORTED_FORMATS, HeadingExpr, PointExpr, ScenarioFile, UnitsSpec, allowed_keys,
+                     model_at)
 from ..confined import shown_cell
 from .tracks import RawTrack, TrackError, read_track
 
