@@ -77,9 +77,11 @@ def test_built_in_suites_load_and_public_seeds_are_disjoint_from_training():
 
 AFTER_PUBLIC_V2 = {"head-on-v2", "crossing-stand-on-v2", "being-overtaken-v3", "head-on-head-seas-v2",
                    "narrow-channel-v3", "square-wind-current-v2", "channel-bend-v1", "harbour-entrance-v1",
-                   "island-crossing-v1"}
-"""The format-2 successors and new scenarios of issue 11, which came after public-v2 was frozen (a suite never
-changes)."""
+                   "island-crossing-v1", "encounter-dynamic-v1", "encounters-random-v1", "head-on-random-v1",
+                   "crossing-give-way-random-v1", "crossing-stand-on-random-v1", "overtaking-random-v1",
+                   "being-overtaken-random-v1"}
+"""The format-2 successors and new scenarios of issues 11 and 13, which came after public-v2 was frozen (a suite
+never changes)."""
 
 
 def test_public_v2_is_public_v1_with_the_newest_versions_and_the_weather():
@@ -118,6 +120,36 @@ def test_public_v2_is_public_v1_with_the_newest_versions_and_the_weather():
     for name, count in counts_v1.items():
         assert sum(e.scenario_id.rsplit("-v", 1)[0] == name for e in v2.episodes()) == count, name
     assert len({e.key for e in v2.episodes()}) == len(v2.episodes())
+
+
+def test_public_v3_holds_the_newest_version_of_every_scenario_and_heldout_v3_mirrors_it():
+    from marinetraffic import scenario
+
+    library = {s.id: s for s in scenario.library()}
+    newest = {}
+    for sid in library:
+        name, version = sid.rsplit("-v", 1)
+        newest[name] = max(newest.get(name, 0), int(version))
+    v3 = load_suite("public-v3")
+    ids = {e.scenario_id for e in v3.episodes()}
+    fixed_or_family = {i for i, s in library.items() if s.family != "training"}
+    # every non-training scenario in its newest version, none superseded
+    assert {f"{n}-v{v}" for n, v in newest.items() if f"{n}-v{v}" in fixed_or_family} == ids & fixed_or_family
+    for sid in ids:
+        name, version = sid.rsplit("-v", 1)
+        assert int(version) == newest[name], sid
+    # the training distributions: the paper's, the crossings and the encounter-rich ones of issue 13
+    assert {"paper-static-v1", "paper-dynamic-v1", "crossing-random-v2", "multi-crossing-v2",
+            "encounter-dynamic-v1", "encounters-random-v1"} == ids - fixed_or_family
+    assert {"island-crossing-v1", "channel-bend-v1", "harbour-entrance-v1", "head-on-v2"} <= ids
+    for e in v3.episodes():
+        if library[e.scenario_id].is_random:
+            assert PUBLIC_SEED_BASE <= e.seed < TRAINING_SEED_FLOOR
+    heldout = load_suite("heldout-v3")
+    assert heldout.split == "heldout"
+    mirrored = heldout.episodes("a salt for the test")
+    assert sorted(e.scenario_id for e in mirrored) == sorted(e.scenario_id for e in v3.episodes())
+    assert not {e.seed for e in mirrored} & {e.seed for e in v3.episodes()}
 
 
 def test_heldout_seeds_come_from_the_salt_only():
@@ -169,8 +201,8 @@ def test_suite_errors_name_file_line_and_reason(tmp_path, body, where, message):
 
 
 def test_unknown_suite_name_suggests():
-    with pytest.raises(SuiteError, match="did you mean public-v2"):
-        load_suite("public-v3")
+    with pytest.raises(SuiteError, match="did you mean public-v3"):
+        load_suite("public-v4")
 
 
 # ---- the runner ---------------------------------------------------------------------------------------------------
@@ -348,8 +380,8 @@ def test_the_newest_built_in_suite_of_a_family():
     from marinetraffic.evaluation import leaderboard
     from marinetraffic.evaluation.suites import newest_suite
 
-    assert newest_suite("public") == "public-v2"
+    assert newest_suite("public") == "public-v3"
     assert newest_suite("no-such-family") is None
     # the leaderboard's reproduce commands name the suites of its results, or the newest built-in ones
     assert "--suite public-v1 " in leaderboard._reproduce({"public": "public-v1"})
-    assert "--suite public-v2 " in leaderboard._reproduce({})
+    assert "--suite public-v3 " in leaderboard._reproduce({})
