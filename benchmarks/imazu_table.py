@@ -26,7 +26,8 @@ ROOT = Path(__file__).resolve().parents[1]
 IMAZU = tuple(range(1, 23))
 COLREGS_FAMILY = ("head-on-v1", "head-on-v2", "crossing-give-way-v1", "crossing-stand-on-v1", "crossing-stand-on-v2",
                   "overtaking-v2", "being-overtaken-v2", "being-overtaken-v3")
-LAND = ("narrow-channel-v1", "narrow-channel-v2", "narrow-channel-v3", "island-crossing-v1")
+LAND = ("narrow-channel-v1", "narrow-channel-v2", "narrow-channel-v3", "island-crossing-v1", "channel-bend-v1",
+        "harbour-entrance-v1")
 
 
 @dataclass

@@ -20,6 +20,10 @@ the LOS course, no speed, no land.  Version 2, per candidate k = (chi_ca, P):
   at ``min_speed_mps`` (a hull's lowest validated speed: "stop" on a merchant ship is dead slow, not zero).
 * R_i(t) = w(t) (d_safe,i / max(d_i(t), r_i))^p within d_cl,i, else 0: distance risk, the ratio bounded at
   contact (r_i = the two radii) so that one predicted contact cannot outweigh every rule; w(t) = min(1, (t_w/t)^q).
+  With ``receding_free``, a sample where the pair is opening (relative position . relative velocity > 0) beyond
+  d_safe carries no risk: a ship passed and clearing does not hold own ship off its leg (without it, rejoining the
+  leg ahead of a ship just overtaken cost more than a standing parallel offset, and the episodes ended wandering
+  past the destination).
   C_i(t) = k_coll (1 + |v_i - v_own(t)|^2 / U^2) with own ship's predicted velocity: Johansen's relative-speed
   cost plus a floor, so that running alongside a ship at a small relative speed is not a cheap way to touch it.  No target's risk is ever masked.
 * Roles.  Own ship's situation towards each target is the pair rule of :func:`marinetraffic.gnc.colregs.
@@ -48,7 +52,12 @@ the LOS course, no speed, no land.  Version 2, per candidate k = (chi_ca, P):
   k_ground (1 - c / margin) if c < margin].
 * f = k_chi chi_ca^2 / (pi/2)^2 (port weighted more) + k_path |y_e| / (|y_e| + Delta) for every behaviour but the
   nominal one (holding a course off the leg is a deviation too: without it the ship would keep a parallel course
-  rather than pay the hysteresis of the turn back) + k_P (1 - P); g = k_dchi (chi_ca - chi_last)^2 / (pi/2)^2
+  rather than pay the hysteresis of the turn back) + k_P (1 - P), plus for every behaviour
+  k_path_end |y_e(T)| / (|y_e(T)| + Delta) unless a head-on or crossing role is latched (y_e(T): the predicted
+  cross-track error at the horizon's end, so that of two safe behaviours the one that leaves the ship on its leg
+  wins, as after overtaking; during a head-on or crossing it pulled a ship back towards the other's track:
+  measured, a contact of two avoiding ships in channel-bend-v1 seed 5001);
+  g = k_dchi (chi_ca - chi_last)^2 / (pi/2)^2
   (port weighted more) + k_dP |P - P_last| (hysteresis; Hagen's asymmetric change cost).
 
 Predictions.  Targets in straight lines at their present velocities.  Own ship: first-order, rate-limited course
@@ -115,6 +124,8 @@ class SbMpcV2Params:
     apparent_alteration_deg: float = 30.0
     k_apparent: float = 1.5
     k_path: float = 1.0
+    k_path_end: float = 0.4
+    receding_free: bool = True
     return_angle_deg: float = 35.0
     k_transition: float = 1.0
     kappa_standon: float = 10.0
@@ -174,10 +185,12 @@ _PACKED = ("horizon_nd", "sample_nd", "course_time_constant_nd", "max_turn_rate_
            "safety_distance_L", "close_range_L", "risk_exponent", "time_exponent", "time_weight_nd", "k_coll",
            "kappa_colreg", "k_transition", "kappa_standon", "k_standon", "k_chi_starboard", "k_chi_port",
            "k_dchi_starboard", "k_dchi_port", "k_speed", "k_dspeed", "port_turn_deg", "k_aground", "k_ground",
-           "ground_margin_L", "ground_time_weight_nd", "apparent_alteration_deg", "k_apparent", "k_path", "return_angle_deg")
+           "ground_margin_L", "ground_time_weight_nd", "apparent_alteration_deg", "k_apparent", "k_path", "return_angle_deg",
+           "k_path_end", "receding_free")
 (P_HORIZON, P_SAMPLE, P_TCHI, P_RMAX, P_TU, P_SAFE, P_CLOSE, P_PEXP, P_QEXP, P_TW, P_KCOLL, P_KAPPA, P_KTAU,
  P_KSTANDON_KEEP, P_KSTANDON, P_KCHI_S, P_KCHI_P, P_KDCHI_S, P_KDCHI_P, P_KSPEED, P_KDSPEED, P_PORT_DEG,
- P_KAGROUND, P_KGROUND, P_GMARGIN, P_GTW, P_APPARENT_DEG, P_KAPPARENT, P_KPATH, P_RETURN_DEG) = range(len(_PACKED))
+ P_KAGROUND, P_KGROUND, P_GMARGIN, P_GTW, P_APPARENT_DEG, P_KAPPARENT, P_KPATH, P_RETURN_DEG,
+ P_KPATH_END, P_RECEDING_FREE) = range(len(_PACKED))
 
 
 @dataclass(frozen=True)
@@ -397,6 +410,7 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
     for k in range(k_count):
         weights[k] = min(1.0, (prm[P_TW] / ((k + 1) * sample)) ** prm[P_QEXP])
     unit_p = prm[P_PEXP] == 1.0
+    receding_free = prm[P_RECEDING_FREE] != 0.0
     seg_index = np.empty(segments.shape[0], dtype=np.int64)
     sides = np.zeros((g_count, m), dtype=np.int64)
     cand = np.zeros(m, dtype=np.bool_)
@@ -422,6 +436,7 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
         reach_speed = max(u0, u_nom[i] * max_factor)
         stand_wait = False
         give_way = False
+        holds_leg_cost = False  # a latched head-on or crossing role: the path-end cost waits until there is none
         for j in range(m):
             cand[j] = False
             if not mask[i, j]:
@@ -437,6 +452,8 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
             in_cost[i, j] = cand[j]
             if latched[i, j]:
                 r = role[i, j]
+                if r == 1 or r == 2 or r == 3:
+                    holds_leg_cost = True
                 if r == 1 or r == 2 or r == 4:
                     give_way = True
                 elif (r == 3 or r == 5) and not acting[i, j]:
@@ -504,6 +521,7 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
                 close_starboard = False
                 close_ahead = False
                 d_cl2 = d_cl * d_cl
+                d_safe2 = d_safe * d_safe
                 d_min2 = math.inf
                 for k in range(k_count):
                     t = (k + 1) * h
@@ -517,6 +535,12 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
                         if d2 < d_min2:
                             d_min2 = d2
                             side_min = 1 if starboard else -1
+                    if close and receding_free and d2 > d_safe2:
+                        # passed and clearing beyond d_safe: no risk (returning ahead of a ship overtaken)
+                        dvx = tvx - us[k] * c
+                        dvy = tvy - us[k] * s
+                        if rx * dvx + ry * dvy > 0.0:
+                            close = False
                     if close:
                         d = math.sqrt(d2)
                         ratio = d_safe / max(d, radii)
@@ -567,6 +591,9 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
             dchi = course_off - last_offset[i]
             k_dchi = prm[P_KDCHI_P] if dchi < 0.0 else prm[P_KDCHI_S]
             g = k_dchi * (dchi / (0.5 * math.pi)) ** 2 + prm[P_KDSPEED] * abs(fac - last_factor[i])
+            if prm[P_KPATH_END] != 0.0 and not holds_leg_cost:  # off the leg at the horizon's end
+                y_end = abs(-(xs[k_count - 1] - sx) * sp + (ys[k_count - 1] - sy) * cp)
+                f += prm[P_KPATH_END] * y_end / (y_end + delta)
             total = hazard + standon + ground + f + g
             cost_out[i, gi] = total
             if total < best_cost:

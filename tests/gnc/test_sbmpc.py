@@ -154,10 +154,16 @@ def _closed_loop_reversals(params: SbMpcV2Params) -> int:
 
 
 def test_hysteresis_and_transitional_cost_reduce_reversals_when_overtaking():
-    with_memory = _closed_loop_reversals(SbMpcV2Params())
-    without = _closed_loop_reversals(SbMpcV2Params(k_dchi_starboard=0.0, k_dchi_port=0.0, k_dspeed=0.0,
-                                                   k_transition=0.0))
+    # The path-end cost steadies this geometry by itself (measured: 5 reversals with or without the memory
+    # terms), so the memory terms are compared without it.
+    with_memory = _closed_loop_reversals(SbMpcV2Params(k_path_end=0.0))
+    without = _closed_loop_reversals(SbMpcV2Params(k_path_end=0.0, k_dchi_starboard=0.0, k_dchi_port=0.0,
+                                                   k_dspeed=0.0, k_transition=0.0))
     assert with_memory < without
+
+
+def test_path_end_cost_does_not_add_reversals_when_overtaking():
+    assert _closed_loop_reversals(SbMpcV2Params()) <= _closed_loop_reversals(SbMpcV2Params(k_path_end=0.0))
 
 
 def test_params_are_checked():
@@ -165,3 +171,36 @@ def test_params_are_checked():
         SbMpcV2Params(course_offsets_deg=(15.0, 30.0))
     with pytest.raises(ValueError, match="contain 1"):
         SbMpcV2Params(speed_factors=(0.5,))
+
+
+def _grid_index(planner, offset_deg, factor=1.0, nominal=False):
+    offsets, factors, nominals = planner.params.grid
+    hit = np.flatnonzero(np.isclose(np.degrees(offsets), offset_deg) & (factors == factor) & (nominals == nominal))
+    return int(hit[0])
+
+
+def test_path_end_cost_makes_a_standing_offset_cost_more_than_the_return():
+    nobody = Targets(np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0))
+    costs = {}
+    for k in (0.0, 0.4):
+        planner = SbMpcV2(SbMpcV2Params(k_path_end=k))
+        costs[k] = _plan(planner, nobody, pos=(0.0, 6.0 * L), leg_start=(-50.0 * L, 0.0))[3].cost[0]
+    planner = SbMpcV2()
+    parallel, back = _grid_index(planner, 0.0), _grid_index(planner, 0.0, nominal=True)
+    # Holding the path angle keeps the ship 6 L off its leg to the horizon's end: the whole term, 0.4 x 6 / (6 + 3).
+    assert costs[0.4][parallel] - costs[0.0][parallel] == pytest.approx(0.4 * 6.0 / 9.0, rel=1e-6)
+    # The LOS return ends the horizon on the leg: it pays far less of it.
+    assert costs[0.4][back] - costs[0.0][back] < 0.1 * (costs[0.4][parallel] - costs[0.0][parallel])
+
+
+def test_a_ship_passed_and_clearing_carries_no_risk():
+    # Own ship 6 L to starboard of its leg has overtaken a ship at 0.7 U now 4 L astern on the leg: holding the
+    # path angle, the pair only opens, beyond d_safe throughout.
+    astern = _ship(-4.0, 0.0, 0.0, 0.7)
+    nobody = Targets(np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0))
+    parallel = _grid_index(SbMpcV2(), 0.0)
+    for free, same in ((True, True), (False, False)):
+        planner = SbMpcV2(SbMpcV2Params(receding_free=free))
+        with_ship = _plan(planner, astern, pos=(0.0, 6.0 * L), leg_start=(-50.0 * L, 0.0))[3].cost[0, parallel]
+        alone = _plan(planner, nobody, pos=(0.0, 6.0 * L), leg_start=(-50.0 * L, 0.0))[3].cost[0, parallel]
+        assert bool(with_ship == pytest.approx(alone)) is same
