@@ -114,7 +114,7 @@ def test_the_wheel_runs_the_main_job_and_checks_the_board_outside_the_repository
     check = subprocess.run([str(cli), "leaderboard", "check", "--dir", str(board)], cwd=work, env=env,
                            capture_output=True, text=True, timeout=600)
     results = len(list((board / "results").glob("*.json")))
-    assert (board / "results" / "los-pid.public-v2.json").exists() and results > 1
+    assert (board / "results" / "los-pid.public-v3.json").exists() and results > 1
     assert check.returncode == 0, check.stderr
     assert f"{results} result file(s) fine" in check.stdout
     # without --dir it looks at ./leaderboard of the working directory (none here): a failure, not "0 files fine"

@@ -145,6 +145,17 @@ _CASES = (
          exercises="noisy paper observations; random rudder into the polygon (with a safety radius)"),
     Case("mixed-hold", MIXED_SCENARIO, 0, "hold-rudder", options=(("rudder_deg", -2.0),),
          exercises="a slow port turn out of the boundary"),
+    # 0.2 (issues 11 and 13): SB-MPC v2 with speed, the chart, the traffic models, along-track acceptance
+    Case("imazu-14-sbmpc-v2", "imazu-14-v1", 0, "sbmpc",
+         exercises="SB-MPC v2 in the rudder+speed action against three crossing ships"),
+    Case("channel-bend-traffic", "channel-bend-v1", 5000, "los-pid",
+         exercises="avoiding traffic on SB-MPC v2 with the land chart, both ways round a bend; LOS-PID agent"),
+    Case("encounters-random-sbmpc", "encounters-random-v1", 7, "sbmpc",
+         exercises="the colregs-encounter generator and its scripted behaviours (sbmpc, none, port-turn)"),
+    Case("square-along-track", "square-wind-current-v2", 1000, "sbmpc",
+         exercises="along-track waypoint acceptance on a four-leg route in gusting wind and current"),
+    Case("encounter-dynamic-random", "encounter-dynamic-v1", 3, "random",
+         exercises="the encounter-dynamic generator (moving circles drawn to meet the route)"),
 )
 
 

@@ -140,7 +140,7 @@ def test_direct_form_on_a_library_id_and_its_checks(tmp_path, capsys):
 
 
 def test_a_result_that_is_not_adhoc_may_not_look_like_one():
-    data = json.loads((ROOT / "leaderboard" / "results" / "los-pid.public-v2.json").read_text())
+    data = json.loads((ROOT / "leaderboard" / "results" / "los-pid.public-v3.json").read_text())
     first = sorted(data["scenarios"])[0]
     data["scenarios"][first]["file"] = "x.yaml"
     with pytest.raises(ResultError, match="only an adhoc result is named 'adhoc' or plays scenario files"):

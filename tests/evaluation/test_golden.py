@@ -63,7 +63,7 @@ def test_the_stored_file_is_consistent(stored):
 def test_the_cases_exercise_every_part_of_the_simulation(played):
     cases = golden.episodes()
     assert len({c.name for c in cases}) == len(cases)
-    assert {c.policy for c in cases} == {"los-pid", "sbmpc-v1", "random", "hold-rudder"}  # none needs torch
+    assert {c.policy for c in cases} == {"los-pid", "sbmpc-v1", "sbmpc", "random", "hold-rudder"}  # none needs torch
     instances = [scenario_lib.loads(c.scenario).sample(c.seed) if "\n" in c.scenario
                  else scenario_lib.load(c.scenario).sample(c.seed) for c in cases]
     assert any(inst.circles for inst in instances)
@@ -75,6 +75,8 @@ def test_the_cases_exercise_every_part_of_the_simulation(played):
     vessels = [v for inst in instances for v in inst.vessels]
     assert {v.control for v in vessels} == {"agent", "autopilot", "constant", "replay"}
     assert {bool(v.avoid) for v in vessels if v.control == "autopilot"} == {True, False}
+    assert {"none", "sbmpc-v1", "sbmpc"} <= {v.avoid_model for v in vessels if v.control == "autopilot"}
+    assert {inst.termination.waypoint_acceptance for inst in instances} == {"paper", "along-track"}
     assert {v.type for v in vessels} == {"kcs", "kcs-mmg-standard", "kvlcc2"}
     assert max(len(inst.agents) for inst in instances) >= 4
 
@@ -88,6 +90,8 @@ def test_the_cases_exercise_every_part_of_the_simulation(played):
     assert {7, 9} < widths and max(widths) > 9  # paper static, paper dynamic and neighbours observations
     kinds = {r["action"].dtype.kind for ep in played.values() for s in ep.steps for r in s.agents.values()}
     assert kinds == {"i", "f"}  # discrete and continuous actions
+    sizes = {r["action"].size for ep in played.values() for s in ep.steps for r in s.agents.values()}
+    assert sizes == {1, 2}  # rudder alone, and rudder and speed (SB-MPC v2)
 
 
 def test_a_two_millimetre_shift_changes_the_digest(played):
