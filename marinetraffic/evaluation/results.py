@@ -164,7 +164,7 @@ class Thumbnail(_Closed):
         for ship in self.ships:
             sizes = [ship.length_m, ship.beam_m] + ([ship.radius_m] if ship.radius_m is not None else [])
             if any(v > MAX_HULL_M for v in sizes) or not math.isfinite(ship.heading_rad) \
-                    or abs(ship.heading_rad) > 8 * math.pi:
+                    or abs(ship.heading_rad) > math.pi + 1e-3:  # written wrapped, rounded to 1e-4
                 raise ValueError(f"thumbnail {self.scenario_id}: ship '{ship.name}' has an absurd size or heading")
         return self
 
@@ -404,7 +404,8 @@ def thumbnail(record, max_points: int = THUMBNAIL_POINTS) -> dict:
         if xy.shape[0] == 0:
             xy, t = record.position_m[:1, i], record.t_s[:1]
         end = meta["endings"].get(name, {}).get("end") if name in meta["endings"] else None
-        heading = float(record.heading_rad[min(last, t1) - 1, i])
+        # wrapped to [-pi, pi]: the dynamics integrate the heading, so a ship that circled carries many turns
+        heading = math.remainder(float(record.heading_rad[min(last, t1) - 1, i]), 2.0 * math.pi)
         ships.append({
             "name": name, "control": vessels["controls"][i], "length_m": float(vessels["length_m"][i]),
             "beam_m": float(vessels["beam_m"][i]),

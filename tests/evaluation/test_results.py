@@ -5,6 +5,7 @@ ended."""
 from __future__ import annotations
 
 import json
+import math
 import os
 import re
 
@@ -230,6 +231,19 @@ def test_heldout_records_go_only_outside_the_checkout(heldout_made, tmp_path):
                              records_dir=outside)
     assert len(list(outside.rglob("*.npz"))) == 3 and not (outside / runner.HELDOUT_CHECKPOINT).exists()
     assert result.aggregate == heldout_made[0].aggregate
+
+
+def test_thumbnail_headings_are_wrapped_and_a_wound_up_one_is_refused(made):
+    # the dynamics integrate the heading: a ship that circled five times ends near 10 pi; the thumbnail draws a hull
+    result, _ = made
+    for thumb in result.thumbnails:
+        assert all(-math.pi <= ship.heading_rad <= math.pi for ship in thumb.ships)
+    data = result.model_dump(mode="json")
+    data["thumbnails"][0]["ships"][0]["heading_rad"] = 10 * math.pi + 0.3
+    with pytest.raises(results.ResultError, match="absurd size or heading"):
+        results.parse_result(json.dumps(data), "x.json")
+
+
 def test_thumbnail_time_stamps_must_match_the_samples(made):
     result, _ = made
     data = result.model_dump(mode="json")
