@@ -462,16 +462,27 @@ class SteppedVectorEnv(_Batch, VectorEnv):
         return np.array(self._seeds, dtype=np.int64)
 
 
+def _traffic_may_avoid(scenario) -> bool:
+    """Whether some episode of ``scenario`` can hold a scripted ship that avoids: the probe episode cannot tell when
+    the behaviour is drawn per episode (the colregs-encounter generator's ``target_avoid``)."""
+    spec = scenario.spec
+    if any(v.avoid is True or (v.avoid not in (None, False) and v.avoid.model != "none") for v in spec.vessels):
+        return True
+    chosen = spec.generator.chosen() if spec.generator is not None else None
+    return chosen is not None and any(m != "none" for m in getattr(chosen[1], "target_avoid", None) or ())
+
+
 def make_vector_env(num_envs: int = 1, scenario=PAPER_STATIC_SCENARIO, **kwargs):
     """The vector env of ``scenario``: :class:`MarineTrafficVectorEnv` where the compiled kernel serves it (judged on
-    the scenario's probe episode), else :class:`SteppedVectorEnv`.  The ``vector_entry_point`` of every Gymnasium
+    the scenario's probe episode, and on whether any episode can hold avoiding traffic), else
+    :class:`SteppedVectorEnv`.  The ``vector_entry_point`` of every Gymnasium
     id (:mod:`marinetraffic.gym_ids`)."""
     probe_kwargs = {k: v for k, v in kwargs.items() if k not in ("pool_size", "threads", "infos", "max_episode_steps")}
     probe = MarineTrafficEnv(scenario, **probe_kwargs)
     seeds = getattr(probe.scenario, "eval_seeds", ())
     probe.reset(seed=int(seeds[0]) if seeds else 0)
     why = unsupported(probe) if len(probe.possible_agents) == 1 else None
-    if why is None and probe.action_mode in ACTION_DECODERS:
+    if why is None and not _traffic_may_avoid(probe.scenario) and probe.action_mode in ACTION_DECODERS:
         return MarineTrafficVectorEnv(probe.scenario, num_envs, **kwargs)
     kwargs = {k: v for k, v in kwargs.items() if k not in ("pool_size", "threads")}
     return SteppedVectorEnv(probe.scenario, num_envs, **kwargs)

@@ -9,6 +9,7 @@ import pytest
 
 import marinetraffic  # noqa: F401  (registers the Gymnasium ids)
 from marinetraffic.envs import rewards as rw
+from marinetraffic.envs import vector
 from marinetraffic.envs.single import SingleShipEnv
 from marinetraffic.envs.vector import MarineTrafficVectorEnv, SteppedVectorEnv, make_vector_env
 from marinetraffic.envs.parallel import ACTION_MODES
@@ -286,14 +287,16 @@ def test_make_vec_builds_and_steps_every_registered_id():
         assert obs.shape == (2, venv.single_observation_space.shape[0]) and np.isfinite(reward).all()
         (batched if isinstance(venv, MarineTrafficVectorEnv) else stepped).append(env_id)
         assert isinstance(venv, (MarineTrafficVectorEnv, SteppedVectorEnv))
-    # What falls back to per-copy stepping: avoiding (SB-MPC v1 or v2, port-turn) and replayed traffic only.
+    # What falls back to per-copy stepping: avoiding (SB-MPC v1 or v2, port-turn) and replayed traffic only; where
+    # the behaviour is drawn per episode (colregs-encounter), any episode that can hold an avoiding ship counts.
     assert f"{NAMESPACE}/PaperStatic-v0" in batched and f"{NAMESPACE}/imazu-01-v1" in batched
     for env_id in stepped:
         venv = gymnasium.make_vec(env_id, num_envs=1, **({"scenario": "head-on-v1"} if "Scenario" in env_id else {}))
         env = venv.unwrapped._sampler
         env.reset(seed=0)
         w = env.world
-        assert w._steers or len(w._replay_ids), env_id
+        assert w._steers or len(w._replay_ids) or vector._traffic_may_avoid(env.scenario), env_id
+    assert f"{NAMESPACE}/being-overtaken-random-v1" in stepped  # seed 0 holds course; other seeds avoid
 
 
 def test_stepped_fallback_matches_the_standard_env():

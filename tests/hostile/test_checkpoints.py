@@ -48,7 +48,8 @@ def _refused(path, *fragments):
 def test_the_shipped_checkpoints_still_load():
     for name in ck.shipped_names():
         policy = DQNPolicy(name)
-        assert policy.action == "paper" and policy.version.startswith("1+")
+        # the Table 1 networks are version 1, the DQN-plus ones (issue 13) version 2
+        assert policy.action == "paper" and policy.version.startswith("2+" if name.endswith("-plus") else "1+")
 
 
 @pytest.mark.parametrize("changes, fragment", [

@@ -6,7 +6,7 @@
 # - a static-collision reward of -400 (paper: -100; with r3 = -d_wp / 4 a -100 collision is barely worse than
 #   finishing, see paper-static-collision400-v1).
 # The other 85 % of episodes are paper-static-v1's draw with its parameters.
-format_version: 1
+format_version: 2
 id: paper-static-plus-v1
 description: "Paper static training distribution with 15 % free water, a 1 L safety radius and a -400 collision reward."
 tags: [paper, training, static, random]
@@ -27,6 +27,7 @@ generator:
     free_water_distance: [8 L, 30 L]
 
 termination:
+  waypoint_acceptance: paper   # the paper's 0.5 L circle and eq. 11, stated (format 2)
   max_steps: 160
   safety_radius: 1 L
 
