@@ -13,30 +13,16 @@ import pytest
 
 from marinetraffic.evaluation import leaderboard, runner
 from marinetraffic.evaluation.leaderboard import LeaderboardError, build, build_files, check
+from real_board import evaluate_board, suite_text
 
-MINI = """\
-name: mini-v1
-split: public
-description: three short episodes
-thumbnails: [dynamic-2-v1, paper-static-v1]
-entries:
-  - {scenario: static-line-1-v1, seeds: [0]}
-  - {scenario: dynamic-2-v1, seeds: [0]}
-  - {scenario: paper-static-v1, count: 2}
-"""
+MINI = suite_text("mini-v1", ("dynamic-2-v1", "paper-static-v1"))
 
 
 @pytest.fixture(scope="module")
 def board(tmp_path_factory):
     """A results folder with three policies on a small suite (the suite lives in the folder above)."""
-    root = tmp_path_factory.mktemp("board")
-    suite = root / "mini-v1.yaml"
-    suite.write_text(MINI)
-    folder = root / "results"
-    for policy in ("random", "los-pid", "hold-rudder"):
-        runner.evaluate(policy, suite, out=folder / f"{policy}.mini-v1.json", backend="serial",
-                        records_dir=root / "records" / policy)
-    return folder
+    return evaluate_board(tmp_path_factory.mktemp("board"), "mini-v1", ("random", "los-pid", "hold-rudder"),
+                          thumbnails=("dynamic-2-v1", "paper-static-v1"), records=True)
 
 
 @pytest.fixture

@@ -8,8 +8,10 @@ from __future__ import annotations
 import json
 import shutil
 import subprocess
+import sys
 import zlib
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -19,28 +21,15 @@ from marinetraffic.evaluation import compact, leaderboard, metrics, runner
 from marinetraffic.evaluation.leaderboard import LeaderboardError, check
 from marinetraffic.evaluation.results import ResultError, _finite, load_result, parse_result
 
-TINY = """\
-name: forge-v1
-split: public
-description: a few short episodes to forge
-thumbnails: [dynamic-2-v1]
-entries:
-  - {scenario: static-line-1-v1, seeds: [0]}
-  - {scenario: dynamic-2-v1, seeds: [0]}
-  - {scenario: paper-static-v1, count: 2}
-"""
+sys.path.insert(0, str(Path(__file__).parent.parent / "evaluation"))
+from real_board import evaluate_board  # noqa: E402
 
 
 @pytest.fixture(scope="module")
 def board(tmp_path_factory):
     """Real results of random (paper actions, unprivileged), los-pid (continuous, privileged) and sbmpc (SB-MPC v2:
     rudder+speed, privileged: its compact records carry rpm commands)."""
-    root = tmp_path_factory.mktemp("forge")
-    (root / "forge-v1.yaml").write_text(TINY)
-    for policy in ("random", "los-pid", "sbmpc"):
-        runner.evaluate(policy, root / "forge-v1.yaml", out=root / "results" / f"{policy}.forge-v1.json",
-                        backend="serial")
-    return root / "results"
+    return evaluate_board(tmp_path_factory.mktemp("forge"), "forge-v1", ("random", "los-pid", "sbmpc"))
 
 
 @pytest.fixture
