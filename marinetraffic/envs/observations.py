@@ -272,11 +272,24 @@ def _sense_row_culled(a, i, px, py, vx, vy, L, U, own_size, seed, keep, fastest,
             near = r - ts
             if best >= _CR_TINY:
                 exponent_thr = -math.log(best) * (1.0 + _REL) + 1e-6
+    # Every pair starts as skipped (NaN planes; visible when it is an active other ship or a static body, unless a
+    # detection range decides): plain fills of the row, so that a pair the bounds skip costs only its range test.
+    for j in range(n_targets):
+        dcpa[a, j] = math.nan
+    for j in range(n_targets):
+        tcpa[a, j] = math.nan
+    for j in range(n_targets):
+        rng[a, j] = math.nan
+    for j in range(n_targets):
+        cr[a, j] = math.nan
+    for j in range(n_ships):
+        visible[a, j] = active[j]
+    for j in range(n_ships, n_targets):
+        visible[a, j] = True
+    visible[a, i] = False
     for j in range(n_targets):
         if j < n_ships:
             if not (active[j] and j != i):
-                dcpa[a, j] = tcpa[a, j] = rng[a, j] = cr[a, j] = math.nan
-                visible[a, j] = False
                 continue
             tx, ty, tvx, tvy = pos[j, 0], pos[j, 1], vel[j, 0], vel[j, 1]
         else:
@@ -318,8 +331,8 @@ def _sense_row_culled(a, i, px, py, vx, vy, L, U, own_size, seed, keep, fastest,
                         dcpa_low = max(dcpa_low - own_size - ts, 0.0)
                     skip = (dcpa_low + t_low * U) / L > exponent_thr * (1.0 + _REL) + 1e-9
         if skip:
-            dcpa[a, j] = tcpa[a, j] = rng[a, j] = cr[a, j] = math.nan
-            visible[a, j] = (not limited) or math.hypot(rx, ry) - ts <= detection_m
+            if limited:
+                visible[a, j] = math.hypot(rx, ry) - ts <= detection_m
             continue
         d, t, r, c = risk.pair_assess(rx, ry, rvx, rvy, L, U, own_size + ts, risk_scaled, risk_reduce,
                                       dcpa_scale_L, tcpa_scale_nd)

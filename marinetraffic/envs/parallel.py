@@ -52,6 +52,13 @@ DISCRETE_SPEEDS = (0.0, -0.5, -1.0)
 """The speed fractions of ``rudder+speed-discrete``'s speed index: 0 keep the design speed, 1 slow (half-way from
 the design speed to the lowest validated speed), 2 stop (the lowest validated speed)."""
 _PAPER_RUDDER_RAD = tuple(math.radians(d) for d in PAPER_RUDDER_DEG)
+_PAPER_RUDDER_TABLE = np.array(_PAPER_RUDDER_RAD)
+_MANY_AGENTS = 8
+"""From this many live agents on, the act, end, reward and observe phases work on arrays over the agents for their
+common case (integer paper actions, nobody ends, light infos) instead of a Python loop per agent: the same values
+(each reward is the same three additions, each return the same one), at a fixed cost that only pays for itself
+with a fleet.  Anything else (an ending, another action type) takes the per-agent path."""
+_INTEGER_ACTIONS = frozenset((int, np.int64, np.int32))
 _N_DISCRETE_SPEED = len(PAPER_RUDDER_DEG) * len(DISCRETE_SPEEDS)
 _NO_TERMS = {"r1": 0.0, "r2": 0.0, "r3": 0.0, "terminal": 0.0}
 INFO_FULL = "full"
@@ -327,6 +334,7 @@ class MarineTrafficEnv(ParallelEnv):
         self._agent_size = w.size_m[ship].copy()
         self._agent_delta_max = np.array([w.hulls[i].rudder_max_rad for i in ship])
         self._alive = np.ones(n_agents, dtype=bool)
+        self._live_rows = np.arange(n_agents)  # rows of the live agents (possible_agents order), kept by _leave
         self._rudder = np.zeros(n_agents)
         if self.action_mode in SPEED_ACTION_MODES:
             # Propeller commands (rev/min) from the speed fractions, through each hull's telegraph; they start as the
@@ -528,6 +536,8 @@ class MarineTrafficEnv(ParallelEnv):
             if unknown:
                 raise ValueError(f"actions for unknown agents {_shown_action(unknown)}; the agents are "
                                  f"{self.possible_agents}")
+        if len(live) >= _MANY_AGENTS and self.action_mode == ACTION_PAPER and self._act_many(live, actions):
+            return
         index = self._index
         rudder = self._rudder
         speed_mode = self._rpm is not None
@@ -545,6 +555,22 @@ class MarineTrafficEnv(ParallelEnv):
                     rudder[index[a]] = self.rudder_command_rad(action)
             except ValueError as exc:
                 raise ValueError(f"agent {a!r}: {exc}") from None
+
+    def _act_many(self, live: list[str], actions: Mapping[str, Any]) -> bool:
+        """The act phase of a fleet in the paper action mode, if every live agent's action is a plain or numpy
+        integer in range: their rudder commands in one array operation (True); otherwise nothing changes (False)
+        and the per-agent path decides, with its errors."""
+        try:
+            chosen = [actions[a] for a in live]
+        except KeyError:
+            return False
+        if not set(map(type, chosen)) <= _INTEGER_ACTIONS:
+            return False
+        index = np.array(chosen, dtype=np.int64)
+        if index.min() < 0 or index.max() >= len(PAPER_RUDDER_DEG):
+            return False
+        self._rudder[self._live_rows] = _PAPER_RUDDER_TABLE[index]
+        return True
 
     def _simulate(self) -> dict[int, list]:
         """Simulate: the world moves every ship one decision step and advances every route; the agents' contacts,
@@ -570,6 +596,9 @@ class MarineTrafficEnv(ParallelEnv):
                                   self._static_size, self._range, self._cr, self._visible, self.neighbours, table)
             rows = np.hstack([self._own, table.reshape(len(self._alive), -1)]).astype(np.float32)
         else:  # written by the sensing kernel; a fresh copy, since callers may keep observations
+            if len(agents) >= _MANY_AGENTS and not self.apparent_wind:
+                # The live rows (a copy), handed out row by row: one C-level loop instead of one lookup per agent.
+                return dict(zip(agents, self._obs_rows[self._live_rows]))
             rows = self._obs_rows.copy()
         if self.apparent_wind:
             rows = np.hstack([rows, self._apparent_wind_rows()]).astype(np.float32)
@@ -605,9 +634,13 @@ class MarineTrafficEnv(ParallelEnv):
         """End: how each live agent's episode ends this step (agents that sail on are absent), by precedence
         collision, goal (the world's route is finished), wandering (eq. 11, if enabled), time limit; and the
         PettingZoo terminations (the first three) and truncations (the time limit)."""
+        timeout = self.world.step_count >= self._max_steps
+        if len(live) >= _MANY_AGENTS and not hit and not timeout:
+            rows = self._live_rows
+            if not (self.world.route_finished[rows].any() or (self._check_wander and self._wander[rows].any())):
+                return {}, dict.fromkeys(live, False), dict.fromkeys(live, False)  # nobody ends this step
         finished = self.world.route_finished.tolist()
         wander = self._wander.tolist() if self._check_wander else None
-        timeout = self.world.step_count >= self._max_steps
         ships = self._ship_list
         index = self._index
         endings, terminations, truncations = {}, {}, {}
@@ -625,6 +658,18 @@ class MarineTrafficEnv(ParallelEnv):
     def _reward(self, live: list[str], endings: dict[str, str], hit: dict[int, list]
                 ) -> tuple[dict[str, float], dict[str, dict]]:
         """Reward: each live agent's reward (:func:`marinetraffic.envs.rewards.reward`) and its terms."""
+        if len(live) >= _MANY_AGENTS and not endings and self.info_mode == INFO_LIGHT:
+            # Nobody ended: each reward is r1 + r2 + r3, added left to right as rewards.reward does.
+            rows = self._live_rows
+            terms = self._terms[rows]
+            step = terms[:, 0] + terms[:, 1] + terms[:, 2]
+            returns = np.array(self._returns)
+            returns[rows] += step
+            self._returns = returns.tolist()
+            terminals = np.array(self._terminals)
+            terminals[rows] = 0.0
+            self._terminals = terminals.tolist()
+            return dict(zip(live, step.tolist())), {}
         cfg = self.instance.rewards
         terms_all = self._terms.tolist()
         ships = self._ship_list
@@ -672,6 +717,7 @@ class MarineTrafficEnv(ParallelEnv):
                 w.retire(self._ship_list[k])
                 self._alive[k] = False
             self.agents = [a for a in live if a not in endings]
+            self._live_rows = np.flatnonzero(self._alive)
         else:
             self.agents = list(live)
 
