@@ -24,6 +24,11 @@ on a loaded machine, or from the old code (``PYTHONPATH=old-checkout python benc
 compare as "CartPole steps per joint step".  Then the issue-13 target rows on the lane fleets above: 100 agents,
 and 1 agent among 1 000 autopilot ships, with both info modes (and 1 agent among 100, for the growth on lanes).
 
+``--components`` (with ``--scaling`` or ``--scaling-only``) also splits the target rows' steps into their compiled
+parts, each called alone on the same state: the world's step kernel (guidance, autopilot and dynamics of every ship),
+the collision check, the sensing-and-scoring kernel, and the rest (Python: phases, dicts, infos).  Each figure is
+the smallest over many short blocks of CPU time: a loaded machine only ever adds to a block.
+
 Targets (issue 4, this 2-core machine): >= 20 000 steps/s single ship; >= 3 000 joint steps/s for 10 agents + 10
 autopilot ships (5x MPE simple_spread at N = 10).  Issue 13: <= 300 us per joint step at 100 agents, <= 1.2 ms at
 1 000 autopilot ships + 1 agent, cost growing no faster than linearly in the number of ships at fixed density.
@@ -240,7 +245,45 @@ def _load() -> float:
     return os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
 
 
-def scaling_table(seconds: float) -> dict:
+def step_components(n_agents: int, n_autopilot: int, *, blocks: int = 30) -> dict[str, float]:
+    """CPU microseconds of one joint step of the lane fleet and of its compiled parts, each called alone on the
+    same mid-episode state, as the smallest over ``blocks`` short blocks."""
+    import copy
+
+    from marinetraffic.envs.parallel import MarineTrafficEnv
+    from marinetraffic.sim import world as world_module
+
+    env = MarineTrafficEnv(fleet_scenario(n_agents, n_autopilot), **_env_options("light"))
+    hold = {a: 2 for a in env.possible_agents}
+    per_block = max(1, 2_000 // (n_agents + n_autopilot))
+
+    def smallest(fn, prepare=None) -> float:
+        best = math.inf
+        for b in range(blocks):
+            if prepare is not None:
+                prepare(b)
+            start = time.process_time()
+            for _ in range(per_block):
+                fn()
+            best = min(best, (time.process_time() - start) / per_block)
+        return best * 1e6
+
+    def to_block(b):  # every block starts from a fresh episode, blocks spread over its first 120 steps
+        env.reset(seed=0)
+        for _ in range(b % 4 * 30):
+            env.step(hold)
+
+    step = smallest(lambda: env.step(hold), to_block)
+    to_block(2)
+    w = copy.deepcopy(env.world)  # the kernels move it: a copy, so that env stays as it was
+    kernel = smallest(lambda: w._step_kernel(world_module._STAGE_ALL, w._agent_rudder, *w._step_args))
+    contacts = smallest(env.world.contacts)
+    sense = smallest(env._sense)
+    return {"step": step, "world kernel": kernel, "contacts": contacts, "sensing": sense,
+            "rest": step - kernel - contacts - sense}
+
+
+def scaling_table(seconds: float, components: bool = False) -> dict:
     """Microseconds per joint step per CPU second for every (ships, agents) cell, each beside the fixed peer
     (CartPole-v1) timed just before it, and the issue-13 target rows; printed as it goes."""
     light = "light" if _env_options("light") else "full (no info modes in this version)"
@@ -283,12 +326,19 @@ def scaling_table(seconds: float) -> dict:
             verdict = "" if target is None else f"target {target:,.0f} us: {'met' if us <= target else 'NOT met'}"
             print(f"  {name + ', infos=' + mode:<44} {us:9.1f} us  {us / peer_us:6.1f} x CartPole  {verdict:<26} "
                   f"load {_load():.1f}", flush=True)
+    split: dict[str, dict[str, float]] = {}
+    if components:
+        print("components of the lane-fleet steps (infos=light; us per step, CPU time, the smallest of 30 blocks):")
+        for name, (agents, autopilot) in (("100 agents", (100, 0)), ("1 agent + 1 000 autopilot ships", (1, 1_000))):
+            parts = step_components(agents, autopilot)
+            split[name] = parts
+            print(f"  {name:<32} " + "  ".join(f"{k} {v:8.1f}" for k, v in parts.items()), flush=True)
     mode = "light" if _env_options("light") else "full"
     lanes = [targets.get(f"1 agent + {n} autopilot ships, infos={mode}", {}).get("us_per_step")
              for n in ("100", "1 000")]
     if all(lanes):
         print(f"  lanes, 1 agent: 1 000 autopilot ships cost {lanes[1] / lanes[0]:.1f}x 100 (linear: 10x)")
-    return {"cells": cells, "growth_1000_over_100": dict(growth), "targets": targets}
+    return {"cells": cells, "growth_1000_over_100": dict(growth), "targets": targets, "components": split}
 
 
 # ---- other benchmarks -------------------------------------------------------------------------------------------
@@ -375,6 +425,9 @@ def main(argv=None) -> dict:
                              "table, env-scaling) markers")
     parser.add_argument("--scaling", action="store_true", help="also print the scaling table (ships x agents)")
     parser.add_argument("--scaling-only", action="store_true", help="print the scaling table alone")
+    parser.add_argument("--components", action="store_true",
+                        help="with the scaling table: split the target rows' steps into world kernel, contacts, "
+                             "sensing and the rest")
     parser.add_argument("--cell-seconds", type=float, default=None,
                         help="timed wall seconds per scaling cell (default: 1, --quick 0.5)")
     args = parser.parse_args(argv)
@@ -384,7 +437,7 @@ def main(argv=None) -> dict:
         load = _load()
         print(f"machine: {os.cpu_count()} cores, {platform.python_implementation()} {platform.python_version()}, "
               f"numpy {np.__version__}, load average {load:.2f} at start; {cell_seconds:g} s per cell")
-        figures = {"scaling": scaling_table(cell_seconds), "load_average": [load, _load()]}
+        figures = {"scaling": scaling_table(cell_seconds, args.components), "load_average": [load, _load()]}
         print(f"load average {figures['load_average'][1]:.2f} at the end")
         if args.json:
             with open(args.json, "w") as fh:
@@ -437,7 +490,7 @@ def main(argv=None) -> dict:
     elif not args.only_marinetraffic:
         print("  MPE not installed (pip install mpe2)")
     if args.scaling:
-        figures["scaling"] = scaling_table(cell_seconds)
+        figures["scaling"] = scaling_table(cell_seconds, args.components)
     load_end = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     print(f"load average {load_end:.2f} at the end")
     figures["load_average"] = [load, load_end]

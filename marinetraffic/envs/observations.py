@@ -192,10 +192,11 @@ def sense_kernel(agent_int, agent_float, waypoints, leg, state, pos, vel, active
                 cr[a, j] = c if seen else 0.0
                 visible[a, j] = seen
         else:
-            _sense_row_culled(a, i, px, py, vx, vy, L, U, size[a], critical[a], cull - 1, fastest, pos, vel, active,
-                              bodies, risk_scaled, risk_reduce, dcpa_scale_L, tcpa_scale_nd, detection_m, dcpa, tcpa,
-                              rng, cr, visible, nearest)
-        k = risk.critical_obstacle(cr[a], rng[a], target_size, visible[a])
+            k = _sense_row_culled(a, i, px, py, vx, vy, L, U, size[a], critical[a], cull - 1, fastest, pos, vel,
+                                  active, bodies, risk_scaled, risk_reduce, dcpa_scale_L, tcpa_scale_nd, detection_m,
+                                  dcpa, tcpa, rng, cr, visible, nearest)
+        if cull == CULL_NONE:
+            k = risk.critical_obstacle(cr[a], rng[a], target_size, visible[a])
         critical[a] = k
         if k < 0:
             features[a, 0] = NO_OBSTACLE_DISTANCE_L
@@ -221,11 +222,28 @@ pair culled is one whose assessment could not have changed any output, whichever
 
 
 @_jit
+def _reach(ts, exponent_thr, L, e_w, own_size, inv_w, best, near, keep, kth, limited, detection_m):
+    """The range beyond which a body of size ``ts`` cannot matter (:func:`_sense_row_culled`'s bound (1)-(3) and the
+    detection range, with the margin).  Non-decreasing in ``ts``: every term grows with it (``e_w``, ``inv_w`` >= 0),
+    and max, min and the margin keep the order, also in floating point."""
+    reach = (exponent_thr * L + e_w * (own_size + ts)) * inv_w
+    if best <= 0.0:
+        reach = max(reach, near + ts)
+    if keep > 0:
+        reach = max(reach, kth + ts)
+    if limited:
+        reach = min(reach, detection_m + ts)
+    return reach * (1.0 + _REL) + 1e-9
+
+
+@_jit
 def _sense_row_culled(a, i, px, py, vx, vy, L, U, own_size, seed, keep, fastest, pos, vel, active, bodies,
                       risk_scaled, risk_reduce, dcpa_scale_L, tcpa_scale_nd, detection_m, dcpa, tcpa, rng, cr,
                       visible, nearest):
     """Row a of the pair planes and ``visible`` for agent a (ship i at (px, py) moving (vx, vy)), assessing only the
-    pairs that may decide an output; skipped pairs get NaN planes and their exact visibility.
+    pairs that may decide an output; skipped pairs get NaN planes and their exact visibility.  Returns the critical
+    obstacle, :func:`marinetraffic.gnc.risk.critical_obstacle` of the row, found on the way: a skipped pair (NaN CR
+    and range) never wins there, and the assessed ones are met in the same order, so ties go the same way.
 
     Why a skipped pair cannot matter.  With p the relative position (range R), v_r the relative velocity and
     t >= 0 the TCPA, R^2 = DCPA^2 + (|v_r| t)^2, so DCPA + |v_r| t >= R; |v_r| <= V = |v_own| + the fastest ship's
@@ -287,6 +305,15 @@ def _sense_row_culled(a, i, px, py, vx, vy, L, U, own_size, seed, keep, fastest,
     for j in range(n_ships, n_targets):
         visible[a, j] = True
     visible[a, i] = False
+    largest = 0.0
+    for j in range(n_targets):
+        largest = max(largest, bodies[j, BODY_SIZE])
+    widest = _reach(largest, exponent_thr, L, e_w, own_size, inv_w, best, near, keep, kth, limited, detection_m)
+    widest2 = widest * widest
+    chosen = risk.NO_OBSTACLE  # critical_obstacle's running choice: highest CR, else nearest surface
+    chosen_cr = 0.0
+    nearest_body = risk.NO_OBSTACLE
+    nearest_surface = math.inf
     for j in range(n_targets):
         if j < n_ships:
             if not (active[j] and j != i):
@@ -294,18 +321,17 @@ def _sense_row_culled(a, i, px, py, vx, vy, L, U, own_size, seed, keep, fastest,
             tx, ty, tvx, tvy = pos[j, 0], pos[j, 1], vel[j, 0], vel[j, 1]
         else:
             tx, ty, tvx, tvy = bodies[j, BODY_X], bodies[j, BODY_Y], 0.0, 0.0
-        ts = bodies[j, BODY_SIZE]
         rx = tx - px
         ry = ty - py
         s2 = rx * rx + ry * ry
-        reach = (exponent_thr * L + e_w * (own_size + ts)) * inv_w
-        if best <= 0.0:
-            reach = max(reach, near + ts)
-        if keep > 0:
-            reach = max(reach, kth + ts)
-        if limited:
-            reach = min(reach, detection_m + ts)
-        reach = reach * (1.0 + _REL) + 1e-9
+        if s2 > widest2:
+            # Beyond the range bound of the largest body, so beyond its own (the bound grows with the size): the
+            # exact test below would skip it too, and a skipped pair's outputs were filled above.
+            if limited:
+                visible[a, j] = math.hypot(rx, ry) - bodies[j, BODY_SIZE] <= detection_m
+            continue
+        ts = bodies[j, BODY_SIZE]
+        reach = _reach(ts, exponent_thr, L, e_w, own_size, inv_w, best, near, keep, kth, limited, detection_m)
         skip = s2 > reach * reach
         rvx = tvx - vx
         rvy = tvy - vy
@@ -344,6 +370,12 @@ def _sense_row_culled(a, i, px, py, vx, vy, L, U, own_size, seed, keep, fastest,
         visible[a, j] = seen
         if not seen:
             continue
+        if c > chosen_cr:
+            chosen_cr = c
+            chosen = j
+        if r - ts < nearest_surface:
+            nearest_surface = r - ts
+            nearest_body = j
         if c > best:
             best = c
             if best >= _CR_TINY:
@@ -359,6 +391,9 @@ def _sense_row_culled(a, i, px, py, vx, vy, L, U, own_size, seed, keep, fastest,
             found = min(found + 1, keep)
             if found == keep:
                 kth = nearest[keep - 1]
+        widest = _reach(largest, exponent_thr, L, e_w, own_size, inv_w, best, near, keep, kth, limited, detection_m)
+        widest2 = widest * widest
+    return chosen if chosen >= 0 else nearest_body
 
 
 @_jit
