@@ -7,7 +7,8 @@ For each policy (a registered name or a checkpoint path):
 
 - success on held-out seeds (1 000 000 + i, never used in training: training seeds are >= 2**62) of the paper's
   static distribution ``paper-static-v1`` (static networks) or of the encounter-rich ``encounter-dynamic-v1``
-  (dynamic networks, which observe v_x, v_y); target >= 95 % static, >= 90 % dynamic;
+  (dynamic networks: those which observe v_x, v_y, or are evaluated on a dynamic distribution); target >= 95 %
+  static, >= 90 % dynamic;
 - the paper's six static cases (static networks) or four dynamic encounters (dynamic networks): reached, and the
   minimum hull clearance (target: every case reached with >= 0.5 L);
 - cross-track RMS on a free 30 L route (``baselines/dqn/scenarios/free-route-30l-v1.yaml``; target <= 0.3 L);
@@ -35,6 +36,7 @@ STATIC_CASES = ("static-line-1-v1", "static-line-2-v1", "static-line-3-v1", "sta
                 "square-v1")
 DYNAMIC_CASES = ("dynamic-1-v1", "dynamic-2-v1", "dynamic-3-v1", "dynamic-4-v1")
 CIRCLING_CASES = ("head-on-v1", "overtaking-v1", "overtaking-v2")
+DYNAMIC_DISTRIBUTIONS = ("encounter-dynamic-v1", "paper-dynamic-v1")
 FREE_ROUTE = str(ROOT / "baselines" / "dqn" / "scenarios" / "free-route-30l-v1.yaml")
 TARGETS = {"static_success": 0.95, "dynamic_success": 0.90, "clearance_L": 0.5, "cross_track_rms_L": 0.3,
            "full_turn_deg": 360.0}
@@ -62,7 +64,9 @@ def measure(name: str, n_seeds: int) -> dict:
     from marinetraffic.policies import load_policy
 
     policy = load_policy(name) if not name.endswith(".pt") else load_policy("dqn", checkpoint=name)
-    dynamic = policy.observation_size == 9
+    # Dynamic networks: the paper's 9 values, or any observation of a network evaluated on a dynamic distribution
+    # (the neighbours observation has 7 + 7 k values whatever the obstacles do).
+    dynamic = policy.observation_size == 9 or policy.checkpoint.config.evaluation_scenario in DYNAMIC_DISTRIBUTIONS
     t0 = time.process_time()
     distribution = "encounter-dynamic-v1" if dynamic else "paper-static-v1"
     seeds = held_out_seeds(n_seeds)

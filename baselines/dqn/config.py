@@ -247,6 +247,46 @@ DYNAMIC_PLUS = IMPROVED_DYNAMIC.replace(
         "12 000 episodes (paper: 8 000), epsilon 1 -> 0.02 over the first 6 000"))
 """``dqn-dynamic-plus``: the paper's dynamic network trained where avoidance is needed (issue 13)."""
 
+_PLUS2_SHAPING = (
+    "a narrower cross-track reward: r1 = 2 exp(-d_c^2 / 2) - 1 (paper eq. 9: / 12.5, nearly flat within 1 L of the "
+    "track, where the first plus networks weaved), so that holding the track within a fraction of a ship length pays",
+)
+
+STATIC_PLUS_2 = IMPROVED_STATIC.replace(
+    name="dqn-static-plus", scenario="paper-static-plus-v2.yaml", eval_scenario=PAPER_STATIC_SCENARIO,
+    episodes=7_000, epsilon_episodes=3_500,
+    deviations=_IMPROVEMENTS + (
+        "trained with a safety radius of 0.5 L (termination.safety_radius: an approach of the ship's centre within "
+        "0.5 L of a body's edge ends the episode as a collision; the first attempt's 1 L lost the multi-leg paths); "
+        "evaluation uses the scenarios as they are (hull contact)",
+        "collision rewards -400 (paper: -100 static, -200 moving)",
+    ) + _PLUS2_SHAPING + (
+        "trained on paper-static-plus-v2.yaml: paper-static-v1's draw in 85 % of the episodes, free water (no "
+        "obstacle, destination 8-30 L away) in 15 %, so that the network learns to hold its track with nothing "
+        "in view (the paper's observation and its 50 L placeholder, unchanged)",
+        "7 000 episodes (paper: 9 000; fewer to fit the CPU this machine had), epsilon 1 -> 0.02 over the first "
+        "3 500"))
+"""Second ``dqn-static-plus`` attempt (session 5): a 0.5 L safety radius and the narrower cross-track reward."""
+
+DYNAMIC_PLUS_2 = IMPROVED_DYNAMIC.replace(
+    name="dqn-dynamic-plus", scenario="encounter-dynamic-plus-v2.yaml", eval_scenario="encounter-dynamic-v1",
+    observation="neighbours", episodes=8_000, epsilon_episodes=4_000,
+    deviations=_IMPROVEMENTS + (
+        "trained with a safety radius of 0.5 L (termination.safety_radius: an approach of the ship's centre within "
+        "0.5 L of a body's edge ends the episode as a collision; with the first attempt's 1 L it reached the goal "
+        "in a third of its training episodes); evaluation uses the scenarios as they are (hull contact)",
+        "collision rewards -400 (paper: -100 static, -200 moving)",
+    ) + _PLUS2_SHAPING + (
+        "trained on encounter-dynamic-plus-v2.yaml: the encounter-rich distribution encounter-dynamic-v1 (each "
+        "moving circle drawn to meet the ship on its route; 15 % free water) instead of paper-dynamic-v1, whose "
+        "obstacles rarely meet the ship (LOS-PID, which avoids nothing, succeeds in 92.5 % of its episodes)",
+        "observation neighbours instead of the paper's eq. 8: own [d_c, chi_e, d_wp, r', u', v', rudder / 35 deg] "
+        "and the 8 nearest bodies, each [x, y, vx, vy relative in the body frame, size, CR, present] (63 values): "
+        "up to three obstacles meet the ship, and the paper's vector shows one at a time",
+        "8 000 episodes (the paper's count), epsilon 1 -> 0.02 over the first 4 000"))
+"""Second ``dqn-dynamic-plus`` attempt (session 5): the neighbours observation, a 0.5 L safety radius and the
+narrower cross-track reward."""
+
 CONFIGS: dict[str, DQNConfig] = {
     "static": PAPER_STATIC,
     "dynamic": PAPER_DYNAMIC,
@@ -258,6 +298,8 @@ CONFIGS: dict[str, DQNConfig] = {
     "dynamic-improved": IMPROVED_DYNAMIC,
     "static-plus": STATIC_PLUS,
     "dynamic-plus": DYNAMIC_PLUS,
+    "static-plus-2": STATIC_PLUS_2,
+    "dynamic-plus-2": DYNAMIC_PLUS_2,
 }
 """Configurations by the name given to ``marinetraffic train dqn --config``."""
 

@@ -13,7 +13,9 @@ from marinetraffic.baselines.dqn import config as cfgmod  # noqa: E402
 
 
 @pytest.mark.parametrize("base, plus", [(cfgmod.IMPROVED_STATIC, cfgmod.STATIC_PLUS),
-                                        (cfgmod.IMPROVED_DYNAMIC, cfgmod.DYNAMIC_PLUS)])
+                                        (cfgmod.IMPROVED_DYNAMIC, cfgmod.DYNAMIC_PLUS),
+                                        (cfgmod.IMPROVED_STATIC, cfgmod.STATIC_PLUS_2),
+                                        (cfgmod.IMPROVED_DYNAMIC, cfgmod.DYNAMIC_PLUS_2)])
 def test_plus_configs_change_only_documented_fields(base, plus):
     a, b = base.to_dict(), plus.to_dict()
     changed = {k for k in a if a[k] != b[k]}
@@ -26,8 +28,13 @@ def test_plus_configs_change_only_documented_fields(base, plus):
     assert cfgmod.CONFIGS["static"] is cfgmod.PAPER_STATIC and cfgmod.CONFIGS["dynamic"] is cfgmod.PAPER_DYNAMIC
 
 
-def test_static_plus_training_variant_is_the_paper_draw_outside_free_water():
-    c = cfgmod.STATIC_PLUS
+# config, training safety radius (m: KCS L = 230 m), the reward fields the training variant changes
+STATIC_VARIANTS = [(cfgmod.STATIC_PLUS, 230.0, {"collision_static": -400.0}),
+                   (cfgmod.STATIC_PLUS_2, 115.0, {"collision_static": -400.0, "cross_track_scale_L2": 2.0})]
+
+
+@pytest.mark.parametrize("c, safety_m, rewards", STATIC_VARIANTS, ids=["plus", "plus-2"])
+def test_static_plus_training_variant_is_the_paper_draw_outside_free_water(c, safety_m, rewards):
     train = marinetraffic.parallel_env(c.resolved_scenario())
     test = marinetraffic.parallel_env(c.evaluation_scenario)
     free = 0
@@ -43,9 +50,9 @@ def test_static_plus_training_variant_is_the_paper_draw_outside_free_water():
         assert 0.25 * 230 - 1e-9 <= ob.radius_m <= 230 + 1e-9
     assert 20 <= free <= 75  # 15 % of 300, +-4 sigma
     t = train.instance.termination
-    assert t.safety_radius_m == pytest.approx(230.0) and test.instance.termination.safety_radius_m == 0.0
-    assert train.instance.rewards.collision_static == -400.0
-    rest = [f.name for f in dataclasses.fields(train.instance.rewards) if f.name != "collision_static"]
+    assert t.safety_radius_m == pytest.approx(safety_m) and test.instance.termination.safety_radius_m == 0.0
+    assert {n: getattr(train.instance.rewards, n) for n in rewards} == rewards
+    rest = [f.name for f in dataclasses.fields(train.instance.rewards) if f.name not in rewards]
     assert all(getattr(train.instance.rewards, n) == getattr(test.instance.rewards, n) for n in rest)
 
 
@@ -65,3 +72,24 @@ def test_dynamic_plus_trains_on_the_encounter_distribution_with_the_papers_obser
     assert sizes == {9}
     assert train.instance.termination.safety_radius_m == pytest.approx(230.0)
     assert train.instance.rewards.collision_moving == -400.0 and test.instance.rewards.collision_moving == -200.0
+
+
+def test_second_dynamic_plus_trains_on_the_encounter_draws_with_the_neighbours_observation():
+    c = cfgmod.DYNAMIC_PLUS_2
+    assert c.observation == "neighbours"
+    train = marinetraffic.parallel_env(c.resolved_scenario(), observation=c.observation)
+    test = marinetraffic.parallel_env(c.evaluation_scenario, observation=c.observation)
+    for seed in (0, 1, 2, 1_000_003, 2**62 + 9):
+        obs_train, _ = train.reset(seed=seed)
+        obs_test, _ = test.reset(seed=seed)
+        assert [(v.x_m, v.y_m, v.psi_rad, v.radius_m) for v in train.instance.vessels] == \
+            [(v.x_m, v.y_m, v.psi_rad, v.radius_m) for v in test.instance.vessels]
+        # 7 own values and 8 neighbours of 7, whatever the draw holds (free water included).
+        assert obs_train["own"].shape == (63,)
+        np.testing.assert_array_equal(obs_train["own"], obs_test["own"])
+    assert train.instance.termination.safety_radius_m == pytest.approx(115.0)
+    assert test.instance.termination.safety_radius_m == 0.0
+    changed = {"collision_static": -400.0, "collision_moving": -400.0, "cross_track_scale_L2": 2.0}
+    assert {n: getattr(train.instance.rewards, n) for n in changed} == changed
+    rest = [f.name for f in dataclasses.fields(train.instance.rewards) if f.name not in changed]
+    assert all(getattr(train.instance.rewards, n) == getattr(test.instance.rewards, n) for n in rest)
