@@ -266,7 +266,9 @@ STATIC_PLUS_2 = IMPROVED_STATIC.replace(
         "in view (the paper's observation and its 50 L placeholder, unchanged)",
         "7 000 episodes (paper: 9 000; fewer to fit the CPU this machine had), epsilon 1 -> 0.02 over the first "
         "3 500"))
-"""Second ``dqn-static-plus`` attempt (session 5): a 0.5 L safety radius and the narrower cross-track reward."""
+"""Second ``dqn-static-plus`` attempt (session 5): a 0.5 L safety radius and the narrower cross-track reward.
+Tried (one run, seed 0) and not shipped: on its targets it was worse than the shipped ``dqn-static-plus``
+(``python benchmarks/dqn_targets.py --policies RUN/policy.pt`` measures it)."""
 
 DYNAMIC_PLUS_2 = IMPROVED_DYNAMIC.replace(
     name="dqn-dynamic-plus", scenario="encounter-dynamic-plus-v2.yaml", eval_scenario="encounter-dynamic-v1",
@@ -285,7 +287,8 @@ DYNAMIC_PLUS_2 = IMPROVED_DYNAMIC.replace(
         "up to three obstacles meet the ship, and the paper's vector shows one at a time",
         "8 000 episodes (the paper's count), epsilon 1 -> 0.02 over the first 4 000"))
 """Second ``dqn-dynamic-plus`` attempt (session 5): the neighbours observation, a 0.5 L safety radius and the
-narrower cross-track reward."""
+narrower cross-track reward.  Tried (one run, seed 0) and not shipped: on its targets it was no better than the
+shipped ``dqn-dynamic-plus`` (``python benchmarks/dqn_targets.py --policies RUN/policy.pt`` measures it)."""
 
 CONFIGS: dict[str, DQNConfig] = {
     "static": PAPER_STATIC,
