@@ -445,7 +445,10 @@ def _run_generator(key: str, params, ref: Reference, success_m: float, rng) -> g
         arrival_time_s=pair(params.arrival_time, bounds.MAX_TIME_S, "arrival time", "s"),
         timing_spread=params.timing_spread, course_jitter=params.course_jitter,
         aim_spread_m=si(params.aim_spread, D, "aim spread", "m"),
-        min_separation_m=si(params.min_separation, D, "separation", "m"))
+        min_separation_m=si(params.min_separation, D, "separation", "m"), agents=params.agents,
+        target_avoid=tuple(params.target_avoid),
+        target_avoid_weights=(tuple(float(w) for w in params.target_avoid_weights)
+                              if params.target_avoid_weights is not None else (1.0,) * len(params.target_avoid)))
     return generate.multi_crossing(rng, p)
 
 

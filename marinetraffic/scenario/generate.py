@@ -35,6 +35,11 @@ start a ship inside an obstacle.
     spacing; speeds uniform in the ``speed`` range; all reach the crossing point near a common random time in the
     ``arrival_time`` range (each +- ``timing_spread``), and sail on to a destination as far beyond it as they
     started before it.  Draws with two ships closer than ``min_separation`` at the start are redrawn.
+    Option ``agents`` (default: all ``count`` ships): only the first ``agents`` ships are agents; the others are
+    scripted autopilot ships on the same crossing paths, each with an avoid model drawn from ``target_avoid``
+    (weights ``target_avoid_weights``), so that a single-agent learner meets several ships at once.  The draw of
+    the models comes after the geometry and only when some ship is scripted, so the all-agent episodes are
+    unchanged.
 """
 
 from __future__ import annotations
@@ -106,6 +111,9 @@ class MultiCrossing:
     course_jitter: float = 0.25
     aim_spread_m: float = 460.0
     min_separation_m: float = 690.0
+    agents: int | None = None  # None: every ship is an agent
+    target_avoid: tuple[str, ...] = ("none",)
+    target_avoid_weights: tuple[float, ...] = (1.0,)
 
 
 @dataclass(frozen=True)
@@ -262,11 +270,25 @@ def multi_crossing(rng: np.random.Generator, p: MultiCrossing) -> Generated:
             break
     else:
         raise GeneratorError("multi-crossing: cannot keep the ships apart at the start; lower min_separation")
-    vessels = tuple(
-        _ship(f"{p.name_prefix}{i + 1}", p.type, CONTROL_AGENT, sx, sy, math.atan2(math.sin(h), math.cos(h)), v,
-              [(gx, gy)])
-        for i, (sx, sy, h, v, gx, gy) in enumerate(ships))
-    return Generated(vessels, (), {"arrival_time_s": arrival})
+    agents = p.count if p.agents is None else p.agents
+    models = ["none"] * p.count
+    if agents < p.count:
+        weights = np.asarray(p.target_avoid_weights, dtype=float)
+        for i in range(agents, p.count):
+            models[i] = p.target_avoid[int(rng.choice(len(p.target_avoid), p=weights / weights.sum()))]
+    vessels = []
+    for i, (sx, sy, h, v, gx, gy) in enumerate(ships):
+        psi = math.atan2(math.sin(h), math.cos(h))
+        if i < agents:
+            vessels.append(_ship(f"{p.name_prefix}{i + 1}", p.type, CONTROL_AGENT, sx, sy, psi, v, [(gx, gy)]))
+        else:
+            vessels.append(VesselSpec(name=f"{p.name_prefix}{i + 1}", type=p.type, control=CONTROL_AUTOPILOT,
+                                      x_m=float(sx), y_m=float(sy), psi_rad=float(psi), speed_mps=float(v),
+                                      route_m=_frozen_array([(gx, gy)], (2,)), avoid_model=models[i]))
+    notes = {"arrival_time_s": arrival}
+    if agents < p.count:
+        notes["target_avoid"] = tuple(models[agents:])
+    return Generated(tuple(vessels), (), notes)
 
 
 def own_arrival_time(route_distance_m: float, turn_rad: float, speed_mps: float, turn_time_s: float) -> float:
@@ -362,7 +384,8 @@ def colregs_encounter(rng: np.random.Generator, p: ColregsEncounter) -> Generate
 def agent_names(generator: str, params) -> tuple[str, ...]:
     """The agents a generator creates (known before sampling)."""
     if generator == "multi-crossing":
-        return tuple(f"{params.name_prefix}{i + 1}" for i in range(params.count))
+        agents = params.count if params.agents is None else params.agents
+        return tuple(f"{params.name_prefix}{i + 1}" for i in range(agents))
     return (params.name,)
 
 

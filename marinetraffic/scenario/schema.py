@@ -12,7 +12,7 @@ import math
 from dataclasses import dataclass
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, PlainValidator, ValidationInfo, field_validator
+from pydantic import BaseModel, ConfigDict, Field, PlainValidator, ValidationInfo, field_validator, model_validator
 
 from ..sim.vessels import CATALOGUE
 from .quantities import Expr, Fixed, QuantityError, parse_quantity, parse_range
@@ -391,11 +391,31 @@ class MultiCrossingParams(Closed):
     course_jitter: Annotated[float, Field(strict=True, ge=0.0, le=0.5)] = 0.25
     aim_spread: NonNegativeLength = Fixed(2.0, "L", "length")
     min_separation: NonNegativeLength = Fixed(3.0, "L", "length")
+    agents: Annotated[int, Field(strict=True, ge=1, le=12)] | None = None  # None: every ship is an agent
+    target_avoid: Annotated[list[AvoidModel], Field(min_length=1, max_length=4)] = ["none"]
+    target_avoid_weights: Annotated[list[Annotated[float, Field(strict=False, gt=0.0, le=1e6)]],
+                                    Field(min_length=1, max_length=4)] | None = None  # None: equal
 
     @field_validator("type")
     @classmethod
     def _catalogue(cls, name):
         return _check_type(name)
+
+    @field_validator("target_avoid")
+    @classmethod
+    def _distinct(cls, names):
+        if len(set(names)) != len(names):
+            raise ValueError("list each name once")
+        return names
+
+    @model_validator(mode="after")
+    def _agents_within_count(self):
+        if self.agents is not None and self.agents > self.count:
+            raise ValueError(f"agents ({self.agents}) cannot exceed count ({self.count})")
+        if self.target_avoid_weights is not None and len(self.target_avoid_weights) != len(self.target_avoid):
+            raise ValueError(f"target_avoid_weights has {len(self.target_avoid_weights)} entries for "
+                             f"{len(self.target_avoid)} target_avoid models")
+        return self
 
 
 class GeneratorSpec(Closed):

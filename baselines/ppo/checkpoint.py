@@ -1,0 +1,219 @@
+"""The PPO checkpoint format: a dict of plain types and tensors written with ``torch.save`` (atomically) and read
+with ``torch.load(..., weights_only=True)`` (no pickled code runs on load).
+
+Every checkpoint holds::
+
+    format "marinetraffic-ppo", format_version 1, kind "policy" | "training"
+    config          PPOConfig.to_dict() (network widths, hyper-parameters, the mixture)
+    observation, observation_size, observation_names, action, action_size
+    seed, iteration, env_steps
+    model           the ActorCritic state dict
+    obs_rms         the observation normaliser {mean, var, count}
+    package_version, created
+
+and a ``training`` checkpoint adds ``optimizer`` (Adam's state), ``reward_rms`` (the return normaliser), ``counters``
+(wall and CPU seconds, restarts) and ``history`` (the per-iteration log rows), what ``--resume`` needs.
+
+:func:`load_checkpoint` refuses, with the reason, anything else: a missing, empty, oversized or non-regular file,
+something that is not a ``torch.save`` zip archive (JSON, a bare pickle, a truncated zip), a file ``weights_only``
+will not read, another format (a DQN checkpoint names itself), a newer version, missing fields, or weights whose
+shapes do not fit the stored configuration.
+"""
+
+from __future__ import annotations
+
+import datetime
+import math
+import os
+import stat
+import zipfile
+from dataclasses import dataclass
+from pathlib import Path
+
+from marinetraffic.extras import require
+from marinetraffic.files import atomic_path
+
+torch = require("torch", "the PPO baseline")
+
+from .network import ActorCritic, RunningMeanStd, expected_shapes
+
+FORMAT = "marinetraffic-ppo"
+FORMAT_VERSION = 1
+KIND_POLICY = "policy"
+KIND_TRAINING = "training"
+REQUIRED = ("format", "format_version", "kind", "config", "observation", "observation_size", "observation_names",
+            "action", "action_size", "seed", "iteration", "env_steps", "model", "obs_rms")
+TRAINING_REQUIRED = ("optimizer", "reward_rms", "counters", "history")
+SHIPPED_DIR = Path(__file__).resolve().parent / "checkpoints"
+MAX_FILE_BYTES = 64 * 1024 * 1024
+MAX_OBSERVATION_SIZE = 512
+MAX_LAYERS = 6
+MAX_WIDTH = 2048
+
+
+class CheckpointError(ValueError):
+    """A file is not a usable marinetraffic PPO checkpoint; the message says why."""
+
+    def __init__(self, path, reason: str):
+        self.path, self.reason = str(path), reason
+        super().__init__(f"{path}: not a usable marinetraffic PPO checkpoint: {reason}")
+
+
+@dataclass(frozen=True)
+class Checkpoint:
+    path: str
+    data: dict
+
+    @property
+    def kind(self) -> str:
+        return self.data["kind"]
+
+    @property
+    def hidden(self) -> tuple[int, ...]:
+        return tuple(int(h) for h in self.data["config"]["hidden"])
+
+    @property
+    def observation_size(self) -> int:
+        return int(self.data["observation_size"])
+
+    @property
+    def action_size(self) -> int:
+        return int(self.data["action_size"])
+
+    def network(self) -> ActorCritic:
+        net = ActorCritic(self.observation_size, self.action_size, self.hidden)
+        net.load_state_dict(self.data["model"])
+        net.eval()
+        return net
+
+    def normaliser(self) -> RunningMeanStd:
+        rms = RunningMeanStd(self.observation_size)
+        rms.load_state_dict(self.data["obs_rms"])
+        return rms
+
+
+def save_checkpoint(data: dict, path: str | os.PathLike) -> Path:
+    """Write atomically (:func:`marinetraffic.files.atomic_path`): an interrupted save leaves the old file."""
+    path = Path(path)
+    with atomic_path(path) as tmp:
+        torch.save(data, tmp)
+    return path
+
+
+def stamp() -> dict:
+    from marinetraffic import __version__
+
+    return {"format": FORMAT, "format_version": FORMAT_VERSION, "package_version": __version__,
+            "created": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")}
+
+
+def resolve(name_or_path: str | os.PathLike) -> Path:
+    """A shipped checkpoint by name (``ppo``) or a path."""
+    text = str(name_or_path)
+    shipped = SHIPPED_DIR / f"{text}.pt"
+    if "/" not in text and os.sep not in text and not text.endswith(".pt") and shipped.exists():
+        return shipped
+    path = Path(text).expanduser()
+    if path.exists():
+        return path
+    names = ", ".join(sorted(p.stem for p in SHIPPED_DIR.glob("*.pt"))) or "none"
+    raise FileNotFoundError(f"no PPO checkpoint {text!r}: neither a file nor a shipped checkpoint (shipped: {names})")
+
+
+def _sniff(path: Path) -> None:
+    """Refuse by content what torch.load would refuse with an obscure message."""
+    info = path.stat()
+    if not stat.S_ISREG(info.st_mode):
+        raise CheckpointError(path, "it is not a regular file")
+    if info.st_size == 0:
+        raise CheckpointError(path, "the file is empty")
+    if info.st_size > MAX_FILE_BYTES:
+        raise CheckpointError(path, f"it is {info.st_size} bytes, above the limit of {MAX_FILE_BYTES} bytes")
+    with open(path, "rb") as fh:
+        head = fh.read(8)
+    if head.lstrip()[:1] in (b"{", b"["):
+        raise CheckpointError(path, "it is a JSON document, not a torch.save archive")
+    if head[:4] != b"PK\x03\x04":
+        raise CheckpointError(path, f"it is not a torch.save zip archive (starts with {head!r})")
+    try:
+        with zipfile.ZipFile(path) as zf:
+            members = zf.infolist()
+            if any(m.compress_type != zipfile.ZIP_STORED or m.file_size > info.st_size for m in members):
+                raise CheckpointError(path, "the archive has compressed or oversized members (torch.save stores)")
+            names = zf.namelist()
+            bad = zf.testzip()
+    except zipfile.BadZipFile as exc:
+        raise CheckpointError(path, f"the zip archive is truncated or corrupt ({exc})") from None
+    if bad is not None:
+        raise CheckpointError(path, f"the zip archive is corrupt (member {bad!r} fails its CRC check)")
+    if not any(n.endswith("/data.pkl") or n == "data.pkl" for n in names):
+        raise CheckpointError(path, "it is a zip archive but not one written by torch.save (no data.pkl)")
+
+
+def _check_header(path: Path, data, kind: str | None) -> None:
+    if not isinstance(data, dict):
+        raise CheckpointError(path, f"it holds a {type(data).__name__}, not a checkpoint dict")
+    tag = data.get("format")
+    if tag != FORMAT:
+        shown = tag if isinstance(tag, str) and len(tag) <= 40 else type(tag).__name__
+        raise CheckpointError(path, f"its format is {shown!r}, not {FORMAT!r}")
+    version = data.get("format_version")
+    if type(version) is not int or not 1 <= version <= FORMAT_VERSION:
+        raise CheckpointError(path, f"format version {version!r} is not one this package reads (1..{FORMAT_VERSION})")
+    missing = [k for k in REQUIRED if k not in data]
+    if data.get("kind") == KIND_TRAINING:
+        missing += [k for k in TRAINING_REQUIRED if k not in data]
+    if missing:
+        raise CheckpointError(path, f"fields missing: {', '.join(missing)}")
+    if data["kind"] not in (KIND_POLICY, KIND_TRAINING):
+        raise CheckpointError(path, f"kind must be {KIND_POLICY!r} or {KIND_TRAINING!r}")
+    if kind == KIND_TRAINING and data["kind"] != KIND_TRAINING:
+        raise CheckpointError(path, "it is a policy checkpoint; resuming needs the training checkpoint (last.pt)")
+    obs_size, action_size = data["observation_size"], data["action_size"]
+    if type(obs_size) is not int or not 1 <= obs_size <= MAX_OBSERVATION_SIZE:
+        raise CheckpointError(path, f"observation_size must be an integer in 1..{MAX_OBSERVATION_SIZE}")
+    if type(action_size) is not int or action_size not in (1, 2):
+        raise CheckpointError(path, "action_size must be 1 or 2")
+    names = data["observation_names"]
+    if not isinstance(names, list) or len(names) != obs_size or not all(isinstance(n, str) for n in names):
+        raise CheckpointError(path, "observation_names must list one name per observation value")
+    config = data["config"]
+    hidden = config.get("hidden") if isinstance(config, dict) else None
+    if (not isinstance(hidden, list) or not 1 <= len(hidden) <= MAX_LAYERS
+            or not all(type(h) is int and 1 <= h <= MAX_WIDTH for h in hidden)):
+        raise CheckpointError(path, f"config.hidden must list 1..{MAX_LAYERS} layer widths in 1..{MAX_WIDTH}")
+    model = data["model"]
+    if not isinstance(model, dict):
+        raise CheckpointError(path, "model is not a state dict")
+    expected = expected_shapes(obs_size, action_size, tuple(hidden))
+    if set(model) != set(expected):
+        raise CheckpointError(path, "its model's parameter names do not match an ActorCritic of its config")
+    for key, shape in expected.items():
+        tensor = model[key]
+        if not isinstance(tensor, torch.Tensor) or tuple(tensor.shape) != shape:
+            raise CheckpointError(path, f"model.{key} must be a tensor of shape {shape}")
+        if not torch.isfinite(tensor).all():
+            raise CheckpointError(path, f"model.{key} holds non-finite weights")
+    rms = data["obs_rms"]
+    if (not isinstance(rms, dict) or not all(isinstance(rms.get(k), torch.Tensor) for k in ("mean", "var"))
+            or tuple(rms["mean"].shape) != (obs_size,) or tuple(rms["var"].shape) != (obs_size,)
+            or not isinstance(rms.get("count"), float) or not math.isfinite(rms["count"]) or rms["count"] <= 0
+            or not torch.isfinite(rms["mean"]).all() or not torch.isfinite(rms["var"]).all()
+            or bool((rms["var"] < 0).any())):
+        raise CheckpointError(path, f"obs_rms must hold finite mean and var of shape ({obs_size},) and a count > 0")
+
+
+def load_checkpoint(path: str | os.PathLike, *, kind: str | None = None) -> Checkpoint:
+    """Read and check a checkpoint (a shipped name or a path); ``kind="training"`` also asks for resume state."""
+    try:
+        path = resolve(path)
+    except FileNotFoundError as exc:
+        raise CheckpointError(path, str(exc)) from None
+    _sniff(path)
+    try:
+        data = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as exc:  # torch raises many types (UnpicklingError, RuntimeError, EOFError) for a bad archive
+        raise CheckpointError(path, f"torch.load(weights_only=True) refused it ({type(exc).__name__}: "
+                                    f"{str(exc).splitlines()[0][:160] if str(exc) else ''})") from None
+    _check_header(path, data, kind)
+    return Checkpoint(str(path), data)

@@ -1,0 +1,69 @@
+"""The training mixture of the PPO baseline: which distributions, how many batched-env copies each, and the seeds.
+
+Every family is one batched env (:func:`marinetraffic.envs.vector.make_vector_env`: the compiled kernel where it
+serves the scenario, one standard env per copy, :class:`~marinetraffic.envs.vector.SteppedVectorEnv`, where traffic
+avoids with SB-MPC), stepped in turn with the others on every rollout step, so a family's share of the data is its
+share of the copies.  The families with avoiding traffic step at about a tenth of the kernel's rate (measured:
+2.7 k against 27-36 k steps per CPU second with 64 copies), so they get few copies.
+
+**Seeds.**  Family ``f`` of run seed ``s`` starts its copies on the batched env's consecutive seeds from
+:func:`family_seed_base` ``= 2**62 + (s mod 2**10) * 2**50 + f * 2**40 + restart * 2**30`` (``restart``: how
+many times the run was resumed), and its auto-resets carry on consecutively (fewer than 2**30 episodes per start),
+so every training seed lies in [2**62, 2**63): disjoint from the public suites' seeds (explicit seeds and
+``1 000 000 + i``, all below 2**62 by the suite validator), from the held-out suites' salted seeds in
+[10**12, 2 * 10**12) and from :data:`EVAL_SEED_BASE` + i, the held-out check of the model card
+(``tests/baselines/test_ppo.py`` asserts it).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
+TRAINING_SEED_FLOOR = 2 ** 62
+SEEDS_PER_START = 2 ** 30
+EVAL_SEED_BASE = 5 * 10 ** 12
+"""Held-out check seeds of the model card: ``EVAL_SEED_BASE + i``, above the held-out suites' [10**12, 2 * 10**12)
+and below the training seeds."""
+
+
+@dataclass(frozen=True)
+class Family:
+    name: str
+    scenario: str  # a library id or a file in baselines/ppo/scenarios
+    num_envs: int
+
+    def resolved(self) -> str:
+        local = SCENARIO_DIR / f"{self.scenario}.yaml"
+        return str(local) if local.exists() else self.scenario
+
+
+MIXTURE: tuple[Family, ...] = (
+    # the paper's distributions
+    Family("paper-static", "paper-static-v1", 24),
+    Family("paper-dynamic", "paper-dynamic-v1", 24),
+    # encounter-rich moving obstacles, with free water
+    Family("encounter-dynamic", "encounter-dynamic-v1", 32),
+    # random COLREG encounters (kernel: targets hold course; stepped: some targets avoid)
+    Family("crossing-give-way", "crossing-give-way-random-v1", 12),
+    Family("overtaking", "overtaking-random-v1", 12),
+    Family("head-on", "head-on-random-v1", 4),
+    Family("crossing-stand-on", "crossing-stand-on-random-v1", 4),
+    Family("being-overtaken", "being-overtaken-random-v1", 4),
+    Family("encounters", "encounters-random-v1", 4),
+    # four-ship crossings with one agent among scripted ships
+    Family("multi-scripted", "multi-crossing-scripted-v1", 24),
+    Family("multi-avoiding", "multi-crossing-avoiding-v1", 4),
+)
+"""The default mixture (the model card states the shares it trained with)."""
+
+PILOT: tuple[Family, ...] = tuple(Family(f.name, f.scenario, max(1, f.num_envs // 4)) for f in MIXTURE)
+"""A quarter of the copies (short runs and the smoke test)."""
+
+
+def family_seed_base(run_seed: int, family_index: int, restart: int = 0) -> int:
+    """The first seed of family ``family_index``'s copies (module docstring)."""
+    if not 0 <= family_index < 2 ** 10 or not 0 <= restart < 2 ** 10:
+        raise ValueError(f"family index {family_index} or restart {restart} out of range")
+    return TRAINING_SEED_FLOOR + (int(run_seed) % 2 ** 10) * 2 ** 50 + family_index * 2 ** 40 + restart * SEEDS_PER_START

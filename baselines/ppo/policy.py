@@ -1,0 +1,67 @@
+"""The trained PPO network as a marinetraffic Policy: the deterministic rudder (the Gaussian's mean, clipped to
+[-1, 1]) on the normalised ``neighbours`` observation.
+
+>>> from marinetraffic.policies import load_policy
+>>> policy = load_policy("ppo")                              # the shipped checkpoint
+>>> policy = load_policy("ppo", checkpoint="runs/ppo/policy.pt")
+
+The same network steers every agent ship (one batched forward pass over the live agents' observations); it reads
+only observations, never ``infos`` (not privileged), and has no memory or randomness (``reset`` does nothing).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+
+import numpy as np
+
+from .checkpoint import load_checkpoint
+from .network import NumpyActor
+
+
+class PPOPolicy:
+    privileged = False
+
+    def __init__(self, checkpoint: str | os.PathLike = "ppo", *, name: str = "ppo"):
+        ckpt = load_checkpoint(checkpoint)
+        self.checkpoint = ckpt
+        self.path = ckpt.path
+        self.name = name
+        digest = hashlib.sha256()
+        for key in sorted(ckpt.data["model"]):
+            digest.update(key.encode())
+            digest.update(ckpt.data["model"][key].numpy().tobytes())
+        for key in ("mean", "var"):
+            digest.update(ckpt.data["obs_rms"][key].numpy().tobytes())
+        digest.update(repr((ckpt.data["observation"], ckpt.data["action"], ckpt.hidden)).encode())
+        self.behaviour_sha256 = digest.hexdigest()
+        self.version = f"{ckpt.data['format_version']}+{self.behaviour_sha256[:10]}"
+        self.observation = ckpt.data["observation"]
+        self.action = ckpt.data["action"]
+        self.observation_size = ckpt.observation_size
+        self._rms = ckpt.normaliser()
+        self._actor = NumpyActor(ckpt.network())
+
+    def reset(self, seed: int | None = None) -> None:
+        """Deterministic and memoryless: nothing to reset."""
+
+    def actions(self, obs: np.ndarray) -> np.ndarray:
+        """(N, action_size) commands in [-1, 1] for N observations."""
+        obs = np.asarray(obs, dtype=np.float32)
+        if obs.ndim != 2 or obs.shape[1] != self.observation_size:
+            raise ValueError(f"{self.name} was trained on {self.observation_size} observation values (the "
+                             f"{self.observation} observation), got an observation of shape {obs.shape[1:]}")
+        return np.clip(self._actor.mean(self._rms.normalise(obs)), -1.0, 1.0).astype(np.float32)
+
+    def act(self, observations: dict, infos: dict | None = None) -> dict:
+        agents = sorted(observations)
+        if not agents:
+            return {}
+        out = self.actions(np.stack([observations[a] for a in agents]))
+        return {a: out[i] for i, a in enumerate(agents)}
+
+
+def ppo_policy(*, checkpoint: str = "ppo") -> PPOPolicy:
+    """Entry point ``ppo``: the shipped checkpoint, or any PPO checkpoint by path."""
+    return PPOPolicy(checkpoint)

@@ -1,0 +1,26 @@
+# PPO training distribution (baselines/ppo): multi-crossing-v2's geometry (four ships converging on a crossing point
+# from evenly spaced, jittered bearings at 0.7-1 U, all arriving within +-15 % of a common time of 12-20 L/U) with
+# one agent (ship1) among three scripted autopilot ships, each avoiding (SB-MPC v2) with probability 2/3 and holding
+# course and speed otherwise: the batched env serves it one standard env per copy (SteppedVectorEnv).
+format_version: 2
+id: multi-crossing-avoiding-v1
+description: "Random four-ship crossings: one agent among three scripted ships, two in three of which avoid (SB-MPC v2)."
+tags: [training, crossing, random, ppo]
+eval_seeds: [1000, 1001, 1002, 1003, 1004]
+
+generator:
+  multi-crossing:
+    type: kcs-mmg-standard
+    count: 4
+    agents: 1
+    target_avoid: [sbmpc, none]
+    target_avoid_weights: [2, 1]
+    speed: [0.7 U, 1.0 U]
+    arrival_time: [12 L/U, 20 L/U]
+    timing_spread: 0.15
+    course_jitter: 0.25
+    aim_spread: 2 L
+    min_separation: 3 L
+
+termination:
+  time_limit: 70 L/U       # as multi-crossing-v2

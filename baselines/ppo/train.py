@@ -1,0 +1,530 @@
+"""PPO (Schulman et al. 2017) on the batched env, CleanRL-style (``ppo_continuous_action.py``): the whole loop in
+this file, top to bottom.
+
+Per iteration:
+
+1. **Rollout**: ``num_steps`` steps of every family's batched env (:mod:`.families`: one
+   :func:`~marinetraffic.envs.vector.make_vector_env` per distribution, stepped in turn); one forward pass over the
+   stacked, normalised observations of all copies gives the Gaussian actions, log-probabilities and values.  The
+   observation normaliser (:class:`.network.RunningMeanStd`) is updated with each step's raw observations; rewards
+   are scaled by the running standard deviation of each copy's discounted return (Gymnasium's ``NormalizeReward``).
+   The batched envs auto-reset on the same step (``infos["final_obs"]``): a time-limit truncation bootstraps its
+   reward with gamma * V(final observation), a termination does not.
+   **Training reward** (a deviation from the env's, stated in the model card): the env's reward minus
+   ``collision_penalty`` (1 000) on a collision and ``wandering_penalty`` (100) on wandering.  The paper's step
+   reward holds r3 = -d_wp / 4, so far from the destination (15 L: -3.75 a step, about -375 over the 100-step
+   horizon of gamma 0.99) ending the episode on an obstacle (-100 or -200) is worth more than sailing on; with the
+   extra penalties every ending but the goal costs more than any continuation.  Logged returns are the env's.
+2. **GAE** (lambda ``gae_lambda``) over the rollout, then ``update_epochs`` passes of ``num_minibatches`` shuffled
+   minibatches: the clipped surrogate objective (``clip_coef``) on normalised advantages, the clipped value loss,
+   minus ``ent_coef`` x entropy, gradients clipped to ``max_grad_norm``; Adam with the learning rate annealed
+   linearly to 0 over ``total_steps``.
+
+The run ends at ``total_steps`` env steps or after ``time_limit_s`` wall seconds (the last iteration finishes), and
+writes ``policy.pt`` (shipped as ``checkpoints/ppo.pt``), the CSV log and the training curve.  A training checkpoint
+``last.pt`` is written atomically every ``checkpoint_every`` iterations; ``--resume`` restores the networks, Adam,
+both normalisers, the counters and the log and carries on with fresh episodes (the envs restart on the seeds of
+the next restart index, :func:`.families.family_seed_base`), so a resumed run is deterministic but not the same
+run as an uninterrupted one.  torch runs on one thread.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import dataclasses
+import math
+import os
+import signal
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from marinetraffic.extras import MissingExtra, require
+from marinetraffic.trainlog import (CURVE_NAME, TensorBoardLog, add_tensorboard_option, require_tensorboard,
+                                   tensorboard_dir)
+
+torch = require("torch", "the PPO trainer")
+
+from .checkpoint import (KIND_POLICY, KIND_TRAINING, CheckpointError, load_checkpoint, save_checkpoint, stamp)
+from .families import MIXTURE, PILOT, Family, family_seed_base
+from .network import ActorCritic, RunningMeanStd
+
+OBSERVATION = "neighbours"
+ACTION = "continuous-normalised"
+TRAINING_CHECKPOINT = "last.pt"
+POLICY_CHECKPOINT = "policy.pt"
+LOG_NAME = "iterations.csv"
+WINDOW = 200  # episodes in the success-rate window (over all families)
+from marinetraffic.envs.rewards import ENDINGS, END_COLLISION, END_GOAL, END_TIME, END_WANDERING  # noqa: E402
+
+
+@dataclass(frozen=True)
+class PPOConfig:
+    """Hyper-parameters (CleanRL's continuous-action defaults unless noted)."""
+
+    name: str = "ppo"
+    families: tuple[Family, ...] = MIXTURE
+    hidden: tuple[int, ...] = (64, 64)
+    num_steps: int = 64                 # rollout length per copy (CleanRL 2048 with 1 env; here ~200 copies)
+    total_steps: int = 20_000_000
+    time_limit_s: float | None = None
+    learning_rate: float = 3e-4
+    anneal_lr: bool = True
+    gamma: float = 0.99
+    gae_lambda: float = 0.95
+    num_minibatches: int = 8
+    update_epochs: int = 5
+    clip_coef: float = 0.2
+    clip_vloss: bool = True
+    ent_coef: float = 0.001
+    vf_coef: float = 0.5
+    max_grad_norm: float = 0.5
+    initial_log_std: float = -0.5
+    reward_clip: float = 10.0
+    collision_penalty: float = 1000.0   # ours: added to the env's -100/-200 (see module docstring)
+    wandering_penalty: float = 100.0    # ours: the paper's wandering ending costs nothing
+    checkpoint_every: int = 20
+
+    def to_dict(self) -> dict:
+        d = dataclasses.asdict(self)
+        d["families"] = [dataclasses.asdict(f) for f in self.families]
+        d["hidden"] = list(self.hidden)
+        return d
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "PPOConfig":
+        d = dict(d)
+        d["families"] = tuple(Family(**f) for f in d["families"])
+        d["hidden"] = tuple(d["hidden"])
+        return cls(**d)
+
+    @property
+    def batch_size(self) -> int:
+        return self.num_steps * sum(f.num_envs for f in self.families)
+
+
+@dataclass
+class _Stats:
+    """Episodes finished since the start, per family, for the log."""
+
+    recent: list = field(default_factory=list)  # (family index, ending, return) of the last WINDOW episodes
+    episodes: int = 0
+
+
+class Trainer:
+    def __init__(self, config: PPOConfig, *, seed: int = 0, out: str | os.PathLike | None = None,
+                 resume: bool = False, tensorboard: str | os.PathLike | None = None, torch_threads: int = 1):
+        from marinetraffic.envs.vector import make_vector_env
+
+        self.config = config
+        self.seed = int(seed)
+        self.out = Path(out) if out is not None else None
+        torch.set_num_threads(int(torch_threads))
+        torch.manual_seed(self.seed)
+        self.rng = np.random.default_rng(self.seed)
+        self.envs = [make_vector_env(f.num_envs, f.resolved(), observation=OBSERVATION, action=ACTION)
+                     for f in config.families]
+        sizes = {e.single_observation_space.shape for e in self.envs}
+        if len(sizes) != 1:
+            raise ValueError(f"the families' observations differ in shape: {sorted(sizes)}")
+        self.obs_size = int(self.envs[0].single_observation_space.shape[0])
+        self.action_size = int(self.envs[0].single_action_space.shape[0])
+        self.observation_names = list(self.envs[0]._sampler.observation_names)
+        self.net = ActorCritic(self.obs_size, self.action_size, config.hidden, config.initial_log_std)
+        self.optimizer = torch.optim.Adam(self.net.parameters(), lr=config.learning_rate, eps=1e-5, foreach=False)
+        self.obs_rms = RunningMeanStd(self.obs_size)
+        self.n_copies = sum(f.num_envs for f in config.families)
+        self.ret_rms = RunningMeanStd(1)
+        self._disc_return = np.zeros(self.n_copies)
+        self._penalty = {END_COLLISION: config.collision_penalty, END_WANDERING: config.wandering_penalty}
+        self._slices = np.cumsum([0] + [f.num_envs for f in config.families])
+        self.iteration = 0
+        self.env_steps = 0
+        self.wall_s = 0.0
+        self.cpu_s = 0.0
+        self.restart = 0
+        self.history: list[dict] = []
+        self.stats = _Stats()
+        self.stop_requested = False
+        self.tensorboard_dir = Path(tensorboard) if tensorboard else None
+        if self.tensorboard_dir is not None:
+            require_tensorboard()
+        if resume:
+            self._resume()
+        self._obs = self._reset_envs()
+
+    # ---- environments ---------------------------------------------------------------------------------------------
+
+    def _reset_envs(self) -> np.ndarray:
+        parts = []
+        for i, env in enumerate(self.envs):
+            obs, _ = env.reset(seed=family_seed_base(self.seed, i, self.restart))
+            parts.append(obs)
+        self._ep_return = np.zeros(self.n_copies)
+        return np.concatenate(parts).astype(np.float32)
+
+    def _step_envs(self, actions: np.ndarray):
+        """Step every family with its slice of ``actions``: stacked (obs, rewards, terminated, truncated) and the
+        (copy index, final observation) of the truncated copies and (family, ending, return) of ended episodes."""
+        obs, rew, term, trunc, truncated_final, ended = [], [], [], [], [], []  # r is a copy: the env keeps none
+        for f, env in enumerate(self.envs):
+            lo, hi = self._slices[f], self._slices[f + 1]
+            o, r, te, tr, info = env.step(actions[lo:hi])
+            obs.append(o), rew.append(r), term.append(te), trunc.append(tr)
+            if "final_info" in info:
+                fin = info["final_info"]
+                for i in np.flatnonzero(info["_final_info"]):
+                    end = ENDINGS[int(fin["end"][i])]
+                    ended.append((f, end, float(fin["return"][i])))
+                    r[i] -= self._penalty.get(end, 0.0)
+                    if tr[i]:
+                        truncated_final.append((lo + i, info["final_obs"][i]))
+        return (np.concatenate(obs).astype(np.float32), np.concatenate(rew), np.concatenate(term),
+                np.concatenate(trunc), truncated_final, ended)
+
+    # ---- the loop -------------------------------------------------------------------------------------------------
+
+    def run(self, on_iteration=None) -> list[dict]:
+        cfg = self.config
+        n, T = self.n_copies, cfg.num_steps
+        obs_buf = np.zeros((T, n, self.obs_size), dtype=np.float32)
+        act_buf = np.zeros((T, n, self.action_size), dtype=np.float32)
+        logp_buf = np.zeros((T, n), dtype=np.float32)
+        val_buf = np.zeros((T, n), dtype=np.float32)
+        rew_buf = np.zeros((T, n), dtype=np.float32)
+        done_buf = np.zeros((T, n), dtype=np.float32)
+        total_iterations = max(1, cfg.total_steps // cfg.batch_size)
+        tb = TensorBoardLog(self.tensorboard_dir, purge_step=self.env_steps) if self.tensorboard_dir else None
+        self._open_log()
+        wall0, cpu0 = time.perf_counter() - self.wall_s, time.process_time() - self.cpu_s
+        try:
+            while self.env_steps < cfg.total_steps and not self.stop_requested:
+                if cfg.time_limit_s is not None and self.wall_s >= cfg.time_limit_s:
+                    break
+                if cfg.anneal_lr:
+                    frac = 1.0 - min(self.iteration, total_iterations - 1) / total_iterations
+                    if cfg.time_limit_s is not None:  # anneal over whichever budget ends first
+                        frac = min(frac, max(0.0, 1.0 - self.wall_s / cfg.time_limit_s))
+                    lr = max(frac, 0.02) * cfg.learning_rate
+                    for g in self.optimizer.param_groups:
+                        g["lr"] = lr
+                t_roll = time.perf_counter()
+                for t in range(T):
+                    self.obs_rms.update(self._obs)
+                    x = torch.from_numpy(self.obs_rms.normalise(self._obs))
+                    with torch.no_grad():
+                        dist = self.net.distribution(x)
+                        action = dist.sample()
+                        logp = dist.log_prob(action).sum(-1)
+                        value = self.net.value(x)
+                    obs_buf[t] = x.numpy()
+                    act_buf[t] = action.numpy()
+                    logp_buf[t] = logp.numpy()
+                    val_buf[t] = value.numpy()
+                    next_obs, reward, term, trunc, truncated_final, ended = self._step_envs(
+                        action.numpy().astype(np.float64))
+                    self._ep_return += reward
+                    reward = self._scale_rewards(reward, term | trunc)
+                    if truncated_final:
+                        idx = [i for i, _ in truncated_final]
+                        fin = np.stack([o for _, o in truncated_final]).astype(np.float32)
+                        with torch.no_grad():
+                            boot = self.net.value(torch.from_numpy(self.obs_rms.normalise(fin))).numpy()
+                        reward[idx] += cfg.gamma * boot
+                    rew_buf[t] = reward
+                    done_buf[t] = (term | trunc).astype(np.float32)
+                    self._record(ended)
+                    self._obs = next_obs
+                self.env_steps += T * n
+                t_learn = time.perf_counter()
+                losses = self._update(obs_buf, act_buf, logp_buf, val_buf, rew_buf, done_buf)
+                self.iteration += 1
+                self.wall_s = time.perf_counter() - wall0
+                self.cpu_s = time.process_time() - cpu0
+                row = self._row(losses, t_learn - t_roll, time.perf_counter() - t_learn)
+                self.history.append(row)
+                self._log(row)
+                if tb is not None:
+                    tb.scalars(self.env_steps, {k: v for k, v in row.items() if k not in ("iteration", "env_steps")})
+                if on_iteration is not None:
+                    on_iteration(row)
+                if self.out is not None and self.iteration % cfg.checkpoint_every == 0:
+                    self.save_training_checkpoint()
+            if self.out is not None:
+                self.save_training_checkpoint()
+                self.save_policy_checkpoint(self.out / POLICY_CHECKPOINT)
+                self.plot(self.out / CURVE_NAME)
+        finally:
+            self._close_log()
+            if tb is not None:
+                tb.close()
+        return self.history
+
+    def request_stop(self) -> None:
+        self.stop_requested = True
+
+    def _scale_rewards(self, reward: np.ndarray, done: np.ndarray) -> np.ndarray:
+        """Rewards divided by the running std of the discounted return (NormalizeReward), clipped."""
+        self._disc_return = self._disc_return * self.config.gamma + reward
+        self.ret_rms.update(self._disc_return[:, None])
+        self._disc_return[done] = 0.0
+        scaled = reward / math.sqrt(self.ret_rms.var[0] + 1e-8)
+        return np.clip(scaled, -self.config.reward_clip, self.config.reward_clip).astype(np.float32)
+
+    def _record(self, ended) -> None:
+        for f, end, ret in ended:
+            self.stats.recent.append((f, end, ret))
+            self.stats.episodes += 1
+        if len(self.stats.recent) > WINDOW * 4:
+            del self.stats.recent[:-WINDOW * 2]
+
+    def _update(self, obs_buf, act_buf, logp_buf, val_buf, rew_buf, done_buf) -> dict:
+        cfg = self.config
+        T, n = rew_buf.shape
+        with torch.no_grad():
+            x = torch.from_numpy(self.obs_rms.normalise(self._obs))
+            next_value = self.net.value(x).numpy()
+        # GAE; done_buf[t] = 1 when the episode ended at step t (the next observation starts a new one).
+        adv = np.zeros((T, n), dtype=np.float32)
+        last = np.zeros(n, dtype=np.float32)
+        for t in reversed(range(T)):
+            nv = next_value if t == T - 1 else val_buf[t + 1]
+            nonterminal = 1.0 - done_buf[t]
+            delta = rew_buf[t] + cfg.gamma * nv * nonterminal - val_buf[t]
+            last = delta + cfg.gamma * cfg.gae_lambda * nonterminal * last
+            adv[t] = last
+        returns = adv + val_buf
+        b_obs = torch.from_numpy(obs_buf.reshape(T * n, -1))
+        b_act = torch.from_numpy(act_buf.reshape(T * n, -1))
+        b_logp = torch.from_numpy(logp_buf.reshape(-1))
+        b_adv = torch.from_numpy(adv.reshape(-1))
+        b_ret = torch.from_numpy(returns.reshape(-1))
+        b_val = torch.from_numpy(val_buf.reshape(-1))
+        size = T * n
+        mb = max(1, size // cfg.num_minibatches)
+        pg_l, v_l, ent_l, kl_l, clip_l = [], [], [], [], []
+        for _ in range(cfg.update_epochs):
+            order = torch.from_numpy(self.rng.permutation(size))
+            for start in range(0, size, mb):
+                i = order[start:start + mb]
+                new_logp, entropy, new_v = self.net.evaluate(b_obs[i], b_act[i])
+                log_ratio = new_logp - b_logp[i]
+                ratio = log_ratio.exp()
+                with torch.no_grad():
+                    kl_l.append(float(((ratio - 1) - log_ratio).mean()))
+                    clip_l.append(float(((ratio - 1.0).abs() > cfg.clip_coef).float().mean()))
+                a = b_adv[i]
+                a = (a - a.mean()) / (a.std() + 1e-8)
+                pg_loss = torch.max(-a * ratio, -a * ratio.clamp(1 - cfg.clip_coef, 1 + cfg.clip_coef)).mean()
+                if cfg.clip_vloss:
+                    v_clipped = b_val[i] + (new_v - b_val[i]).clamp(-cfg.clip_coef, cfg.clip_coef)
+                    v_loss = 0.5 * torch.max((new_v - b_ret[i]) ** 2, (v_clipped - b_ret[i]) ** 2).mean()
+                else:
+                    v_loss = 0.5 * ((new_v - b_ret[i]) ** 2).mean()
+                ent = entropy.mean()
+                loss = pg_loss - cfg.ent_coef * ent + cfg.vf_coef * v_loss
+                self.optimizer.zero_grad()
+                loss.backward()
+                torch.nn.utils.clip_grad_norm_(self.net.parameters(), cfg.max_grad_norm)
+                self.optimizer.step()
+                pg_l.append(float(pg_loss.detach())), v_l.append(float(v_loss.detach())), ent_l.append(float(ent.detach()))
+        var_y = float(np.var(returns))
+        explained = math.nan if var_y == 0 else 1.0 - float(np.var(returns - val_buf)) / var_y
+        return {"policy_loss": float(np.mean(pg_l)), "value_loss": float(np.mean(v_l)),
+                "entropy": float(np.mean(ent_l)), "approx_kl": float(np.mean(kl_l)),
+                "clip_fraction": float(np.mean(clip_l)), "explained_variance": explained}
+
+    # ---- log ------------------------------------------------------------------------------------------------------
+
+    def _row(self, losses: dict, rollout_s: float, learn_s: float) -> dict:
+        recent = self.stats.recent[-WINDOW:]
+        rate = lambda end: sum(e == end for _, e, _ in recent) / len(recent) if recent else math.nan  # noqa: E731
+        row = {"iteration": self.iteration, "env_steps": self.env_steps, "episodes": self.stats.episodes,
+               "wall_s": round(self.wall_s, 2), "cpu_s": round(self.cpu_s, 2),
+               "return": float(np.mean([r for _, _, r in recent])) if recent else math.nan,
+               "success": rate(END_GOAL), "collision": rate(END_COLLISION), "wandering": rate(END_WANDERING),
+               "time": rate(END_TIME), "lr": self.optimizer.param_groups[0]["lr"],
+               "log_std": float(self.net.log_std.detach().mean()), "rollout_s": round(rollout_s, 3),
+               "learn_s": round(learn_s, 3)}
+        row.update(losses)
+        for f, fam in enumerate(self.config.families):
+            mine = [e for g, e, _ in self.stats.recent if g == f][-50:]
+            row[f"success/{fam.name}"] = sum(e == END_GOAL for e in mine) / len(mine) if mine else math.nan
+        return row
+
+    def _open_log(self) -> None:
+        self._csv = None
+        if self.out is None:
+            return
+        self.out.mkdir(parents=True, exist_ok=True)
+        self._csv_file = open(self.out / LOG_NAME, "w", newline="")
+        self._fields = list(self._row({k: 0.0 for k in ("policy_loss", "value_loss", "entropy", "approx_kl",
+                                                          "clip_fraction", "explained_variance")}, 0, 0))
+        self._csv = csv.DictWriter(self._csv_file, fieldnames=self._fields)
+        self._csv.writeheader()
+        self._csv.writerows(self.history)  # a resumed run rewrites the checkpoint's rows first
+        self._csv_file.flush()
+
+    def _log(self, row: dict) -> None:
+        if self._csv is not None:
+            self._csv.writerow(row)
+            self._csv_file.flush()
+
+    def _close_log(self) -> None:
+        if self._csv is not None:
+            self._csv_file.close()
+            self._csv = None
+
+    def plot(self, path) -> Path:
+        return plot_history(self.history, path, title=f"{self.config.name} (seed {self.seed})")
+
+    # ---- checkpoints ----------------------------------------------------------------------------------------------
+
+    def _header(self, kind: str) -> dict:
+        data = stamp()
+        data.update({"kind": kind, "config": self.config.to_dict(), "observation": OBSERVATION,
+                     "observation_size": self.obs_size, "observation_names": list(self.observation_names),
+                     "action": ACTION, "action_size": self.action_size, "seed": self.seed,
+                     "iteration": self.iteration, "env_steps": self.env_steps,
+                     "model": {k: v.detach().clone() for k, v in self.net.state_dict().items()},
+                     "obs_rms": self.obs_rms.state_dict()})
+        return data
+
+    def save_policy_checkpoint(self, path) -> Path:
+        data = self._header(KIND_POLICY)
+        data["training"] = {"wall_s": self.wall_s, "cpu_s": self.cpu_s, "episodes": self.stats.episodes}
+        return save_checkpoint(data, path)
+
+    def save_training_checkpoint(self, path=None) -> Path:
+        data = self._header(KIND_TRAINING)
+        data.update({"optimizer": self.optimizer.state_dict(), "reward_rms": self.ret_rms.state_dict(),
+                     "counters": {"wall_s": self.wall_s, "cpu_s": self.cpu_s, "restart": self.restart,
+                                  "episodes": self.stats.episodes},
+                     "history": [dict(r) for r in self.history]})
+        return save_checkpoint(data, path or self.out / TRAINING_CHECKPOINT)
+
+    def _resume(self) -> None:
+        if self.out is None:
+            raise ValueError("resume needs the output folder of the interrupted run")
+        path = self.out / TRAINING_CHECKPOINT
+        if not path.exists():
+            raise FileNotFoundError(f"nothing to resume: no {TRAINING_CHECKPOINT} in {self.out}")
+        ckpt = load_checkpoint(path, kind=KIND_TRAINING)
+        data = ckpt.data
+        try:
+            saved = PPOConfig.from_dict(data["config"])
+        except (TypeError, KeyError, ValueError) as exc:
+            raise CheckpointError(path, f"its config does not fit this trainer ({type(exc).__name__})") from None
+        keep = ("total_steps", "time_limit_s")
+        if dataclasses.replace(saved, **{k: getattr(self.config, k) for k in keep}) != self.config:
+            raise CheckpointError(path, "it was trained with other settings; resume with the same options")
+        if int(data["seed"]) != self.seed:
+            raise CheckpointError(path, f"it was trained with seed {data['seed']}, not {self.seed}")
+        if data["observation_size"] != self.obs_size:
+            raise CheckpointError(path, "its observation size differs from the environment's")
+        try:
+            self.net.load_state_dict(data["model"])
+            self.optimizer.load_state_dict(data["optimizer"])
+            self.obs_rms.load_state_dict(data["obs_rms"])
+            self.ret_rms.load_state_dict(data["reward_rms"])
+            counters = data["counters"]
+            self.wall_s, self.cpu_s = float(counters["wall_s"]), float(counters["cpu_s"])
+            self.restart = int(counters["restart"]) + 1
+            self.stats.episodes = int(counters["episodes"])
+            self.history = [dict(r) for r in data["history"]]
+        except (KeyError, ValueError, RuntimeError, TypeError) as exc:
+            raise CheckpointError(path, f"its training state does not fit this trainer ({type(exc).__name__}: "
+                                        f"{str(exc)[:200]})") from None
+        self.iteration, self.env_steps = int(data["iteration"]), int(data["env_steps"])
+
+
+def plot_history(history: list[dict], path, *, title: str = "PPO") -> Path:
+    """Episode return and success rate (window of the last episodes over all families), and the losses."""
+    from marinetraffic.viz.training_curves import Curve, Panel, training_curves
+
+    x = np.array([r["env_steps"] for r in history], dtype=float)
+    return training_curves(x, [
+        Panel(Curve(f"episode return (last {WINDOW})", [r["return"] for r in history], "tab:blue"),
+              twin=Curve("success rate", [r["success"] for r in history], "tab:green"), twin_limits=(0.0, 1.0)),
+        Panel(Curve("value loss", [r["value_loss"] for r in history], "tab:red", log=True),
+              twin=Curve("collision rate", [r["collision"] for r in history], "tab:orange"), twin_limits=(0.0, 1.0)),
+    ], path, title=title, xlabel="env steps", window=1)
+
+
+# ---- command line (``marinetraffic train ppo``, the ``marinetraffic.trainers`` entry point) ------------------------
+
+def build_parser(prog: str = "marinetraffic train ppo") -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog=prog, description="Train the PPO baseline (Gaussian rudder on the neighbours observation) on the "
+                               "mixture of training distributions in the batched env; writes iterations.csv, "
+                               "last.pt, policy.pt and training.png.  Ctrl-C finishes the iteration and writes a "
+                               "checkpoint.",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog="examples:\n  marinetraffic train ppo --seed 0 --time-limit 2400 --out runs/ppo\n"
+               "  marinetraffic train ppo --seed 0 --time-limit 2400 --out runs/ppo --resume\n"
+               "  marinetraffic train ppo --pilot --total-steps 200000 --out runs/ppo-pilot")
+    parser.add_argument("--seed", type=int, default=0, help="run seed (network init, minibatches, episode seeds)")
+    parser.add_argument("--out", default=None, help="output folder (default runs/ppo-seed<S>)")
+    parser.add_argument("--total-steps", type=int, default=None, help="env steps to train for (default 20 000 000)")
+    parser.add_argument("--time-limit", type=float, default=None, metavar="SECONDS",
+                        help="stop after this many wall seconds (the running iteration finishes; the learning "
+                             "rate anneals over whichever budget ends first)")
+    parser.add_argument("--pilot", action="store_true", help="a quarter of the env copies of each family")
+    parser.add_argument("--resume", action="store_true", help="continue the interrupted run in --out")
+    add_tensorboard_option(parser)
+    parser.add_argument("--no-progress", action="store_true", help="no per-iteration line")
+    return parser
+
+
+def cli_main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    changes = {}
+    if args.total_steps is not None:
+        changes["total_steps"] = args.total_steps
+    if args.time_limit is not None:
+        changes["time_limit_s"] = args.time_limit
+    if args.pilot:
+        changes["families"] = PILOT
+    config = dataclasses.replace(PPOConfig(), **changes)
+    out = Path(args.out) if args.out else Path("runs") / f"ppo-seed{args.seed}"
+    if not args.resume and (out / TRAINING_CHECKPOINT).exists():
+        print(f"error: {out} already holds a run; pass --resume to continue it or choose another --out",
+              file=sys.stderr)
+        return 2
+    try:
+        trainer = Trainer(config, seed=args.seed, out=out, resume=args.resume,
+                          tensorboard=tensorboard_dir(args.tensorboard, out))
+    except (CheckpointError, FileNotFoundError, MissingExtra) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+
+    def on_iteration(row):
+        if not args.no_progress:
+            print(f"it {row['iteration']:4d}  steps {row['env_steps']:>9d}  wall {row['wall_s']:7.0f}s  "
+                  f"ret {row['return']:8.2f}  succ {row['success']:.2f}  coll {row['collision']:.2f}  "
+                  f"kl {row['approx_kl']:.4f}  ev {row['explained_variance']:.2f}  std {math.exp(row['log_std']):.3f}"
+                  f"  roll {row['rollout_s']:.1f}s learn {row['learn_s']:.1f}s", flush=True)
+
+    previous = signal.getsignal(signal.SIGINT)
+
+    def stop(signum, frame):
+        trainer.request_stop()
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+        print("\nstopping after this iteration", file=sys.stderr)
+
+    signal.signal(signal.SIGINT, stop)
+    signal.signal(signal.SIGTERM, stop)
+    try:
+        trainer.run(on_iteration)
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    last = trainer.history[-1] if trainer.history else {}
+    print(f"{config.name}: {trainer.iteration} iterations, {trainer.env_steps} env steps, "
+          f"{trainer.stats.episodes} episodes in {trainer.wall_s:.0f} s wall, {trainer.cpu_s:.0f} s CPU; success "
+          f"over the last {WINDOW} episodes {last.get('success', math.nan):.0%}")
+    print(f"policy checkpoint {out / POLICY_CHECKPOINT}; log {out / LOG_NAME}; plot {out / CURVE_NAME}")
+    return 0
