@@ -72,12 +72,12 @@ class PPOConfig:
     num_steps: int = 64                 # rollout length per copy (CleanRL 2048 with 1 env; here ~200 copies)
     total_steps: int = 20_000_000
     time_limit_s: float | None = None
-    learning_rate: float = 3e-4
+    learning_rate: float = 5e-4        # CleanRL 3e-4: the pilot's approx KL stayed at 0.001-0.003
     anneal_lr: bool = True
     gamma: float = 0.99
     gae_lambda: float = 0.95
     num_minibatches: int = 8
-    update_epochs: int = 5
+    update_epochs: int = 6
     clip_coef: float = 0.2
     clip_vloss: bool = True
     ent_coef: float = 0.001
