@@ -509,19 +509,25 @@ def cli_main(argv: list[str] | None = None) -> int:
                   f"kl {row['approx_kl']:.4f}  ev {row['explained_variance']:.2f}  std {math.exp(row['log_std']):.3f}"
                   f"  roll {row['rollout_s']:.1f}s learn {row['learn_s']:.1f}s", flush=True)
 
-    previous = signal.getsignal(signal.SIGINT)
+    import threading
+
+    previous = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
 
     def stop(signum, frame):
         trainer.request_stop()
-        signal.signal(signal.SIGINT, signal.default_int_handler)
+        signal.signal(signal.SIGINT, signal.default_int_handler)  # a second Ctrl-C quits at once
         print("\nstopping after this iteration", file=sys.stderr)
 
-    signal.signal(signal.SIGINT, stop)
-    signal.signal(signal.SIGTERM, stop)
+    in_main_thread = threading.current_thread() is threading.main_thread()  # signal.signal works only there
+    if in_main_thread:
+        signal.signal(signal.SIGINT, stop)
+        signal.signal(signal.SIGTERM, stop)
     try:
         trainer.run(on_iteration)
     finally:
-        signal.signal(signal.SIGINT, previous)
+        if in_main_thread:
+            for s, handler in previous.items():
+                signal.signal(s, handler)
     last = trainer.history[-1] if trainer.history else {}
     print(f"{config.name}: {trainer.iteration} iterations, {trainer.env_steps} env steps, "
           f"{trainer.stats.episodes} episodes in {trainer.wall_s:.0f} s wall, {trainer.cpu_s:.0f} s CPU; success "
