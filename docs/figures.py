@@ -12,6 +12,7 @@ Run from the repository root with the package installed; a figure takes seconds 
 from __future__ import annotations
 
 import argparse
+import json
 import shutil
 import subprocess
 import sys
@@ -153,7 +154,23 @@ def readme_leaderboard() -> None:
     _replace_block(ROOT / "README.md", "leaderboard-summary", summary_md(ROOT / "leaderboard" / "results"))
 
 
-TABLES = {"readme-leaderboard": readme_leaderboard}
+def readme_networks() -> None:
+    """The README's table of the shipped DQN networks: each one's greedy evaluation on 200 held-out seeds of the
+    distribution it is judged on (the ``.eval.json`` beside its checkpoint, written by ``train dqn``)."""
+    from marinetraffic.baselines.dqn.checkpoint import SHIPPED_DIR, load_checkpoint, shipped_names
+
+    lines = ["| network | judged on | success | collision | wandering | training |", "|---|---|---|---|---|---|"]
+    for name in shipped_names():
+        evaluation = json.loads((SHIPPED_DIR / f"{name}.eval.json").read_text())
+        counts, n = evaluation["counts"], evaluation["episodes"]
+        share = {end: f"{100 * counts.get(end, 0) / n:.1f} %" for end in ("goal", "collision", "wandering")}
+        episodes = load_checkpoint(SHIPPED_DIR / f"{name}.pt").episode
+        lines.append(f"| `{name}` | `{evaluation['scenario']}` | {share['goal']} | {share['collision']} | "
+                     f"{share['wandering']} | {episodes:,} episodes |".replace(",", " "))
+    _replace_block(ROOT / "README.md", "dqn-networks", "\n".join(lines))
+
+
+TABLES = {"readme-leaderboard": readme_leaderboard, "readme-networks": readme_networks}
 """Text blocks regenerated like the pictures (between ``<!-- NAME:begin/end -->`` markers)."""
 
 
