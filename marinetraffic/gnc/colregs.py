@@ -57,13 +57,18 @@ revision (issue 11).  It is not used to judge anything.
 from __future__ import annotations
 
 import enum
+import math
 from dataclasses import dataclass, fields
 from functools import cached_property
 
+import numba
 import numpy as np
 
 from .. import geometry, units
-from .risk import cpa_relative
+from .risk import pair_cpa
+
+_jit = numba.njit(cache=True, nogil=True)
+TWO_PI = geometry.TWO_PI
 
 
 class Situation(str, enum.Enum):
@@ -205,42 +210,131 @@ def pair_units(length_a_m, speed_a_mps, length_b_m, speed_b_mps) -> tuple[np.nda
 def pair_codes(theta_ab_rad, theta_ba_rad, psi_a_rad, psi_b_rad, gate, params: ColregParams = DEFAULT_PARAMS):
     """The pair rule on angles: ``(code_a, code_b, doubt)`` (codes index :data:`SITUATIONS`), arrays broadcast
     together.  ``gate`` False (no risk of collision): NONE for both.  ``code_b == COMPLEMENT_CODE[code_a]`` always
-    (module docstring)."""
+    (module docstring).  Compiled: :func:`pair_code_one` per pair."""
     ab = np.asarray(theta_ab_rad, dtype=np.float64)
     ba = np.asarray(theta_ba_rad, dtype=np.float64)
     ab, ba, psi_a, psi_b, gate = np.broadcast_arrays(ab, ba, np.asarray(psi_a_rad, dtype=np.float64),
                                                      np.asarray(psi_b_rad, dtype=np.float64),
                                                      np.asarray(gate, dtype=bool))
+    shape = ab.shape
+    code_a = np.empty(ab.size, dtype=np.int64)
+    doubt = np.empty(ab.size, dtype=np.bool_)
     edge, head_on, doubt_w, tol = params._radians
-    two_pi = geometry.TWO_PI
+    _pair_codes_flat(np.ascontiguousarray(ab).reshape(-1), np.ascontiguousarray(ba).reshape(-1),
+                     np.ascontiguousarray(psi_a).reshape(-1), np.ascontiguousarray(psi_b).reshape(-1),
+                     np.ascontiguousarray(gate).reshape(-1), edge, head_on, doubt_w, tol, code_a, doubt)
+    code_a = code_a.reshape(shape)
+    return code_a, COMPLEMENT_CODE[code_a], doubt.reshape(shape)
 
-    def stern(theta):
-        return (theta > edge) & (theta < two_pi - edge)
 
-    a_astern_of_b, b_astern_of_a = stern(ba), stern(ab)  # A in B's stern sector: A overtakes B
-    off_ahead = np.maximum(np.abs(geometry.ssa(ab)), np.abs(geometry.ssa(ba)))
-    off_reciprocal = np.abs(geometry.ssa(psi_a - psi_b - np.pi))
-    off = np.maximum(off_ahead, off_reciprocal)
-    a_sees_b_starboard = (ab > tol) & (ab <= edge)  # dead ahead (within the tolerance) is neither side
-    b_sees_a_starboard = (ba > tol) & (ba <= edge)
-    code_a = np.full(ab.shape, NONE, dtype=np.int64)
-    doubt = np.zeros(ab.shape, dtype=bool)
-    rules = [(a_astern_of_b & b_astern_of_a, UNDECIDED),
-             (a_astern_of_b, OVERTAKING),
-             (b_astern_of_a, BEING_OVERTAKEN),
-             (off <= head_on, HEAD_ON),
-             (off <= doubt_w, HEAD_ON),
-             (a_sees_b_starboard & ~b_sees_a_starboard, CROSSING_GIVE_WAY),
-             (b_sees_a_starboard & ~a_sees_b_starboard, CROSSING_STAND_ON),
-             (np.ones(ab.shape, dtype=bool), UNDECIDED)]
-    open_ = gate.copy()
-    for k, (cond, label) in enumerate(rules):
-        hit = open_ & cond
-        code_a[hit] = label
-        if k == 4:
-            doubt[hit] = True
-        open_ &= ~hit
-    return code_a, COMPLEMENT_CODE[code_a], doubt
+# ---- the compiled core: the pair rule of one pair (numba; callable from other kernels, e.g. the SB-MPC's) --------
+
+@_jit
+def _ssa_one(a):
+    # the arithmetic of geometry.ssa on arrays (np.mod(a + pi, 2 pi) - pi), which the numpy classifier used
+    return (a + math.pi) % TWO_PI - math.pi
+
+
+@_jit
+def _maximum(a, b):
+    # np.maximum: NaN if either is NaN
+    if a != a or b != b:
+        return math.nan
+    return a if a >= b else b
+
+
+@_jit
+def relative_bearing_one(bearing_rad, heading_rad, tolerance_rad):
+    """:func:`relative_bearing` of one compass bearing (compiled, the same arithmetic).  The bearing itself comes
+    from numpy's ``arctan2`` (:func:`compass_bearings`): numpy's vectorised atan2 and the C library's (what compiled
+    code calls) differ in the last bit on about 7 % of inputs, and the classifier must give the judge's results of
+    before it was compiled, bit for bit."""
+    theta = (bearing_rad - heading_rad) % TWO_PI
+    return 0.0 if theta >= TWO_PI - tolerance_rad else theta
+
+
+def compass_bearings(rel_x_m, rel_y_m) -> tuple[np.ndarray, np.ndarray]:
+    """Compass bearings of B from A and of A from B for relative positions (B - A), by numpy's ``arctan2`` (the
+    input of :func:`classify_one`)."""
+    return np.arctan2(rel_y_m, rel_x_m), np.arctan2(-rel_y_m, -rel_x_m)
+
+
+@_jit
+def pair_code_one(ab, ba, psi_a, psi_b, gate, edge, head_on, doubt_w, tol):
+    """The pair rule of one pair (module docstring, in its order): ``(code_a, doubt)``; angles in rad
+    (``edge, head_on, doubt_w, tol`` = :attr:`ColregParams._radians`)."""
+    if not gate:
+        return NONE, False
+    a_astern_of_b = ba > edge and ba < TWO_PI - edge  # A in B's stern sector: A overtakes B
+    b_astern_of_a = ab > edge and ab < TWO_PI - edge
+    if a_astern_of_b and b_astern_of_a:
+        return UNDECIDED, False
+    if a_astern_of_b:
+        return OVERTAKING, False
+    if b_astern_of_a:
+        return BEING_OVERTAKEN, False
+    off_ahead = _maximum(abs(_ssa_one(ab)), abs(_ssa_one(ba)))
+    off = _maximum(off_ahead, abs(_ssa_one(psi_a - psi_b - math.pi)))
+    if off <= head_on:
+        return HEAD_ON, False
+    if off <= doubt_w:
+        return HEAD_ON, True
+    a_sees_b_starboard = ab > tol and ab <= edge  # dead ahead (within the tolerance) is neither side
+    b_sees_a_starboard = ba > tol and ba <= edge
+    if a_sees_b_starboard and not b_sees_a_starboard:
+        return CROSSING_GIVE_WAY, False
+    if b_sees_a_starboard and not a_sees_b_starboard:
+        return CROSSING_STAND_ON, False
+    return UNDECIDED, False
+
+
+@_jit
+def pair_units_one(length_a_m, speed_a_mps, length_b_m, speed_b_mps):
+    """:func:`pair_units` of one pair: (L, T)."""
+    ta = length_a_m / speed_a_mps
+    tb = length_b_m / speed_b_mps
+    length = _maximum(length_a_m, length_b_m)
+    if length_a_m > length_b_m:
+        return length, ta
+    if length_b_m > length_a_m:
+        return length, tb
+    return length, _maximum(ta, tb)
+
+
+@_jit
+def classify_one(rx, ry, bearing_ab, bearing_ba, rvx, rvy, psi_a, psi_b, length_a_m, speed_a_mps, length_b_m,
+                 speed_b_mps, edge, head_on, doubt_w, tol, range_L, dcpa_L, tcpa_nd):
+    """:func:`classify_pair` of one pair: ``(code_a, doubt, theta_ab, theta_ba, range, dcpa, tcpa, risk)``.
+
+    ``rx, ry``: B's position relative to A; ``bearing_ab, bearing_ba``: :func:`compass_bearings` of it;
+    ``rvx, rvy``: B's velocity relative to A; ``edge, head_on, doubt_w, tol``: :attr:`ColregParams._radians`;
+    ``range_L, dcpa_L, tcpa_nd``: the gate of :class:`ColregParams`."""
+    theta_ab = relative_bearing_one(bearing_ab, psi_a, tol)
+    theta_ba = relative_bearing_one(bearing_ba, psi_b, tol)
+    dcpa, tcpa = pair_cpa(rx, ry, rvx, rvy)
+    rng = math.hypot(rx, ry)
+    length, time = pair_units_one(length_a_m, speed_a_mps, length_b_m, speed_b_mps)
+    risk = tcpa > 0.0 and tcpa <= tcpa_nd * time and dcpa <= dcpa_L * length and rng <= range_L * length
+    code, doubt = pair_code_one(theta_ab, theta_ba, psi_a, psi_b, risk, edge, head_on, doubt_w, tol)
+    return code, doubt, theta_ab, theta_ba, rng, dcpa, tcpa, risk
+
+
+@_jit
+def _pair_codes_flat(ab, ba, psi_a, psi_b, gate, edge, head_on, doubt_w, tol, code_out, doubt_out):
+    for k in range(ab.shape[0]):
+        code_out[k], doubt_out[k] = pair_code_one(ab[k], ba[k], psi_a[k], psi_b[k], gate[k], edge, head_on,
+                                                  doubt_w, tol)
+
+
+@_jit
+def _classify_flat(rel, bear_ab, bear_ba, va, vb, psi_a, psi_b, la, ua, lb, ub, edge, head_on, doubt_w, tol,
+                   range_L, dcpa_L, tcpa_nd, code_out, doubt_out, ab_out, ba_out, rng_out, dcpa_out, tcpa_out,
+                   risk_out):
+    for k in range(rel.shape[0]):
+        (code_out[k], doubt_out[k], ab_out[k], ba_out[k], rng_out[k], dcpa_out[k], tcpa_out[k],
+         risk_out[k]) = classify_one(rel[k, 0], rel[k, 1], bear_ab[k], bear_ba[k], vb[k, 0] - va[k, 0],
+                                     vb[k, 1] - va[k, 1], psi_a[k], psi_b[k], la[k], ua[k], lb[k], ub[k], edge,
+                                     head_on, doubt_w, tol, range_L, dcpa_L, tcpa_nd)
 
 
 @dataclass(frozen=True)
@@ -269,30 +363,33 @@ def classify_pair(pos_a_m, vel_a_mps, psi_a_rad, pos_b_m, vel_b_mps, psi_b_rad, 
 
     ``pos_*_m``, ``vel_*_mps``: (..., 2) positions (x north, y east) and velocities over ground; ``psi_*_rad``:
     (...) headings; ``length_*_m``, ``speed_*_mps``: each ship's L and design speed U (scalars or (...)), from which
-    the pair's units come (:func:`pair_units`).  Everything broadcasts to N pairs (the result is flattened)."""
+    the pair's units come (:func:`pair_units`).  Everything broadcasts to N pairs (the result is flattened).
+    Compiled: :func:`classify_one` per pair."""
     pa = np.asarray(pos_a_m, dtype=np.float64).reshape(-1, 2)
     pb = np.asarray(pos_b_m, dtype=np.float64).reshape(-1, 2)
     va = np.asarray(vel_a_mps, dtype=np.float64).reshape(-1, 2)
     vb = np.asarray(vel_b_mps, dtype=np.float64).reshape(-1, 2)
     n = max(pa.shape[0], pb.shape[0], va.shape[0], vb.shape[0])
-    pa, pb, va, vb = (np.broadcast_to(a, (n, 2)) for a in (pa, pb, va, vb))
-    psi_a = np.broadcast_to(np.asarray(psi_a_rad, dtype=np.float64).reshape(-1), (n,))
-    psi_b = np.broadcast_to(np.asarray(psi_b_rad, dtype=np.float64).reshape(-1), (n,))
-    tol = params._radians[3]
+    pa, pb, va, vb = (np.ascontiguousarray(np.broadcast_to(a, (n, 2))) for a in (pa, pb, va, vb))
+    psi_a, psi_b, la, ua, lb, ub = (_flat_n(x, n) for x in (psi_a_rad, psi_b_rad, length_a_m, speed_a_mps,
+                                                            length_b_m, speed_b_mps))
+    code_a = np.empty(n, dtype=np.int64)
+    doubt = np.empty(n, dtype=np.bool_)
+    risk = np.empty(n, dtype=np.bool_)
+    theta_ab, theta_ba, rng, dcpa, tcpa = (np.empty(n) for _ in range(5))
+    edge, head_on, doubt_w, tol = params._radians
     rel = pb - pa
-    theta_ab = relative_bearing(rel[:, 0], rel[:, 1], psi_a, tol)
-    theta_ba = relative_bearing(-rel[:, 0], -rel[:, 1], psi_b, tol)
-    dcpa, tcpa = cpa_relative(rel, vb - va)
-    rng = np.hypot(rel[:, 0], rel[:, 1])
-    length, time = pair_units(length_a_m, speed_a_mps, length_b_m, speed_b_mps)
-    length = np.broadcast_to(length.reshape(-1), (n,))
-    time = np.broadcast_to(time.reshape(-1), (n,))
-    risk = ((tcpa > 0.0) & (tcpa <= params.tcpa_window_nd * time) & (dcpa <= params.dcpa_threshold_L * length)
-            & (rng <= params.encounter_range_L * length))
-    code_a, code_b, doubt = pair_codes(theta_ab, theta_ba, psi_a, psi_b, risk, params)
-    return PairClassification(code_a=code_a, code_b=code_b, doubt=doubt, theta_ab_rad=theta_ab,
+    bear_ab, bear_ba = compass_bearings(rel[:, 0], rel[:, 1])
+    _classify_flat(rel, bear_ab, bear_ba, va, vb, psi_a, psi_b, la, ua, lb, ub, edge, head_on, doubt_w, tol,
+                   float(params.encounter_range_L), float(params.dcpa_threshold_L), float(params.tcpa_window_nd),
+                   code_a, doubt, theta_ab, theta_ba, rng, dcpa, tcpa, risk)
+    return PairClassification(code_a=code_a, code_b=COMPLEMENT_CODE[code_a], doubt=doubt, theta_ab_rad=theta_ab,
                               theta_ba_rad=theta_ba, range_m=rng, dcpa_m=dcpa, tcpa_s=tcpa, risk=risk,
                               params_version=params.version)
+
+
+def _flat_n(value, n: int) -> np.ndarray:
+    return np.ascontiguousarray(np.broadcast_to(np.asarray(value, dtype=np.float64).reshape(-1), (n,)))
 
 
 @dataclass(frozen=True)
