@@ -65,8 +65,9 @@ towards the candidate's command (T_chi' = 1.5, r'_max = 0.4: measured on KCS und
 :mod:`.avoidance`) and first-order speed towards P times the nominal speed (T_U'), at the 0.5 L/U sample.
 
 Compiled.  Everything after the role classification (the broad phase, the predictions, every cost, the choice)
-is one numba kernel, :func:`_plan_kernel`; the classification is :func:`~marinetraffic.gnc.colregs.classify_pair`
-on all own-ship / target pairs at once.  Measured with ``benchmarks/sbmpc_speed.py`` (figures in the CHANGELOG).
+is one numba kernel, :func:`_plan_kernel`; the roles are another, :func:`_roles_kernel`, over the judge's compiled
+pair rule (:func:`~marinetraffic.gnc.colregs.classify_one`; only the bearings are numpy's ``arctan2``, as the
+judge's).  Measured with ``benchmarks/sbmpc_speed.py`` (figures in the CHANGELOG).
 
 Units.  :class:`SbMpcV2Params` in the own ship's L and L/U; inputs SI.
 """
@@ -254,62 +255,40 @@ class SbMpcV2:
         self._offsets, self._factors, self._nominal = self.params.grid
         self._packed = self.params.packed()
         self._k = int(round(self.params.horizon_nd / self.params.sample_nd))
+        c = self.params.colregs
+        self._role_prm = np.array([c.encounter_range_L, c.dcpa_threshold_L, c.tcpa_window_nd,
+                                   self.params.static_speed_U, self.params.standon_time_nd,
+                                   self.params.minimum_passing_L, self.params.preferred_passing_L])
 
     def initial_state(self, n: int, m: int = 0) -> SbMpcV2State:
         return SbMpcV2State.initial(n, m)
 
     def roles(self, state: SbMpcV2State, pos, vel, length, u_ref, targets: Targets, mask):
         """Latched roles, prospective roles, acting flags, "risk persists" and "target on own port side" (N, M),
-        from one :func:`~marinetraffic.gnc.colregs.classify_pair` over all pairs (module docstring)."""
+        from the judge's pair rule (:func:`~marinetraffic.gnc.colregs.classify_one`, compiled) over all pairs
+        (module docstring)."""
         p = self.params
         n, m = pos.shape[0], targets.m
+        latched = np.zeros((n, m), dtype=np.int64)
+        role = np.zeros((n, m), dtype=np.int64)
+        acting = np.zeros((n, m), dtype=np.bool_)
+        persists = np.zeros((n, m), dtype=np.bool_)
+        port_side = np.zeros((n, m), dtype=np.bool_)
         if m == 0:
-            empty = np.zeros((n, 0), dtype=bool)
-            return np.zeros((n, 0), dtype=np.int64), np.zeros((n, 0), dtype=np.int64), empty, empty, empty
-        if n == 1:  # broadcasting inside classify_pair; the copies below cost more than the classification
-            pa, va, pb, vb, la, ua = pos, vel, targets.pos_m, targets.vel_mps, length, u_ref
-            lb = 2.0 * targets.radius_m
-        else:
-            pa = np.repeat(pos, m, axis=0)
-            va = np.repeat(vel, m, axis=0)
-            pb = np.tile(targets.pos_m, (n, 1))
-            vb = np.tile(targets.vel_mps, (n, 1))
-            la = np.repeat(length, m)
-            ua = np.repeat(u_ref, m)
-            lb = np.tile(2.0 * targets.radius_m, n)
-        psi_a = np.arctan2(va[:, 1], va[:, 0])
-        psi_b = np.arctan2(vb[:, 1], vb[:, 0])
-        pc = colregs.classify_pair(pa, va, psi_a, pb, vb, psi_b, length_a_m=la, speed_a_mps=ua, length_b_m=lb,
-                                   speed_b_mps=ua, params=p.colregs)
-        fresh = pc.code_a.reshape(n, m)
-        tcpa = pc.tcpa_s.reshape(n, m)
-        rng = pc.range_m.reshape(n, m)
-        pair_length, _ = colregs.pair_units(la, ua, lb, ua)
-        pair_length = pair_length.reshape(n, m)
-        tgt_speed = np.hypot(targets.vel_mps[:, 0], targets.vel_mps[:, 1])
-        moving = np.broadcast_to(tgt_speed[None, :] > p.static_speed_U * u_ref[:, None], (n, m))
-        latched_in = state.roles if state.roles.shape == (n, m) else np.zeros((n, m), dtype=np.int64)
-        acting_in = state.acting if state.acting.shape == (n, m) else np.zeros((n, m), dtype=bool)
-        keep = mask & moving & (tcpa > 0.0) & (rng <= p.colregs.encounter_range_L * pair_length)
-        held = (latched_in != colregs.NONE) & keep
-        latched = np.where(held, latched_in, np.where(mask & moving, fresh, colregs.NONE))
-        radii = (0.5 * length)[:, None] + targets.radius_m[None, :]
-        clearance = pc.dcpa_m.reshape(n, m) - radii  # predicted, at the present velocities
-        # Rule 17(a)(ii)/(b): act once the give-way ship has left it late (TCPA) and is not resolving it (clearance).
-        due = (tcpa <= p.standon_time_nd * (length / u_ref)[:, None]) & (clearance < p.minimum_passing_L
-                                                                         * length[:, None])
-        standon = (latched == colregs.CROSSING_STAND_ON) | (latched == colregs.BEING_OVERTAKEN)
-        acting = standon & ((held & acting_in) | due)
-        unrolled = (latched == colregs.NONE) & moving & mask
-        if unrolled.any():  # the pair rule without its gate, for targets the gate has not made risky
-            ungated = colregs.pair_codes(pc.theta_ab_rad, pc.theta_ba_rad, psi_a if n > 1 else psi_a[0], psi_b,
-                                         True, p.colregs)[0]
-            role = np.where(unrolled, ungated.reshape(n, m), latched)
-        else:
-            role = latched
-        role = np.where(moving, role, ROLE_OBSTACLE)
-        persists = (tcpa > 0.0) & (clearance < p.preferred_passing_L * length[:, None])
-        port_side = (pc.theta_ab_rad.reshape(n, m) > math.pi)
+            return latched, role, acting, persists, port_side
+        # numpy's arctan2 for every bearing and heading, as the judge's classifier computes them
+        psi_a = np.arctan2(vel[:, 1], vel[:, 0])
+        psi_b = np.arctan2(targets.vel_mps[:, 1], targets.vel_mps[:, 0])
+        rel = targets.pos_m[None, :, :] - pos[:, None, :]
+        bear_ab, bear_ba = colregs.compass_bearings(rel[..., 0], rel[..., 1])
+        same = state.roles.shape == (n, m)
+        latched_in = state.roles if same else latched
+        acting_in = state.acting if same else acting
+        edge, head_on, doubt_w, tol = p.colregs._radians
+        _roles_kernel(np.ascontiguousarray(rel), bear_ab, bear_ba, vel, psi_a, np.ascontiguousarray(targets.vel_mps),
+                      psi_b, np.ascontiguousarray(targets.radius_m, dtype=np.float64), length, u_ref, mask,
+                      latched_in, acting_in, self._role_prm, edge, head_on, doubt_w, tol,
+                      latched, role, acting, persists, port_side)
         return latched, role, acting, persists, port_side
 
     def plan(self, state: SbMpcV2State, own_pos_m, own_vel_mps, psi_path_rad, own_length_m, own_speed_ref_mps,
@@ -366,6 +345,49 @@ class SbMpcV2:
         if return_info:
             return out_offset, factor, new_state, PlanInfoV2(cost, np.where(in_cost, role, -1), latched, choice)
         return out_offset, factor, new_state
+
+
+@_jit
+def _roles_kernel(rel, bear_ab, bear_ba, vel, psi_a, tvel, psi_b, trad, length, u_ref, mask, latched_in, acting_in,
+                  prm, edge, head_on, doubt_w, tol, latched, role, acting, persists, port_side):
+    """:meth:`SbMpcV2.roles` per pair (``prm``: encounter range, DCPA and TCPA gate, static speed, stand-on time,
+    minimum and preferred passing)."""
+    range_L, dcpa_L, tcpa_nd, static_U, standon_nd, min_pass_L, pref_pass_L = (prm[0], prm[1], prm[2], prm[3],
+                                                                             prm[4], prm[5], prm[6])
+    for i in range(rel.shape[0]):
+        L = length[i]
+        ua = u_ref[i]
+        for j in range(rel.shape[1]):
+            lb = 2.0 * trad[j]
+            fresh, _, theta_ab, theta_ba, rng, dcpa, tcpa, _ = colregs.classify_one(
+                rel[i, j, 0], rel[i, j, 1], bear_ab[i, j], bear_ba[i, j], tvel[j, 0] - vel[i, 0],
+                tvel[j, 1] - vel[i, 1], psi_a[i], psi_b[j], L, ua, lb, ua, edge, head_on, doubt_w, tol, range_L,
+                dcpa_L, tcpa_nd)
+            pair_length = colregs.pair_units_one(L, ua, lb, ua)[0]
+            moving = math.hypot(tvel[j, 0], tvel[j, 1]) > static_U * ua
+            keep = mask[i, j] and moving and tcpa > 0.0 and rng <= range_L * pair_length
+            held = latched_in[i, j] != colregs.NONE and keep
+            if held:
+                lat = latched_in[i, j]
+            elif mask[i, j] and moving:
+                lat = fresh
+            else:
+                lat = colregs.NONE
+            latched[i, j] = lat
+            clearance = dcpa - (0.5 * L + trad[j])  # predicted, at the present velocities
+            # Rule 17(a)(ii)/(b): act once the give-way ship has left it late (TCPA) and is not resolving it.
+            due = tcpa <= standon_nd * (L / ua) and clearance < min_pass_L * L
+            standon = lat == colregs.CROSSING_STAND_ON or lat == colregs.BEING_OVERTAKEN
+            acting[i, j] = standon and ((held and acting_in[i, j]) or due)
+            if not moving:
+                role[i, j] = ROLE_OBSTACLE
+            elif lat == colregs.NONE and mask[i, j]:  # the pair rule without its gate (prospective role)
+                role[i, j] = colregs.pair_code_one(theta_ab, theta_ba, psi_a[i], psi_b[j], True, edge, head_on,
+                                                   doubt_w, tol)[0]
+            else:
+                role[i, j] = lat
+            persists[i, j] = tcpa > 0.0 and clearance < pref_pass_L * L
+            port_side[i, j] = theta_ab > math.pi
 
 
 def _per_ship(value, n: int) -> np.ndarray:
