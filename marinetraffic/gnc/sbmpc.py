@@ -107,13 +107,14 @@ class SbMpcV2Params:
 
     course_offsets_deg: tuple[float, ...] = field(default_factory=_default_offsets)
     speed_factors: tuple[float, ...] = (1.0, 0.5, 0.0)  # keep, slow, stop
-    horizon_nd: float = 30.0
-    sample_nd: float = 0.5
+    horizon_nd: float = 50.0
+    sample_nd: float = 1.0
     course_time_constant_nd: float = 1.5
     max_turn_rate_nd: float = 0.4
     speed_time_constant_nd: float = 8.0
     safety_distance_L: float = 3.0
     close_range_L: float = 7.0
+    risk_range_L: float = 7.0
     preferred_passing_L: float = 4.0
     minimum_passing_L: float = 2.0
     static_speed_U: float = 0.05
@@ -187,11 +188,11 @@ _PACKED = ("horizon_nd", "sample_nd", "course_time_constant_nd", "max_turn_rate_
            "kappa_colreg", "k_transition", "kappa_standon", "k_standon", "k_chi_starboard", "k_chi_port",
            "k_dchi_starboard", "k_dchi_port", "k_speed", "k_dspeed", "port_turn_deg", "k_aground", "k_ground",
            "ground_margin_L", "ground_time_weight_nd", "apparent_alteration_deg", "k_apparent", "k_path", "return_angle_deg",
-           "k_path_end", "receding_free")
+           "k_path_end", "receding_free", "risk_range_L", "minimum_passing_L")
 (P_HORIZON, P_SAMPLE, P_TCHI, P_RMAX, P_TU, P_SAFE, P_CLOSE, P_PEXP, P_QEXP, P_TW, P_KCOLL, P_KAPPA, P_KTAU,
  P_KSTANDON_KEEP, P_KSTANDON, P_KCHI_S, P_KCHI_P, P_KDCHI_S, P_KDCHI_P, P_KSPEED, P_KDSPEED, P_PORT_DEG,
  P_KAGROUND, P_KGROUND, P_GMARGIN, P_GTW, P_APPARENT_DEG, P_KAPPARENT, P_KPATH, P_RETURN_DEG,
- P_KPATH_END, P_RECEDING_FREE) = range(len(_PACKED))
+ P_KPATH_END, P_RECEDING_FREE, P_RISK_RANGE, P_MIN_PASS) = range(len(_PACKED))
 
 
 @dataclass(frozen=True)
@@ -540,23 +541,38 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
                 thx, thy = (tvx / tsp, tvy / tsp) if tsp > 0.0 else (0.0, 0.0)
                 worst = 0.0
                 side_min = 0
-                close_starboard = False
-                close_ahead = False
+                k_min = -1
                 d_cl2 = d_cl * d_cl
                 d_safe2 = d_safe * d_safe
+                d_risk = radii + prm[P_RISK_RANGE] * L
+                d_keep_clear = radii + prm[P_MIN_PASS] * L
+                d_risk2 = d_risk * d_risk
                 d_min2 = math.inf
+                # Rule 15 as the judge reads it: own ship's first crossing of the target's track line (the lateral
+                # offset in the target's frame changes sign), ahead of its bow.
+                lat_prev = thx * (y0 - tpos[j, 1]) - thy * (x0 - tpos[j, 0])
+                lon_prev = thx * (x0 - tpos[j, 0]) + thy * (y0 - tpos[j, 1])
+                crossed = tsp == 0.0
+                crosses_ahead = False
                 for k in range(k_count):
                     t = (k + 1) * h
                     rx = tpos[j, 0] + tvx * t - xs[k]
                     ry = tpos[j, 1] + tvy * t - ys[k]
                     d2 = rx * rx + ry * ry
-                    close = d2 <= d_cl2
+                    close = d2 <= d_risk2
                     c, s = cc[k], ss[k]
-                    if d2 < d_min2 or close:
-                        starboard = c * ry - s * rx > 0.0
-                        if d2 < d_min2:
-                            d_min2 = d2
-                            side_min = 1 if starboard else -1
+                    if d2 < d_min2:
+                        d_min2 = d2
+                        k_min = k
+                        side_min = 1 if c * ry - s * rx > 0.0 else -1
+                    if not crossed:
+                        lat = -(thx * ry - thy * rx)
+                        lon = -(thx * rx + thy * ry)
+                        if lat == 0.0 or (lat > 0.0) != (lat_prev > 0.0):
+                            crossed = True
+                            a = lat_prev / (lat_prev - lat) if lat_prev != lat else 0.0
+                            crosses_ahead = lon_prev + a * (lon - lon_prev) > trad[j]
+                        lat_prev, lon_prev = lat, lon
                     if close and receding_free and d2 > d_safe2:
                         # passed and clearing beyond d_safe: no risk (returning ahead of a ship overtaken)
                         dvx = tvx - us[k] * c
@@ -571,8 +587,6 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
                         dvy = tvy - us[k] * s
                         coll = prm[P_KCOLL] * (1.0 + (dvx * dvx + dvy * dvy) / (u_ref[i] * u_ref[i]))
                         worst = max(worst, coll * risk)
-                        close_starboard = close_starboard or starboard
-                        close_ahead = close_ahead or (-(rx * thx + ry * thy) > 0.0)
                 d_min = math.sqrt(d_min2)
                 sides[gi, j] = side_min if d_min <= d_cl else 0
                 r = role[i, j]
@@ -581,9 +595,16 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
                 if active:
                     if r == 1 or r == 2 or r == 4:  # head-on, crossing give-way, overtaking
                         violation = persists[i, j] and port_turn
-                        if r == 1 and close_starboard:
+                        # head-on: passing starboard to starboard (the side at a closest approach inside the
+                        # horizon); crossing: crossing the stand-on ship's track ahead of its bow
+                        if r == 1 and side_min == 1 and k_min < k_count - 1:
                             violation = True
-                        if r == 2 and close_ahead:
+                        if r == 2 and crosses_ahead:
+                            violation = True
+                        # Rule 16 (keep well clear): a behaviour that leaves the passing below the minimum
+                        # acceptable distance breaks the give-way duty however late the closest approach comes
+                        # (the time-discounted risk alone let a collision 48 L/U ahead cost less than a turn)
+                        if d_min < d_keep_clear:
                             violation = True
                     elif (r == 3 or r == 5) and acting[i, j]:  # stand-on acting: Rule 17(c)
                         violation = persists[i, j] and port_turn and port_side[i, j]
@@ -591,7 +612,10 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
                 if last_side[i, j] != 0 and sides[gi, j] != 0 and sides[gi, j] != last_side[i, j]:
                     total_j += prm[P_KTAU]
                 hazard = max(hazard, total_j)
-            if give_way and not nominal and abs(off) < apparent:  # Rule 8(b): an alteration readily apparent
+            # Rule 8(b): with a give-way duty, an action must be readily apparent: a course alteration of at least
+            # apparent_alteration_deg or the speed halved (a slow-down the hull's floor keeps above half is not)
+            if (give_way and (not nominal or fac < 1.0) and abs(course_off) < apparent
+                    and u_target > 0.5 * u_nom[i]):
                 standon_or_small = prm[P_KAPPARENT]
             else:
                 standon_or_small = 0.0
