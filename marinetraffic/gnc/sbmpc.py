@@ -114,7 +114,6 @@ class SbMpcV2Params:
     speed_time_constant_nd: float = 8.0
     safety_distance_L: float = 3.0
     close_range_L: float = 7.0
-    risk_range_L: float = 7.0
     preferred_passing_L: float = 4.0
     minimum_passing_L: float = 2.0
     static_speed_U: float = 0.05
@@ -126,7 +125,7 @@ class SbMpcV2Params:
     apparent_alteration_deg: float = 30.0
     k_apparent: float = 1.5
     k_path: float = 1.0
-    k_path_end: float = 0.4
+    k_path_end: float = 0.2
     receding_free: bool = True
     return_angle_deg: float = 35.0
     k_transition: float = 1.0
@@ -188,11 +187,11 @@ _PACKED = ("horizon_nd", "sample_nd", "course_time_constant_nd", "max_turn_rate_
            "kappa_colreg", "k_transition", "kappa_standon", "k_standon", "k_chi_starboard", "k_chi_port",
            "k_dchi_starboard", "k_dchi_port", "k_speed", "k_dspeed", "port_turn_deg", "k_aground", "k_ground",
            "ground_margin_L", "ground_time_weight_nd", "apparent_alteration_deg", "k_apparent", "k_path", "return_angle_deg",
-           "k_path_end", "receding_free", "risk_range_L", "minimum_passing_L")
+           "k_path_end", "receding_free", "minimum_passing_L")
 (P_HORIZON, P_SAMPLE, P_TCHI, P_RMAX, P_TU, P_SAFE, P_CLOSE, P_PEXP, P_QEXP, P_TW, P_KCOLL, P_KAPPA, P_KTAU,
  P_KSTANDON_KEEP, P_KSTANDON, P_KCHI_S, P_KCHI_P, P_KDCHI_S, P_KDCHI_P, P_KSPEED, P_KDSPEED, P_PORT_DEG,
  P_KAGROUND, P_KGROUND, P_GMARGIN, P_GTW, P_APPARENT_DEG, P_KAPPARENT, P_KPATH, P_RETURN_DEG,
- P_KPATH_END, P_RECEDING_FREE, P_RISK_RANGE, P_MIN_PASS) = range(len(_PACKED))
+ P_KPATH_END, P_RECEDING_FREE, P_MIN_PASS) = range(len(_PACKED))
 
 
 @dataclass(frozen=True)
@@ -203,8 +202,9 @@ class SbMpcV2State:
     correction when the nominal behaviour was chosen; ``nominal`` tells which); ``chosen_offset_rad``: the grid
     offset last chosen (the hysteresis compares with it); ``roles`` (N, M): latched situation codes
     (:data:`colregs.SITUATIONS`, 0 = none); ``acting`` (N, M): stand-on roles that have become "acting";
-    ``side`` (N, M): the side each target passes on under the last choice (+1 starboard, -1 port, 0 unknown).
-    Targets must keep their order between calls; when their number changes the per-target memory is dropped.
+    ``side`` (N, M): the side each target passes on under the last choice (+1 starboard, -1 port, 0 unknown);
+    ``apparent`` (N, M): give-way roles for which own ship has already made a readily apparent action (Rule
+    8(b) asks it of the manoeuvre, once: later, smaller corrections are not charged).  Targets must keep their order between calls; when their number changes the per-target memory is dropped.
     """
 
     course_offset_rad: np.ndarray
@@ -214,16 +214,18 @@ class SbMpcV2State:
     roles: np.ndarray
     acting: np.ndarray
     side: np.ndarray
+    apparent: np.ndarray
 
     @staticmethod
     def initial(n: int, m: int = 0) -> "SbMpcV2State":
         return SbMpcV2State(np.zeros(n), np.ones(n), np.zeros(n), np.ones(n, dtype=bool),
                             np.zeros((n, m), dtype=np.int64), np.zeros((n, m), dtype=bool),
-                            np.zeros((n, m), dtype=np.int64))
+                            np.zeros((n, m), dtype=np.int64), np.zeros((n, m), dtype=bool))
 
     def take(self, index) -> "SbMpcV2State":
         return SbMpcV2State(self.course_offset_rad[index], self.speed_factor[index], self.chosen_offset_rad[index],
-                            self.nominal[index], self.roles[index], self.acting[index], self.side[index])
+                            self.nominal[index], self.roles[index], self.acting[index], self.side[index],
+                            self.apparent[index])
 
 
 @dataclass(frozen=True)
@@ -259,7 +261,8 @@ class SbMpcV2:
         c = self.params.colregs
         self._role_prm = np.array([c.encounter_range_L, c.dcpa_threshold_L, c.tcpa_window_nd,
                                    self.params.static_speed_U, self.params.standon_time_nd,
-                                   self.params.minimum_passing_L, self.params.preferred_passing_L])
+                                   self.params.minimum_passing_L, self.params.preferred_passing_L,
+                                   self.params.close_range_L])
 
     def initial_state(self, n: int, m: int = 0) -> SbMpcV2State:
         return SbMpcV2State.initial(n, m)
@@ -326,6 +329,16 @@ class SbMpcV2:
         ch = chart_mod.EMPTY if chart is None else chart
         latched, role, acting, persists, port_side = self.roles(state, pos, vel, length, u_ref, targets, mask)
         same_m = state.side.shape == (n, m)
+        # Rule 8(b) memory: a give-way role (kept since the last decision) whose manoeuvre has been readily
+        # apparent -- own ship's course over ground is off the path angle by apparent_alteration_deg, or its speed
+        # is down to half the nominal (what the judge measures: the alteration achieved, not the one commanded)
+        course_now = np.arctan2(vel[:, 1], vel[:, 0])
+        altered = np.abs((course_now - psi_path + math.pi) % (2.0 * math.pi) - math.pi)
+        prev_apparent = ((altered >= math.radians(self.params.apparent_alteration_deg))
+                         | (np.hypot(vel[:, 0], vel[:, 1]) <= 0.5 * u_nom))
+        give_way = np.isin(latched, _GIVE_WAY_ROLES)
+        kept = (latched == state.roles) if same_m else np.zeros((n, m), dtype=bool)
+        apparent = give_way & kept & ((state.apparent if same_m else False) | prev_apparent[:, None])
         side_in = state.side if same_m else np.zeros((n, m), dtype=np.int64)
         g = self._offsets.shape[0]
         cost = np.empty((n, g))
@@ -335,14 +348,14 @@ class SbMpcV2:
         in_cost = np.zeros((n, m), dtype=np.bool_)
         _plan_kernel(self._packed, self._offsets, self._factors, self._nominal, self._k, pos, vel, psi_path, start,
                      lookahead, length, u_ref, own_r, u_nom, u_min, targets.pos_m, targets.vel_mps, targets.radius_m, mask,
-                     role, latched != colregs.NONE, acting, persists, port_side,
+                     role, latched != colregs.NONE, acting, persists, port_side, apparent,
                      state.course_offset_rad, state.speed_factor, side_in,
                      ch.segments, ch.vertices, ch.offsets, ch.boxes, ch.circles, ch.boundary,
                      cost, choice, side, out_offset, in_cost)
         factor = self._factors[choice]
         chosen = self._offsets[choice]
         new_state = SbMpcV2State(out_offset, factor.copy(), chosen.copy(), self._nominal[choice], latched, acting,
-                                 side)
+                                 side, apparent)
         if return_info:
             return out_offset, factor, new_state, PlanInfoV2(cost, np.where(in_cost, role, -1), latched, choice)
         return out_offset, factor, new_state
@@ -352,12 +365,13 @@ class SbMpcV2:
 def _roles_kernel(rel, bear_ab, bear_ba, vel, psi_a, tvel, psi_b, trad, length, u_ref, mask, latched_in, acting_in,
                   prm, edge, head_on, doubt_w, tol, latched, role, acting, persists, port_side):
     """:meth:`SbMpcV2.roles` per pair (``prm``: encounter range, DCPA and TCPA gate, static speed, stand-on time,
-    minimum and preferred passing)."""
-    range_L, dcpa_L, tcpa_nd, static_U, standon_nd, min_pass_L, pref_pass_L = (prm[0], prm[1], prm[2], prm[3],
-                                                                             prm[4], prm[5], prm[6])
+    minimum and preferred passing, close range)."""
+    range_L, dcpa_L, tcpa_nd, static_U, standon_nd, min_pass_L, pref_pass_L, close_L = (
+        prm[0], prm[1], prm[2], prm[3], prm[4], prm[5], prm[6], prm[7])
     for i in range(rel.shape[0]):
         L = length[i]
         ua = u_ref[i]
+        clear_m = close_L * L
         for j in range(rel.shape[1]):
             lb = 2.0 * trad[j]
             fresh, _, theta_ab, theta_ba, rng, dcpa, tcpa, _ = colregs.classify_one(
@@ -367,6 +381,13 @@ def _roles_kernel(rel, bear_ab, bear_ba, vel, psi_a, tvel, psi_b, trad, length, 
             pair_length = colregs.pair_units_one(L, ua, lb, ua)[0]
             moving = math.hypot(tvel[j, 0], tvel[j, 1]) > static_U * ua
             keep = mask[i, j] and moving and tcpa > 0.0 and rng <= range_L * pair_length
+            if latched_in[i, j] == colregs.OVERTAKING and mask[i, j] and moving and not keep:
+                # Rule 13(d): the overtaking ship keeps out of the way "until she is finally past and clear": the
+                # role holds past the closest approach until the ship overtaken is abaft own beam by more than
+                # 22.5 deg (own stern sector) and beyond close range (without it, the return to the leg ahead of
+                # it was planned as a new crossing with own ship standing on)
+                past = theta_ab > edge and theta_ab < colregs.TWO_PI - edge
+                keep = not (past and rng > clear_m + 0.5 * L + trad[j])
             held = latched_in[i, j] != colregs.NONE and keep
             if held:
                 lat = latched_in[i, j]
@@ -402,7 +423,8 @@ def _ssa(a):
 
 @_jit
 def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path, start, lookahead, length, u_ref,
-                 own_r, u_nom, u_min, tpos, tvel, trad, mask, role, latched, acting, persists, port_side, last_offset, last_factor,
+                 own_r, u_nom, u_min, tpos, tvel, trad, mask, role, latched, acting, persists, port_side, apparent_done,
+                 last_offset, last_factor,
                  last_side, segments, vertices, poly_offsets, boxes, circles, boundary, cost_out, choice_out,
                  side_out, offset_out, in_cost):
     """The whole decision of every own ship (module docstring): broad phase, predictions, costs, choice."""
@@ -459,6 +481,7 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
         reach_speed = max(u0, u_nom[i] * max_factor)
         stand_wait = False
         give_way = False
+        must_be_apparent = False  # a give-way role whose manoeuvre has not yet been readily apparent
         holds_leg_cost = False  # a latched head-on or crossing role: the path-end cost waits until there is none
         for j in range(m):
             cand[j] = False
@@ -479,6 +502,7 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
                     holds_leg_cost = True
                 if r == 1 or r == 2 or r == 4:
                     give_way = True
+                    must_be_apparent = must_be_apparent or not apparent_done[i, j]
                 elif (r == 3 or r == 5) and not acting[i, j]:
                     stand_wait = True
         stand_wait = stand_wait and not give_way
@@ -544,9 +568,7 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
                 k_min = -1
                 d_cl2 = d_cl * d_cl
                 d_safe2 = d_safe * d_safe
-                d_risk = radii + prm[P_RISK_RANGE] * L
                 d_keep_clear = radii + prm[P_MIN_PASS] * L
-                d_risk2 = d_risk * d_risk
                 d_min2 = math.inf
                 # Rule 15 as the judge reads it: own ship's first crossing of the target's track line (the lateral
                 # offset in the target's frame changes sign), ahead of its bow.
@@ -559,7 +581,7 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
                     rx = tpos[j, 0] + tvx * t - xs[k]
                     ry = tpos[j, 1] + tvy * t - ys[k]
                     d2 = rx * rx + ry * ry
-                    close = d2 <= d_risk2
+                    close = d2 <= d_cl2
                     c, s = cc[k], ss[k]
                     if d2 < d_min2:
                         d_min2 = d2
@@ -614,7 +636,7 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
                 hazard = max(hazard, total_j)
             # Rule 8(b): with a give-way duty, an action must be readily apparent: a course alteration of at least
             # apparent_alteration_deg or the speed halved (a slow-down the hull's floor keeps above half is not)
-            if (give_way and (not nominal or fac < 1.0) and abs(course_off) < apparent
+            if (must_be_apparent and (not nominal or fac < 1.0) and abs(course_off) < apparent
                     and u_target > 0.5 * u_nom[i]):
                 standon_or_small = prm[P_KAPPARENT]
             else:
