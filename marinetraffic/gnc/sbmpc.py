@@ -29,19 +29,30 @@ the LOS course, no speed, no land.  Version 2, per candidate k = (chi_ca, P):
 * Roles.  Own ship's situation towards each target is the pair rule of :func:`marinetraffic.gnc.colregs.
   classify_pair` (version 2, the judge's classifier) from the present velocities (own ship's course over ground as
   its heading), latched when first risky -- as the compliance judge latches it -- until passed (TCPA <= 0) or out
-  of the classifier's range.  A target in the collision cost that the classifier's gate has not (yet) found risky
+  of the classifier's range (overtaking: Rule 13(d) below).  A target in the collision cost that the classifier's gate has not (yet) found risky
   still has a role: the same pair rule without the gate (*prospective*), applied when a candidate brings it within
   d_cl.  So no target is ever "in the cost with no role".  Static bodies (slower than ``static_speed_U``) are
   obstacles without a role.
 * Stand-on acting.  A stand-on role becomes "acting" (latched) once TCPA <= ``standon_time_nd`` while the predicted
   clearance at the present velocities is below ``minimum_passing_L``: the give-way ship has left it late and is not
   resolving it (Rule 17(a)(ii)/(b)); a give-way ship that has moved over is left to pass.
-* mu_i (Rules 14-17): for a give-way role (head-on, crossing give-way, overtaking): a turn to port of the present
-  course while the risk persists (closing with a predicted clearance below ``preferred_passing_L``, the judge's
-  definition), passing starboard to starboard at close range (head-on), crossing ahead of the target at close range
-  (crossing give-way).  Stand-on acting: a turn to port for a vessel on own port side while the risk persists
-  (Rule 17(c)).  Rule 8(b): with a give-way duty, an alteration smaller than ``apparent_alteration_deg`` costs
-  ``k_apparent`` (small alterations are not readily apparent).
+* mu_i (Rules 14-17), each as the compliance judge reads it: for a give-way role (head-on, crossing give-way,
+  overtaking): a turn to port of the present course while the risk persists (closing with a predicted clearance
+  below ``preferred_passing_L``, the judge's definition); a predicted closest approach below ``minimum_passing_L``
+  anywhere in the horizon (Rule 16, keep well clear: without it, a collision 48 L/U ahead -- the Imazu ships meet
+  then -- cost less, time-discounted, than a bold turn); head-on: the target on own starboard side at a closest
+  approach inside the horizon (passing starboard to starboard); crossing give-way: own ship's first crossing of the
+  stand-on ship's track line (sign change of the lateral offset in its frame) ahead of its bow (the judge's Rule 15
+  test; "ahead of its beam within close range" made every candidate a violation when a converging ship was
+  alongside, Imazu cases 6, 12 and 14, and the cheapest violation was a port turn).  Stand-on acting: a turn to port
+  for a vessel on own port side while the risk persists (Rule 17(c)).  Rule 8(b): while a give-way role's manoeuvre
+  has not yet been readily apparent, a behaviour altering course by less than ``apparent_alteration_deg`` and not
+  halving the speed costs ``k_apparent`` (slow-downs a hull's speed floor keeps above half included); the role is
+  marked apparent once own ship's course over ground is that far off the path angle or its speed halved (the state's
+  ``apparent``: asked of the manoeuvre once, so that a ship that has turned away may run parallel to its leg).
+* Rule 13(d): an overtaking role is held past the closest approach until the ship overtaken is abaft own beam by
+  more than 22.5 deg and beyond close range ("finally past and clear"); without it the return to the leg ahead of
+  the ship overtaken was planned as a new crossing with own ship standing on.
 * S (Rule 17(a)(i)): while own ship is the stand-on vessel towards a risky target, not yet acting, and has no
   give-way duty towards anyone, any deviation from the nominal behaviour costs
   kappa_standon + k_standon (|chi_ca|/(pi/2) + 1 - P).  The stand-on target's risk still counts in every candidate.
@@ -62,7 +73,9 @@ the LOS course, no speed, no land.  Version 2, per candidate k = (chi_ca, P):
 
 Predictions.  Targets in straight lines at their present velocities.  Own ship: first-order, rate-limited course
 towards the candidate's command (T_chi' = 1.5, r'_max = 0.4: measured on KCS under the PID autopilot, see
-:mod:`.avoidance`) and first-order speed towards P times the nominal speed (T_U'), at the 0.5 L/U sample.
+:mod:`.avoidance`) and first-order speed towards P times the nominal speed (T_U'), over 50 L/U at 1 L/U samples
+(the Imazu ships meet at 48 L/U, and Rule 16's early stage starts at 16 L/U TCPA, 32 L/U for slow closing speeds:
+a 30 L/U horizon saw a converging ship's collision only once acting early was no longer possible).
 
 Compiled.  Everything after the role classification (the broad phase, the predictions, every cost, the choice)
 is one numba kernel, :func:`_plan_kernel`; the roles are another, :func:`_roles_kernel`, over the judge's compiled
