@@ -29,10 +29,10 @@ the LOS course, no speed, no land.  Version 2, per candidate k = (chi_ca, P):
 * Roles.  Own ship's situation towards each target is the pair rule of :func:`marinetraffic.gnc.colregs.
   classify_pair` (version 2, the judge's classifier) from the present velocities (own ship's course over ground as
   its heading), latched when first risky -- as the compliance judge latches it -- until passed (TCPA <= 0) or out
-  of the classifier's range (overtaking: Rule 13(d) below).  A target in the collision cost that the classifier's gate has not (yet) found risky
-  still has a role: the same pair rule without the gate (*prospective*), applied when a candidate brings it within
-  d_cl.  So no target is ever "in the cost with no role".  Static bodies (slower than ``static_speed_U``) are
-  obstacles without a role.
+  of the classifier's range (overtaking: Rule 13(d) below).  A target in the collision cost that the classifier's
+  gate has not (yet) found risky still has a role: the same pair rule without the gate (*prospective*), applied
+  when a candidate brings it within d_cl.  So no target is ever "in the cost with no role".  Static bodies (slower
+  than ``static_speed_U``) are obstacles without a role.
 * Stand-on acting.  A stand-on role becomes "acting" (latched) once TCPA <= ``standon_time_nd`` while the predicted
   clearance at the present velocities is below ``minimum_passing_L``: the give-way ship has left it late and is not
   resolving it (Rule 17(a)(ii)/(b)); a give-way ship that has moved over is left to pass.
@@ -73,9 +73,10 @@ the LOS course, no speed, no land.  Version 2, per candidate k = (chi_ca, P):
 
 Predictions.  Targets in straight lines at their present velocities.  Own ship: first-order, rate-limited course
 towards the candidate's command (T_chi' = 1.5, r'_max = 0.4: measured on KCS under the PID autopilot, see
-:mod:`.avoidance`) and first-order speed towards P times the nominal speed (T_U'), over 50 L/U at 1 L/U samples
+:mod:`.avoidance`) and first-order speed towards P times the nominal speed (T_U'), over 50 L/U at 0.5 L/U samples
 (the Imazu ships meet at 48 L/U, and Rule 16's early stage starts at 16 L/U TCPA, 32 L/U for slow closing speeds:
-a 30 L/U horizon saw a converging ship's collision only once acting early was no longer possible).
+a 30 L/U horizon saw a converging ship's collision only once acting early was no longer possible; 1 L/U samples
+put a channel follower's predicted turns on the bank: channel-bend-v1 seed 5001).
 
 Compiled.  Everything after the role classification (the broad phase, the predictions, every cost, the choice)
 is one numba kernel, :func:`_plan_kernel`; the roles are another, :func:`_roles_kernel`, over the judge's compiled
@@ -121,7 +122,7 @@ class SbMpcV2Params:
     course_offsets_deg: tuple[float, ...] = field(default_factory=_default_offsets)
     speed_factors: tuple[float, ...] = (1.0, 0.5, 0.0)  # keep, slow, stop
     horizon_nd: float = 50.0
-    sample_nd: float = 1.0
+    sample_nd: float = 0.5
     course_time_constant_nd: float = 1.5
     max_turn_rate_nd: float = 0.4
     speed_time_constant_nd: float = 8.0
@@ -217,7 +218,8 @@ class SbMpcV2State:
     (:data:`colregs.SITUATIONS`, 0 = none); ``acting`` (N, M): stand-on roles that have become "acting";
     ``side`` (N, M): the side each target passes on under the last choice (+1 starboard, -1 port, 0 unknown);
     ``apparent`` (N, M): give-way roles for which own ship has already made a readily apparent action (Rule
-    8(b) asks it of the manoeuvre, once: later, smaller corrections are not charged).  Targets must keep their order between calls; when their number changes the per-target memory is dropped.
+    8(b) asks it of the manoeuvre, once: later, smaller corrections are not charged).  Targets must keep their
+    order between calls; when their number changes the per-target memory is dropped.
     """
 
     course_offset_rad: np.ndarray
