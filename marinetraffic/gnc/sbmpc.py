@@ -29,19 +29,30 @@ the LOS course, no speed, no land.  Version 2, per candidate k = (chi_ca, P):
 * Roles.  Own ship's situation towards each target is the pair rule of :func:`marinetraffic.gnc.colregs.
   classify_pair` (version 2, the judge's classifier) from the present velocities (own ship's course over ground as
   its heading), latched when first risky -- as the compliance judge latches it -- until passed (TCPA <= 0) or out
-  of the classifier's range.  A target in the collision cost that the classifier's gate has not (yet) found risky
-  still has a role: the same pair rule without the gate (*prospective*), applied when a candidate brings it within
-  d_cl.  So no target is ever "in the cost with no role".  Static bodies (slower than ``static_speed_U``) are
-  obstacles without a role.
+  of the classifier's range (overtaking: Rule 13(d) below).  A target in the collision cost that the classifier's
+  gate has not (yet) found risky still has a role: the same pair rule without the gate (*prospective*), applied
+  when a candidate brings it within d_cl.  So no target is ever "in the cost with no role".  Static bodies (slower
+  than ``static_speed_U``) are obstacles without a role.
 * Stand-on acting.  A stand-on role becomes "acting" (latched) once TCPA <= ``standon_time_nd`` while the predicted
   clearance at the present velocities is below ``minimum_passing_L``: the give-way ship has left it late and is not
   resolving it (Rule 17(a)(ii)/(b)); a give-way ship that has moved over is left to pass.
-* mu_i (Rules 14-17): for a give-way role (head-on, crossing give-way, overtaking): a turn to port of the present
-  course while the risk persists (closing with a predicted clearance below ``preferred_passing_L``, the judge's
-  definition), passing starboard to starboard at close range (head-on), crossing ahead of the target at close range
-  (crossing give-way).  Stand-on acting: a turn to port for a vessel on own port side while the risk persists
-  (Rule 17(c)).  Rule 8(b): with a give-way duty, an alteration smaller than ``apparent_alteration_deg`` costs
-  ``k_apparent`` (small alterations are not readily apparent).
+* mu_i (Rules 14-17), each as the compliance judge reads it: for a give-way role (head-on, crossing give-way,
+  overtaking): a turn to port of the present course while the risk persists (closing with a predicted clearance
+  below ``preferred_passing_L``, the judge's definition); a predicted closest approach below ``minimum_passing_L``
+  anywhere in the horizon (Rule 16, keep well clear: without it, a collision 48 L/U ahead -- the Imazu ships meet
+  then -- cost less, time-discounted, than a bold turn); head-on: the target on own starboard side at a closest
+  approach inside the horizon (passing starboard to starboard); crossing give-way: own ship's first crossing of the
+  stand-on ship's track line (sign change of the lateral offset in its frame) ahead of its bow (the judge's Rule 15
+  test; "ahead of its beam within close range" made every candidate a violation when a converging ship was
+  alongside, Imazu cases 6, 12 and 14, and the cheapest violation was a port turn).  Stand-on acting: a turn to port
+  for a vessel on own port side while the risk persists (Rule 17(c)).  Rule 8(b): while a give-way role's manoeuvre
+  has not yet been readily apparent, a behaviour altering course by less than ``apparent_alteration_deg`` and not
+  halving the speed costs ``k_apparent`` (slow-downs a hull's speed floor keeps above half included); the role is
+  marked apparent once own ship's course over ground is that far off the path angle or its speed halved (the state's
+  ``apparent``: asked of the manoeuvre once, so that a ship that has turned away may run parallel to its leg).
+* Rule 13(d): an overtaking role is held past the closest approach until the ship overtaken is abaft own beam by
+  more than 22.5 deg and beyond close range ("finally past and clear"); without it the return to the leg ahead of
+  the ship overtaken was planned as a new crossing with own ship standing on.
 * S (Rule 17(a)(i)): while own ship is the stand-on vessel towards a risky target, not yet acting, and has no
   give-way duty towards anyone, any deviation from the nominal behaviour costs
   kappa_standon + k_standon (|chi_ca|/(pi/2) + 1 - P).  The stand-on target's risk still counts in every candidate.
@@ -62,11 +73,15 @@ the LOS course, no speed, no land.  Version 2, per candidate k = (chi_ca, P):
 
 Predictions.  Targets in straight lines at their present velocities.  Own ship: first-order, rate-limited course
 towards the candidate's command (T_chi' = 1.5, r'_max = 0.4: measured on KCS under the PID autopilot, see
-:mod:`.avoidance`) and first-order speed towards P times the nominal speed (T_U'), at the 0.5 L/U sample.
+:mod:`.avoidance`) and first-order speed towards P times the nominal speed (T_U'), over 50 L/U at 0.5 L/U samples
+(the Imazu ships meet at 48 L/U, and Rule 16's early stage starts at 16 L/U TCPA, 32 L/U for slow closing speeds:
+a 30 L/U horizon saw a converging ship's collision only once acting early was no longer possible; 1 L/U samples
+put a channel follower's predicted turns on the bank: channel-bend-v1 seed 5001).
 
 Compiled.  Everything after the role classification (the broad phase, the predictions, every cost, the choice)
-is one numba kernel, :func:`_plan_kernel`; the classification is :func:`~marinetraffic.gnc.colregs.classify_pair`
-on all own-ship / target pairs at once.  Measured with ``benchmarks/sbmpc_speed.py`` (figures in the CHANGELOG).
+is one numba kernel, :func:`_plan_kernel`; the roles are another, :func:`_roles_kernel`, over the judge's compiled
+pair rule (:func:`~marinetraffic.gnc.colregs.classify_one`; only the bearings are numpy's ``arctan2``, as the
+judge's).  Measured with ``benchmarks/sbmpc_speed.py`` (figures in the CHANGELOG).
 
 Units.  :class:`SbMpcV2Params` in the own ship's L and L/U; inputs SI.
 """
@@ -106,7 +121,7 @@ class SbMpcV2Params:
 
     course_offsets_deg: tuple[float, ...] = field(default_factory=_default_offsets)
     speed_factors: tuple[float, ...] = (1.0, 0.5, 0.0)  # keep, slow, stop
-    horizon_nd: float = 30.0
+    horizon_nd: float = 50.0
     sample_nd: float = 0.5
     course_time_constant_nd: float = 1.5
     max_turn_rate_nd: float = 0.4
@@ -124,7 +139,7 @@ class SbMpcV2Params:
     apparent_alteration_deg: float = 30.0
     k_apparent: float = 1.5
     k_path: float = 1.0
-    k_path_end: float = 0.4
+    k_path_end: float = 0.2
     receding_free: bool = True
     return_angle_deg: float = 35.0
     k_transition: float = 1.0
@@ -186,11 +201,11 @@ _PACKED = ("horizon_nd", "sample_nd", "course_time_constant_nd", "max_turn_rate_
            "kappa_colreg", "k_transition", "kappa_standon", "k_standon", "k_chi_starboard", "k_chi_port",
            "k_dchi_starboard", "k_dchi_port", "k_speed", "k_dspeed", "port_turn_deg", "k_aground", "k_ground",
            "ground_margin_L", "ground_time_weight_nd", "apparent_alteration_deg", "k_apparent", "k_path", "return_angle_deg",
-           "k_path_end", "receding_free")
+           "k_path_end", "receding_free", "minimum_passing_L")
 (P_HORIZON, P_SAMPLE, P_TCHI, P_RMAX, P_TU, P_SAFE, P_CLOSE, P_PEXP, P_QEXP, P_TW, P_KCOLL, P_KAPPA, P_KTAU,
  P_KSTANDON_KEEP, P_KSTANDON, P_KCHI_S, P_KCHI_P, P_KDCHI_S, P_KDCHI_P, P_KSPEED, P_KDSPEED, P_PORT_DEG,
  P_KAGROUND, P_KGROUND, P_GMARGIN, P_GTW, P_APPARENT_DEG, P_KAPPARENT, P_KPATH, P_RETURN_DEG,
- P_KPATH_END, P_RECEDING_FREE) = range(len(_PACKED))
+ P_KPATH_END, P_RECEDING_FREE, P_MIN_PASS) = range(len(_PACKED))
 
 
 @dataclass(frozen=True)
@@ -201,8 +216,10 @@ class SbMpcV2State:
     correction when the nominal behaviour was chosen; ``nominal`` tells which); ``chosen_offset_rad``: the grid
     offset last chosen (the hysteresis compares with it); ``roles`` (N, M): latched situation codes
     (:data:`colregs.SITUATIONS`, 0 = none); ``acting`` (N, M): stand-on roles that have become "acting";
-    ``side`` (N, M): the side each target passes on under the last choice (+1 starboard, -1 port, 0 unknown).
-    Targets must keep their order between calls; when their number changes the per-target memory is dropped.
+    ``side`` (N, M): the side each target passes on under the last choice (+1 starboard, -1 port, 0 unknown);
+    ``apparent`` (N, M): give-way roles for which own ship has already made a readily apparent action (Rule
+    8(b) asks it of the manoeuvre, once: later, smaller corrections are not charged).  Targets must keep their
+    order between calls; when their number changes the per-target memory is dropped.
     """
 
     course_offset_rad: np.ndarray
@@ -212,16 +229,18 @@ class SbMpcV2State:
     roles: np.ndarray
     acting: np.ndarray
     side: np.ndarray
+    apparent: np.ndarray
 
     @staticmethod
     def initial(n: int, m: int = 0) -> "SbMpcV2State":
         return SbMpcV2State(np.zeros(n), np.ones(n), np.zeros(n), np.ones(n, dtype=bool),
                             np.zeros((n, m), dtype=np.int64), np.zeros((n, m), dtype=bool),
-                            np.zeros((n, m), dtype=np.int64))
+                            np.zeros((n, m), dtype=np.int64), np.zeros((n, m), dtype=bool))
 
     def take(self, index) -> "SbMpcV2State":
         return SbMpcV2State(self.course_offset_rad[index], self.speed_factor[index], self.chosen_offset_rad[index],
-                            self.nominal[index], self.roles[index], self.acting[index], self.side[index])
+                            self.nominal[index], self.roles[index], self.acting[index], self.side[index],
+                            self.apparent[index])
 
 
 @dataclass(frozen=True)
@@ -254,62 +273,41 @@ class SbMpcV2:
         self._offsets, self._factors, self._nominal = self.params.grid
         self._packed = self.params.packed()
         self._k = int(round(self.params.horizon_nd / self.params.sample_nd))
+        c = self.params.colregs
+        self._role_prm = np.array([c.encounter_range_L, c.dcpa_threshold_L, c.tcpa_window_nd,
+                                   self.params.static_speed_U, self.params.standon_time_nd,
+                                   self.params.minimum_passing_L, self.params.preferred_passing_L,
+                                   self.params.close_range_L])
 
     def initial_state(self, n: int, m: int = 0) -> SbMpcV2State:
         return SbMpcV2State.initial(n, m)
 
     def roles(self, state: SbMpcV2State, pos, vel, length, u_ref, targets: Targets, mask):
         """Latched roles, prospective roles, acting flags, "risk persists" and "target on own port side" (N, M),
-        from one :func:`~marinetraffic.gnc.colregs.classify_pair` over all pairs (module docstring)."""
+        from the judge's pair rule (:func:`~marinetraffic.gnc.colregs.classify_one`, compiled) over all pairs
+        (module docstring)."""
         p = self.params
         n, m = pos.shape[0], targets.m
+        latched = np.zeros((n, m), dtype=np.int64)
+        role = np.zeros((n, m), dtype=np.int64)
+        acting = np.zeros((n, m), dtype=np.bool_)
+        persists = np.zeros((n, m), dtype=np.bool_)
+        port_side = np.zeros((n, m), dtype=np.bool_)
         if m == 0:
-            empty = np.zeros((n, 0), dtype=bool)
-            return np.zeros((n, 0), dtype=np.int64), np.zeros((n, 0), dtype=np.int64), empty, empty, empty
-        if n == 1:  # broadcasting inside classify_pair; the copies below cost more than the classification
-            pa, va, pb, vb, la, ua = pos, vel, targets.pos_m, targets.vel_mps, length, u_ref
-            lb = 2.0 * targets.radius_m
-        else:
-            pa = np.repeat(pos, m, axis=0)
-            va = np.repeat(vel, m, axis=0)
-            pb = np.tile(targets.pos_m, (n, 1))
-            vb = np.tile(targets.vel_mps, (n, 1))
-            la = np.repeat(length, m)
-            ua = np.repeat(u_ref, m)
-            lb = np.tile(2.0 * targets.radius_m, n)
-        psi_a = np.arctan2(va[:, 1], va[:, 0])
-        psi_b = np.arctan2(vb[:, 1], vb[:, 0])
-        pc = colregs.classify_pair(pa, va, psi_a, pb, vb, psi_b, length_a_m=la, speed_a_mps=ua, length_b_m=lb,
-                                   speed_b_mps=ua, params=p.colregs)
-        fresh = pc.code_a.reshape(n, m)
-        tcpa = pc.tcpa_s.reshape(n, m)
-        rng = pc.range_m.reshape(n, m)
-        pair_length, _ = colregs.pair_units(la, ua, lb, ua)
-        pair_length = pair_length.reshape(n, m)
-        tgt_speed = np.hypot(targets.vel_mps[:, 0], targets.vel_mps[:, 1])
-        moving = np.broadcast_to(tgt_speed[None, :] > p.static_speed_U * u_ref[:, None], (n, m))
-        latched_in = state.roles if state.roles.shape == (n, m) else np.zeros((n, m), dtype=np.int64)
-        acting_in = state.acting if state.acting.shape == (n, m) else np.zeros((n, m), dtype=bool)
-        keep = mask & moving & (tcpa > 0.0) & (rng <= p.colregs.encounter_range_L * pair_length)
-        held = (latched_in != colregs.NONE) & keep
-        latched = np.where(held, latched_in, np.where(mask & moving, fresh, colregs.NONE))
-        radii = (0.5 * length)[:, None] + targets.radius_m[None, :]
-        clearance = pc.dcpa_m.reshape(n, m) - radii  # predicted, at the present velocities
-        # Rule 17(a)(ii)/(b): act once the give-way ship has left it late (TCPA) and is not resolving it (clearance).
-        due = (tcpa <= p.standon_time_nd * (length / u_ref)[:, None]) & (clearance < p.minimum_passing_L
-                                                                         * length[:, None])
-        standon = (latched == colregs.CROSSING_STAND_ON) | (latched == colregs.BEING_OVERTAKEN)
-        acting = standon & ((held & acting_in) | due)
-        unrolled = (latched == colregs.NONE) & moving & mask
-        if unrolled.any():  # the pair rule without its gate, for targets the gate has not made risky
-            ungated = colregs.pair_codes(pc.theta_ab_rad, pc.theta_ba_rad, psi_a if n > 1 else psi_a[0], psi_b,
-                                         True, p.colregs)[0]
-            role = np.where(unrolled, ungated.reshape(n, m), latched)
-        else:
-            role = latched
-        role = np.where(moving, role, ROLE_OBSTACLE)
-        persists = (tcpa > 0.0) & (clearance < p.preferred_passing_L * length[:, None])
-        port_side = (pc.theta_ab_rad.reshape(n, m) > math.pi)
+            return latched, role, acting, persists, port_side
+        # numpy's arctan2 for every bearing and heading, as the judge's classifier computes them
+        psi_a = np.arctan2(vel[:, 1], vel[:, 0])
+        psi_b = np.arctan2(targets.vel_mps[:, 1], targets.vel_mps[:, 0])
+        rel = targets.pos_m[None, :, :] - pos[:, None, :]
+        bear_ab, bear_ba = colregs.compass_bearings(rel[..., 0], rel[..., 1])
+        same = state.roles.shape == (n, m)
+        latched_in = state.roles if same else latched
+        acting_in = state.acting if same else acting
+        edge, head_on, doubt_w, tol = p.colregs._radians
+        _roles_kernel(np.ascontiguousarray(rel), bear_ab, bear_ba, vel, psi_a, np.ascontiguousarray(targets.vel_mps),
+                      psi_b, np.ascontiguousarray(targets.radius_m, dtype=np.float64), length, u_ref, mask,
+                      latched_in, acting_in, self._role_prm, edge, head_on, doubt_w, tol,
+                      latched, role, acting, persists, port_side)
         return latched, role, acting, persists, port_side
 
     def plan(self, state: SbMpcV2State, own_pos_m, own_vel_mps, psi_path_rad, own_length_m, own_speed_ref_mps,
@@ -346,6 +344,16 @@ class SbMpcV2:
         ch = chart_mod.EMPTY if chart is None else chart
         latched, role, acting, persists, port_side = self.roles(state, pos, vel, length, u_ref, targets, mask)
         same_m = state.side.shape == (n, m)
+        # Rule 8(b) memory: a give-way role (kept since the last decision) whose manoeuvre has been readily
+        # apparent -- own ship's course over ground is off the path angle by apparent_alteration_deg, or its speed
+        # is down to half the nominal (what the judge measures: the alteration achieved, not the one commanded)
+        course_now = np.arctan2(vel[:, 1], vel[:, 0])
+        altered = np.abs((course_now - psi_path + math.pi) % (2.0 * math.pi) - math.pi)
+        prev_apparent = ((altered >= math.radians(self.params.apparent_alteration_deg))
+                         | (np.hypot(vel[:, 0], vel[:, 1]) <= 0.5 * u_nom))
+        give_way = np.isin(latched, _GIVE_WAY_ROLES)
+        kept = (latched == state.roles) if same_m else np.zeros((n, m), dtype=bool)
+        apparent = give_way & kept & ((state.apparent if same_m else False) | prev_apparent[:, None])
         side_in = state.side if same_m else np.zeros((n, m), dtype=np.int64)
         g = self._offsets.shape[0]
         cost = np.empty((n, g))
@@ -355,17 +363,68 @@ class SbMpcV2:
         in_cost = np.zeros((n, m), dtype=np.bool_)
         _plan_kernel(self._packed, self._offsets, self._factors, self._nominal, self._k, pos, vel, psi_path, start,
                      lookahead, length, u_ref, own_r, u_nom, u_min, targets.pos_m, targets.vel_mps, targets.radius_m, mask,
-                     role, latched != colregs.NONE, acting, persists, port_side,
+                     role, latched != colregs.NONE, acting, persists, port_side, apparent,
                      state.course_offset_rad, state.speed_factor, side_in,
                      ch.segments, ch.vertices, ch.offsets, ch.boxes, ch.circles, ch.boundary,
                      cost, choice, side, out_offset, in_cost)
         factor = self._factors[choice]
         chosen = self._offsets[choice]
         new_state = SbMpcV2State(out_offset, factor.copy(), chosen.copy(), self._nominal[choice], latched, acting,
-                                 side)
+                                 side, apparent)
         if return_info:
             return out_offset, factor, new_state, PlanInfoV2(cost, np.where(in_cost, role, -1), latched, choice)
         return out_offset, factor, new_state
+
+
+@_jit
+def _roles_kernel(rel, bear_ab, bear_ba, vel, psi_a, tvel, psi_b, trad, length, u_ref, mask, latched_in, acting_in,
+                  prm, edge, head_on, doubt_w, tol, latched, role, acting, persists, port_side):
+    """:meth:`SbMpcV2.roles` per pair (``prm``: encounter range, DCPA and TCPA gate, static speed, stand-on time,
+    minimum and preferred passing, close range)."""
+    range_L, dcpa_L, tcpa_nd, static_U, standon_nd, min_pass_L, pref_pass_L, close_L = (
+        prm[0], prm[1], prm[2], prm[3], prm[4], prm[5], prm[6], prm[7])
+    for i in range(rel.shape[0]):
+        L = length[i]
+        ua = u_ref[i]
+        clear_m = close_L * L
+        for j in range(rel.shape[1]):
+            lb = 2.0 * trad[j]
+            fresh, _, theta_ab, theta_ba, rng, dcpa, tcpa, _ = colregs.classify_one(
+                rel[i, j, 0], rel[i, j, 1], bear_ab[i, j], bear_ba[i, j], tvel[j, 0] - vel[i, 0],
+                tvel[j, 1] - vel[i, 1], psi_a[i], psi_b[j], L, ua, lb, ua, edge, head_on, doubt_w, tol, range_L,
+                dcpa_L, tcpa_nd)
+            pair_length = colregs.pair_units_one(L, ua, lb, ua)[0]
+            moving = math.hypot(tvel[j, 0], tvel[j, 1]) > static_U * ua
+            keep = mask[i, j] and moving and tcpa > 0.0 and rng <= range_L * pair_length
+            if latched_in[i, j] == colregs.OVERTAKING and mask[i, j] and moving and not keep:
+                # Rule 13(d): the overtaking ship keeps out of the way "until she is finally past and clear": the
+                # role holds past the closest approach until the ship overtaken is abaft own beam by more than
+                # 22.5 deg (own stern sector) and beyond close range (without it, the return to the leg ahead of
+                # it was planned as a new crossing with own ship standing on)
+                past = theta_ab > edge and theta_ab < colregs.TWO_PI - edge
+                keep = not (past and rng > clear_m + 0.5 * L + trad[j])
+            held = latched_in[i, j] != colregs.NONE and keep
+            if held:
+                lat = latched_in[i, j]
+            elif mask[i, j] and moving:
+                lat = fresh
+            else:
+                lat = colregs.NONE
+            latched[i, j] = lat
+            clearance = dcpa - (0.5 * L + trad[j])  # predicted, at the present velocities
+            # Rule 17(a)(ii)/(b): act once the give-way ship has left it late (TCPA) and is not resolving it.
+            due = tcpa <= standon_nd * (L / ua) and clearance < min_pass_L * L
+            standon = lat == colregs.CROSSING_STAND_ON or lat == colregs.BEING_OVERTAKEN
+            acting[i, j] = standon and ((held and acting_in[i, j]) or due)
+            if not moving:
+                role[i, j] = ROLE_OBSTACLE
+            elif lat == colregs.NONE and mask[i, j]:  # the pair rule without its gate (prospective role)
+                role[i, j] = colregs.pair_code_one(theta_ab, theta_ba, psi_a[i], psi_b[j], True, edge, head_on,
+                                                   doubt_w, tol)[0]
+            else:
+                role[i, j] = lat
+            persists[i, j] = tcpa > 0.0 and clearance < pref_pass_L * L
+            port_side[i, j] = theta_ab > math.pi
 
 
 def _per_ship(value, n: int) -> np.ndarray:
@@ -379,7 +438,8 @@ def _ssa(a):
 
 @_jit
 def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path, start, lookahead, length, u_ref,
-                 own_r, u_nom, u_min, tpos, tvel, trad, mask, role, latched, acting, persists, port_side, last_offset, last_factor,
+                 own_r, u_nom, u_min, tpos, tvel, trad, mask, role, latched, acting, persists, port_side, apparent_done,
+                 last_offset, last_factor,
                  last_side, segments, vertices, poly_offsets, boxes, circles, boundary, cost_out, choice_out,
                  side_out, offset_out, in_cost):
     """The whole decision of every own ship (module docstring): broad phase, predictions, costs, choice."""
@@ -436,6 +496,7 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
         reach_speed = max(u0, u_nom[i] * max_factor)
         stand_wait = False
         give_way = False
+        must_be_apparent = False  # a give-way role whose manoeuvre has not yet been readily apparent
         holds_leg_cost = False  # a latched head-on or crossing role: the path-end cost waits until there is none
         for j in range(m):
             cand[j] = False
@@ -456,6 +517,7 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
                     holds_leg_cost = True
                 if r == 1 or r == 2 or r == 4:
                     give_way = True
+                    must_be_apparent = must_be_apparent or not apparent_done[i, j]
                 elif (r == 3 or r == 5) and not acting[i, j]:
                     stand_wait = True
         stand_wait = stand_wait and not give_way
@@ -518,11 +580,17 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
                 thx, thy = (tvx / tsp, tvy / tsp) if tsp > 0.0 else (0.0, 0.0)
                 worst = 0.0
                 side_min = 0
-                close_starboard = False
-                close_ahead = False
+                k_min = -1
                 d_cl2 = d_cl * d_cl
                 d_safe2 = d_safe * d_safe
+                d_keep_clear = radii + prm[P_MIN_PASS] * L
                 d_min2 = math.inf
+                # Rule 15 as the judge reads it: own ship's first crossing of the target's track line (the lateral
+                # offset in the target's frame changes sign), ahead of its bow.
+                lat_prev = thx * (y0 - tpos[j, 1]) - thy * (x0 - tpos[j, 0])
+                lon_prev = thx * (x0 - tpos[j, 0]) + thy * (y0 - tpos[j, 1])
+                crossed = tsp == 0.0
+                crosses_ahead = False
                 for k in range(k_count):
                     t = (k + 1) * h
                     rx = tpos[j, 0] + tvx * t - xs[k]
@@ -530,11 +598,18 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
                     d2 = rx * rx + ry * ry
                     close = d2 <= d_cl2
                     c, s = cc[k], ss[k]
-                    if d2 < d_min2 or close:
-                        starboard = c * ry - s * rx > 0.0
-                        if d2 < d_min2:
-                            d_min2 = d2
-                            side_min = 1 if starboard else -1
+                    if d2 < d_min2:
+                        d_min2 = d2
+                        k_min = k
+                        side_min = 1 if c * ry - s * rx > 0.0 else -1
+                    if not crossed:
+                        lat = -(thx * ry - thy * rx)
+                        lon = -(thx * rx + thy * ry)
+                        if lat == 0.0 or (lat > 0.0) != (lat_prev > 0.0):
+                            crossed = True
+                            a = lat_prev / (lat_prev - lat) if lat_prev != lat else 0.0
+                            crosses_ahead = lon_prev + a * (lon - lon_prev) > trad[j]
+                        lat_prev, lon_prev = lat, lon
                     if close and receding_free and d2 > d_safe2:
                         # passed and clearing beyond d_safe: no risk (returning ahead of a ship overtaken)
                         dvx = tvx - us[k] * c
@@ -549,8 +624,6 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
                         dvy = tvy - us[k] * s
                         coll = prm[P_KCOLL] * (1.0 + (dvx * dvx + dvy * dvy) / (u_ref[i] * u_ref[i]))
                         worst = max(worst, coll * risk)
-                        close_starboard = close_starboard or starboard
-                        close_ahead = close_ahead or (-(rx * thx + ry * thy) > 0.0)
                 d_min = math.sqrt(d_min2)
                 sides[gi, j] = side_min if d_min <= d_cl else 0
                 r = role[i, j]
@@ -559,9 +632,16 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
                 if active:
                     if r == 1 or r == 2 or r == 4:  # head-on, crossing give-way, overtaking
                         violation = persists[i, j] and port_turn
-                        if r == 1 and close_starboard:
+                        # head-on: passing starboard to starboard (the side at a closest approach inside the
+                        # horizon); crossing: crossing the stand-on ship's track ahead of its bow
+                        if r == 1 and side_min == 1 and k_min < k_count - 1:
                             violation = True
-                        if r == 2 and close_ahead:
+                        if r == 2 and crosses_ahead:
+                            violation = True
+                        # Rule 16 (keep well clear): a behaviour that leaves the passing below the minimum
+                        # acceptable distance breaks the give-way duty however late the closest approach comes
+                        # (the time-discounted risk alone let a collision 48 L/U ahead cost less than a turn)
+                        if d_min < d_keep_clear:
                             violation = True
                     elif (r == 3 or r == 5) and acting[i, j]:  # stand-on acting: Rule 17(c)
                         violation = persists[i, j] and port_turn and port_side[i, j]
@@ -569,7 +649,10 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
                 if last_side[i, j] != 0 and sides[gi, j] != 0 and sides[gi, j] != last_side[i, j]:
                     total_j += prm[P_KTAU]
                 hazard = max(hazard, total_j)
-            if give_way and not nominal and abs(off) < apparent:  # Rule 8(b): an alteration readily apparent
+            # Rule 8(b): with a give-way duty, an action must be readily apparent: a course alteration of at least
+            # apparent_alteration_deg or the speed halved (a slow-down the hull's floor keeps above half is not)
+            if (must_be_apparent and (not nominal or fac < 1.0) and abs(course_off) < apparent
+                    and u_target > 0.5 * u_nom[i]):
                 standon_or_small = prm[P_KAPPARENT]
             else:
                 standon_or_small = 0.0
