@@ -53,7 +53,7 @@ one thread: each copy is stepped alone, and queue entries are assigned in copy o
 
 from __future__ import annotations
 
-from typing import Any, Callable
+from typing import Any, NamedTuple
 
 import numba
 import numpy as np
@@ -61,98 +61,72 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from .. import PAPER_STATIC_SCENARIO
-from ..sim import dynamics, telegraph
+from ..sim import dynamics
 from . import observations as obs
 from . import rewards as rw
 from . import vector_kernel as vk
 from .parallel import (_PAPER_RUDDER_RAD, ACTION_CONTINUOUS, ACTION_CONTINUOUS_NORMALISED, ACTION_PAPER,
                        ACTION_RUDDER_SPEED, ACTION_RUDDER_SPEED_DISCRETE, DISCRETE_SPEEDS, PAPER_RUDDER_DEG,
                        RUDDER_RANGE_DEG, MarineTrafficEnv, check_seed)
-from .vector_layout import (N_ENVELOPE, N_PARAMS, N_SEED, N_STEP, F, Layout, ParamTable, pack_episode, relayout,
+from .vector_layout import (N_PARAMS, N_SEED, N_STEP, F, Layout, ParamTable, pack_episode, relayout,
                             unsupported)
 
 INFO_MODES = ("minimal", "terms")
 _PAPER_RUDDER = np.array(_PAPER_RUDDER_RAD, dtype=np.float64)  # the standard env's own table (math.radians)
 _DISCRETE_SPEEDS = np.array(DISCRETE_SPEEDS, dtype=np.float64)
+_NO_DISCRETE = np.zeros(0, dtype=np.int64)
+_NO_BOX = np.zeros((0, 1))
+_SPEED_KINDS = (vk.ACTION_KIND_RUDDER_SPEED, vk.ACTION_KIND_RUDDER_SPEED_DISCRETE)
 
 
-def _discrete(actions, num_envs: int, size: int, what: str) -> np.ndarray:
-    """``actions`` as N integer indices of a Discrete(size) space (refused otherwise, naming the copy)."""
-    a = np.asarray(actions)
-    if a.shape == (num_envs, 1):
-        a = a.reshape(num_envs)
-    if a.shape != (num_envs,) or a.dtype.kind not in "iu":
-        raise ValueError(f"actions must be {num_envs} integers 0..{size - 1} ({what}; an integer array of shape "
-                         f"({num_envs},)), got an array of shape {a.shape} and dtype {a.dtype}")
-    if a.size and (a.min() < 0 or a.max() >= size):
-        bad = int(np.flatnonzero((a < 0) | (a >= size))[0])
-        raise ValueError(f"copy {bad}: action {a[bad]!r} is not in Discrete({size})")
-    return a
+class _Decoder(NamedTuple):
+    kind: int  # vector_kernel.ACTION_KIND_*
+    size: int  # Discrete(size) or Box of shape (size,)
+    discrete: bool
+    what: str  # the actions, for error messages
 
 
-def _box(actions, num_envs: int, size: int, what: str) -> np.ndarray:
-    """``actions`` as an (N, size) float64 array of finite numbers (refused otherwise, naming the copy); one value
-    per copy may also come as shape (N,)."""
-    a = np.asarray(actions)
-    shapes = ((num_envs, size), (num_envs,)) if size == 1 else ((num_envs, size),)
-    if a.shape not in shapes or a.dtype.kind not in "fiu":
-        raise ValueError(f"actions must be {num_envs} {what} (an array of shape ({num_envs}, {size})), got an array "
-                         f"of shape {a.shape} and dtype {a.dtype}")
-    a = a.reshape(num_envs, size).astype(np.float64)
-    finite = np.isfinite(a).all(axis=1)
-    if not finite.all():
-        noun = "rudder command" if size == 1 else "rudder and speed commands"
-        raise ValueError(f"copy {int(np.flatnonzero(~finite)[0])}: {noun} must be finite")
-    return a
-
-
-def _rpm(fraction: np.ndarray, anchors: np.ndarray) -> np.ndarray:
-    """The rpm commands (rev/min) of speed fractions, each copy through its agent hull's telegraph: the standard
-    env's ``60.0 * telegraph.rps(fraction)``, bit for bit."""
-    return 60.0 * telegraph.rps_of_fractions(fraction, anchors[:, 0], anchors[:, 1], anchors[:, 2])
-
-
-def _decode_paper(actions, num_envs: int, anchors) -> tuple[np.ndarray, None]:
-    a = _discrete(actions, num_envs, len(PAPER_RUDDER_DEG), "rudder commands")
-    return _PAPER_RUDDER[a], None
-
-
-def _decode_continuous(actions, num_envs: int, anchors) -> tuple[np.ndarray, None]:
-    a = _box(actions, num_envs, 1, "rudder commands in degrees")[:, 0]
-    # The standard env's rule: clipped to +-35 deg, then radians (x * pi / 180, as math.radians).
-    return np.radians(np.clip(a, -35.0, 35.0)), None
-
-
-def _decode_continuous_normalised(actions, num_envs: int, anchors) -> tuple[np.ndarray, None]:
-    a = _box(actions, num_envs, 1, "rudder fractions of 35 deg")[:, 0]
-    return np.radians(RUDDER_RANGE_DEG * np.clip(a, -1.0, 1.0)), None
-
-
-def _decode_rudder_speed(actions, num_envs: int, anchors) -> tuple[np.ndarray, np.ndarray]:
-    a = _box(actions, num_envs, 2, "[rudder fraction, speed fraction] pairs")
-    rudder = np.radians(RUDDER_RANGE_DEG * np.clip(a[:, 0], -1.0, 1.0))
-    return rudder, _rpm(np.clip(a[:, 1], -1.0, 1.0), anchors)
-
-
-def _decode_rudder_speed_discrete(actions, num_envs: int, anchors) -> tuple[np.ndarray, np.ndarray]:
-    a = _discrete(actions, num_envs, len(PAPER_RUDDER_DEG) * len(DISCRETE_SPEEDS), "3 * rudder + speed")
-    rudder, speed = np.divmod(a, len(DISCRETE_SPEEDS))
-    return _PAPER_RUDDER[rudder], _rpm(_DISCRETE_SPEEDS[speed], anchors)
-
-
-ACTION_DECODERS: dict[str, Callable[[Any, int, np.ndarray], tuple[np.ndarray, np.ndarray | None]]] = {
-    ACTION_PAPER: _decode_paper,
-    ACTION_CONTINUOUS: _decode_continuous,
-    ACTION_CONTINUOUS_NORMALISED: _decode_continuous_normalised,
-    ACTION_RUDDER_SPEED: _decode_rudder_speed,
-    ACTION_RUDDER_SPEED_DISCRETE: _decode_rudder_speed_discrete,
+ACTION_DECODERS: dict[str, _Decoder] = {
+    ACTION_PAPER: _Decoder(vk.ACTION_KIND_PAPER, len(PAPER_RUDDER_DEG), True, "rudder commands"),
+    ACTION_CONTINUOUS: _Decoder(vk.ACTION_KIND_CONTINUOUS, 1, False, "rudder commands in degrees"),
+    ACTION_CONTINUOUS_NORMALISED: _Decoder(vk.ACTION_KIND_NORMALISED, 1, False, "rudder fractions of 35 deg"),
+    ACTION_RUDDER_SPEED: _Decoder(vk.ACTION_KIND_RUDDER_SPEED, 2, False, "[rudder fraction, speed fraction] pairs"),
+    ACTION_RUDDER_SPEED_DISCRETE: _Decoder(vk.ACTION_KIND_RUDDER_SPEED_DISCRETE,
+                                           len(PAPER_RUDDER_DEG) * len(DISCRETE_SPEEDS), True, "3 * rudder + speed"),
 }
-"""Action mode -> decoder ``(actions, num_envs, anchors) -> (rudder_rad (N,), rpm (N,) or None)``, one for each of
-the standard env's modes (:data:`marinetraffic.envs.parallel.ACTION_MODES`), each converting exactly as the standard
-env's ``_act`` does (``anchors`` (N, 3): each copy's agent telegraph, the rpm anchors in rev/s of the speed fractions
--1, 0 and +1, :mod:`marinetraffic.sim.telegraph`).  A mode that commands the propeller returns rpm commands (rev/min),
-which the kernel hands to the agent's propeller as ``World.step``'s ``agent_rpm`` does; the others return None and
-the propeller keeps its rpm."""
+"""Action mode -> how the kernel decodes it (:func:`marinetraffic.envs.vector_kernel.decode_actions`), one for each
+of the standard env's modes (:data:`marinetraffic.envs.parallel.ACTION_MODES`), each converting exactly as the
+standard env's ``_act`` does: the paper's rudder table (``math.radians`` of its degrees), the Box rudders clipped to
++-35 deg (or +-1, times 35 deg) then ``x * pi / 180``, and the speed fractions through each copy's agent telegraph
+(:func:`marinetraffic.sim.telegraph.rps_of_fractions`, same operations) to rpm commands (rev/min), which the kernel
+hands to the agent's propeller as ``World.step``'s ``agent_rpm`` does; the other modes leave the propeller's rpm."""
+
+
+def _action_array(actions, num_envs: int, dec: _Decoder) -> np.ndarray:
+    """``actions`` as the kernel takes them: N int64 indices (Discrete modes; shape (N,) or (N, 1)) or an (N, size)
+    float64 array (Box modes; shape (N,) too when size is 1).  Refused if of another shape or dtype; the values (in
+    range, finite) are checked by the kernel."""
+    a = np.asarray(actions)
+    if dec.discrete:
+        if a.shape == (num_envs, 1):
+            a = a.reshape(num_envs)
+        if a.shape != (num_envs,) or a.dtype.kind not in "iu":
+            raise ValueError(f"actions must be {num_envs} integers 0..{dec.size - 1} ({dec.what}; an integer array of "
+                             f"shape ({num_envs},)), got an array of shape {a.shape} and dtype {a.dtype}")
+        return a if a.dtype == np.int64 else a.astype(np.int64)
+    if dec.size == 1 and a.shape == (num_envs,):
+        a = a.reshape(num_envs, 1)
+    if a.shape != (num_envs, dec.size) or a.dtype.kind not in "fiu":
+        raise ValueError(f"actions must be {num_envs} {dec.what} (an array of shape ({num_envs}, {dec.size})), got an "
+                         f"array of shape {a.shape} and dtype {a.dtype}")
+    return a if a.dtype == np.float64 else a.astype(np.float64)
+
+
+def _bad_action(actions: np.ndarray, c: int, dec: _Decoder) -> ValueError:
+    if dec.discrete:
+        return ValueError(f"copy {c}: action {actions[c]!r} is not in Discrete({dec.size})")
+    noun = "rudder command" if dec.size == 1 else "rudder and speed commands"
+    return ValueError(f"copy {c}: {noun} must be finite")
 
 
 def _seeds_of(seed, num_envs: int) -> tuple[list[int], int]:
@@ -203,12 +177,21 @@ class _Batch:
         self._base = None
         self._next_base = None
 
-    def _episode_base(self, seed) -> tuple[list[int], int]:
+    def _begin(self, seed, options) -> list[int]:
+        """The reset preamble of both envs: options refused, the per-copy seeds and the base s of the auto-reset
+        seeds (module docstring, **Seeds**), the auto-reset count restarted."""
+        if options:
+            raise ValueError(f"reset options are not supported by the batched env, got {sorted(options)}")
         if seed is None:
             if self._next_base is None:
                 self._next_base = int(np.random.default_rng().integers(0, 2**62))
             seed = self._next_base
-        return _seeds_of(seed, self.num_envs)
+        seeds, self._base = _seeds_of(seed, self.num_envs)
+        self._head = 0
+        return seeds
+
+    def _reset_infos(self, seeds: list[int]) -> dict[str, np.ndarray]:
+        return {"episode_seed": np.array(seeds, dtype=np.int64), "_episode_seed": np.ones(self.num_envs, dtype=bool)}
 
     def _start(self, env: MarineTrafficEnv, seed: int) -> np.ndarray:
         """``env`` started on the episode of ``seed``; its first observation."""
@@ -248,6 +231,7 @@ class MarineTrafficVectorEnv(_Batch, VectorEnv):
         self.threads = int(threads)
         self._chunks = min(self.threads, self.num_envs)
         self._step_kernel = vk.step_parallel if self.threads > 1 else vk.step_serial
+        self._decoder = ACTION_DECODERS[self.action_mode]
         mode = self._sampler._resolved_observation
         self._obs_kind = vk.OBS_KIND_NEIGHBOURS if mode == obs.OBS_NEIGHBOURS else vk.OBS_KIND_PAPER
         self._width = int(self.single_observation_space.shape[0])
@@ -261,8 +245,14 @@ class MarineTrafficVectorEnv(_Batch, VectorEnv):
         self._status = np.full(n, vk.ERR_NONE, dtype=np.int64)
         self._moving = np.zeros(n, dtype=np.bool_)
         self._terms = np.zeros((n, 3))
-        self._assign = np.full(n, -1, dtype=np.int64)
-        self._no_rpm = np.zeros(n)
+        self._terminated = np.zeros(n, dtype=np.bool_)
+        self._truncated = np.zeros(n, dtype=np.bool_)
+        self._final_obs = np.zeros((n, self._width), dtype=np.float32)
+        self._final_int = np.zeros((4, n), dtype=np.int64)  # ending code, length, seed, envelope events
+        self._final_return = np.zeros(n)
+        self._new_seed = np.full(n, -1, dtype=np.int64)
+        self._rudder = np.zeros(n)
+        self._rpm = np.zeros(n)
         self._layout: Layout | None = None
         self._slots = None
         self._queue = None
@@ -291,6 +281,7 @@ class MarineTrafficVectorEnv(_Batch, VectorEnv):
             self._layout = new
         self._layout.write(self._slots if which == "slots" else self._queue, row, fields)
         self._param_array = self._params.array(self._layout)
+        self._pairs = tuple(zip(self._slots, self._queue))  # (slot field, queue field): the kernel's auto-reset copy
         return first
 
     def _fill_queue(self, first_k: int, count: int, filled: dict[str, int]) -> None:
@@ -304,11 +295,7 @@ class MarineTrafficVectorEnv(_Batch, VectorEnv):
     # ---- Gymnasium API ------------------------------------------------------------------------------------------
 
     def reset(self, *, seed=None, options: dict | None = None):
-        if options:
-            raise ValueError(f"reset options are not supported by the batched env, got {sorted(options)}")
-        seeds, base = self._episode_base(seed)
-        self._base = base
-        self._head = 0
+        seeds = self._begin(seed, options)
         filled = {"slots": 0, "queue": 0}
         self._layout = None
         self._params = ParamTable()
@@ -316,59 +303,52 @@ class MarineTrafficVectorEnv(_Batch, VectorEnv):
             self._obs[i] = self._pack(s, "slots", i, filled)
             filled["slots"] = i + 1
         self._fill_queue(0, self._queue_len, filled)
-        self._next_base = base + self.num_envs + self._queue_len  # the first seed no queue entry holds
-        infos = {"episode_seed": np.array(seeds, dtype=np.int64), "_episode_seed": np.ones(self.num_envs, dtype=bool)}
-        return self._obs.copy(), infos
+        self._next_base = self._base + self.num_envs + self._queue_len  # the first seed no queue entry holds
+        return self._obs.copy(), self._reset_infos(seeds)
 
     def step(self, actions):
         if self._layout is None:
             raise RuntimeError("call reset() before step()")
+        n = self.num_envs
+        dec = self._decoder
+        a = _action_array(actions, n, dec)
         slots = self._slots
-        rudder, rpm = ACTION_DECODERS[self.action_mode](actions, self.num_envs, slots[F["telegraph"]])
+        bad = vk.decode_actions(dec.kind, a if dec.discrete else _NO_DISCRETE, _NO_BOX if dec.discrete else a,
+                                _PAPER_RUDDER, _DISCRETE_SPEEDS, RUDDER_RANGE_DEG, slots[F["telegraph"]],
+                                self._rudder, self._rpm)
+        if bad >= 0:
+            raise _bad_action(a, bad, dec)
         if self.threads > 1:
             numba.set_num_threads(self.threads)
-        self._step_kernel(slots, self._param_array, rudder, self._no_rpm if rpm is None else rpm, rpm is not None,
-                          self._chunks, self._obs_kind, self._width, self._neighbours, self._obs, self._reward,
-                          self._code, self._status, self._moving, self._terms)
-        status = self._status
-        counts = slots[F["n"]]
-        if status.max() != vk.ERR_NONE:
-            c = int(np.flatnonzero(status != vk.ERR_NONE)[0])
-            raise dynamics.DynamicsError(int(status[c]), f"copy {c} (episode seed {int(counts[c, N_SEED])})",
-                                         int(counts[c, N_STEP]), slots[F["state"]][c, int(status[c])])
-        code = self._code
-        ended = code != rw.NO_END
-        rewards = self._reward.copy()
-        terminations = ended & (code != rw.CODE_TIME)
-        truncations = code == rw.CODE_TIME
+        head = self._head
+        diverged, ended, self._head = self._step_kernel(
+            slots, self._pairs, self._param_array, self._rudder, self._rpm, dec.kind in _SPEED_KINDS, self._chunks,
+            self._obs_kind, self._width, self._neighbours, self._queue_obs, head, self._queue_len, self._obs,
+            self._reward, self._code, self._status, self._moving, self._terms, self._terminated, self._truncated,
+            self._final_obs, self._final_int, self._final_return, self._new_seed)
+        if diverged >= 0:
+            c = diverged
+            counts = slots[F["n"]]
+            raise dynamics.DynamicsError(int(self._status[c]), f"copy {c} (episode seed {int(counts[c, N_SEED])})",
+                                         int(counts[c, N_STEP]), slots[F["state"]][c, int(self._status[c])])
         infos: dict[str, Any] = {}
         if self.info_mode == "terms":
             infos["reward_terms"] = self._terms.copy()
-        if ended.any():
-            final_obs = np.zeros_like(self._obs)
-            final_obs[ended] = self._obs[ended]
-            infos["final_obs"] = final_obs
-            infos["_final_obs"] = ended.copy()
-            infos["final_info"] = {
-                "end": np.where(ended, code, rw.NO_END), "return": np.where(ended, slots[F["clock"]][:, 1], 0.0),
-                "length": np.where(ended, counts[:, N_STEP], 0), "episode_seed": np.where(ended, counts[:, N_SEED], -1),
-                "envelope_events": np.where(ended, counts[:, N_ENVELOPE], 0)}
-            infos["_final_info"] = ended.copy()
-            head = self._head
-            self._head = vk.assign_queue(code, status, head, self._queue_len, self._assign)
-            # The ended copies take their queued episodes (one fancy-indexed copy per field).
-            rows = np.flatnonzero(self._assign >= 0)
-            entries = self._assign[rows]
-            for mine, queued in zip(slots, self._queue):
-                mine[rows] = queued[entries]
-            self._obs[rows] = self._queue_obs[entries]
-            infos["episode_seed"] = np.where(ended, counts[:, N_SEED], -1)
-            infos["_episode_seed"] = ended.copy()
+        if ended:
+            ended_mask = self._final_int[0] != rw.NO_END
+            infos["final_obs"] = self._final_obs.copy()
+            infos["_final_obs"] = ended_mask
+            fi = self._final_int
+            infos["final_info"] = {"end": fi[0].copy(), "return": self._final_return.copy(), "length": fi[1].copy(),
+                                   "episode_seed": fi[2].copy(), "envelope_events": fi[3].copy()}
+            infos["_final_info"] = ended_mask.copy()
+            infos["episode_seed"] = self._new_seed.copy()
+            infos["_episode_seed"] = ended_mask.copy()
             if self.pool_size is None:
-                filled = {"slots": self.num_envs, "queue": self._queue_len}
+                filled = {"slots": n, "queue": self._queue_len}
                 self._fill_queue(head + self._queue_len, self._head - head, filled)
-                self._next_base = self._base + self.num_envs + self._head + self._queue_len
-        return self._obs.copy(), rewards, terminations, truncations, infos
+                self._next_base = self._base + n + self._head + self._queue_len
+        return self._obs.copy(), self._reward.copy(), self._terminated.copy(), self._truncated.copy(), infos
 
     @property
     def episode_seeds(self) -> np.ndarray:
@@ -392,19 +372,14 @@ class SteppedVectorEnv(_Batch, VectorEnv):
         self._started = False
 
     def reset(self, *, seed=None, options: dict | None = None):
-        if options:
-            raise ValueError(f"reset options are not supported by the batched env, got {sorted(options)}")
-        seeds, base = self._episode_base(seed)
-        self._base = base
-        self._head = 0
+        seeds = self._begin(seed, options)
         self._seeds = list(seeds)
         first = [self._start(env, s) for env, s in zip(self._envs, seeds)]
         self._returns = np.zeros(self.num_envs)
         self._envelope = np.zeros(self.num_envs, dtype=np.int64)
-        self._next_base = base + self.num_envs
+        self._next_base = self._base + self.num_envs
         self._started = True
-        return np.array(first, dtype=np.float32), {"episode_seed": np.array(seeds, dtype=np.int64),
-                                                   "_episode_seed": np.ones(self.num_envs, dtype=bool)}
+        return np.array(first, dtype=np.float32), self._reset_infos(seeds)
 
     def step(self, actions):
         if not self._started:

@@ -25,8 +25,11 @@ stepped, in copy order, so that the assignment (and every seed) does not depend 
 
 from __future__ import annotations
 
+import math
+
 import numba
 import numpy as np
+from numba import literal_unroll
 
 from ..sim import collision
 from ..sim import world as W
@@ -35,7 +38,8 @@ from . import observations as obs
 from . import rewards as rw
 from .parallel import _OUT_SIZE, _OUT_TERMS, _OUT_WANDER, _sense_and_score
 from .vector_layout import (FIELDS, N_AGENT_HULL, N_B, N_C, N_ENVELOPE, N_G1, N_GUSTS, N_H, N_HAS_ENV, N_I, N_K,
-                            N_LG1, N_LV, N_M, N_MAX_STEPS, N_P, N_PARAMS, N_R, N_S, N_ST, N_STEP, N_T, N_V, N_WANDER)
+                            N_LG1, N_LV, N_M, N_MAX_STEPS, N_P, N_PARAMS, N_R, N_S, N_SEED, N_ST, N_STEP, N_T, N_V,
+                            N_WANDER)
 
 OBS_KIND_PAPER = 0
 OBS_KIND_NEIGHBOURS = 1
@@ -51,6 +55,8 @@ _KERNEL_FIELDS = (
     "clock", "telegraph", "ids",
     "ap_leg", "agent_leg", "agent_int", "hull_ids", "circle_ids", "const_ids", "poff", "loff", "n", "ap_finished",
     "primed", "active", "agent_finished", "moving")
+F_N = _KERNEL_FIELDS.index("n")
+F_CLOCK = _KERNEL_FIELDS.index("clock")
 if _KERNEL_FIELDS != tuple(f[0] for f in FIELDS):
     raise ImportError("vector_kernel unpacks the fields in another order than vector_layout.FIELDS")
 
@@ -244,21 +250,140 @@ def _step_copies(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, wi
                 out_terms[c, col] = out[0, _OUT_TERMS + col]
 
 
-step_serial = numba.njit(cache=True, nogil=True)(_step_copies)
-step_parallel = numba.njit(cache=True, nogil=True, parallel=True)(_step_copies)
+_step_serial = numba.njit(cache=True, nogil=True)(_step_copies)
+_step_parallel = numba.njit(cache=True, nogil=True, parallel=True)(_step_copies)
+
+# Action kinds of :func:`decode_actions` (one per action mode of the standard env, :mod:`.vector`).
+ACTION_KIND_PAPER, ACTION_KIND_CONTINUOUS, ACTION_KIND_NORMALISED, ACTION_KIND_RUDDER_SPEED, \
+    ACTION_KIND_RUDDER_SPEED_DISCRETE = range(5)
+_DEG = math.pi / 180.0  # math.radians and np.radians: x * (pi / 180)
 
 
 @_jit
-def assign_queue(codes, status, head, queue_len, assign):
-    """Queue entries for the copies that ended this step, in copy order (entry ``head % queue_len`` first); returns
-    the new head."""
-    for c in range(codes.shape[0]):
-        if codes[c] != rw.NO_END and status[c] == ERR_NONE:
-            assign[c] = head % queue_len
-            head += 1
+def _rps(fraction, anchors):
+    """:func:`marinetraffic.sim.telegraph.rps_of_fractions` of one copy (same operations in the same order)."""
+    if fraction >= 0.0:
+        return anchors[1] + fraction * (anchors[2] - anchors[1])
+    return anchors[1] + fraction * (anchors[1] - anchors[0])
+
+
+@_jit
+def _clip(x, lo, hi):
+    return lo if x < lo else (hi if x > hi else x)  # np.clip on finite numbers
+
+
+@_jit
+def decode_actions(kind, discrete, box, paper_rudder, discrete_speeds, range_deg, anchors, rudder, rpm):
+    """Every copy's actions to its rudder command (rad) and, in the speed modes, its rpm command (rev/min), as the
+    standard env's ``_act`` converts them (``discrete`` (N,) int64 for the Discrete modes, ``box`` (N, size)
+    float64 for the Box modes; ``anchors`` (N, 3): each copy's agent telegraph, rev/s).  Returns -1, or the first copy
+    whose action is out of its space (a Discrete index out of range, a Box entry not finite)."""
+    n = rudder.shape[0]
+    n_speeds = discrete_speeds.shape[0]
+    for c in range(n):
+        if kind == ACTION_KIND_PAPER or kind == ACTION_KIND_RUDDER_SPEED_DISCRETE:
+            a = discrete[c]
+            size = paper_rudder.shape[0] * (n_speeds if kind == ACTION_KIND_RUDDER_SPEED_DISCRETE else 1)
+            if a < 0 or a >= size:
+                return c
+            if kind == ACTION_KIND_PAPER:
+                rudder[c] = paper_rudder[a]
+            else:
+                rudder[c] = paper_rudder[a // n_speeds]
+                rpm[c] = 60.0 * _rps(discrete_speeds[a % n_speeds], anchors[c])
         else:
-            assign[c] = -1
-    return head
+            for k in range(box.shape[1]):
+                if not math.isfinite(box[c, k]):
+                    return c
+            if kind == ACTION_KIND_CONTINUOUS:
+                rudder[c] = _clip(box[c, 0], -range_deg, range_deg) * _DEG
+            else:
+                rudder[c] = (range_deg * _clip(box[c, 0], -1.0, 1.0)) * _DEG
+                if kind == ACTION_KIND_RUDDER_SPEED:
+                    rpm[c] = 60.0 * _rps(_clip(box[c, 1], -1.0, 1.0), anchors[c])
+    return -1
 
 
-__all__ = ["OBS_KIND_NEIGHBOURS", "OBS_KIND_PAPER", "assign_queue", "step_parallel", "step_serial"]
+@_jit
+def _take(pairs, c, q):
+    """Copy ``c``'s rows of every field from queue entry ``q`` (``pairs``: (slot field, queue field) per field)."""
+    for pair in literal_unroll(pairs):
+        pair[0][c] = pair[1][q]
+
+
+@_jit
+def _finish(pairs, n_a, clock_a, queue_obs, head, queue_len, out_obs, out_code, status, out_term, out_trunc,
+            final_obs, final_int, final_return, new_seed):
+    """After every copy has stepped: the Gymnasium endings, and for the copies that ended their final observation
+    and episode summary (``final_int`` rows: ending code, length, seed, envelope events, and ``final_return``; the
+    other copies' entries zero, the code NO_END and the seed -1) and their next episode, queue entries taken in copy order (entry
+    ``head % queue_len`` first, copied field by field).  Returns (the first diverged copy or -1, how many ended, the
+    new head); nothing is reset when a copy diverged."""
+    n = out_code.shape[0]
+    for c in range(n):
+        if status[c] != ERR_NONE:
+            return c, 0, head
+    ended = 0
+    for c in range(n):
+        code = out_code[c]
+        out_term[c] = code != rw.NO_END and code != rw.CODE_TIME
+        out_trunc[c] = code == rw.CODE_TIME
+        if code != rw.NO_END:
+            ended += 1
+    if ended == 0:
+        return -1, 0, head
+    width = out_obs.shape[1]
+    for c in range(n):
+        code = out_code[c]
+        if code == rw.NO_END:
+            for col in range(width):
+                final_obs[c, col] = 0.0
+            final_int[0, c] = rw.NO_END
+            final_int[1, c] = 0
+            final_int[2, c] = -1
+            final_int[3, c] = 0
+            final_return[c] = 0.0
+            new_seed[c] = -1
+            continue
+        for col in range(width):
+            final_obs[c, col] = out_obs[c, col]
+        final_int[0, c] = code
+        final_int[1, c] = n_a[c, N_STEP]
+        final_int[2, c] = n_a[c, N_SEED]
+        final_int[3, c] = n_a[c, N_ENVELOPE]
+        final_return[c] = clock_a[c, 1]
+        q = head % queue_len
+        head += 1
+        _take(pairs, c, q)
+        for col in range(width):
+            out_obs[c, col] = queue_obs[q, col]
+        new_seed[c] = n_a[c, N_SEED]
+    return -1, ended, head
+
+
+@_jit
+def step_serial(fields, pairs, param_table, rudder, rpm, has_rpm, chunks, obs_kind, width, k_neigh, queue_obs,
+                head, queue_len, out_obs, out_reward, out_code, status, out_moving, out_terms, out_term, out_trunc,
+                final_obs, final_int, final_return, new_seed):
+    """One step of every copy in one call: :func:`_step_copies`, then :func:`_finish` (endings, final infos,
+    auto-reset).  Returns :func:`_finish`'s triple."""
+    _step_serial(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, width, k_neigh, out_obs, out_reward,
+                 out_code, status, out_moving, out_terms)
+    return _finish(pairs, fields[F_N], fields[F_CLOCK], queue_obs, head, queue_len, out_obs, out_code, status,
+                   out_term, out_trunc, final_obs, final_int, final_return, new_seed)
+
+
+@_jit
+def step_parallel(fields, pairs, param_table, rudder, rpm, has_rpm, chunks, obs_kind, width, k_neigh, queue_obs,
+                  head, queue_len, out_obs, out_reward, out_code, status, out_moving, out_terms, out_term, out_trunc,
+                  final_obs, final_int, final_return, new_seed):
+    """:func:`step_serial` with the copies stepped in ``chunks`` blocks by numba's ``prange`` (the rest serial)."""
+    _step_parallel(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, width, k_neigh, out_obs, out_reward,
+                   out_code, status, out_moving, out_terms)
+    return _finish(pairs, fields[F_N], fields[F_CLOCK], queue_obs, head, queue_len, out_obs, out_code, status,
+                   out_term, out_trunc, final_obs, final_int, final_return, new_seed)
+
+
+__all__ = ["ACTION_KIND_CONTINUOUS", "ACTION_KIND_NORMALISED", "ACTION_KIND_PAPER", "ACTION_KIND_RUDDER_SPEED",
+           "ACTION_KIND_RUDDER_SPEED_DISCRETE", "OBS_KIND_NEIGHBOURS", "OBS_KIND_PAPER", "decode_actions",
+           "step_parallel", "step_serial"]
