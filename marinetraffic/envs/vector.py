@@ -24,13 +24,16 @@ draws ``s`` once, then carries on after the last seed used.
 **Auto-reset uses pre-sampled scenario instances** (not compiled samplers: the scenario generators are Python, and
 a copy's episode must be the standard env's for its seed).  Every episode is sampled and started by a standard env
 (:func:`marinetraffic.envs.vector_layout.pack_episode` reads its state right after its ``reset``), packed into a
-queue of ready episodes.  Within the same ``step`` call, after the compiled step, the copies whose episodes ended
-take the next queued episodes (entries assigned in copy order by a compiled helper, then copied field by field with
-one numpy fancy-indexed assignment each).  ``pool_size=None`` (default): every episode is a new seed; the queue (N
+queue of ready episodes.  Within the same compiled call as the step, the copies whose episodes ended take the next
+queued episodes (entries assigned in copy order, then copied field by field).  ``pool_size=None`` (default): every episode is a new seed; the queue (N
 episodes) is refilled in Python after each step, at 0.4-1 ms per episode on the development machine (the cost of
 sampling and starting it), which bounds the throughput.  ``pool_size=P``: P
 episodes sampled at reset and replayed in turn (an empirical distribution of P draws), nothing sampled while
 stepping: the fast mode.
+
+**One compiled call per step** (:func:`marinetraffic.envs.vector_kernel.step_serial`): the actions decoded and
+checked, every copy stepped, the endings, the final observations and episode summaries, and the auto-reset, into
+buffers allocated once; ``step`` returns copies of them (a returned array is never overwritten by a later step).
 
 **Infos** are arrays built only when something ended, plus per step only what ``infos=`` asks for: ``"minimal"``
 (default: nothing more); ``"terms"``: ``reward_terms`` (N, 3): r1, r2, r3 of the step (the terminal reward is in
@@ -68,7 +71,7 @@ from . import vector_kernel as vk
 from .parallel import (_PAPER_RUDDER_RAD, ACTION_CONTINUOUS, ACTION_CONTINUOUS_NORMALISED, ACTION_PAPER,
                        ACTION_RUDDER_SPEED, ACTION_RUDDER_SPEED_DISCRETE, DISCRETE_SPEEDS, PAPER_RUDDER_DEG,
                        RUDDER_RANGE_DEG, MarineTrafficEnv, check_seed)
-from .vector_layout import (N_PARAMS, N_SEED, N_STEP, F, Layout, ParamTable, pack_episode, relayout,
+from .vector_layout import (N_PARAMS, N_SEED, N_STEP, F, Layout, ParamTable, grouped, pack_episode, relayout,
                             unsupported)
 
 INFO_MODES = ("minimal", "terms")
@@ -281,7 +284,7 @@ class MarineTrafficVectorEnv(_Batch, VectorEnv):
             self._layout = new
         self._layout.write(self._slots if which == "slots" else self._queue, row, fields)
         self._param_array = self._params.array(self._layout)
-        self._pairs = tuple(zip(self._slots, self._queue))  # (slot field, queue field): the kernel's auto-reset copy
+        self._groups = grouped(self._slots, self._queue)  # what the kernel's auto-reset copies
         return first
 
     def _fill_queue(self, first_k: int, count: int, filled: dict[str, int]) -> None:
@@ -322,7 +325,7 @@ class MarineTrafficVectorEnv(_Batch, VectorEnv):
             numba.set_num_threads(self.threads)
         head = self._head
         diverged, ended, self._head = self._step_kernel(
-            slots, self._pairs, self._param_array, self._rudder, self._rpm, dec.kind in _SPEED_KINDS, self._chunks,
+            slots, self._groups, self._param_array, self._rudder, self._rpm, dec.kind in _SPEED_KINDS, self._chunks,
             self._obs_kind, self._width, self._neighbours, self._queue_obs, head, self._queue_len, self._obs,
             self._reward, self._code, self._status, self._moving, self._terms, self._terminated, self._truncated,
             self._final_obs, self._final_int, self._final_return, self._new_seed)

@@ -1,6 +1,7 @@
-"""The batched env's compiled step (:mod:`.vector`): every copy's decision step in one numba call.  (The copies
-whose episodes ended then take their queued episodes in :meth:`MarineTrafficVectorEnv.step
-<marinetraffic.envs.vector.MarineTrafficVectorEnv.step>`, entries assigned by :func:`assign_queue`.)
+"""The batched env's compiled step (:mod:`.vector`): a whole ``step`` of every copy in one numba call
+(:func:`step_serial`, :func:`step_parallel`), after :func:`decode_actions`: every copy's decision step
+(:func:`_step_copies`), then the endings, the final infos and the auto-reset from the queue of ready episodes
+(:func:`_finish`), into the env's preallocated buffers.  No Python runs per copy.
 
 Per copy the kernel takes views of the copy's packed rows (:mod:`.vector_layout`) at exactly the episode's shapes
 and runs the standard env's own compiled phases on them, in the standard env's order:
@@ -29,7 +30,6 @@ import math
 
 import numba
 import numpy as np
-from numba import literal_unroll
 
 from ..sim import collision
 from ..sim import world as W
@@ -37,7 +37,7 @@ from ..sim.dynamics import C_N, weather
 from . import observations as obs
 from . import rewards as rw
 from .parallel import _OUT_SIZE, _OUT_TERMS, _OUT_WANDER, _sense_and_score
-from .vector_layout import (FIELDS, N_AGENT_HULL, N_B, N_C, N_ENVELOPE, N_G1, N_GUSTS, N_H, N_HAS_ENV, N_I, N_K,
+from .vector_layout import (FIELD_GROUPS, FIELDS, N_AGENT_HULL, N_B, N_C, N_ENVELOPE, N_G1, N_GUSTS, N_H, N_HAS_ENV, N_I, N_K,
                             N_LG1, N_LV, N_M, N_MAX_STEPS, N_P, N_PARAMS, N_R, N_S, N_SEED, N_ST, N_STEP, N_T, N_V,
                             N_WANDER)
 
@@ -57,6 +57,8 @@ _KERNEL_FIELDS = (
     "primed", "active", "agent_finished", "moving")
 F_N = _KERNEL_FIELDS.index("n")
 F_CLOCK = _KERNEL_FIELDS.index("clock")
+if len(FIELD_GROUPS) != 6:
+    raise ImportError("vector_kernel._take copies 6 field groups; vector_layout.FIELD_GROUPS has another number")
 if _KERNEL_FIELDS != tuple(f[0] for f in FIELDS):
     raise ImportError("vector_kernel unpacks the fields in another order than vector_layout.FIELDS")
 
@@ -305,14 +307,26 @@ def decode_actions(kind, discrete, box, paper_rudder, discrete_speeds, range_deg
 
 
 @_jit
-def _take(pairs, c, q):
-    """Copy ``c``'s rows of every field from queue entry ``q`` (``pairs``: (slot field, queue field) per field)."""
-    for pair in literal_unroll(pairs):
+def _copy_rows(group, c, q):
+    """Row c of every slot field of ``group`` from row q of its queue field."""
+    for pair in group:
         pair[0][c] = pair[1][q]
 
 
 @_jit
-def _finish(pairs, n_a, clock_a, queue_obs, head, queue_len, out_obs, out_code, status, out_term, out_trunc,
+def _take(groups, c, q):
+    """Copy ``c``'s rows of every field from queue entry ``q`` (``groups``: :func:`.vector_layout.grouped`, one
+    tuple of (slot field, queue field) pairs per field group, each group one numba type: a plain loop each)."""
+    _copy_rows(groups[0], c, q)
+    _copy_rows(groups[1], c, q)
+    _copy_rows(groups[2], c, q)
+    _copy_rows(groups[3], c, q)
+    _copy_rows(groups[4], c, q)
+    _copy_rows(groups[5], c, q)
+
+
+@_jit
+def _finish(groups, n_a, clock_a, queue_obs, head, queue_len, out_obs, out_code, status, out_term, out_trunc,
             final_obs, final_int, final_return, new_seed):
     """After every copy has stepped: the Gymnasium endings, and for the copies that ended their final observation
     and episode summary (``final_int`` rows: ending code, length, seed, envelope events, and ``final_return``; the
@@ -354,7 +368,7 @@ def _finish(pairs, n_a, clock_a, queue_obs, head, queue_len, out_obs, out_code, 
         final_return[c] = clock_a[c, 1]
         q = head % queue_len
         head += 1
-        _take(pairs, c, q)
+        _take(groups, c, q)
         for col in range(width):
             out_obs[c, col] = queue_obs[q, col]
         new_seed[c] = n_a[c, N_SEED]
@@ -362,25 +376,25 @@ def _finish(pairs, n_a, clock_a, queue_obs, head, queue_len, out_obs, out_code, 
 
 
 @_jit
-def step_serial(fields, pairs, param_table, rudder, rpm, has_rpm, chunks, obs_kind, width, k_neigh, queue_obs,
+def step_serial(fields, groups, param_table, rudder, rpm, has_rpm, chunks, obs_kind, width, k_neigh, queue_obs,
                 head, queue_len, out_obs, out_reward, out_code, status, out_moving, out_terms, out_term, out_trunc,
                 final_obs, final_int, final_return, new_seed):
     """One step of every copy in one call: :func:`_step_copies`, then :func:`_finish` (endings, final infos,
     auto-reset).  Returns :func:`_finish`'s triple."""
     _step_serial(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, width, k_neigh, out_obs, out_reward,
                  out_code, status, out_moving, out_terms)
-    return _finish(pairs, fields[F_N], fields[F_CLOCK], queue_obs, head, queue_len, out_obs, out_code, status,
+    return _finish(groups, fields[F_N], fields[F_CLOCK], queue_obs, head, queue_len, out_obs, out_code, status,
                    out_term, out_trunc, final_obs, final_int, final_return, new_seed)
 
 
 @_jit
-def step_parallel(fields, pairs, param_table, rudder, rpm, has_rpm, chunks, obs_kind, width, k_neigh, queue_obs,
+def step_parallel(fields, groups, param_table, rudder, rpm, has_rpm, chunks, obs_kind, width, k_neigh, queue_obs,
                   head, queue_len, out_obs, out_reward, out_code, status, out_moving, out_terms, out_term, out_trunc,
                   final_obs, final_int, final_return, new_seed):
     """:func:`step_serial` with the copies stepped in ``chunks`` blocks by numba's ``prange`` (the rest serial)."""
     _step_parallel(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, width, k_neigh, out_obs, out_reward,
                    out_code, status, out_moving, out_terms)
-    return _finish(pairs, fields[F_N], fields[F_CLOCK], queue_obs, head, queue_len, out_obs, out_code, status,
+    return _finish(groups, fields[F_N], fields[F_CLOCK], queue_obs, head, queue_len, out_obs, out_code, status,
                    out_term, out_trunc, final_obs, final_int, final_return, new_seed)
 
 

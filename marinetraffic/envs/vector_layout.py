@@ -110,6 +110,9 @@ FIELDS = (
     ("moving", "b", ("S",)),
 )
 FIELD_NAMES = tuple(f[0] for f in FIELDS)
+FIELD_GROUPS = tuple(dict.fromkeys((buf, len(dims)) for _, buf, dims in FIELDS))
+"""The fields' (buffer kind, dimensions per row) in order of first use: the fields of one group share one numba
+type, so the kernel copies a group in a plain loop (:func:`grouped`)."""
 F = {name: k for k, name in enumerate(FIELD_NAMES)}
 """Field name -> its index in the buffers tuple."""
 
@@ -170,6 +173,13 @@ class Layout:
             if name in _ROUTE_FIELDS and value.shape[1] and target.shape[1] > value.shape[1]:
                 # Route rows past the count repeat the last waypoint, as route.Routes pads them.
                 target[:value.shape[0], value.shape[1]:] = value[:, -1:]
+
+
+def grouped(slots, queue) -> tuple[tuple[tuple[np.ndarray, np.ndarray], ...], ...]:
+    """The (slot field, queue field) pairs of two buffer sets, grouped by :data:`FIELD_GROUPS` (one tuple per
+    group, each of one numba type): what the kernel's auto-reset copies."""
+    kinds = [(buf, len(dims)) for _, buf, dims in FIELDS]
+    return tuple(tuple((a, b) for a, b, k in zip(slots, queue, kinds) if k == group) for group in FIELD_GROUPS)
 
 
 def relayout(old: Layout, new: Layout, buffers, rows: int, filled: int):
@@ -302,5 +312,5 @@ def unsupported(env) -> str | None:
     return None
 
 
-__all__ = ["COUNT_SYMBOLS", "F", "FIELDS", "INNER_SYMBOLS", "Layout", "ParamTable", "pack_episode", "relayout",
-           "unsupported"]
+__all__ = ["COUNT_SYMBOLS", "F", "FIELD_GROUPS", "FIELDS", "INNER_SYMBOLS", "Layout", "ParamTable", "grouped", "pack_episode",
+           "relayout", "unsupported"]

@@ -333,3 +333,23 @@ def test_sb3_adapter_passes_sb3_checks_and_learns():
     PPO("MlpPolicy", venv, n_steps=50, batch_size=50, n_epochs=1, seed=0, device="cpu").learn(200)
     DQN("MlpPolicy", sb3_vec_env("paper-static-v1", num_envs=2, pool_size=4), learning_starts=50, seed=0,
         device="cpu").learn(200)
+
+
+def test_a_refused_action_steps_no_copy_and_returned_arrays_stay_as_returned():
+    # The kernel checks every copy's action before any copy moves: a refused step changes nothing.
+    venv = MarineTrafficVectorEnv("paper-static-v1", 3)
+    ref = MarineTrafficVectorEnv("paper-static-v1", 3)
+    venv.reset(seed=7)
+    ref.reset(seed=7)
+    with pytest.raises(ValueError, match="copy 2"):
+        venv.step(np.array([1, 3, 9]))
+    first = venv.step(np.array([1, 3, 4]))
+    expected = ref.step(np.array([1, 3, 4]))
+    for x, y in zip(first[:4], expected[:4]):
+        np.testing.assert_array_equal(x, y)
+    # step returns copies of its buffers: a later step does not overwrite what an earlier one returned.
+    kept = [a.copy() for a in first[:4]]
+    for _ in range(5):
+        venv.step(np.array([0, 4, 2]))
+    for x, y in zip(first[:4], kept):
+        np.testing.assert_array_equal(x, y)
