@@ -31,8 +31,8 @@ sampling and starting it), which bounds the throughput.  ``pool_size=P``: P
 episodes sampled at reset and replayed in turn (an empirical distribution of P draws), nothing sampled while
 stepping: the fast mode.
 
-**One compiled call per step** (:func:`marinetraffic.envs.vector_kernel.step_serial`): the actions decoded and
-checked, every copy stepped, the endings, the final observations and episode summaries, and the auto-reset, into
+**Compiled calls per step** (:mod:`marinetraffic.envs.vector_kernel`): the actions decoded and checked; every copy
+stepped, with the endings, the final observations and episode summaries; when some copy ended, the auto-reset.  Into
 buffers allocated once; ``step`` returns copies of them (a returned array is never overwritten by a later step).
 
 **Infos** are arrays built only when something ended, plus per step only what ``infos=`` asks for: ``"minimal"``
@@ -323,12 +323,10 @@ class MarineTrafficVectorEnv(_Batch, VectorEnv):
             raise _bad_action(a, bad, dec)
         if self.threads > 1:
             numba.set_num_threads(self.threads)
-        head = self._head
-        diverged, ended, self._head = self._step_kernel(
-            slots, self._groups, self._param_array, self._rudder, self._rpm, dec.kind in _SPEED_KINDS, self._chunks,
-            self._obs_kind, self._width, self._neighbours, self._queue_obs, head, self._queue_len, self._obs,
-            self._reward, self._code, self._status, self._moving, self._terms, self._terminated, self._truncated,
-            self._final_obs, self._final_int, self._final_return, self._new_seed)
+        diverged, ended = self._step_kernel(
+            slots, self._param_array, self._rudder, self._rpm, dec.kind in _SPEED_KINDS, self._chunks, self._obs_kind,
+            self._width, self._neighbours, self._obs, self._reward, self._code, self._status, self._moving,
+            self._terms, self._terminated, self._truncated, self._final_obs, self._final_int, self._final_return)
         if diverged >= 0:
             c = diverged
             counts = slots[F["n"]]
@@ -338,6 +336,9 @@ class MarineTrafficVectorEnv(_Batch, VectorEnv):
         if self.info_mode == "terms":
             infos["reward_terms"] = self._terms.copy()
         if ended:
+            head = self._head
+            self._head = vk.reset_ended(self._groups, self._queue_obs, head, self._queue_len, self._code, self._obs,
+                                        self._new_seed)
             ended_mask = self._final_int[0] != rw.NO_END
             infos["final_obs"] = self._final_obs.copy()
             infos["_final_obs"] = ended_mask

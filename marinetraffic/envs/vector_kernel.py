@@ -1,7 +1,8 @@
-"""The batched env's compiled step (:mod:`.vector`): a whole ``step`` of every copy in one numba call
-(:func:`step_serial`, :func:`step_parallel`), after :func:`decode_actions`: every copy's decision step
-(:func:`_step_copies`), then the endings, the final infos and the auto-reset from the queue of ready episodes
-(:func:`_finish`), into the env's preallocated buffers.  No Python runs per copy.
+"""The batched env's compiled step (:mod:`.vector`): a whole ``step`` of every copy in at most three numba calls,
+into the env's preallocated buffers, with no Python per copy: :func:`decode_actions`; :func:`step_serial` or
+:func:`step_parallel` (every copy's decision step, :func:`_step_copies`, then the endings and the final infos,
+:func:`_finish`); and, when some copy ended, :func:`reset_ended` (the auto-reset from the queue of ready
+episodes).
 
 Per copy the kernel takes views of the copy's packed rows (:mod:`.vector_layout`) at exactly the episode's shapes
 and runs the standard env's own compiled phases on them, in the standard env's order:
@@ -56,6 +57,8 @@ _KERNEL_FIELDS = (
     "ap_leg", "agent_leg", "agent_int", "hull_ids", "circle_ids", "const_ids", "poff", "loff", "n", "ap_finished",
     "primed", "active", "agent_finished", "moving")
 F_N = _KERNEL_FIELDS.index("n")
+N_GROUP = FIELD_GROUPS.index(("i", 1))  # the n field's group in vector_layout.grouped, and its place there
+N_IN_GROUP = [name for name, buf, dims in FIELDS if (buf, len(dims)) == ("i", 1)].index("n")
 F_CLOCK = _KERNEL_FIELDS.index("clock")
 if len(FIELD_GROUPS) != 6:
     raise ImportError("vector_kernel._take copies 6 field groups; vector_layout.FIELD_GROUPS has another number")
@@ -326,17 +329,15 @@ def _take(groups, c, q):
 
 
 @_jit
-def _finish(groups, n_a, clock_a, queue_obs, head, queue_len, out_obs, out_code, status, out_term, out_trunc,
-            final_obs, final_int, final_return, new_seed):
-    """After every copy has stepped: the Gymnasium endings, and for the copies that ended their final observation
-    and episode summary (``final_int`` rows: ending code, length, seed, envelope events, and ``final_return``; the
-    other copies' entries zero, the code NO_END and the seed -1) and their next episode, queue entries taken in copy order (entry
-    ``head % queue_len`` first, copied field by field).  Returns (the first diverged copy or -1, how many ended, the
-    new head); nothing is reset when a copy diverged."""
+def _finish(n_a, clock_a, out_obs, out_code, status, out_term, out_trunc, final_obs, final_int, final_return):
+    """After every copy has stepped: the Gymnasium endings, and the final observation and episode summary of the
+    copies that ended (``final_int`` rows: ending code, length, seed, envelope events, and ``final_return``; the
+    other copies' entries zero, the code NO_END and the seed -1).  Returns (the first diverged copy or -1, how many
+    ended); nothing is written when a copy diverged."""
     n = out_code.shape[0]
     for c in range(n):
         if status[c] != ERR_NONE:
-            return c, 0, head
+            return c, 0
     ended = 0
     for c in range(n):
         code = out_code[c]
@@ -345,7 +346,7 @@ def _finish(groups, n_a, clock_a, queue_obs, head, queue_len, out_obs, out_code,
         if code != rw.NO_END:
             ended += 1
     if ended == 0:
-        return -1, 0, head
+        return -1, 0
     width = out_obs.shape[1]
     for c in range(n):
         code = out_code[c]
@@ -357,7 +358,6 @@ def _finish(groups, n_a, clock_a, queue_obs, head, queue_len, out_obs, out_code,
             final_int[2, c] = -1
             final_int[3, c] = 0
             final_return[c] = 0.0
-            new_seed[c] = -1
             continue
         for col in range(width):
             final_obs[c, col] = out_obs[c, col]
@@ -366,38 +366,51 @@ def _finish(groups, n_a, clock_a, queue_obs, head, queue_len, out_obs, out_code,
         final_int[2, c] = n_a[c, N_SEED]
         final_int[3, c] = n_a[c, N_ENVELOPE]
         final_return[c] = clock_a[c, 1]
+    return -1, ended
+
+
+@_jit
+def reset_ended(groups, queue_obs, head, queue_len, out_code, out_obs, new_seed):
+    """The copies that ended this step take their next episodes, queue entries in copy order (entry
+    ``head % queue_len`` first), copied field by field (``groups``: :func:`.vector_layout.grouped`); each copy's new
+    episode seed into ``new_seed`` (-1 for the copies that sail on).  Returns the new head.  Called only when some
+    copy ended: the buffer pairs are twice as many arrays for numba to unbox as the step takes."""
+    n_a = groups[N_GROUP][N_IN_GROUP][0]
+    width = out_obs.shape[1]
+    for c in range(out_code.shape[0]):
+        if out_code[c] == rw.NO_END:
+            new_seed[c] = -1
+            continue
         q = head % queue_len
         head += 1
         _take(groups, c, q)
         for col in range(width):
             out_obs[c, col] = queue_obs[q, col]
         new_seed[c] = n_a[c, N_SEED]
-    return -1, ended, head
+    return head
 
 
 @_jit
-def step_serial(fields, groups, param_table, rudder, rpm, has_rpm, chunks, obs_kind, width, k_neigh, queue_obs,
-                head, queue_len, out_obs, out_reward, out_code, status, out_moving, out_terms, out_term, out_trunc,
-                final_obs, final_int, final_return, new_seed):
-    """One step of every copy in one call: :func:`_step_copies`, then :func:`_finish` (endings, final infos,
-    auto-reset).  Returns :func:`_finish`'s triple."""
+def step_serial(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, width, k_neigh, out_obs, out_reward,
+                out_code, status, out_moving, out_terms, out_term, out_trunc, final_obs, final_int, final_return):
+    """One step of every copy in one call: :func:`_step_copies`, then :func:`_finish` (endings, final infos).
+    Returns :func:`_finish`'s pair; when some copy ended, :func:`reset_ended` starts the next episodes."""
     _step_serial(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, width, k_neigh, out_obs, out_reward,
                  out_code, status, out_moving, out_terms)
-    return _finish(groups, fields[F_N], fields[F_CLOCK], queue_obs, head, queue_len, out_obs, out_code, status,
-                   out_term, out_trunc, final_obs, final_int, final_return, new_seed)
+    return _finish(fields[F_N], fields[F_CLOCK], out_obs, out_code, status, out_term, out_trunc, final_obs,
+                   final_int, final_return)
 
 
 @_jit
-def step_parallel(fields, groups, param_table, rudder, rpm, has_rpm, chunks, obs_kind, width, k_neigh, queue_obs,
-                  head, queue_len, out_obs, out_reward, out_code, status, out_moving, out_terms, out_term, out_trunc,
-                  final_obs, final_int, final_return, new_seed):
+def step_parallel(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, width, k_neigh, out_obs, out_reward,
+                  out_code, status, out_moving, out_terms, out_term, out_trunc, final_obs, final_int, final_return):
     """:func:`step_serial` with the copies stepped in ``chunks`` blocks by numba's ``prange`` (the rest serial)."""
     _step_parallel(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, width, k_neigh, out_obs, out_reward,
                    out_code, status, out_moving, out_terms)
-    return _finish(groups, fields[F_N], fields[F_CLOCK], queue_obs, head, queue_len, out_obs, out_code, status,
-                   out_term, out_trunc, final_obs, final_int, final_return, new_seed)
+    return _finish(fields[F_N], fields[F_CLOCK], out_obs, out_code, status, out_term, out_trunc, final_obs,
+                   final_int, final_return)
 
 
 __all__ = ["ACTION_KIND_CONTINUOUS", "ACTION_KIND_NORMALISED", "ACTION_KIND_PAPER", "ACTION_KIND_RUDDER_SPEED",
            "ACTION_KIND_RUDDER_SPEED_DISCRETE", "OBS_KIND_NEIGHBOURS", "OBS_KIND_PAPER", "decode_actions",
-           "step_parallel", "step_serial"]
+           "reset_ended", "step_parallel", "step_serial"]
