@@ -24,12 +24,12 @@ draws ``s`` once, then carries on after the last seed used.
 **Auto-reset uses pre-sampled scenario instances** (not compiled samplers: the scenario generators are Python, and
 a copy's episode must be the standard env's for its seed).  Every episode is sampled and started by a standard env
 (:func:`marinetraffic.envs.vector_layout.pack_episode` reads its state right after its ``reset``), packed into a
-queue of ready episodes.  Within the same compiled call as the step, the copies whose episodes ended take the next
-queued episodes (entries assigned in copy order, then copied field by field).  ``pool_size=None`` (default): every episode is a new seed; the queue (N
-episodes) is refilled in Python after each step, at 0.4-1 ms per episode on the development machine (the cost of
-sampling and starting it), which bounds the throughput.  ``pool_size=P``: P
-episodes sampled at reset and replayed in turn (an empirical distribution of P draws), nothing sampled while
-stepping: the fast mode.
+queue of ready episodes.  Within the same ``step``, a compiled call after the step gives the copies whose episodes
+ended the next queued episodes (entries assigned in copy order, then copied field by field).  ``pool_size=None``
+(default): every episode is a new seed; the queue (N episodes) is refilled in Python after each step, at 0.4-1 ms
+per episode on the development machine (the cost of sampling and starting it), which bounds the throughput.
+``pool_size=P``: P episodes sampled at reset and replayed in turn (an empirical distribution of P draws), nothing
+sampled while stepping: the fast mode.
 
 **Compiled calls per step** (:mod:`marinetraffic.envs.vector_kernel`): the actions decoded and checked; every copy
 stepped, with the endings, the final observations and episode summaries; when some copy ended, the auto-reset.  Into

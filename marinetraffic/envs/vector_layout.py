@@ -312,5 +312,5 @@ def unsupported(env) -> str | None:
     return None
 
 
-__all__ = ["COUNT_SYMBOLS", "F", "FIELD_GROUPS", "FIELDS", "INNER_SYMBOLS", "Layout", "ParamTable", "grouped", "pack_episode",
-           "relayout", "unsupported"]
+__all__ = ["COUNT_SYMBOLS", "F", "FIELD_GROUPS", "FIELDS", "INNER_SYMBOLS", "Layout", "ParamTable", "grouped",
+           "pack_episode", "relayout", "unsupported"]
