@@ -312,7 +312,7 @@ class SbMpcV2:
 
     def plan(self, state: SbMpcV2State, own_pos_m, own_vel_mps, psi_path_rad, own_length_m, own_speed_ref_mps,
              targets: Targets, *, path: PathRef, own_radius_m=None, target_mask=None, chart=None,
-             nominal_speed_mps=None, min_speed_mps=None, return_info: bool = False):
+             nominal_speed_mps=None, min_speed_mps=None, leg_end_m=None, return_info: bool = False):
         """Choose a behaviour for every own ship.
 
         ``own_pos_m`` (N, 2), ``own_vel_mps`` (N, 2) over ground, ``psi_path_rad`` (N,) the path angle of each
@@ -321,7 +321,10 @@ class SbMpcV2:
         should equal ``psi_path_rad``), ``own_radius_m`` (N,) (default half the length), ``target_mask`` (N, M)
         (exclude the own ship itself), ``chart`` a :class:`~marinetraffic.gnc.chart.Chart` (None: open sea),
         ``nominal_speed_mps`` (N,) the speed "keep" means (default the design speed), ``min_speed_mps`` (N,) the
-        floor of "slow" and "stop" (default 0).
+        floor of "slow" and "stop" (default 0), ``leg_end_m`` (N, 2) where the straight prediction along the leg
+        stops being the ship's way: its destination on the last leg, or the waypoint where its route turns (NaN
+        rows: the route goes straight on; None: for every ship): the grounding cost stops where a prediction passes
+        that point's perpendicular.
 
         Returns ``(course_offset_rad (N,), speed_factor (N,), new_state)`` (plus a :class:`PlanInfoV2` when
         ``return_info``): the course command is ``psi_path + course_offset`` and the speed command ``speed_factor``
@@ -341,6 +344,12 @@ class SbMpcV2:
             raise ValueError(f"target_mask must have shape ({n}, {m}), got {mask.shape}")
         start = np.ascontiguousarray(np.asarray(path.start_m, dtype=np.float64).reshape(n, 2))
         lookahead = _per_ship(path.lookahead_m, n)
+        # along-track distance from the leg start to the leg end's perpendicular (inf: the way goes straight on)
+        leg_len = np.full(n, math.inf)
+        if leg_end_m is not None:
+            end = np.asarray(leg_end_m, dtype=np.float64).reshape(n, 2)
+            along = np.einsum("ij,ij->i", end - start, np.column_stack([np.cos(psi_path), np.sin(psi_path)]))
+            leg_len = np.ascontiguousarray(np.where(np.isfinite(along), along, math.inf))
         ch = chart_mod.EMPTY if chart is None else chart
         latched, role, acting, persists, port_side = self.roles(state, pos, vel, length, u_ref, targets, mask)
         same_m = state.side.shape == (n, m)
@@ -362,7 +371,7 @@ class SbMpcV2:
         out_offset = np.empty(n)
         in_cost = np.zeros((n, m), dtype=np.bool_)
         _plan_kernel(self._packed, self._offsets, self._factors, self._nominal, self._k, pos, vel, psi_path, start,
-                     lookahead, length, u_ref, own_r, u_nom, u_min, targets.pos_m, targets.vel_mps, targets.radius_m, mask,
+                     lookahead, leg_len, length, u_ref, own_r, u_nom, u_min, targets.pos_m, targets.vel_mps, targets.radius_m, mask,
                      role, latched != colregs.NONE, acting, persists, port_side, apparent,
                      state.course_offset_rad, state.speed_factor, side_in,
                      ch.segments, ch.vertices, ch.offsets, ch.boxes, ch.circles, ch.boundary,
@@ -437,7 +446,8 @@ def _ssa(a):
 
 
 @_jit
-def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path, start, lookahead, length, u_ref,
+def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path, start, lookahead, leg_len, length,
+                 u_ref,
                  own_r, u_nom, u_min, tpos, tvel, trad, mask, role, latched, acting, persists, port_side, apparent_done,
                  last_offset, last_factor,
                  last_side, segments, vertices, poly_offsets, boxes, circles, boundary, cost_out, choice_out,
@@ -490,6 +500,12 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
         sx, sy = start[i, 0], start[i, 1]
         delta = lookahead[i]
         y_e0 = -(x0 - sx) * sp + (y0 - sy) * cp
+        # the grounding cost ends where a prediction passes the leg end's perpendicular when the ship arrives there
+        # (destination) or turns there onto its next leg: land on the straight extension is not on its way.
+        # Charged, every behaviour at full speed ran onto the boundary behind the destination or the bank beyond a
+        # bend within the horizon, and the cheapest escape was to slow down and push it beyond the horizon
+        # (island-crossing-v1 and channel-bend-v1 timed out at half speed)
+        ground_until = leg_len[i] if (x0 - sx) * cp + (y0 - sy) * sp <= leg_len[i] else math.inf
         los0 = pi_p - min(max(math.atan(y_e0 / delta), -max_return), max_return)
         off_leg = prm[P_KPATH] * abs(y_e0) / (abs(y_e0) + delta)
         # Broad phase: a target whose straight track never comes within d_cl of the disc own ship can reach.
@@ -663,6 +679,8 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
             if has_ground:
                 margin = prm[P_GMARGIN] * L
                 for k in range(k_count):
+                    if (xs[k] - sx) * cp + (ys[k] - sy) * sp > ground_until:
+                        break
                     c = clearance_one(xs[k], ys[k], segments, seg_index, n_seg, vertices, poly_offsets, boxes,
                                       circles, boundary) - own_r[i]
                     if c >= margin:

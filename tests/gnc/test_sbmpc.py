@@ -19,14 +19,16 @@ L = KCS.length_m
 U = KCS.design_speed_mps
 
 
-def _plan(planner, targets, *, pos=(0.0, 0.0), course=0.0, state=None, chart=None, leg_start=None):
+def _plan(planner, targets, *, pos=(0.0, 0.0), course=0.0, state=None, chart=None, leg_start=None,
+          leg_end=None):
     pos = np.array([pos], dtype=float)
     vel = U * np.array([[math.cos(course), math.sin(course)]])
     start = pos if leg_start is None else np.array([leg_start], dtype=float)
     path = PathRef(start, np.array([0.0]), np.array([3.0 * L]))
     state = planner.initial_state(1, targets.m) if state is None else state
     return planner.plan(state, pos, vel, np.array([0.0]), np.array([L]), np.array([U]), targets, path=path,
-                        own_radius_m=np.array([0.5 * L]), target_mask=None, chart=chart, return_info=True)
+                        own_radius_m=np.array([0.5 * L]), target_mask=None, chart=chart,
+                        leg_end_m=None if leg_end is None else np.array([leg_end], dtype=float), return_info=True)
 
 
 def _ship(x_L, y_L, course_deg, speed_U=1.0):
@@ -110,6 +112,24 @@ def test_the_boundary_counts_as_land():
     _, _, state, info = _plan(planner_stbd, nobody, chart=chart)
     assert state.nominal[0]
     assert info.cost[0, -1] > planner.params.k_aground * 0.5  # +90 deg runs out of the area
+
+
+def test_land_beyond_the_leg_end_does_not_slow_the_ship_down():
+    # On its last leg, 20 L from the destination, with the area's boundary 10 L beyond it: at full speed every
+    # straight prediction over the 50 L/U horizon runs out of the area, at half speed none does.  Past the
+    # destination the ship has arrived, so the boundary there must not make slowing down the cheaper choice.
+    planner = SbMpcV2()
+    boundary = np.array([[-10.0, -30.0], [30.0, -30.0], [30.0, 30.0], [-10.0, 30.0]]) * L
+    chart = Chart.from_shapes(boundary=boundary)
+    nobody = Targets(np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0))
+    _, factor, state, info = _plan(planner, nobody, chart=chart)
+    assert factor[0] < 1.0  # without the leg's end the boundary is charged: the ship slows down
+    _, factor, state, info = _plan(planner, nobody, chart=chart, leg_end=(20.0 * L, 0.0))
+    assert factor[0] == 1.0 and state.nominal[0]
+    assert info.cost[0, _grid_index(planner, 0.0, nominal=True)] < planner.params.k_ground * 0.1
+    # land before the leg's end still counts: a leg ending beyond the boundary
+    _, _, _, info = _plan(planner, nobody, chart=chart, leg_end=(35.0 * L, 0.0))
+    assert info.cost[0, _grid_index(planner, 0.0, nominal=True)] > planner.params.k_aground * 0.25
 
 
 def test_speed_alternative_chosen_when_the_course_cannot_change():
