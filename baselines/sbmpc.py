@@ -116,7 +116,8 @@ class SbMpcV2Avoider(LosPid):
             state, nav.position_m[None, :], nav.velocity_mps[None, :], path.pi_p_rad,
             np.array([nav.length_m]), np.array([nav.design_speed_mps]), targets, path=path,
             own_radius_m=np.array([nav.size_m]), chart=nav.chart, nominal_speed_mps=np.array([ordered]),
-            min_speed_mps=np.array([nav.telegraph.speed_low_mps]), leg_end_m=_leg_end(nav))
+            min_speed_mps=np.array([nav.telegraph.speed_low_mps]), leg_end_m=_leg_end(nav),
+            arrive=np.array([len(nav.route_m) == 1]))
         self._plans[agent] = state
         self.last_speed_factor[agent] = float(factor[0])
         cap = math.radians(self.planner.params.return_angle_deg)
@@ -125,22 +126,13 @@ class SbMpcV2Avoider(LosPid):
         return ssa_one(float(path.pi_p_rad[0]) + float(offset[0]) - psi_los)
 
 
-ROUTE_TURN_DEG = 5.0
-"""A route turning at a waypoint by more than this ends the straight prediction there (:func:`_leg_end`)."""
-
-
 def _leg_end(nav) -> np.ndarray:
-    """The planner's ``leg_end_m`` (1, 2): the leg's end when it is the destination or the route turns there by
-    more than :data:`ROUTE_TURN_DEG` (beyond it the ship is not on the straight extension), else NaN."""
-    end = np.asarray(nav.leg_end_m, dtype=float)
-    rest = nav.route_m
-    if len(rest) > 1:
-        a = end - np.asarray(nav.leg_start_m, dtype=float)
-        b = np.asarray(rest[1], dtype=float) - end
-        turn = abs(ssa_one(math.atan2(b[1], b[0]) - math.atan2(a[1], a[0])))
-        if turn <= math.radians(ROUTE_TURN_DEG):
-            return np.full((1, 2), np.nan)
-    return end[None, :]
+    """The planner's ``leg_end_m`` (1, 2): the destination on the last leg, else NaN.  Not a waypoint where the
+    route turns: cutting the grounding cost there (tried) let a ship avoiding traffic in channel-bend-v1 sail onto
+    the outer bank just beyond the bend (public-v3 seeds 1000002 and 1000004)."""
+    if len(nav.route_m) == 1:
+        return np.asarray(nav.leg_end_m, dtype=float)[None, :]
+    return np.full((1, 2), np.nan)
 
 
 def speed_fraction(telegraph, speed_mps: float) -> float:

@@ -15,9 +15,10 @@ the LOS course, no speed, no land.  Version 2, per candidate k = (chi_ca, P):
   speed factor, the nominal behaviour: the LOS guidance itself (pi_p - atan(y_e / Delta), predicted in the loop),
   which takes the ship back to its leg, the correction capped at ``return_angle_deg`` (a ship far off its leg
   rejoins it at 35 deg rather than crossing back at right angles, which would let a ship it has just overtaken
-  catch up); its course offset is that correction.  P: keep (1), slow
-  (0.5), stop (0) as fractions of the ship's nominal speed (what it sails at when nothing is in the way), floored
-  at ``min_speed_mps`` (a hull's lowest validated speed: "stop" on a merchant ship is dead slow, not zero).
+  catch up; but a ship that must arrive at its leg's end and would miss it at that angle steers for it, ``plan``'s
+  ``arrive``: else it sails past its destination and ends wandering); its course offset is that correction.
+  P: keep (1), slow (0.5), stop (0) as fractions of the ship's nominal speed (what it sails at when nothing is in
+  the way), floored at ``min_speed_mps`` (a hull's lowest validated speed: "stop" on a merchant ship is dead slow, not zero).
 * R_i(t) = w(t) (d_safe,i / max(d_i(t), r_i))^p within d_cl,i, else 0: distance risk, the ratio bounded at
   contact (r_i = the two radii) so that one predicted contact cannot outweigh every rule; w(t) = min(1, (t_w/t)^q).
   With ``receding_free``, a sample where the pair is opening (relative position . relative velocity > 0) beyond
@@ -60,10 +61,9 @@ the LOS course, no speed, no land.  Version 2, per candidate k = (chi_ca, P):
   chosen last time (side at the predicted closest approach, within d_cl) costs k_tau.  With g, against chattering.
 * G (grounding, :mod:`.chart`): along the predicted path, the signed clearance c(t) of own ship's centre to land,
   static polygons and circles and the area boundary, less own radius:  max_t w_g(t) [k_aground if c <= 0,
-  k_ground (1 - c / margin) if c < margin], up to where the prediction passes the perpendicular of the leg's end
-  when the ship arrives there or its route turns there (``plan``'s ``leg_end_m``): land on the straight extension
-  beyond is not on its way, and charged, it made every full-speed behaviour costly and slowing down (which keeps
-  that land beyond the horizon) the cheapest one.
+  k_ground (1 - c / margin) if c < margin], up to where the prediction passes the perpendicular of ``plan``'s
+  ``leg_end_m`` (the destination): land beyond it is not on the ship's way, and charged, it made every full-speed
+  behaviour costly and slowing down (which keeps that land beyond the horizon) the cheapest one.
 * f = k_chi chi_ca^2 / (pi/2)^2 (port weighted more) + k_path |y_e| / (|y_e| + Delta) for every behaviour but the
   nominal one (holding a course off the leg is a deviation too: without it the ship would keep a parallel course
   rather than pay the hysteresis of the turn back) + k_P (1 - P), plus for every behaviour
@@ -315,7 +315,7 @@ class SbMpcV2:
 
     def plan(self, state: SbMpcV2State, own_pos_m, own_vel_mps, psi_path_rad, own_length_m, own_speed_ref_mps,
              targets: Targets, *, path: PathRef, own_radius_m=None, target_mask=None, chart=None,
-             nominal_speed_mps=None, min_speed_mps=None, leg_end_m=None, return_info: bool = False):
+             nominal_speed_mps=None, min_speed_mps=None, leg_end_m=None, arrive=None, return_info: bool = False):
         """Choose a behaviour for every own ship.
 
         ``own_pos_m`` (N, 2), ``own_vel_mps`` (N, 2) over ground, ``psi_path_rad`` (N,) the path angle of each
@@ -327,7 +327,9 @@ class SbMpcV2:
         floor of "slow" and "stop" (default 0), ``leg_end_m`` (N, 2) where the straight prediction along the leg
         stops being the ship's way: its destination on the last leg, or the waypoint where its route turns (NaN
         rows: the route goes straight on; None: for every ship): the grounding cost stops where a prediction passes
-        that point's perpendicular.
+        that point's perpendicular.  ``arrive`` (N,) bool: the leg end is the ship's destination, which it must
+        reach, not only pass: the nominal behaviour then turns back to the leg more steeply than
+        ``return_angle_deg`` where that angle would miss the destination (it steers for the destination itself).
 
         Returns ``(course_offset_rad (N,), speed_factor (N,), new_state)`` (plus a :class:`PlanInfoV2` when
         ``return_info``): the course command is ``psi_path + course_offset`` and the speed command ``speed_factor``
@@ -353,6 +355,8 @@ class SbMpcV2:
             end = np.asarray(leg_end_m, dtype=np.float64).reshape(n, 2)
             along = np.einsum("ij,ij->i", end - start, np.column_stack([np.cos(psi_path), np.sin(psi_path)]))
             leg_len = np.ascontiguousarray(np.where(np.isfinite(along), along, math.inf))
+        arrive_at = np.zeros(n, dtype=np.bool_) if arrive is None else np.ascontiguousarray(
+            np.broadcast_to(np.asarray(arrive, dtype=np.bool_).reshape(-1), (n,))) & np.isfinite(leg_len)
         ch = chart_mod.EMPTY if chart is None else chart
         latched, role, acting, persists, port_side = self.roles(state, pos, vel, length, u_ref, targets, mask)
         same_m = state.side.shape == (n, m)
@@ -374,7 +378,8 @@ class SbMpcV2:
         out_offset = np.empty(n)
         in_cost = np.zeros((n, m), dtype=np.bool_)
         _plan_kernel(self._packed, self._offsets, self._factors, self._nominal, self._k, pos, vel, psi_path, start,
-                     lookahead, leg_len, length, u_ref, own_r, u_nom, u_min, targets.pos_m, targets.vel_mps, targets.radius_m, mask,
+                     lookahead, leg_len, arrive_at, length, u_ref, own_r, u_nom, u_min, targets.pos_m, targets.vel_mps,
+                     targets.radius_m, mask,
                      role, latched != colregs.NONE, acting, persists, port_side, apparent,
                      state.course_offset_rad, state.speed_factor, side_in,
                      ch.segments, ch.vertices, ch.offsets, ch.boxes, ch.circles, ch.boundary,
@@ -449,8 +454,18 @@ def _ssa(a):
 
 
 @_jit
-def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path, start, lookahead, leg_len, length,
-                 u_ref,
+def _return_cap(max_return, arrive, remaining, y_e):
+    """The largest LOS correction of the nominal behaviour: ``max_return``, or, for a ship that must arrive at its
+    leg's end ``remaining`` metres ahead, the bearing of that destination when steeper (a ship far off its leg near
+    its destination would otherwise sail past it and end wandering: the short overtaking routes, Imazu 10)."""
+    if not arrive:
+        return max_return
+    return max(max_return, math.atan2(abs(y_e), max(remaining, 0.0)))
+
+
+@_jit
+def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path, start, lookahead, leg_len, arrive,
+                 length, u_ref,
                  own_r, u_nom, u_min, tpos, tvel, trad, mask, role, latched, acting, persists, port_side, apparent_done,
                  last_offset, last_factor,
                  last_side, segments, vertices, poly_offsets, boxes, circles, boundary, cost_out, choice_out,
@@ -509,7 +524,8 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
         # bend within the horizon, and the cheapest escape was to slow down and push it beyond the horizon
         # (island-crossing-v1 and channel-bend-v1 timed out at half speed)
         ground_until = leg_len[i] if (x0 - sx) * cp + (y0 - sy) * sp <= leg_len[i] else math.inf
-        los0 = pi_p - min(max(math.atan(y_e0 / delta), -max_return), max_return)
+        cap0 = _return_cap(max_return, arrive[i], leg_len[i] - ((x0 - sx) * cp + (y0 - sy) * sp), y_e0)
+        los0 = pi_p - min(max(math.atan(y_e0 / delta), -cap0), cap0)
         off_leg = prm[P_KPATH] * abs(y_e0) / (abs(y_e0) + delta)
         # Broad phase: a target whose straight track never comes within d_cl of the disc own ship can reach.
         reach_speed = max(u0, u_nom[i] * max_factor)
@@ -562,7 +578,8 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
                 else:
                     if nominal:
                         y_e = -(x - sx) * sp + (y - sy) * cp
-                        command = pi_p - min(max(math.atan(y_e / delta), -max_return), max_return)
+                        cap = _return_cap(max_return, arrive[i], leg_len[i] - ((x - sx) * cp + (y - sy) * sp), y_e)
+                        command = pi_p - min(max(math.atan(y_e / delta), -cap), cap)
                     else:
                         command = pi_p + off
                     dchi = _ssa(command - chi) * decay_chi

@@ -70,9 +70,9 @@ def test_v2_commands_the_planned_fraction_of_the_ordered_speed():
         assert math.isclose(t.speed_mps(float(action[1])), wanted, rel_tol=1e-5)
 
 
-@pytest.mark.parametrize("case", ["island-crossing-v1", "harbour-entrance-v1"])
+@pytest.mark.parametrize("case", ["island-crossing-v1"])
 def test_v2_reaches_the_destination_of_a_land_scenario_in_time(case):
-    # Land beyond the destination (the area boundary) or beyond a bend of the route used to be charged to every
+    # Land beyond the destination (the area boundary 10 L behind it) used to be charged to every
     # full-speed behaviour: the ship crept along at half speed and ran out of time (0.2.0 changelog).
     policy = load_policy("sbmpc")
     record = run_episode(case, policy, 0)

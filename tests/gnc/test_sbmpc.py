@@ -20,7 +20,7 @@ U = KCS.design_speed_mps
 
 
 def _plan(planner, targets, *, pos=(0.0, 0.0), course=0.0, state=None, chart=None, leg_start=None,
-          leg_end=None):
+          leg_end=None, arrive=None):
     pos = np.array([pos], dtype=float)
     vel = U * np.array([[math.cos(course), math.sin(course)]])
     start = pos if leg_start is None else np.array([leg_start], dtype=float)
@@ -28,7 +28,8 @@ def _plan(planner, targets, *, pos=(0.0, 0.0), course=0.0, state=None, chart=Non
     state = planner.initial_state(1, targets.m) if state is None else state
     return planner.plan(state, pos, vel, np.array([0.0]), np.array([L]), np.array([U]), targets, path=path,
                         own_radius_m=np.array([0.5 * L]), target_mask=None, chart=chart,
-                        leg_end_m=None if leg_end is None else np.array([leg_end], dtype=float), return_info=True)
+                        leg_end_m=None if leg_end is None else np.array([leg_end], dtype=float), arrive=arrive,
+                        return_info=True)
 
 
 def _ship(x_L, y_L, course_deg, speed_U=1.0):
@@ -130,6 +131,23 @@ def test_land_beyond_the_leg_end_does_not_slow_the_ship_down():
     # land before the leg's end still counts: a leg ending beyond the boundary
     _, _, _, info = _plan(planner, nobody, chart=chart, leg_end=(35.0 * L, 0.0))
     assert info.cost[0, _grid_index(planner, 0.0, nominal=True)] > planner.params.k_aground * 0.25
+
+
+def test_the_return_to_the_leg_steers_for_a_destination_the_return_angle_would_miss():
+    # 6 L to starboard of the leg, 5 L before the destination: at the 35 deg return angle the ship would cross the
+    # destination's perpendicular about 3.6 L off it (and end wandering); it must steer for the destination.
+    planner = SbMpcV2()
+    nobody = Targets(np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0))
+    here = dict(pos=(15.0 * L, 6.0 * L), leg_start=(0.0, 0.0), leg_end=(20.0 * L, 0.0))
+    cap = math.radians(planner.params.return_angle_deg)
+    offset, _, state, _ = _plan(planner, nobody, **here)
+    assert state.nominal[0] and math.isclose(offset[0], -cap)
+    offset, _, state, _ = _plan(planner, nobody, arrive=np.array([True]), **here)
+    assert state.nominal[0] and offset[0] < -cap - math.radians(10.0)
+    # far from the destination the return angle holds
+    offset, _, _, _ = _plan(planner, nobody, arrive=np.array([True]), pos=(0.0, 6.0 * L), leg_start=(0.0, 0.0),
+                            leg_end=(20.0 * L, 0.0))
+    assert math.isclose(offset[0], -cap)
 
 
 def test_speed_alternative_chosen_when_the_course_cannot_change():
