@@ -126,12 +126,28 @@ class SbMpcV2Avoider(LosPid):
         return ssa_one(float(path.pi_p_rad[0]) + float(offset[0]) - psi_los)
 
 
+ADVANCE_L = 3.0
+"""How far (ship lengths) beyond a waypoint where the route turns the straight prediction still counts for land:
+about a KCS turning circle's advance, the distance a ship runs on before its turn takes hold."""
+
+ROUTE_TURN_DEG = 5.0
+"""A route turning at a waypoint by more than this ends the straight prediction there (:func:`_leg_end`)."""
+
+
 def _leg_end(nav) -> np.ndarray:
-    """The planner's ``leg_end_m`` (1, 2): the destination on the last leg, else NaN.  Not a waypoint where the
-    route turns: cutting the grounding cost there (tried) let a ship avoiding traffic in channel-bend-v1 sail onto
-    the outer bank just beyond the bend (public-v3 seeds 1000002 and 1000004)."""
+    """The planner's ``leg_end_m`` (1, 2): the destination on the last leg; :data:`ADVANCE_L` beyond a waypoint
+    where the route turns by more than :data:`ROUTE_TURN_DEG`; else NaN (the route goes straight on).  Measured: at
+    the waypoint itself (no advance), a ship avoiding traffic in channel-bend-v1 sailed onto the outer bank just
+    beyond the bend (public-v3 seeds 1000002 and 1000004); without any end, every full-speed behaviour ran onto
+    that bank within the horizon and the ship crept through the bend at half speed."""
+    end = np.asarray(nav.leg_end_m, dtype=float)
     if len(nav.route_m) == 1:
-        return np.asarray(nav.leg_end_m, dtype=float)[None, :]
+        return end[None, :]
+    a = end - np.asarray(nav.leg_start_m, dtype=float)
+    b = np.asarray(nav.route_m[1], dtype=float) - end
+    turn = abs(ssa_one(math.atan2(b[1], b[0]) - math.atan2(a[1], a[0])))
+    if turn > math.radians(ROUTE_TURN_DEG):
+        return (end + ADVANCE_L * nav.length_m * a / np.hypot(*a))[None, :]
     return np.full((1, 2), np.nan)
 
 

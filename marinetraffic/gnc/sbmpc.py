@@ -62,7 +62,7 @@ the LOS course, no speed, no land.  Version 2, per candidate k = (chi_ca, P):
 * G (grounding, :mod:`.chart`): along the predicted path, the signed clearance c(t) of own ship's centre to land,
   static polygons and circles and the area boundary, less own radius:  max_t w_g(t) [k_aground if c <= 0,
   k_ground (1 - c / margin) if c < margin], up to where the prediction passes the perpendicular of ``plan``'s
-  ``leg_end_m`` (the destination): land beyond it is not on the ship's way, and charged, it made every full-speed
+  ``leg_end_m`` (the destination, or past a turn of the route): land beyond it is not on the ship's way, and charged, it made every full-speed
   behaviour costly and slowing down (which keeps that land beyond the horizon) the cheapest one.
 * f = k_chi chi_ca^2 / (pi/2)^2 (port weighted more) + k_path |y_e| / (|y_e| + Delta) for every behaviour but the
   nominal one (holding a course off the leg is a deviation too: without it the ship would keep a parallel course

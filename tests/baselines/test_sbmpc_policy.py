@@ -70,10 +70,11 @@ def test_v2_commands_the_planned_fraction_of_the_ordered_speed():
         assert math.isclose(t.speed_mps(float(action[1])), wanted, rel_tol=1e-5)
 
 
-@pytest.mark.parametrize("case", ["island-crossing-v1"])
+@pytest.mark.parametrize("case", ["island-crossing-v1", "harbour-entrance-v1"])
 def test_v2_reaches_the_destination_of_a_land_scenario_in_time(case):
-    # Land beyond the destination (the area boundary 10 L behind it) used to be charged to every
-    # full-speed behaviour: the ship crept along at half speed and ran out of time (0.2.0 changelog).
+    # Land beyond the destination (island-crossing-v1: the area boundary 10 L behind it) or straight on beyond a
+    # turn of the route (harbour-entrance-v1) used to be charged to every full-speed behaviour: the ship crept
+    # along at half speed and ran out of time (0.2.0 changelog).
     policy = load_policy("sbmpc")
     record = run_episode(case, policy, 0)
     assert record.ending("own")["end"] == "goal"
