@@ -37,18 +37,15 @@ from __future__ import annotations
 
 import datetime
 import os
-import pickle
-import stat
-import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
 from marinetraffic.confined import shown_cell
 from marinetraffic.extras import require
-from marinetraffic.files import atomic_path
 
 torch = require("torch", "the DQN baseline")
 
+from .. import torch_archive
 from .config import DQNConfig
 from .network import QNetwork, input_scale_for
 
@@ -64,7 +61,6 @@ SHIPPED_DIR = Path(__file__).resolve().parent / "checkpoints"
 # Bounds checked before torch reads a byte of tensor data (issue 15 items 4 and 13): a shipped policy is about
 # 80 KB and a training checkpoint with a full 100 000-transition replay buffer about 10 MB.
 MAX_FILE_BYTES = 256 * 1024 * 1024
-MAX_MEMBERS = 4096
 MAX_OBSERVATION_SIZE = 256
 MAX_LAYERS = 8
 MAX_WIDTH = 4096
@@ -133,101 +129,23 @@ def header(*, config: DQNConfig, kind: str, observation_size: int, observation_n
 
 
 def save_checkpoint(data: dict, path: str | os.PathLike) -> Path:
-    """Write atomically (:func:`marinetraffic.files.atomic_path`)."""
-    path = Path(path)
-    with atomic_path(path) as tmp:
-        torch.save(data, tmp)
-    return path
+    """Write atomically (:func:`..torch_archive.save`)."""
+    return torch_archive.save(data, path)
 
 
 def resolve(name_or_path: str | os.PathLike) -> Path:
     """A shipped checkpoint by name (``dqn-static``, ``dqn-dynamic``, ...) or a path."""
-    text = str(name_or_path)
-    shipped = SHIPPED_DIR / f"{text}.pt"
-    if os.sep not in text and "/" not in text and not text.endswith(".pt") and shipped.exists():
-        return shipped
-    path = Path(text).expanduser()
-    if path.exists():
-        return path
-    names = ", ".join(shipped_names()) or "none"
-    raise FileNotFoundError(f"no DQN checkpoint {text!r}: neither a file nor a shipped checkpoint (shipped: {names})")
+    return torch_archive.resolve(name_or_path, SHIPPED_DIR, "DQN checkpoint")
 
 
 def shipped_names() -> list[str]:
-    return sorted(p.stem for p in SHIPPED_DIR.glob("*.pt"))
-
-
-def _sniff(path: Path) -> None:
-    """Refuse by content what torch.load would refuse with an obscure message."""
-    info = path.stat()
-    if not stat.S_ISREG(info.st_mode):
-        raise CheckpointError(path, "it is not a regular file (a device, FIFO or socket)")
-    size = info.st_size
-    if size == 0:
-        raise CheckpointError(path, "the file is empty")
-    if size > MAX_FILE_BYTES:
-        raise CheckpointError(path, f"it is {size} bytes, above the limit of {MAX_FILE_BYTES} bytes")
-    with open(path, "rb") as fh:
-        head = fh.read(64)
-    stripped = head.lstrip()
-    if stripped[:1] in (b"{", b"["):
-        raise CheckpointError(path, "it is a JSON document, not a torch.save archive")
-    if head[:4] != b"PK\x03\x04":
-        if head[:1] == b"\x80":
-            raise CheckpointError(path, "it is a bare pickle (or a legacy torch file), not a torch.save zip archive")
-        raise CheckpointError(path, f"it is not a torch.save zip archive (starts with {head[:8]!r})")
-    try:
-        with zipfile.ZipFile(path) as zf:
-            members = zf.infolist()
-            _check_members(path, members, size)  # before testzip, which would inflate every member
-            names = zf.namelist()
-            bad = zf.testzip()
-    except zipfile.BadZipFile as exc:
-        raise CheckpointError(path, f"the zip archive is truncated or corrupt ({exc})") from None
-    if bad is not None:
-        raise CheckpointError(path, f"the zip archive is corrupt (member {bad!r} fails its CRC check)")
-    if "_stable_baselines3_version" in names or ("policy.pth" in names and "data" in names):
-        raise CheckpointError(path, "it is a Stable-Baselines3 model zip; load it with stable_baselines3, "
-                                    "or train a marinetraffic DQN")
-    if not any(n.endswith("/data.pkl") or n == "data.pkl" for n in names):
-        raise CheckpointError(path, "it is a zip archive but not one written by torch.save (no data.pkl)")
-
-
-def _check_members(path: Path, members, archive_size: int) -> None:
-    """torch.save writes stored (uncompressed) members, so no member can be larger than the archive: a deflated
-    or oversized member (a zip bomb riding along) is refused by its declared sizes, before anything is inflated."""
-    if len(members) > MAX_MEMBERS:
-        raise CheckpointError(path, f"the archive has {len(members)} members, above the limit of {MAX_MEMBERS}")
-    total = 0
-    for member in members:
-        shown = shown_cell(member.filename)
-        if member.compress_type != zipfile.ZIP_STORED:
-            raise CheckpointError(path, f"archive member {shown} is compressed; torch.save stores members "
-                                        "uncompressed")
-        if member.file_size > archive_size or member.compress_size > archive_size:
-            raise CheckpointError(path, f"archive member {shown} declares {member.file_size} bytes, more than the "
-                                        f"{archive_size}-byte archive holds")
-        total += member.file_size
-    if total > archive_size:
-        raise CheckpointError(path, f"the archive's members declare {total} bytes, more than the {archive_size}-byte "
-                                    "archive holds")
+    return torch_archive.shipped_names(SHIPPED_DIR)
 
 
 def load_checkpoint(path: str | os.PathLike, *, kind: str | None = None) -> Checkpoint:
     """Read and validate a checkpoint (a shipped name or a path); ``kind`` requires ``policy`` or ``training``."""
     path = resolve(path)
-    if path.is_dir():
-        raise CheckpointError(path, "it is a directory")
-    _sniff(path)
-    try:
-        # mmap: tensors stay views of the (size-checked) file until the header and shapes below are validated.
-        data = torch.load(path, map_location="cpu", weights_only=True, mmap=True)
-    except pickle.UnpicklingError as exc:
-        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise CheckpointError(path, f"it holds objects that weights_only loading refuses to build ({first})") \
-            from None
-    except (RuntimeError, EOFError, OSError, ValueError, zipfile.BadZipFile) as exc:
-        raise CheckpointError(path, f"torch cannot read it ({type(exc).__name__}: {exc})") from None
+    data = torch_archive.read(path, lambda reason: CheckpointError(path, reason), max_bytes=MAX_FILE_BYTES)
     if not isinstance(data, dict):
         raise CheckpointError(path, f"it holds a {type(data).__name__}, not a checkpoint dict")
     tag = data.get("format")

@@ -25,16 +25,14 @@ from __future__ import annotations
 import datetime
 import math
 import os
-import stat
-import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
 from marinetraffic.extras import require
-from marinetraffic.files import atomic_path
 
 torch = require("torch", "the PPO baseline")
 
+from .. import torch_archive
 from .network import ActorCritic, RunningMeanStd, expected_shapes
 
 FORMAT = "marinetraffic-ppo"
@@ -93,11 +91,8 @@ class Checkpoint:
 
 
 def save_checkpoint(data: dict, path: str | os.PathLike) -> Path:
-    """Write atomically (:func:`marinetraffic.files.atomic_path`): an interrupted save leaves the old file."""
-    path = Path(path)
-    with atomic_path(path) as tmp:
-        torch.save(data, tmp)
-    return path
+    """Write atomically (:func:`..torch_archive.save`): an interrupted save leaves the old file."""
+    return torch_archive.save(data, path)
 
 
 def stamp() -> dict:
@@ -109,45 +104,7 @@ def stamp() -> dict:
 
 def resolve(name_or_path: str | os.PathLike) -> Path:
     """A shipped checkpoint by name (``ppo``) or a path."""
-    text = str(name_or_path)
-    shipped = SHIPPED_DIR / f"{text}.pt"
-    if "/" not in text and os.sep not in text and not text.endswith(".pt") and shipped.exists():
-        return shipped
-    path = Path(text).expanduser()
-    if path.exists():
-        return path
-    names = ", ".join(sorted(p.stem for p in SHIPPED_DIR.glob("*.pt"))) or "none"
-    raise FileNotFoundError(f"no PPO checkpoint {text!r}: neither a file nor a shipped checkpoint (shipped: {names})")
-
-
-def _sniff(path: Path) -> None:
-    """Refuse by content what torch.load would refuse with an obscure message."""
-    info = path.stat()
-    if not stat.S_ISREG(info.st_mode):
-        raise CheckpointError(path, "it is not a regular file")
-    if info.st_size == 0:
-        raise CheckpointError(path, "the file is empty")
-    if info.st_size > MAX_FILE_BYTES:
-        raise CheckpointError(path, f"it is {info.st_size} bytes, above the limit of {MAX_FILE_BYTES} bytes")
-    with open(path, "rb") as fh:
-        head = fh.read(8)
-    if head.lstrip()[:1] in (b"{", b"["):
-        raise CheckpointError(path, "it is a JSON document, not a torch.save archive")
-    if head[:4] != b"PK\x03\x04":
-        raise CheckpointError(path, f"it is not a torch.save zip archive (starts with {head!r})")
-    try:
-        with zipfile.ZipFile(path) as zf:
-            members = zf.infolist()
-            if any(m.compress_type != zipfile.ZIP_STORED or m.file_size > info.st_size for m in members):
-                raise CheckpointError(path, "the archive has compressed or oversized members (torch.save stores)")
-            names = zf.namelist()
-            bad = zf.testzip()
-    except zipfile.BadZipFile as exc:
-        raise CheckpointError(path, f"the zip archive is truncated or corrupt ({exc})") from None
-    if bad is not None:
-        raise CheckpointError(path, f"the zip archive is corrupt (member {bad!r} fails its CRC check)")
-    if not any(n.endswith("/data.pkl") or n == "data.pkl" for n in names):
-        raise CheckpointError(path, "it is a zip archive but not one written by torch.save (no data.pkl)")
+    return torch_archive.resolve(name_or_path, SHIPPED_DIR, "PPO checkpoint")
 
 
 def _check_header(path: Path, data, kind: str | None) -> None:
@@ -209,11 +166,6 @@ def load_checkpoint(path: str | os.PathLike, *, kind: str | None = None) -> Chec
         path = resolve(path)
     except FileNotFoundError as exc:
         raise CheckpointError(path, str(exc)) from None
-    _sniff(path)
-    try:
-        data = torch.load(path, map_location="cpu", weights_only=True)
-    except Exception as exc:  # torch raises many types (UnpicklingError, RuntimeError, EOFError) for a bad archive
-        raise CheckpointError(path, f"torch.load(weights_only=True) refused it ({type(exc).__name__}: "
-                                    f"{str(exc).splitlines()[0][:160] if str(exc) else ''})") from None
+    data = torch_archive.read(path, lambda reason: CheckpointError(path, reason), max_bytes=MAX_FILE_BYTES)
     _check_header(path, data, kind)
     return Checkpoint(str(path), data)
