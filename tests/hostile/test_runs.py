@@ -103,11 +103,13 @@ def test_the_finished_episodes_are_kept_and_resume_needs_only_the_rest(suite_fil
 
 @pytest.mark.parametrize("backend", ["serial", "process"])
 def test_a_policy_that_never_returns_meets_the_episode_timeout(suite_file, tmp_path, backend):
+    # 5 s: building the env and playing step 0 must fit inside the limit even on a loaded 2-core machine (a fresh
+    # worker process may load its compiled kernels then), so that the hang at step 1 is what the alarm stops.
     done = _evaluate("--policy", "faulty_policies:hangs", "--suite", str(suite_file), "--backend", backend,
-                     "--workers", "2", "--episode-timeout", "2", "--out", str(tmp_path / "r.json"))
+                     "--workers", "2", "--episode-timeout", "5", "--out", str(tmp_path / "r.json"))
     _no_traceback(done)
     assert done.returncode == 3, done.stderr
-    assert "at step 1: the episode did not finish within 2 s (--episode-timeout)" in done.stderr
+    assert "at step 1: the episode did not finish within 5 s (--episode-timeout)" in done.stderr
 
 
 def test_the_failure_crosses_process_boundaries_with_its_fields():
