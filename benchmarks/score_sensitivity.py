@@ -78,9 +78,9 @@ def random_rudder():
 
 
 POLICIES = (  # (label in the table, factory name)
-    ("sbmpc safety_distance_L=4", "sbmpc_wide"),
-    ("sbmpc (default, 2)", "sbmpc_default"),
-    ("sbmpc safety_distance_L=0.5", "sbmpc_tight"),
+    ("sbmpc-v1 safety_distance_L=4", "sbmpc_wide"),
+    ("sbmpc-v1 (default, 2)", "sbmpc_default"),
+    ("sbmpc-v1 safety_distance_L=0.5", "sbmpc_tight"),
     ("los-pid", "los_pid"),
     ("hold-rudder rudder_deg=0", "hold_rudder_0"),
     ("hold-rudder rudder_deg=35 (circling)", "hold_rudder_35"),
