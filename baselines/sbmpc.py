@@ -74,8 +74,9 @@ class SbMpcV2Avoider(LosPid):
     """
 
     name = "sbmpc"
-    # "2.1": the COLREG costs as the judge reads them (Rules 8(b), 13(d), 14-16) and a 50 L/U horizon; "2" was the
-    # first version-2 planner of 0.2's development.
+    # "2.1": the COLREG costs as the judge reads them (Rules 8(b), 13(d), 14-16), a 50 L/U horizon, the grounding
+    # cost ending at the leg's end (:func:`_leg_end`) and a steeper return to a destination the ship would miss; "2"
+    # was the first version-2 planner of 0.2's development.
     version = "2.1"
     action = "rudder+speed"
 
