@@ -13,23 +13,9 @@ from marinetraffic.gnc import colregs
 from marinetraffic.gnc.avoidance import PathRef, Targets
 from marinetraffic.gnc.chart import Chart
 from marinetraffic.gnc.sbmpc import ROLE_OBSTACLE, SbMpcV2, SbMpcV2Params
-from marinetraffic.sim.vessels import KCS
 
-L = KCS.length_m
-U = KCS.design_speed_mps
-
-
-def _plan(planner, targets, *, pos=(0.0, 0.0), course=0.0, state=None, chart=None, leg_start=None,
-          leg_end=None, arrive=None):
-    pos = np.array([pos], dtype=float)
-    vel = U * np.array([[math.cos(course), math.sin(course)]])
-    start = pos if leg_start is None else np.array([leg_start], dtype=float)
-    path = PathRef(start, np.array([0.0]), np.array([3.0 * L]))
-    state = planner.initial_state(1, targets.m) if state is None else state
-    return planner.plan(state, pos, vel, np.array([0.0]), np.array([L]), np.array([U]), targets, path=path,
-                        own_radius_m=np.array([0.5 * L]), target_mask=None, chart=chart,
-                        leg_end_m=None if leg_end is None else np.array([leg_end], dtype=float), arrive=arrive,
-                        return_info=True)
+from sbmpc_calls import L, U
+from sbmpc_calls import plan as _plan
 
 
 def _ship(x_L, y_L, course_deg, speed_U=1.0):
