@@ -68,6 +68,59 @@ AUTOPILOT_GAINS = control.PidGains()
 """Scripted traffic's heading autopilot (Kp = 2, Kd' = 2, tuned on KCS at the 0.3 L/U decision step)."""
 
 
+_PACKED: dict[tuple, np.ndarray] = {}
+_PACKED_KEPT = 64
+
+
+def _distinct(hulls) -> tuple[list, np.ndarray]:
+    """The distinct hull objects of ``hulls`` (first-seen order) and each hull's index among them.  By identity:
+    a fleet's ships share their catalogue entry, and hashing a frozen Vessel (every field) costs microseconds."""
+    first: dict[int, int] = {}
+    distinct = []
+    index = np.empty(len(hulls), dtype=np.int64)
+    for k, h in enumerate(hulls):
+        j = first.get(id(h))
+        if j is None:
+            j = first[id(h)] = len(distinct)
+            distinct.append(h)
+        index[k] = j
+    return distinct, index
+
+
+def _memo(key: tuple, build) -> np.ndarray:
+    """``build()``, kept under ``key`` (the last :data:`_PACKED_KEPT` keys); the caller gets rows of it, never the
+    kept array itself."""
+    rows = _PACKED.pop(key, None)
+    if rows is None:
+        rows = build()
+        rows.setflags(write=False)
+    _PACKED[key] = rows  # most recent last
+    while len(_PACKED) > _PACKED_KEPT:
+        _PACKED.pop(next(iter(_PACKED)))
+    return rows
+
+
+def packed_params(hulls, max_substep_nd: float) -> np.ndarray:
+    """``dynamics.pack(hulls, max_substep_nd)``, value for value (a new array), each distinct hull packed once per
+    process: a World is built per episode, and packing a hull's row in Python costs ~100 us (at 1 000 ships
+    that was most of an episode's reset)."""
+    if not hulls:
+        return dynamics.pack(hulls, max_substep_nd)
+    distinct, index = _distinct(hulls)
+    # The key holds the (frozen, hashable) hulls themselves: equal hulls pack to equal rows.
+    rows = _memo(("params", tuple(distinct), float(max_substep_nd)),
+                 lambda: dynamics.pack(distinct, max_substep_nd))
+    return rows[index]
+
+
+def packed_envelopes(hulls) -> np.ndarray:
+    """``envelope.pack_envelopes(hulls)``, value for value (a new array), each distinct hull packed once."""
+    if not hulls:
+        return envelope.pack_envelopes(hulls)
+    distinct, index = _distinct(hulls)
+    return _memo(("envelopes", tuple(distinct)), lambda: envelope.pack_envelopes(distinct))[index]
+
+
 @dataclass(frozen=True)
 class Contact:
     """A collision event: ship ``ship`` touched ``other`` (a ship index, a static obstacle index, or -1 for land
@@ -152,7 +205,7 @@ class World:
         self._autopilot_rows = self._mmg_row[self.autopilot_ids]
         self._mmg_names = [self.names[i] for i in self.mmg_ids]
         mmg_hulls = [self.hulls[i] for i in self.mmg_ids]
-        self.params = dynamics.pack(mmg_hulls, instance.max_substep_nd)
+        self.params = packed_params(mmg_hulls, instance.max_substep_nd)
         # Weather, once per episode: None keeps the calm kernel (not a zero row, which would cost per stage).
         self.wind = (None if instance.wind is None else
                      weather.Wind(instance.wind.speed_mps, instance.wind.from_rad, instance.wind.gusts,
@@ -168,7 +221,7 @@ class World:
         # The envelope watch, one array (one kernel argument less): each MMG ship's envelope bounds
         # (``envelope.pack_envelopes``), then its code now and a flag the step kernel sets when it changed to nonzero.
         self._envelope_watch = np.zeros((len(self.mmg_ids), _WATCH_SIZE))
-        self._envelope_watch[:, :envelope.ENVELOPE_SIZE] = envelope.pack_envelopes(mmg_hulls)
+        self._envelope_watch[:, :envelope.ENVELOPE_SIZE] = packed_envelopes(mmg_hulls)
 
         routes = [specs[i].route_m for i in self.autopilot_ids]
         starts = [(specs[i].x_m, specs[i].y_m) for i in self.autopilot_ids]
