@@ -21,7 +21,10 @@ in alternating directions, 16 L between ships along a lane, so the area grows wi
 evenly among autopilot ships, ``infos="light"`` (where the package has it); each cell is paired with a fixed peer
 measured just before it (Gymnasium's CartPole-v1, whose code does not change with ours), so that figures from runs
 on a loaded machine, or from the old code (``PYTHONPATH=old-checkout python benchmarks/env.py --scaling-only``),
-compare as "CartPole steps per joint step".  Then the issue-13 target rows on the lane fleets above: 100 agents,
+compare as "CartPole steps per joint step".  Every cell and target row also splits its CPU time between the
+steps and the episode resets (one per 160-step episode, a new world each): us per step without the resets and ms
+per reset, so that a reset's cost is seen, not hidden in (or left out of) the per-step figure; the issue-13
+verdicts are given for both.  Then the issue-13 target rows on the lane fleets above: 100 agents,
 and 1 agent among 1 000 autopilot ships, with both info modes (and 1 agent among 100, for the growth on lanes).
 
 ``--components`` (with ``--scaling`` or ``--scaling-only``) also splits the target rows' steps into their compiled
@@ -62,25 +65,39 @@ SCALING_AGENTS = (1, 10, 100)
 def _timed(step, reset, seconds: float) -> tuple[float, float]:
     """Steps per second of ``step()`` (returns True when the episode is over) over at least ``seconds`` of wall
     time: (per wall second, per CPU second of this process).  On a shared machine the wall figure drops with the
-    load while the CPU-time figure stays close to what an idle machine gives."""
+    load while the CPU-time figure stays close to what an idle machine gives.  Episode resets are in the timed
+    loop, as they are in training (:func:`_timed_split` also separates them)."""
+    return _timed_split(step, reset, seconds)[:2]
+
+
+def _timed_split(step, reset, seconds: float) -> tuple[float, float, float, float, int]:
+    """:func:`_timed`, and the CPU time it spent split between steps and resets: (steps per wall second, steps per
+    CPU second, CPU us per step without the resets, CPU us per reset, resets timed).  The two CPU figures add up
+    to the first: us per step with resets = us per step + resets x us per reset / steps."""
     reset()
     done = False
     while not done:  # warm-up episode: JIT compilation, caches
         done = step()
     reset()
     n = 0
+    resets = 0
+    reset_cpu = 0.0
     start = time.perf_counter()
     cpu_start = time.process_time()
     deadline = start + seconds
     while True:
         for _ in range(100):
             if step():
+                t = time.process_time()
                 reset()
+                reset_cpu += time.process_time() - t
+                resets += 1
             n += 1
         now = time.perf_counter()
         if now >= deadline:
-            cpu = time.process_time() - cpu_start
-            return n / (now - start), n / max(cpu, 1e-9)
+            cpu = max(time.process_time() - cpu_start, 1e-9)
+            per_reset = reset_cpu / resets * 1e6 if resets else float("nan")
+            return n / (now - start), n / cpu, (cpu - reset_cpu) / n * 1e6, per_reset, resets
 
 
 def bench_paper_pettingzoo(seconds: float) -> tuple[float, float]:
@@ -201,9 +218,10 @@ def _env_options(infos: str | None) -> dict:
 
 
 def bench_fleet(n_agents: int, n_autopilot: int, seconds: float, *, infos: str | None = None,
-                scenario=None) -> tuple[tuple[float, float], int]:
+                scenario=None, split: bool = False):
     """Joint steps/s (wall, CPU), and the smallest number of live agents seen (must be n_agents: nobody ends
-    early).  ``scenario`` replaces the lane fleet; ``infos`` the env's info mode (if it has them)."""
+    early).  ``scenario`` replaces the lane fleet; ``infos`` the env's info mode (if it has them).  With ``split``
+    the first item is :func:`_timed_split`'s five figures (resets separated) instead of the two."""
     from marinetraffic.envs.parallel import MarineTrafficEnv
 
     env = MarineTrafficEnv(fleet_scenario(n_agents, n_autopilot) if scenario is None else scenario,
@@ -220,7 +238,8 @@ def bench_fleet(n_agents: int, n_autopilot: int, seconds: float, *, infos: str |
         env.step(hold)
         return not env.agents
 
-    return _timed(step, reset, seconds), state["min_live"]
+    figures = _timed_split(step, reset, seconds)
+    return (figures if split else figures[:2]), state["min_live"]
 
 
 def bench_cartpole(seconds: float) -> tuple[float, float]:
@@ -287,21 +306,27 @@ def scaling_table(seconds: float, components: bool = False) -> dict:
     """Microseconds per joint step per CPU second for every (ships, agents) cell, each beside the fixed peer
     (CartPole-v1) timed just before it, and the issue-13 target rows; printed as it goes."""
     light = "light" if _env_options("light") else "full (no info modes in this version)"
-    print(f"scaling at a fixed density (grid of lanes), infos: {light}; us per joint step per CPU second, "
-          "in CartPole-v1 steps (peer timed just before each cell), us per ship-step, load average")
-    print(f"{'ships':>6} {'agents':>6} {'us/step':>10} {'x CartPole':>10} {'us/ship':>8} {'load':>5}")
+    print(f"scaling at a fixed density (grid of lanes), infos: {light}; us per joint step per CPU second with the "
+          "episode resets (one per 160 steps) in the timed loop, in CartPole-v1 steps (peer timed just before each "
+          "cell), us per ship-step; then the same CPU time split: us per step without the resets, ms per reset; "
+          "load average")
+    print(f"{'ships':>6} {'agents':>6} {'us/step':>10} {'x CartPole':>10} {'us/ship':>8} {'steps':>10} "
+          f"{'reset ms':>9} {'load':>5}")
     cells = []
     for n in SCALING_SHIPS:
         for a in SCALING_AGENTS:
             if a > n:
                 continue
             peer = bench_cartpole(min(seconds, 0.5))
-            (_, cpu), live = bench_fleet(a, 0, seconds, infos="light", scenario=grid_fleet(a, n))
+            (_, cpu, steady, per_reset, _), live = bench_fleet(a, 0, seconds, infos="light",
+                                                                 scenario=grid_fleet(a, n), split=True)
             us, peer_us = 1e6 / cpu, 1e6 / peer[1]
             cell = {"ships": n, "agents": a, "us_per_step": us, "cartpole_us_per_step": peer_us,
-                    "in_cartpole_steps": us / peer_us, "min_live_agents": live, "load": _load()}
+                    "in_cartpole_steps": us / peer_us, "steady_us_per_step": steady, "reset_us": per_reset,
+                    "min_live_agents": live, "load": _load()}
             cells.append(cell)
-            print(f"{n:>6} {a:>6} {us:10.1f} {us / peer_us:10.1f} {us / n:8.2f} {cell['load']:5.1f}"
+            print(f"{n:>6} {a:>6} {us:10.1f} {us / peer_us:10.1f} {us / n:8.2f} {steady:10.1f} "
+                  f"{per_reset / 1e3:9.2f} {cell['load']:5.1f}"
                   + ("" if live == a else f"  ({live} agents live at the least)"), flush=True)
     growth = []
     for a in SCALING_AGENTS:
@@ -312,19 +337,24 @@ def scaling_table(seconds: float, components: bool = False) -> dict:
         print(f"  {a} agent(s): 1 000 ships cost {g:.1f}x 100 ships (linear: 10x)")
     targets = {}
     print("issue-13 target rows (lane fleets: every ship on a lane of its own, all starting at the same two x), "
-          "us per joint step per CPU second:")
+          "us per joint step per CPU second, with the resets (one per 160 steps) and without them, ms per reset; "
+          "the verdict is given for both:")
     for name, (agents, autopilot), target in (("100 agents", (100, 0), TARGET_100_AGENTS_US),
                                               ("1 agent + 100 autopilot ships", (1, 100), None),
                                               ("1 agent + 1 000 autopilot ships", (1, 1_000), TARGET_1000_SHIPS_US)):
         modes = ("full", "light") if _env_options("light") else ("full",)
         for mode in modes if target is not None else modes[-1:]:
             peer = bench_cartpole(min(seconds, 0.5))
-            (_, cpu), live = bench_fleet(agents, autopilot, seconds, infos=mode)
+            (_, cpu, steady, per_reset, _), live = bench_fleet(agents, autopilot, seconds, infos=mode, split=True)
             us, peer_us = 1e6 / cpu, 1e6 / peer[1]
             targets[f"{name}, infos={mode}"] = {"us_per_step": us, "in_cartpole_steps": us / peer_us,
+                                                "steady_us_per_step": steady, "reset_us": per_reset,
                                                 "target_us": target, "load": _load()}
-            verdict = "" if target is None else f"target {target:,.0f} us: {'met' if us <= target else 'NOT met'}"
-            print(f"  {name + ', infos=' + mode:<44} {us:9.1f} us  {us / peer_us:6.1f} x CartPole  {verdict:<26} "
+            verdict = "" if target is None else (
+                f"target {target:,.0f} us: {'met' if us <= target else 'NOT met'} with resets, "
+                f"{'met' if steady <= target else 'NOT met'} without")
+            print(f"  {name + ', infos=' + mode:<44} {us:9.1f} us  {us / peer_us:6.1f} x CartPole  "
+                  f"{steady:9.1f} us without resets  {per_reset / 1e3:6.2f} ms per reset  {verdict}  "
                   f"load {_load():.1f}", flush=True)
     split: dict[str, dict[str, float]] = {}
     if components:

@@ -214,26 +214,60 @@ def _hull_meets_polygon(cx, cy, circumradius, safety, h, hs, he, v, start, end, 
 def _build_hulls(x, y, psi, length, beam, bow_fraction, hulls, radius):
     """Fill hulls (N*5, 2) with the outlines of geometry.hull_outline and radius (N,) with their circumradii."""
     for n in range(x.shape[0]):
-        hl = 0.5 * length[n]
-        hb = 0.5 * beam[n]
-        sh = hl - bow_fraction * length[n]
-        c, s = math.cos(psi[n]), math.sin(psi[n])
-        r = 0.0
-        for k in range(5):
-            if k == 0:
-                bx, by = hl, 0.0
-            elif k == 1:
-                bx, by = sh, hb
-            elif k == 2:
-                bx, by = -hl, hb
-            elif k == 3:
-                bx, by = -hl, -hb
-            else:
-                bx, by = sh, -hb
-            hulls[5 * n + k, 0] = x[n] + bx * c - by * s
-            hulls[5 * n + k, 1] = y[n] + bx * s + by * c
-            r = max(r, math.sqrt(bx * bx + by * by))
-        radius[n] = r
+        _build_hull(n, x, y, psi, length, beam, bow_fraction, hulls)
+        radius[n] = _hull_radius(length[n], beam[n], bow_fraction)
+
+
+@_jit
+def _hull_corner(k, hl, hb, sh):
+    """Corner ``k`` (bow, starboard shoulder, starboard quarter, port quarter, port shoulder) of a hull in its body
+    frame."""
+    if k == 0:
+        return hl, 0.0
+    if k == 1:
+        return sh, hb
+    if k == 2:
+        return -hl, hb
+    if k == 3:
+        return -hl, -hb
+    return sh, -hb
+
+
+@_jit
+def _build_hull(n, x, y, psi, length, beam, bow_fraction, hulls):
+    """Rows 5 n .. 5 n + 4 of ``hulls``: ship n's outline over ground."""
+    hl = 0.5 * length[n]
+    hb = 0.5 * beam[n]
+    sh = hl - bow_fraction * length[n]
+    c, s = math.cos(psi[n]), math.sin(psi[n])
+    for k in range(5):
+        bx, by = _hull_corner(k, hl, hb, sh)
+        hulls[5 * n + k, 0] = x[n] + bx * c - by * s
+        hulls[5 * n + k, 1] = y[n] + bx * s + by * c
+
+
+@_jit
+def _hull_radius(length, beam, bow_fraction):
+    """A hull's circumradius about its midship: it does not depend on the pose, so no outline is needed for it."""
+    hl = 0.5 * length
+    hb = 0.5 * beam
+    sh = hl - bow_fraction * length
+    r = 0.0
+    for k in range(5):
+        bx, by = _hull_corner(k, hl, hb, sh)
+        r = max(r, math.sqrt(bx * bx + by * by))
+    return r
+
+
+@_jit
+def _outline(i, poses, hulls, built):
+    """Ship i's outline in ``hulls`` (rows 5 i .. 5 i + 4), built the first time a narrow phase needs it:
+    ``poses`` = (x, y, psi, length, beam, bow fraction).  Most ships meet nothing in most steps, and their
+    outlines (a cosine and a sine each) were most of the check at 1 000 ships."""
+    if not built[i]:
+        x, y, psi, length, beam, bow_fraction = poses
+        _build_hull(i, x, y, psi, length, beam, bow_fraction, hulls)
+        built[i] = True
 
 
 @_jit
@@ -252,6 +286,14 @@ def _sort_rows(out, count):
     for a in range(count):
         for c in range(3):
             out[a, c] = rows[order[a], c]
+
+
+@_jit
+def _circle_within_reach(x, y, rb, cx, cy, r):
+    """:func:`_hull_meets_circle`'s bounding-circle test alone (False: no contact, no outline needed)."""
+    dx, dy = cx - x, cy - y
+    reach = rb + r
+    return not dx * dx + dy * dy > reach * reach
 
 
 @_jit
@@ -286,16 +328,20 @@ def _broadcast(a, n):
 
 
 @_jit
-def _ship_pair(i, j, x, y, rb, safety, hulls, tol, out, count):
+def _ship_pair(i, j, x, y, rb, safety, hulls, tol, out, count, poses=None, built=None):
     """The narrow phase of one ship pair whose cells neighbour: a bounding-circle test, then the safety discs or
     the exact hulls; a contact is emitted from both sides.  The test is symmetric in (i, j), so the order in which
-    a broad phase meets the pair does not matter."""
+    a broad phase meets the pair does not matter.  ``poses`` and ``built`` (:func:`_outline`'s) build the two
+    outlines when the exact test needs them; without them every outline must be in ``hulls`` already."""
     dx, dy = x[j] - x[i], y[j] - y[i]
     reach = rb[i] + rb[j]
     if dx * dx + dy * dy > reach * reach:
         return count
     hit = math.sqrt(dx * dx + dy * dy) < max(safety[i], safety[j])
     if not hit:
+        if built is not None:  # None: the caller built every outline
+            _outline(i, poses, hulls, built)
+            _outline(j, poses, hulls, built)
         hit = _poly_poly_dist(hulls, 5 * i, 5 * i + 5, hulls, 5 * j, 5 * j + 5, tol) <= tol
     if hit:
         count = _emit(out, count, i, j, 0)
@@ -309,7 +355,7 @@ precision that keeps touching pairs in neighbouring cells; no real scenario come
 
 
 @_jit
-def _ship_contacts_sweep(x, y, rb, safety, active, hulls, tol, out, count, ids):
+def _ship_contacts_sweep(x, y, rb, safety, active, hulls, tol, out, count, ids, poses, built):
     """Ship pairs by sort-and-sweep on x of the bounding circles (the fallback of :func:`_ship_contacts`)."""
     lo = np.empty(ids.shape[0])
     for a in range(ids.shape[0]):
@@ -321,12 +367,12 @@ def _ship_contacts_sweep(x, y, rb, safety, active, hulls, tol, out, count, ids):
         for b in range(a + 1, ids.shape[0]):
             if lo[order[b]] > hi:
                 break
-            count = _ship_pair(i, ids[order[b]], x, y, rb, safety, hulls, tol, out, count)
+            count = _ship_pair(i, ids[order[b]], x, y, rb, safety, hulls, tol, out, count, poses, built)
     return count
 
 
 @_jit
-def _ship_contacts(x, y, rb, safety, active, hulls, tol, out, count):
+def _ship_contacts(x, y, rb, safety, active, hulls, tol, out, count, poses, built):
     """Every contact between two active ships, through a 2-D broad phase: a uniform grid whose cells are a little
     wider than the largest bounding circle's diameter, so that two bounding circles that meet lie in the same or
     neighbouring cells (3 x 3); occupied cells are found by binary search in the ships' sorted cell keys.  Each ship
@@ -352,7 +398,7 @@ def _ship_contacts(x, y, rb, safety, active, hulls, tol, out, count):
             biggest = max(biggest, rb[i])
             finite = finite and math.isfinite(x[i]) and math.isfinite(y[i]) and math.isfinite(rb[i])
     if not finite:
-        return _ship_contacts_sweep(x, y, rb, safety, active, hulls, tol, out, count, ids)
+        return _ship_contacts_sweep(x, y, rb, safety, active, hulls, tol, out, count, ids, poses, built)
     x0, x1, y0, y1 = x[ids[0]], x[ids[0]], y[ids[0]], y[ids[0]]
     for a in range(m):
         x0 = min(x0, x[ids[a]])
@@ -363,7 +409,7 @@ def _ship_contacts(x, y, rb, safety, active, hulls, tol, out, count):
     # index (relative 1e-16 of at most 2^26 cells).
     cell = max(2.0 * biggest * (1.0 + 1e-6), 1e-9)
     if (x1 - x0) / cell > _GRID_MAX_CELLS or (y1 - y0) / cell > _GRID_MAX_CELLS:
-        return _ship_contacts_sweep(x, y, rb, safety, active, hulls, tol, out, count, ids)
+        return _ship_contacts_sweep(x, y, rb, safety, active, hulls, tol, out, count, ids, poses, built)
     stride = int((y1 - y0) / cell) + 3  # rows 1 .. ny + 1 are occupied; 0 and ny + 2 pad the 3 x 3 look-up
     cx = np.empty(m, dtype=np.int64)
     cy = np.empty(m, dtype=np.int64)
@@ -383,7 +429,7 @@ def _ship_contacts(x, y, rb, safety, active, hulls, tol, out, count):
             for p in range(start, stop):
                 j = ids[order[p]]
                 if j > i:
-                    count = _ship_pair(i, j, x, y, rb, safety, hulls, tol, out, count)
+                    count = _ship_pair(i, j, x, y, rb, safety, hulls, tol, out, count, poses, built)
     return count
 
 
@@ -417,15 +463,18 @@ def check_kernel(x, y, psi, length_in, beam_in, bow_fraction, safety_in, active_
             moving[k, 0] = moving_xy[k, 0]
             moving[k, 1] = moving_xy[k, 1]
             moving[k, 2] = mr[k]
+    # Outlines only where a narrow phase needs them (_outline); the circumradii need none.
     hulls = np.empty((5 * n, 2))
+    built = np.zeros(n, dtype=np.bool_)
+    poses = (x, y, psi, length, beam, bow_fraction)
     hr = np.empty(n)
-    _build_hulls(x, y, psi, length, beam, bow_fraction, hulls, hr)
     rb = np.empty(n)
     for i in range(n):
+        hr[i] = _hull_radius(length[i], beam[i], bow_fraction)
         rb[i] = max(hr[i], safety[i])
     count = 0
 
-    count = _ship_contacts(x, y, rb, safety, active, hulls, tol, out, count)
+    count = _ship_contacts(x, y, rb, safety, active, hulls, tol, out, count, poses, built)
 
     nc = circles.shape[0]
     npoly = poff.shape[0] - 1
@@ -435,6 +484,9 @@ def check_kernel(x, y, psi, length_in, beam_in, bow_fraction, safety_in, active_
         hs, he = 5 * i, 5 * i + 5
         # Static circles, then static polygons (numbered after the circles).
         for k in range(nc):
+            if not _circle_within_reach(x[i], y[i], rb[i], circles[k, 0], circles[k, 1], circles[k, 2]):
+                continue
+            _outline(i, poses, hulls, built)
             if _hull_meets_circle(x[i], y[i], rb[i], safety[i], hulls, hs, he, circles[k, 0], circles[k, 1],
                                   circles[k, 2], tol):
                 count = _emit(out, count, i, k, 1)
@@ -442,10 +494,14 @@ def check_kernel(x, y, psi, length_in, beam_in, bow_fraction, safety_in, active_
             if x[i] + rb[i] < pbox[k, 0] or x[i] - rb[i] > pbox[k, 2] or \
                     y[i] + rb[i] < pbox[k, 1] or y[i] - rb[i] > pbox[k, 3]:
                 continue
+            _outline(i, poses, hulls, built)
             if _hull_meets_polygon(x[i], y[i], hr[i], safety[i], hulls, hs, he, pv, poff[k], poff[k + 1], tol):
                 count = _emit(out, count, i, nc + k, 1)
         # Moving circles.
         for k in range(moving.shape[0]):
+            if not _circle_within_reach(x[i], y[i], rb[i], moving[k, 0], moving[k, 1], moving[k, 2]):
+                continue
+            _outline(i, poses, hulls, built)
             if _hull_meets_circle(x[i], y[i], rb[i], safety[i], hulls, hs, he, moving[k, 0], moving[k, 1],
                                   moving[k, 2], tol):
                 count = _emit(out, count, i, k, 2)
@@ -454,12 +510,14 @@ def check_kernel(x, y, psi, length_in, beam_in, bow_fraction, safety_in, active_
             if x[i] + rb[i] < lbox[k, 0] or x[i] - rb[i] > lbox[k, 2] or \
                     y[i] + rb[i] < lbox[k, 1] or y[i] - rb[i] > lbox[k, 3]:
                 continue
+            _outline(i, poses, hulls, built)
             if _hull_meets_polygon(x[i], y[i], hr[i], safety[i], hulls, hs, he, lv, loff[k], loff[k + 1], tol):
                 count = _emit(out, count, i, k, 3)
         # Boundary: a bounding circle well inside needs no exact test.
         nb = bv.shape[0]
         if nb > 0:
             if not (_in_ring(x[i], y[i], bv, 0, nb) and _ring_dist(x[i], y[i], bv, 0, nb) > hr[i] + tol):
+                _outline(i, poses, hulls, built)
                 if _leaves_region(hulls, hs, he, bv, 0, nb, tol):
                     count = _emit(out, count, i, -1, 4)
     if count <= out.shape[0]:
