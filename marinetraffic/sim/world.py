@@ -121,6 +121,28 @@ def packed_envelopes(hulls) -> np.ndarray:
     return _memo(("envelopes", tuple(distinct)), lambda: envelope.pack_envelopes(distinct))[index]
 
 
+_ROUTES: dict[tuple[int, str], tuple[ScenarioInstance, route.Routes]] = {}
+_ROUTES_KEPT = 16
+
+
+def _routes_of(instance: ScenarioInstance, which: str, ships: np.ndarray) -> route.Routes:
+    """The routes (start, then the route points) of ``instance``'s ships ``ships`` (all its ``which`` ships), as
+    ``route.Routes.from_lists`` pads them: a copy of arrays kept for the last :data:`_ROUTES_KEPT` instances, by
+    identity (a fixed scenario hands the env the same instance at every reset; padding 1 000 routes in Python cost
+    2.5 ms a reset).  The instance is kept with them, so an id is never matched to another instance."""
+    key = (id(instance), which)
+    kept = _ROUTES.pop(key, None)
+    if kept is None or kept[0] is not instance:
+        specs = instance.vessels
+        built = route.Routes.from_lists([specs[i].route_m for i in ships],
+                                        starts_m=np.array([(specs[i].x_m, specs[i].y_m) for i in ships]).reshape(-1, 2))
+        kept = (instance, built)
+    _ROUTES[key] = kept  # most recent last
+    while len(_ROUTES) > _ROUTES_KEPT:
+        _ROUTES.pop(next(iter(_ROUTES)))
+    return route.Routes(kept[1].waypoints_m.copy(), kept[1].count.copy())
+
+
 @dataclass(frozen=True)
 class Contact:
     """A collision event: ship ``ship`` touched ``other`` (a ship index, a static obstacle index, or -1 for land
@@ -223,9 +245,7 @@ class World:
         self._envelope_watch = np.zeros((len(self.mmg_ids), _WATCH_SIZE))
         self._envelope_watch[:, :envelope.ENVELOPE_SIZE] = packed_envelopes(mmg_hulls)
 
-        routes = [specs[i].route_m for i in self.autopilot_ids]
-        starts = [(specs[i].x_m, specs[i].y_m) for i in self.autopilot_ids]
-        self._ap_routes = route.Routes.from_lists(routes, starts_m=np.array(starts).reshape(-1, 2))
+        self._ap_routes = _routes_of(instance, "autopilot", self.autopilot_ids)
         ap_len = self.length_m[self.autopilot_ids]
         ap_speed = self.design_speed_mps[self.autopilot_ids]
         self._ap_los = AUTOPILOT_GUIDANCE.resolve(ap_len, ap_speed)
@@ -233,9 +253,7 @@ class World:
         self._ap_table = self._ap_los.table()
         self._pid_table = self._ap_pid.table()
         self._psi_d = np.zeros(len(self.autopilot_ids))
-        agent_specs = [specs[i] for i in self.agent_ids]
-        self.routes = route.Routes.from_lists(
-            [s.route_m for s in agent_specs], starts_m=np.array([(s.x_m, s.y_m) for s in agent_specs]).reshape(-1, 2))
+        self.routes = _routes_of(instance, "agent", self.agent_ids)
         """The agent ships' routes (start, then the scenario's route points; read-only), in ``agent_ids`` order."""
         self.routes.waypoints_m.setflags(write=False)
         self.routes.count.setflags(write=False)
