@@ -662,14 +662,15 @@ class MarineTrafficEnv(ParallelEnv):
             # Nobody ended: each reward is r1 + r2 + r3, added left to right as rewards.reward does.
             rows = self._live_rows
             terms = self._terms[rows]
-            step = terms[:, 0] + terms[:, 1] + terms[:, 2]
-            returns = np.array(self._returns)
-            returns[rows] += step
-            self._returns = returns.tolist()
-            terminals = np.array(self._terminals)
-            terminals[rows] = 0.0
-            self._terminals = terminals.tolist()
-            return dict(zip(live, step.tolist())), {}
+            step = (terms[:, 0] + terms[:, 1] + terms[:, 2]).tolist()
+            # The returns and terminals are Python float lists: updated in place (a round trip through numpy
+            # arrays cost twice as much at 100 agents; float64 additions either way, so the same sums).
+            returns = self._returns
+            terminals = self._terminals
+            for k, r in zip(rows.tolist(), step):
+                returns[k] += r
+                terminals[k] = 0.0
+            return dict(zip(live, step)), {}
         cfg = self.instance.rewards
         terms_all = self._terms.tolist()
         ships = self._ship_list
