@@ -569,8 +569,11 @@ def readme_scaling_table(figures: dict) -> str:
         lines.append(f"| {n:,} | " + " | ".join(row) + " |")
     t = scaling["targets"]
     load = figures["load_average"]
-    notes = "; ".join(f"{name}: {row['us_per_step']:,.0f} us" for name, row in t.items())
-    lines += ["", f"Microseconds per joint step per CPU second, `infos=\"light\"`, ships at a fixed density "
+    notes = "; ".join(f"{name}: {row['us_per_step']:,.0f} us"
+                      + (f" ({row['steady_us_per_step']:,.0f} us without resets)" if "steady_us_per_step" in row else "")
+                      for name, row in t.items())
+    lines += ["", f"Microseconds per joint step per CPU second, the episode resets (one per 160 steps) included, "
+              f"`infos=\"light\"`, ships at a fixed density "
               f"(`python benchmarks/env.py --scaling-only`); lane fleets: {notes}; load average "
               f"{load[0]:.1f}-{load[1]:.1f}.", ""]
     return "\n".join(lines)
