@@ -8,7 +8,7 @@ the own ship and every target over a horizon; the behaviour of least hazard goes
 wrong: roles from a separate sector test behind a TCPA gate, a stand-on target's risk zeroed, offsets relative to
 the LOS course, no speed, no land.  Version 2, per candidate k = (chi_ca, P):
 
-    H(k) = max_i [ max_t C_i(t) R_i(t) + kappa mu_i(k) + k_tau tau_i(k) ] + S(k) + G(k) + f(k) + g(k)
+    H(k) = max_i [ max_t C_i(t) R_i(t) + kappa mu_i(k) + k_tau tau_i(k) + k_u nu_i(k) ] + S(k) + G(k) + f(k) + g(k)
 
 * Behaviours.  chi_ca is relative to the *path angle* pi_p of the leg: the candidate holds course pi_p + chi_ca
   (Johansen's offsets on a straight-line guidance course; chi_ca = 0 runs parallel to the leg).  Beside them, per
@@ -34,9 +34,15 @@ the LOS course, no speed, no land.  Version 2, per candidate k = (chi_ca, P):
   gate has not (yet) found risky still has a role: the same pair rule without the gate (*prospective*), applied
   when a candidate brings it within d_cl.  So no target is ever "in the cost with no role".  Static bodies (slower
   than ``static_speed_U``) are obstacles without a role.
-* Stand-on acting.  A stand-on role becomes "acting" (latched) once TCPA <= ``standon_time_nd`` while the predicted
-  clearance at the present velocities is below ``minimum_passing_L``: the give-way ship has left it late and is not
-  resolving it (Rule 17(a)(ii)/(b)); a give-way ship that has moved over is left to pass.
+* Stand-on acting.  A stand-on role is *failing* as the judge reads Rule 17(a)(ii): the give-way ship's early stage
+  (Rule 16's ``early_range_L`` / ``early_tcpa_nd``, or TCPA alone ``tcpa_alone_factor`` times it, in its units:
+  its length from its radius, own reference speed) has passed and it has not acted (course by ``turn_detect_deg``,
+  speed by ``hold_speed_change`` since the role latched: the state keeps its motion then) or its action leaves
+  the predicted clearance below ``minimum_passing_L``.  It becomes "acting" (latched) once failing with TCPA <=
+  ``standon_time_nd`` and the predicted clearance below ``minimum_passing_L``: the give-way ship has left it late
+  and is not resolving it (Rule 17(b)'s spirit: measured, acting as early as the judge allows turned own ship onto
+  a crossing ship's course, abreast of it at the same speed, and it never got back to its leg); a give-way ship
+  that has moved over is left to pass.
 * mu_i (Rules 14-17), each as the compliance judge reads it: for a give-way role (head-on, crossing give-way,
   overtaking): a turn to port of the present course while the risk persists (closing with a predicted clearance
   below ``preferred_passing_L``, the judge's definition); a predicted closest approach below ``minimum_passing_L``
@@ -57,6 +63,17 @@ the LOS course, no speed, no land.  Version 2, per candidate k = (chi_ca, P):
 * S (Rule 17(a)(i)): while own ship is the stand-on vessel towards a risky target, not yet acting, and has no
   give-way duty towards anyone, any deviation from the nominal behaviour costs
   kappa_standon + k_standon (|chi_ca|/(pi/2) + 1 - P).  The stand-on target's risk still counts in every candidate.
+  With a give-way duty as well (Rule 17(a)(i) against Rule 16: the judge charges a stand-on ship's manoeuvre made
+  for anyone), S also holds -- and the give-way roles' mu_i waits -- while a stand-on role is not yet failing,
+  unless a give-way role is *due*: its action has begun (own course over ground off the path angle by
+  ``turn_detect_deg``, or already apparent) or its early stage (own units) ends within ``deadline_margin_nd`` (a
+  turn takes time to show), with the predicted clearance below ``preferred_passing_L``.  Measured: Imazu 10 and 13
+  turned at t = 0 for the give-way ship and broke Rule 17(a)(i) towards the converging ship on the port side.
+* nu_i (unresolved): a moving target still within ``unresolved_range_L`` (plus the radii) at the horizon's end and
+  not opening by at least ``unresolved_opening_U`` costs k_u = ``k_unresolved``: running abreast of a ship at its
+  own speed settles nothing (measured: after a starboard turn for a ship converging from port, own ship held that
+  ship's course beside it, every return to the leg passing near it cost more than the saturated off-leg cost, and
+  the episode ended wandering past the destination, Imazu 10; or with no return at all, narrow-channel-v1).
 * tau_i (Hagen 2018's transitional cost): a candidate that would pass target i on the other side than the behaviour
   chosen last time (side at the predicted closest approach, within d_cl) costs k_tau.  With g, against chattering.
 * G (grounding, :mod:`.chart`): along the predicted path, the signed clearance c(t) of own ship's centre to land,
@@ -149,6 +166,15 @@ class SbMpcV2Params:
     kappa_standon: float = 10.0
     k_standon: float = 1.0
     standon_time_nd: float = 15.0
+    early_range_L: float = 24.0
+    early_tcpa_nd: float = 16.0
+    tcpa_alone_factor: float = 2.0
+    turn_detect_deg: float = 5.0
+    hold_speed_change: float = 0.15
+    deadline_margin_nd: float = 2.0
+    k_unresolved: float = 1.0
+    unresolved_range_L: float = 20.0
+    unresolved_opening_U: float = 0.1
     k_chi_starboard: float = 1.0
     k_chi_port: float = 3.0
     k_dchi_starboard: float = 0.5
@@ -177,11 +203,14 @@ class SbMpcV2Params:
         if not (self.horizon_nd > 0 and 0 < self.sample_nd <= self.horizon_nd):
             raise ValueError("need 0 < sample_nd <= horizon_nd")
         for name in ("course_time_constant_nd", "max_turn_rate_nd", "speed_time_constant_nd", "time_weight_nd",
-                     "ground_margin_L", "ground_time_weight_nd"):
+                     "ground_margin_L", "ground_time_weight_nd", "early_range_L", "early_tcpa_nd",
+                     "tcpa_alone_factor", "turn_detect_deg", "hold_speed_change"):
             if not getattr(self, name) > 0.0:
                 raise ValueError(f"{name} must be positive")
         if not 0 <= self.safety_distance_L <= self.close_range_L:
             raise ValueError("need 0 <= safety_distance_L <= close_range_L")
+        if not self.deadline_margin_nd >= 0.0:
+            raise ValueError("deadline_margin_nd must be >= 0")
 
     @property
     def grid(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -204,11 +233,12 @@ _PACKED = ("horizon_nd", "sample_nd", "course_time_constant_nd", "max_turn_rate_
            "kappa_colreg", "k_transition", "kappa_standon", "k_standon", "k_chi_starboard", "k_chi_port",
            "k_dchi_starboard", "k_dchi_port", "k_speed", "k_dspeed", "port_turn_deg", "k_aground", "k_ground",
            "ground_margin_L", "ground_time_weight_nd", "apparent_alteration_deg", "k_apparent", "k_path", "return_angle_deg",
-           "k_path_end", "receding_free", "minimum_passing_L")
+           "k_path_end", "receding_free", "minimum_passing_L", "k_unresolved", "unresolved_range_L",
+           "unresolved_opening_U")
 (P_HORIZON, P_SAMPLE, P_TCHI, P_RMAX, P_TU, P_SAFE, P_CLOSE, P_PEXP, P_QEXP, P_TW, P_KCOLL, P_KAPPA, P_KTAU,
  P_KSTANDON_KEEP, P_KSTANDON, P_KCHI_S, P_KCHI_P, P_KDCHI_S, P_KDCHI_P, P_KSPEED, P_KDSPEED, P_PORT_DEG,
  P_KAGROUND, P_KGROUND, P_GMARGIN, P_GTW, P_APPARENT_DEG, P_KAPPARENT, P_KPATH, P_RETURN_DEG,
- P_KPATH_END, P_RECEDING_FREE, P_MIN_PASS) = range(len(_PACKED))
+ P_KPATH_END, P_RECEDING_FREE, P_MIN_PASS, P_KUNRES, P_UNRES_L, P_UNRES_OPEN) = range(len(_PACKED))
 
 
 @dataclass(frozen=True)
@@ -221,7 +251,9 @@ class SbMpcV2State:
     (:data:`colregs.SITUATIONS`, 0 = none); ``acting`` (N, M): stand-on roles that have become "acting";
     ``side`` (N, M): the side each target passes on under the last choice (+1 starboard, -1 port, 0 unknown);
     ``apparent`` (N, M): give-way roles for which own ship has already made a readily apparent action (Rule
-    8(b) asks it of the manoeuvre, once: later, smaller corrections are not charged).  Targets must keep their
+    8(b) asks it of the manoeuvre, once: later, smaller corrections are not charged); ``target_course_rad`` /
+    ``target_speed_mps`` (N, M): each target's course and speed over ground when its role latched (the judge asks
+    whether a give-way ship "has acted" against its motion at the encounter's start).  Targets must keep their
     order between calls; when their number changes the per-target memory is dropped.
     """
 
@@ -233,17 +265,20 @@ class SbMpcV2State:
     acting: np.ndarray
     side: np.ndarray
     apparent: np.ndarray
+    target_course_rad: np.ndarray
+    target_speed_mps: np.ndarray
 
     @staticmethod
     def initial(n: int, m: int = 0) -> "SbMpcV2State":
         return SbMpcV2State(np.zeros(n), np.ones(n), np.zeros(n), np.ones(n, dtype=bool),
                             np.zeros((n, m), dtype=np.int64), np.zeros((n, m), dtype=bool),
-                            np.zeros((n, m), dtype=np.int64), np.zeros((n, m), dtype=bool))
+                            np.zeros((n, m), dtype=np.int64), np.zeros((n, m), dtype=bool), np.zeros((n, m)),
+                            np.zeros((n, m)))
 
     def take(self, index) -> "SbMpcV2State":
         return SbMpcV2State(self.course_offset_rad[index], self.speed_factor[index], self.chosen_offset_rad[index],
                             self.nominal[index], self.roles[index], self.acting[index], self.side[index],
-                            self.apparent[index])
+                            self.apparent[index], self.target_course_rad[index], self.target_speed_mps[index])
 
 
 @dataclass(frozen=True)
@@ -277,10 +312,11 @@ class SbMpcV2:
         self._packed = self.params.packed()
         self._k = int(round(self.params.horizon_nd / self.params.sample_nd))
         c = self.params.colregs
-        self._role_prm = np.array([c.encounter_range_L, c.dcpa_threshold_L, c.tcpa_window_nd,
-                                   self.params.static_speed_U, self.params.standon_time_nd,
-                                   self.params.minimum_passing_L, self.params.preferred_passing_L,
-                                   self.params.close_range_L])
+        p = self.params
+        self._role_prm = np.array([c.encounter_range_L, c.dcpa_threshold_L, c.tcpa_window_nd, p.static_speed_U,
+                                   p.minimum_passing_L, p.preferred_passing_L, p.close_range_L, p.early_range_L,
+                                   p.early_tcpa_nd, p.tcpa_alone_factor, math.radians(p.turn_detect_deg),
+                                   p.hold_speed_change, p.deadline_margin_nd, p.standon_time_nd])
 
     def initial_state(self, n: int, m: int = 0) -> SbMpcV2State:
         return SbMpcV2State.initial(n, m)
@@ -296,8 +332,12 @@ class SbMpcV2:
         acting = np.zeros((n, m), dtype=np.bool_)
         persists = np.zeros((n, m), dtype=np.bool_)
         port_side = np.zeros((n, m), dtype=np.bool_)
+        due = np.zeros((n, m), dtype=np.bool_)
+        failing = np.zeros((n, m), dtype=np.bool_)
+        course0 = np.zeros((n, m))
+        speed0 = np.zeros((n, m))
         if m == 0:
-            return latched, role, acting, persists, port_side
+            return latched, role, acting, persists, port_side, due, failing, course0, speed0
         # numpy's arctan2 for every bearing and heading, as the judge's classifier computes them
         psi_a = np.arctan2(vel[:, 1], vel[:, 0])
         psi_b = np.arctan2(targets.vel_mps[:, 1], targets.vel_mps[:, 0])
@@ -306,12 +346,14 @@ class SbMpcV2:
         same = state.roles.shape == (n, m)
         latched_in = state.roles if same else latched
         acting_in = state.acting if same else acting
+        course_in = state.target_course_rad if same else course0
+        speed_in = state.target_speed_mps if same else speed0
         edge, head_on, doubt_w, tol = p.colregs._radians
         _roles_kernel(np.ascontiguousarray(rel), bear_ab, bear_ba, vel, psi_a, np.ascontiguousarray(targets.vel_mps),
                       psi_b, np.ascontiguousarray(targets.radius_m, dtype=np.float64), length, u_ref, mask,
-                      latched_in, acting_in, self._role_prm, edge, head_on, doubt_w, tol,
-                      latched, role, acting, persists, port_side)
-        return latched, role, acting, persists, port_side
+                      latched_in, acting_in, course_in, speed_in, self._role_prm, edge, head_on, doubt_w, tol,
+                      latched, role, acting, persists, port_side, due, failing, course0, speed0)
+        return latched, role, acting, persists, port_side, due, failing, course0, speed0
 
     def plan(self, state: SbMpcV2State, own_pos_m, own_vel_mps, psi_path_rad, own_length_m, own_speed_ref_mps,
              targets: Targets, *, path: PathRef, own_radius_m=None, target_mask=None, chart=None,
@@ -358,7 +400,8 @@ class SbMpcV2:
         arrive_at = np.zeros(n, dtype=np.bool_) if arrive is None else np.ascontiguousarray(
             np.broadcast_to(np.asarray(arrive, dtype=np.bool_).reshape(-1), (n,))) & np.isfinite(leg_len)
         ch = chart_mod.EMPTY if chart is None else chart
-        latched, role, acting, persists, port_side = self.roles(state, pos, vel, length, u_ref, targets, mask)
+        latched, role, acting, persists, port_side, due, failing, course0, speed0 = self.roles(
+            state, pos, vel, length, u_ref, targets, mask)
         same_m = state.side.shape == (n, m)
         # Rule 8(b) memory: a give-way role (kept since the last decision) whose manoeuvre has been readily
         # apparent -- own ship's course over ground is off the path angle by apparent_alteration_deg, or its speed
@@ -370,6 +413,10 @@ class SbMpcV2:
         give_way = np.isin(latched, _GIVE_WAY_ROLES)
         kept = (latched == state.roles) if same_m else np.zeros((n, m), dtype=bool)
         apparent = give_way & kept & ((state.apparent if same_m else False) | prev_apparent[:, None])
+        # a give-way role whose action has begun (own course over ground off the path angle by the judge's
+        # turn_detect_deg) or whose early stage is about to end (``due``) must not wait for a stand-on role any more
+        begun = altered >= math.radians(self.params.turn_detect_deg)
+        due = give_way & (due | apparent | begun[:, None])
         side_in = state.side if same_m else np.zeros((n, m), dtype=np.int64)
         g = self._offsets.shape[0]
         cost = np.empty((n, g))
@@ -380,14 +427,14 @@ class SbMpcV2:
         _plan_kernel(self._packed, self._offsets, self._factors, self._nominal, self._k, pos, vel, psi_path, start,
                      lookahead, leg_len, arrive_at, length, u_ref, own_r, u_nom, u_min, targets.pos_m, targets.vel_mps,
                      targets.radius_m, mask,
-                     role, latched != colregs.NONE, acting, persists, port_side, apparent,
+                     role, latched != colregs.NONE, acting, persists, port_side, apparent, due, failing,
                      state.course_offset_rad, state.speed_factor, side_in,
                      ch.segments, ch.vertices, ch.offsets, ch.boxes, ch.circles, ch.boundary,
                      cost, choice, side, out_offset, in_cost)
         factor = self._factors[choice]
         chosen = self._offsets[choice]
         new_state = SbMpcV2State(out_offset, factor.copy(), chosen.copy(), self._nominal[choice], latched, acting,
-                                 side, apparent)
+                                 side, apparent, course0, speed0)
         if return_info:
             return out_offset, factor, new_state, PlanInfoV2(cost, np.where(in_cost, role, -1), latched, choice)
         return out_offset, factor, new_state
@@ -395,11 +442,12 @@ class SbMpcV2:
 
 @_jit
 def _roles_kernel(rel, bear_ab, bear_ba, vel, psi_a, tvel, psi_b, trad, length, u_ref, mask, latched_in, acting_in,
-                  prm, edge, head_on, doubt_w, tol, latched, role, acting, persists, port_side):
-    """:meth:`SbMpcV2.roles` per pair (``prm``: encounter range, DCPA and TCPA gate, static speed, stand-on time,
-    minimum and preferred passing, close range)."""
-    range_L, dcpa_L, tcpa_nd, static_U, standon_nd, min_pass_L, pref_pass_L, close_L = (
-        prm[0], prm[1], prm[2], prm[3], prm[4], prm[5], prm[6], prm[7])
+                  course_in, speed_in, prm, edge, head_on, doubt_w, tol, latched, role, acting, persists, port_side,
+                  due, failing, course0, speed0):
+    """:meth:`SbMpcV2.roles` per pair (``prm``: :attr:`SbMpcV2._role_prm`)."""
+    (range_L, dcpa_L, tcpa_nd, static_U, min_pass_L, pref_pass_L, close_L, early_L, early_nd, alone, turn_rad,
+     speed_change, margin_nd, standon_nd) = (prm[0], prm[1], prm[2], prm[3], prm[4], prm[5], prm[6], prm[7], prm[8],
+                                             prm[9], prm[10], prm[11], prm[12], prm[13])
     for i in range(rel.shape[0]):
         L = length[i]
         ua = u_ref[i]
@@ -428,11 +476,40 @@ def _roles_kernel(rel, bear_ab, bear_ba, vel, psi_a, tvel, psi_b, trad, length, 
             else:
                 lat = colregs.NONE
             latched[i, j] = lat
+            t_speed = math.hypot(tvel[j, 0], tvel[j, 1])
+            if held:  # the target's motion when the role latched (the judge's "has it acted" compares with it)
+                course0[i, j], speed0[i, j] = course_in[i, j], speed_in[i, j]
+            else:
+                course0[i, j], speed0[i, j] = psi_b[j], t_speed
             clearance = dcpa - (0.5 * L + trad[j])  # predicted, at the present velocities
-            # Rule 17(a)(ii)/(b): act once the give-way ship has left it late (TCPA) and is not resolving it.
-            due = tcpa <= standon_nd * (L / ua) and clearance < min_pass_L * L
             standon = lat == colregs.CROSSING_STAND_ON or lat == colregs.BEING_OVERTAKEN
-            acting[i, j] = standon and ((held and acting_in[i, j]) or due)
+            give_way = lat == colregs.HEAD_ON or lat == colregs.CROSSING_GIVE_WAY or lat == colregs.OVERTAKING
+            if standon:
+                # Rule 17(a)(ii) as the judge reads it: the give-way ship is apparently not taking appropriate
+                # action once its early stage (Rule 16, in its own units: its length and, unknown here, own
+                # reference speed) has passed and it has not acted (course by turn_detect, speed by
+                # hold_speed_change) or its action leaves the predicted clearance below the minimum
+                t_len = 2.0 * trad[j]
+                t_T = t_len / ua
+                in_time = rng >= early_L * t_len and tcpa >= early_nd * t_T or tcpa >= alone * early_nd * t_T
+                s0 = max(speed0[i, j], 1e-9)
+                turned = abs((psi_b[j] - course0[i, j] + math.pi) % (2.0 * math.pi) - math.pi) >= turn_rad
+                acted = turned or abs(t_speed / s0 - 1.0) >= speed_change
+                failing[i, j] = (not in_time) and ((not acted) or clearance < min_pass_L * L)
+                # it acts for this ship only once the give-way ship has left it late (TCPA) and is not resolving
+                # it (Rule 17(b)'s spirit: measured, acting as early as the judge allows turned own ship onto the
+                # crossing ship's course, beside it at the same speed, and it never got back to its leg)
+                late = tcpa <= standon_nd * (L / ua) and clearance < min_pass_L * L
+                acting[i, j] = (held and acting_in[i, j]) or (failing[i, j] and late)
+            elif give_way:
+                # own early stage (Rule 16, own units) about to end, deadline_margin_nd early (a turn takes time
+                # to show): a give-way action may wait for a stand-on role no longer; none needed when the
+                # passing is already at the preferred distance
+                T = L / ua
+                early_nd_m = early_nd + margin_nd
+                in_time = (rng >= (early_L + margin_nd) * L and tcpa >= early_nd_m * T
+                           or tcpa >= (alone * early_nd + margin_nd) * T)
+                due[i, j] = (not in_time) and clearance < pref_pass_L * L
             if not moving:
                 role[i, j] = ROLE_OBSTACLE
             elif lat == colregs.NONE and mask[i, j]:  # the pair rule without its gate (prospective role)
@@ -467,6 +544,7 @@ def _return_cap(max_return, arrive, remaining, y_e):
 def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path, start, lookahead, leg_len, arrive,
                  length, u_ref,
                  own_r, u_nom, u_min, tpos, tvel, trad, mask, role, latched, acting, persists, port_side, apparent_done,
+                 give_way_due, standon_failing,
                  last_offset, last_factor,
                  last_side, segments, vertices, poly_offsets, boxes, circles, boundary, cost_out, choice_out,
                  side_out, offset_out, in_cost):
@@ -531,6 +609,8 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
         reach_speed = max(u0, u_nom[i] * max_factor)
         stand_wait = False
         give_way = False
+        give_way_due_any = False
+        defer_give_way = False
         must_be_apparent = False  # a give-way role whose manoeuvre has not yet been readily apparent
         holds_leg_cost = False  # a latched head-on or crossing role: the path-end cost waits until there is none
         for j in range(m):
@@ -552,10 +632,16 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
                     holds_leg_cost = True
                 if r == 1 or r == 2 or r == 4:
                     give_way = True
+                    give_way_due_any = give_way_due_any or give_way_due[i, j]
                     must_be_apparent = must_be_apparent or not apparent_done[i, j]
                 elif (r == 3 or r == 5) and not acting[i, j]:
                     stand_wait = True
-        stand_wait = stand_wait and not give_way
+                    defer_give_way = defer_give_way or not standon_failing[i, j]
+        # Rule 17(a)(i) against Rule 16: a give-way action whose early stage has time left waits while a stand-on
+        # role's give-way ship is still expected to act (the judge charges a stand-on ship's manoeuvre for anyone);
+        # without a give-way duty the stand-on ship holds until it acts for that ship itself
+        defer_give_way = defer_give_way and not give_way_due_any
+        stand_wait = (stand_wait and not give_way) or defer_give_way
         reach_m = reach_speed * prm[P_HORIZON] * T + prm[P_GMARGIN] * L + own_r[i]
         n_seg = near_segments(x0, y0, reach_m, segments, seg_index) if has_ground else 0
         best = 0
@@ -663,10 +749,28 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
                 d_min = math.sqrt(d_min2)
                 sides[gi, j] = side_min if d_min <= d_cl else 0
                 r = role[i, j]
+                unresolved = 0.0
+                if prm[P_KUNRES] != 0.0 and r != 7:
+                    # still near and not opening at the horizon's end: running beside a ship at its own speed
+                    # settles nothing (measured: a stand-on ship that turned onto the crossing ship's course
+                    # stayed abreast of it and never got back to its leg, Imazu 4)
+                    k_end = k_count - 1
+                    rx = tpos[j, 0] + tvx * (k_count * h) - xs[k_end]
+                    ry = tpos[j, 1] + tvy * (k_count * h) - ys[k_end]
+                    d_end = math.hypot(rx, ry)
+                    if d_end < radii + prm[P_UNRES_L] * L:
+                        dvx = tvx - us[k_end] * cc[k_end]
+                        dvy = tvy - us[k_end] * ss[k_end]
+                        if rx * dvx + ry * dvy < prm[P_UNRES_OPEN] * u_ref[i] * d_end:
+                            unresolved = prm[P_KUNRES]
                 active = latched[i, j] or d_min <= d_cl
                 violation = False
                 if active:
-                    if r == 1 or r == 2 or r == 4:  # head-on, crossing give-way, overtaking
+                    if (r == 1 or r == 2 or r == 4) and defer_give_way:
+                        # a give-way duty whose early stage has time left waits for a stand-on role (Rule 17(a)(i)
+                        # towards the other ship): its rules are not yet broken by any behaviour
+                        pass
+                    elif r == 1 or r == 2 or r == 4:  # head-on, crossing give-way, overtaking
                         violation = persists[i, j] and port_turn
                         # head-on: passing starboard to starboard (the side at a closest approach inside the
                         # horizon); crossing: crossing the stand-on ship's track ahead of its bow
@@ -681,7 +785,7 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
                             violation = True
                     elif (r == 3 or r == 5) and acting[i, j]:  # stand-on acting: Rule 17(c)
                         violation = persists[i, j] and port_turn and port_side[i, j]
-                total_j = worst + (prm[P_KAPPA] if violation else 0.0)
+                total_j = worst + (prm[P_KAPPA] if violation else 0.0) + unresolved
                 if last_side[i, j] != 0 and sides[gi, j] != 0 and sides[gi, j] != last_side[i, j]:
                     total_j += prm[P_KTAU]
                 hazard = max(hazard, total_j)
