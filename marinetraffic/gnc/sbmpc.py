@@ -67,13 +67,19 @@ the LOS course, no speed, no land.  Version 2, per candidate k = (chi_ca, P):
   for anyone), S also holds -- and the give-way roles' mu_i waits -- while a stand-on role is not yet failing,
   unless a give-way role is *due*: its action has begun (own course over ground off the path angle by
   ``turn_detect_deg``, or already apparent) or its early stage (own units) ends within ``deadline_margin_nd`` (a
-  turn takes time to show), with the predicted clearance below ``preferred_passing_L``.  Measured: Imazu 10 and 13
-  turned at t = 0 for the give-way ship and broke Rule 17(a)(i) towards the converging ship on the port side.
-* nu_i (unresolved): a moving target still within ``unresolved_range_L`` (plus the radii) at the horizon's end and
-  not opening by at least ``unresolved_opening_U`` costs k_u = ``k_unresolved``: running abreast of a ship at its
-  own speed settles nothing (measured: after a starboard turn for a ship converging from port, own ship held that
-  ship's course beside it, every return to the leg passing near it cost more than the saturated off-leg cost, and
-  the episode ended wandering past the destination, Imazu 10; or with no return at all, narrow-channel-v1).
+  turn takes time to show), with the predicted clearance below ``preferred_passing_L``; and only when waiting can
+  succeed: every stand-on role still waiting is predicted (present motions) to be failing before the earliest such
+  deadline (else Rule 17(a)(i) breaks whenever own ship acts, and acting early is the better passing: Imazu 16).
+  Measured: Imazu 10 and 13 turned at t = 0 for the give-way ship and broke Rule 17(a)(i) towards the converging
+  ship on the port side.
+* nu_i (unresolved): a moving target still within ``unresolved_range_L`` (plus the radii) at the horizon's end,
+  within 45 deg of own beam there, not opening by at least ``unresolved_opening_U`` and at a relative speed below
+  ``unresolved_speed_U`` costs k_u = ``k_unresolved``: running abreast of a ship at its own speed settles nothing.
+  Measured: after a starboard turn for a ship converging from port, own ship held that ship's course beside it,
+  every return to the leg passing near it cost more than the saturated off-leg cost, and the episode ended
+  wandering past the destination (Imazu 10, narrow-channel-v1).  A ship closing faster is the collision cost's
+  (charged too, it cost Imazu 16 a near miss); a ship followed at the same speed is ordinary channel traffic
+  (charged too, a follower in harbour-entrance-v1 touched a crossing ship).
 * tau_i (Hagen 2018's transitional cost): a candidate that would pass target i on the other side than the behaviour
   chosen last time (side at the predicted closest approach, within d_cl) costs k_tau.  With g, against chattering.
 * G (grounding, :mod:`.chart`): along the predicted path, the signed clearance c(t) of own ship's centre to land,
@@ -121,6 +127,7 @@ from .chart import clearance_one, near_segments
 
 _jit = numba.njit(cache=True, nogil=True)
 _HALF_PI = 0.5 * math.pi
+_COS_45 = math.sqrt(0.5)
 
 ROLE_OBSTACLE = 7
 """A static body: in the collision cost, no COLREG role (codes 0-6 are :data:`colregs.SITUATIONS`)."""
@@ -175,6 +182,7 @@ class SbMpcV2Params:
     k_unresolved: float = 1.0
     unresolved_range_L: float = 20.0
     unresolved_opening_U: float = 0.1
+    unresolved_speed_U: float = 0.3
     k_chi_starboard: float = 1.0
     k_chi_port: float = 3.0
     k_dchi_starboard: float = 0.5
@@ -234,11 +242,11 @@ _PACKED = ("horizon_nd", "sample_nd", "course_time_constant_nd", "max_turn_rate_
            "k_dchi_starboard", "k_dchi_port", "k_speed", "k_dspeed", "port_turn_deg", "k_aground", "k_ground",
            "ground_margin_L", "ground_time_weight_nd", "apparent_alteration_deg", "k_apparent", "k_path", "return_angle_deg",
            "k_path_end", "receding_free", "minimum_passing_L", "k_unresolved", "unresolved_range_L",
-           "unresolved_opening_U")
+           "unresolved_opening_U", "unresolved_speed_U")
 (P_HORIZON, P_SAMPLE, P_TCHI, P_RMAX, P_TU, P_SAFE, P_CLOSE, P_PEXP, P_QEXP, P_TW, P_KCOLL, P_KAPPA, P_KTAU,
  P_KSTANDON_KEEP, P_KSTANDON, P_KCHI_S, P_KCHI_P, P_KDCHI_S, P_KDCHI_P, P_KSPEED, P_KDSPEED, P_PORT_DEG,
  P_KAGROUND, P_KGROUND, P_GMARGIN, P_GTW, P_APPARENT_DEG, P_KAPPARENT, P_KPATH, P_RETURN_DEG,
- P_KPATH_END, P_RECEDING_FREE, P_MIN_PASS, P_KUNRES, P_UNRES_L, P_UNRES_OPEN) = range(len(_PACKED))
+ P_KPATH_END, P_RECEDING_FREE, P_MIN_PASS, P_KUNRES, P_UNRES_L, P_UNRES_OPEN, P_UNRES_SPEED) = range(len(_PACKED))
 
 
 @dataclass(frozen=True)
@@ -334,10 +342,11 @@ class SbMpcV2:
         port_side = np.zeros((n, m), dtype=np.bool_)
         due = np.zeros((n, m), dtype=np.bool_)
         failing = np.zeros((n, m), dtype=np.bool_)
+        stage_end = np.full((n, m), math.inf)
         course0 = np.zeros((n, m))
         speed0 = np.zeros((n, m))
         if m == 0:
-            return latched, role, acting, persists, port_side, due, failing, course0, speed0
+            return latched, role, acting, persists, port_side, due, failing, stage_end, course0, speed0
         # numpy's arctan2 for every bearing and heading, as the judge's classifier computes them
         psi_a = np.arctan2(vel[:, 1], vel[:, 0])
         psi_b = np.arctan2(targets.vel_mps[:, 1], targets.vel_mps[:, 0])
@@ -352,8 +361,8 @@ class SbMpcV2:
         _roles_kernel(np.ascontiguousarray(rel), bear_ab, bear_ba, vel, psi_a, np.ascontiguousarray(targets.vel_mps),
                       psi_b, np.ascontiguousarray(targets.radius_m, dtype=np.float64), length, u_ref, mask,
                       latched_in, acting_in, course_in, speed_in, self._role_prm, edge, head_on, doubt_w, tol,
-                      latched, role, acting, persists, port_side, due, failing, course0, speed0)
-        return latched, role, acting, persists, port_side, due, failing, course0, speed0
+                      latched, role, acting, persists, port_side, due, failing, stage_end, course0, speed0)
+        return latched, role, acting, persists, port_side, due, failing, stage_end, course0, speed0
 
     def plan(self, state: SbMpcV2State, own_pos_m, own_vel_mps, psi_path_rad, own_length_m, own_speed_ref_mps,
              targets: Targets, *, path: PathRef, own_radius_m=None, target_mask=None, chart=None,
@@ -400,7 +409,7 @@ class SbMpcV2:
         arrive_at = np.zeros(n, dtype=np.bool_) if arrive is None else np.ascontiguousarray(
             np.broadcast_to(np.asarray(arrive, dtype=np.bool_).reshape(-1), (n,))) & np.isfinite(leg_len)
         ch = chart_mod.EMPTY if chart is None else chart
-        latched, role, acting, persists, port_side, due, failing, course0, speed0 = self.roles(
+        latched, role, acting, persists, port_side, due, failing, stage_end, course0, speed0 = self.roles(
             state, pos, vel, length, u_ref, targets, mask)
         same_m = state.side.shape == (n, m)
         # Rule 8(b) memory: a give-way role (kept since the last decision) whose manoeuvre has been readily
@@ -427,7 +436,7 @@ class SbMpcV2:
         _plan_kernel(self._packed, self._offsets, self._factors, self._nominal, self._k, pos, vel, psi_path, start,
                      lookahead, leg_len, arrive_at, length, u_ref, own_r, u_nom, u_min, targets.pos_m, targets.vel_mps,
                      targets.radius_m, mask,
-                     role, latched != colregs.NONE, acting, persists, port_side, apparent, due, failing,
+                     role, latched != colregs.NONE, acting, persists, port_side, apparent, due, failing, stage_end,
                      state.course_offset_rad, state.speed_factor, side_in,
                      ch.segments, ch.vertices, ch.offsets, ch.boxes, ch.circles, ch.boundary,
                      cost, choice, side, out_offset, in_cost)
@@ -441,9 +450,21 @@ class SbMpcV2:
 
 
 @_jit
+def _stage_end_s(rng, dcpa, tcpa, v_rel, range_m, tcpa_s, tcpa_alone_s):
+    """Seconds from now until a stage -- (range >= ``range_m`` and TCPA >= ``tcpa_s``) or TCPA >= ``tcpa_alone_s``,
+    the judge's :meth:`_stage` -- ends with both ships holding their present motions (negative: already ended)."""
+    if v_rel > 1e-9:
+        inside = range_m * range_m - dcpa * dcpa
+        t_range = tcpa - math.sqrt(inside) / v_rel if inside > 0.0 else math.inf
+    else:
+        t_range = math.inf if rng >= range_m else -math.inf
+    return max(min(t_range, tcpa - tcpa_s), tcpa - tcpa_alone_s)
+
+
+@_jit
 def _roles_kernel(rel, bear_ab, bear_ba, vel, psi_a, tvel, psi_b, trad, length, u_ref, mask, latched_in, acting_in,
                   course_in, speed_in, prm, edge, head_on, doubt_w, tol, latched, role, acting, persists, port_side,
-                  due, failing, course0, speed0):
+                  due, failing, stage_end, course0, speed0):
     """:meth:`SbMpcV2.roles` per pair (``prm``: :attr:`SbMpcV2._role_prm`)."""
     (range_L, dcpa_L, tcpa_nd, static_U, min_pass_L, pref_pass_L, close_L, early_L, early_nd, alone, turn_rad,
      speed_change, margin_nd, standon_nd) = (prm[0], prm[1], prm[2], prm[3], prm[4], prm[5], prm[6], prm[7], prm[8],
@@ -459,6 +480,8 @@ def _roles_kernel(rel, bear_ab, bear_ba, vel, psi_a, tvel, psi_b, trad, length, 
                 tvel[j, 1] - vel[i, 1], psi_a[i], psi_b[j], L, ua, lb, ua, edge, head_on, doubt_w, tol, range_L,
                 dcpa_L, tcpa_nd)
             pair_length = colregs.pair_units_one(L, ua, lb, ua)[0]
+            v_rel = math.hypot(tvel[j, 0] - vel[i, 0], tvel[j, 1] - vel[i, 1])
+            stage_end[i, j] = math.inf
             moving = math.hypot(tvel[j, 0], tvel[j, 1]) > static_U * ua
             keep = mask[i, j] and moving and tcpa > 0.0 and rng <= range_L * pair_length
             if latched_in[i, j] == colregs.OVERTAKING and mask[i, j] and moving and not keep:
@@ -496,6 +519,9 @@ def _roles_kernel(rel, bear_ab, bear_ba, vel, psi_a, tvel, psi_b, trad, length, 
                 turned = abs((psi_b[j] - course0[i, j] + math.pi) % (2.0 * math.pi) - math.pi) >= turn_rad
                 acted = turned or abs(t_speed / s0 - 1.0) >= speed_change
                 failing[i, j] = (not in_time) and ((not acted) or clearance < min_pass_L * L)
+                # when the early stage will end at the present motions (s from now): how long waiting takes
+                stage_end[i, j] = _stage_end_s(rng, dcpa, tcpa, v_rel, early_L * t_len, early_nd * t_T,
+                                               alone * early_nd * t_T)
                 # it acts for this ship only once the give-way ship has left it late (TCPA) and is not resolving
                 # it (Rule 17(b)'s spirit: measured, acting as early as the judge allows turned own ship onto the
                 # crossing ship's course, beside it at the same speed, and it never got back to its leg)
@@ -510,6 +536,8 @@ def _roles_kernel(rel, bear_ab, bear_ba, vel, psi_a, tvel, psi_b, trad, length, 
                 in_time = (rng >= (early_L + margin_nd) * L and tcpa >= early_nd_m * T
                            or tcpa >= (alone * early_nd + margin_nd) * T)
                 due[i, j] = (not in_time) and clearance < pref_pass_L * L
+                stage_end[i, j] = _stage_end_s(rng, dcpa, tcpa, v_rel, (early_L + margin_nd) * L, early_nd_m * T,
+                                               (alone * early_nd + margin_nd) * T)
             if not moving:
                 role[i, j] = ROLE_OBSTACLE
             elif lat == colregs.NONE and mask[i, j]:  # the pair rule without its gate (prospective role)
@@ -544,7 +572,7 @@ def _return_cap(max_return, arrive, remaining, y_e):
 def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path, start, lookahead, leg_len, arrive,
                  length, u_ref,
                  own_r, u_nom, u_min, tpos, tvel, trad, mask, role, latched, acting, persists, port_side, apparent_done,
-                 give_way_due, standon_failing,
+                 give_way_due, standon_failing, stage_end,
                  last_offset, last_factor,
                  last_side, segments, vertices, poly_offsets, boxes, circles, boundary, cost_out, choice_out,
                  side_out, offset_out, in_cost):
@@ -611,6 +639,8 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
         give_way = False
         give_way_due_any = False
         defer_give_way = False
+        deadline = math.inf  # s to the earliest Rule 16 deadline (with the margin) of a give-way role
+        waits = -math.inf  # s until the last stand-on role still waiting for its give-way ship is failing
         must_be_apparent = False  # a give-way role whose manoeuvre has not yet been readily apparent
         holds_leg_cost = False  # a latched head-on or crossing role: the path-end cost waits until there is none
         for j in range(m):
@@ -633,14 +663,19 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
                 if r == 1 or r == 2 or r == 4:
                     give_way = True
                     give_way_due_any = give_way_due_any or give_way_due[i, j]
+                    deadline = min(deadline, stage_end[i, j])
                     must_be_apparent = must_be_apparent or not apparent_done[i, j]
                 elif (r == 3 or r == 5) and not acting[i, j]:
                     stand_wait = True
-                    defer_give_way = defer_give_way or not standon_failing[i, j]
+                    if not standon_failing[i, j]:
+                        defer_give_way = True
+                        waits = max(waits, stage_end[i, j])
         # Rule 17(a)(i) against Rule 16: a give-way action whose early stage has time left waits while a stand-on
         # role's give-way ship is still expected to act (the judge charges a stand-on ship's manoeuvre for anyone);
         # without a give-way duty the stand-on ship holds until it acts for that ship itself
-        defer_give_way = defer_give_way and not give_way_due_any
+        # ... and only when waiting can succeed: every such give-way ship fails before own Rule 16 deadline (else
+        # Rule 17(a)(i) is broken whenever own ship acts, and the early action is the better passing; Imazu 16)
+        defer_give_way = defer_give_way and not give_way_due_any and waits < deadline
         stand_wait = (stand_wait and not give_way) or defer_give_way
         reach_m = reach_speed * prm[P_HORIZON] * T + prm[P_GMARGIN] * L + own_r[i]
         n_seg = near_segments(x0, y0, reach_m, segments, seg_index) if has_ground else 0
@@ -761,7 +796,13 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
                     if d_end < radii + prm[P_UNRES_L] * L:
                         dvx = tvx - us[k_end] * cc[k_end]
                         dvy = tvy - us[k_end] * ss[k_end]
-                        if rx * dvx + ry * dvy < prm[P_UNRES_OPEN] * u_ref[i] * d_end:
+                        # abreast: within 45 deg of the beam (a ship followed or leading at the same speed, as in a
+                        # channel, is not an encounter left unresolved; measured with 22.5 and 10 deg sectors too:
+                        # at 10 deg the follower of harbour-entrance-v1 seed 1000001 touched the crossing ship, at
+                        # 22.5 deg narrow-channel-v1 ended wandering again)
+                        abreast = abs(rx * cc[k_end] + ry * ss[k_end]) < _COS_45 * d_end
+                        if (abreast and rx * dvx + ry * dvy < prm[P_UNRES_OPEN] * u_ref[i] * d_end
+                                and math.hypot(dvx, dvy) < prm[P_UNRES_SPEED] * u_ref[i]):
                             unresolved = prm[P_KUNRES]
                 active = latched[i, j] or d_min <= d_cl
                 violation = False

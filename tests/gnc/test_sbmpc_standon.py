@@ -2,7 +2,7 @@
 times them: the give-way action waits while the stand-on role's give-way ship is still in its early stage (Rule
 17(a)(i) charges a stand-on ship's manoeuvre for anyone), and goes ahead once that ship is failing (Rule 17(a)(ii)) or
 its own early stage is about to end (Rule 16); and the cost of a behaviour that leaves a ship abreast at its own
-speed (the encounter never resolved)."""
+speed (the encounter never resolved), and only abreast at its own speed."""
 
 from __future__ import annotations
 
@@ -84,3 +84,33 @@ def test_the_stage_thresholds_are_the_judges():
                                                                        judge.tcpa_alone_factor)
     assert (p.turn_detect_deg, p.hold_speed_change) == (judge.turn_detect_deg, judge.hold_speed_change)
     assert (p.minimum_passing_L, p.preferred_passing_L) == (judge.bands.minimum_L, judge.bands.preferred_L)
+
+
+def test_the_give_way_action_does_not_wait_for_a_ship_that_fails_only_after_its_own_deadline():
+    # the converging ship from port 68 L away: its early stage ends (24 L) about when own ship's does towards the
+    # crossing ship from starboard, so waiting cannot keep Rule 17(a)(i) and only makes the give-way action late
+    planner = SbMpcV2()
+    _, _, state, _ = _plan(planner, _targets(GIVE_WAY_48, _meeting(90.0, 48.0)))
+    assert list(state.roles[0]) == [2, 3]
+    assert not state.nominal[0] and state.chosen_offset_rad[0] > 0.0
+
+
+def test_only_a_ship_near_own_speed_is_unresolved():
+    # abreast on own course at 0.9 U: holding the path angle, it is 5 L astern and 13 L away at the horizon's end,
+    # opening at 0.04 U: unresolved.  A ship on the reciprocal course 15 L to starboard, abeam at the horizon's end
+    # at 2 U relative (not opening yet), passes by itself: not charged
+    abreast = Targets(np.array([[0.0, -12.0 * L]]), np.array([[0.9 * U, 0.0]]), np.array([0.5 * L]))
+    meeting = Targets(np.array([[100.0 * L, 15.0 * L]]), np.array([[-U, 0.0]]), np.array([0.5 * L]))
+    # A ship followed 6 L ahead at own speed (channel traffic, dead ahead) is not abreast: not charged either
+    ahead = Targets(np.array([[6.0 * L, 0.0]]), np.array([[U, 0.0]]), np.array([0.5 * L]))
+    for ship, charged in ((abreast, True), (meeting, False), (ahead, False)):
+        planner = SbMpcV2()
+        hold = _index(planner, 0.0)
+        cost = _plan(planner, ship)[3].cost[0]
+        base = _plan(SbMpcV2(SbMpcV2Params(k_unresolved=0.0)), ship)[3].cost[0]
+        assert math.isclose(cost[hold] - base[hold], planner.params.k_unresolved if charged else 0.0, abs_tol=1e-12)
+    # ... and without the speed gate the meeting ship would be charged (the test can tell the gate is there)
+    ungated = SbMpcV2(SbMpcV2Params(unresolved_speed_U=5.0))
+    base = _plan(SbMpcV2(SbMpcV2Params(k_unresolved=0.0)), meeting)[3].cost[0]
+    cost = _plan(ungated, meeting)[3].cost[0]
+    assert math.isclose(cost[hold] - base[hold], ungated.params.k_unresolved)
