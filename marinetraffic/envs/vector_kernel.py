@@ -20,6 +20,11 @@ and runs the standard env's own compiled phases on them, in the standard env's o
 
 So there is one physics and one reward: nothing here computes a force, a pose, a risk or a reward of its own.
 
+What keeps a copy's step cheap without changing a bit of it: the buffers and scratch arrays are borrowed
+(:func:`_borrowed`: views of them take no reference count, no atomic operation per view), and the world's step, the
+sensing and scoring and the contact check are inlined from their own Python functions (no argument passing of
+their some sixty arrays per copy).
+
 The copies are split into ``chunks`` contiguous blocks, one per thread (``prange``; the serial build runs them in
 turn), each with its own scratch arrays.  Which queued episode an ended copy takes is decided after every copy has
 stepped, in copy order, so that the assignment (and every seed) does not depend on the threads.
@@ -31,6 +36,8 @@ import math
 
 import numba
 import numpy as np
+from numba.core import cgutils, types
+from numba.extending import intrinsic
 
 from ..sim import collision
 from ..sim import world as W
@@ -68,6 +75,47 @@ if _KERNEL_FIELDS != tuple(f[0] for f in FIELDS):
 _jit = numba.njit(cache=True, nogil=True)
 
 
+@intrinsic
+def _borrowed(typingctx, arr):
+    """The array ``arr`` without its owner (the same data, shape and strides; no meminfo, no parent), for use only
+    while the caller keeps ``arr`` alive.  Why: every view numba takes of an owned array (``a[c, :count]``, a row
+    passed to a kernel) costs an atomic incref/decref pair of the owner's meminfo; a step takes some sixty views per
+    copy, and those pairs were a fifth of the batched step (perf: NRT_incref/NRT_decref).  The views of an array
+    with no meminfo carry none, and the pairs become a test of a null pointer.  No value changes."""
+    if not isinstance(arr, types.Array):
+        return None
+
+    def codegen(context, builder, sig, args):
+        src = context.make_array(sig.args[0])(context, builder, value=args[0])
+        dst = context.make_array(sig.return_type)(context, builder)
+        dst.meminfo = cgutils.get_null_value(dst.meminfo.type)
+        dst.parent = cgutils.get_null_value(dst.parent.type)
+        dst.nitems = src.nitems
+        dst.itemsize = src.itemsize
+        dst.data = src.data
+        dst.shape = src.shape
+        dst.strides = src.strides
+        return dst._getvalue()
+
+    return arr(arr), codegen
+
+
+# The world's step, the fused sensing and scoring and the contact check, compiled again from their own Python
+# functions (the same source and operations: one physics, one reward) to be inlined into the copies' loop.  Why:
+# their 26, 14 and 20 array arguments are passed as some 450 machine words per copy, which was most of the loop's
+# own time.  Not cached: only their inlined IR is used, inside the cached kernels below.
+_world_step = numba.njit(nogil=True, inline="always")(W._step_impl.py_func)
+_sense_score = numba.njit(nogil=True, inline="always")(_sense_and_score.py_func)
+_contacts = numba.njit(nogil=True, inline="always")(collision.check_kernel.py_func)
+
+
+@numba.njit(cache=True, nogil=True)
+def _keep(*owners):
+    """Nothing: a use of the scratch arrays' owners after the last use of their borrowed views (numba releases a
+    variable after its last use)."""
+    return len(owners)
+
+
 def _step_copies(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, width, k_neigh, out_obs, out_reward,
                  out_code, status, out_moving, out_terms):
     """Step every copy once (no reset), copy c's agent on rudder command ``rudder[c]`` (rad) and, when ``has_rpm``,
@@ -82,6 +130,64 @@ def _step_copies(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, wi
      safety_a, cstart_a, cvel_a, terminal_a, gust_a, wind_a, clock_a, _telegraph_a, ids_a, ap_leg_a, agent_leg_a,
      agent_int_a, hull_ids_a, circle_ids_a, const_ids_a, poff_a, loff_a, n_a, ap_fin_a, primed_a, active_a,
      agent_fin_a, moving_a) = fields
+    # Views of borrowed buffers carry no reference count (_borrowed): the caller holds ``fields`` and
+    # ``param_table`` for the whole call.
+    ap_table_a = _borrowed(ap_table_a)
+    ap_wp_a = _borrowed(ap_wp_a)
+    y_int_a = _borrowed(y_int_a)
+    beta_a = _borrowed(beta_a)
+    pid_a = _borrowed(pid_a)
+    z_a = _borrowed(z_a)
+    prev_a = _borrowed(prev_a)
+    psi_d_a = _borrowed(psi_d_a)
+    state_a = _borrowed(state_a)
+    command_a = _borrowed(command_a)
+    watch_a = _borrowed(watch_a)
+    env_a = _borrowed(env_a)
+    step_consts_a = _borrowed(step_consts_a)
+    pos_a = _borrowed(pos_a)
+    vel_a = _borrowed(vel_a)
+    heading_a = _borrowed(heading_a)
+    size_a = _borrowed(size_a)
+    circle_r_a = _borrowed(circle_r_a)
+    agent_wp_a = _borrowed(agent_wp_a)
+    agent_float_a = _borrowed(agent_float_a)
+    bodies_a = _borrowed(bodies_a)
+    consts_a = _borrowed(consts_a)
+    static_pos_a = _borrowed(static_pos_a)
+    static_size_a = _borrowed(static_size_a)
+    hull_len_a = _borrowed(hull_len_a)
+    hull_beam_a = _borrowed(hull_beam_a)
+    circles_a = _borrowed(circles_a)
+    pv_a = _borrowed(pv_a)
+    pbox_a = _borrowed(pbox_a)
+    lv_a = _borrowed(lv_a)
+    lbox_a = _borrowed(lbox_a)
+    bv_a = _borrowed(bv_a)
+    collide_a = _borrowed(collide_a)
+    safety_a = _borrowed(safety_a)
+    cstart_a = _borrowed(cstart_a)
+    cvel_a = _borrowed(cvel_a)
+    terminal_a = _borrowed(terminal_a)
+    gust_a = _borrowed(gust_a)
+    wind_a = _borrowed(wind_a)
+    clock_a = _borrowed(clock_a)
+    ids_a = _borrowed(ids_a)
+    ap_leg_a = _borrowed(ap_leg_a)
+    agent_leg_a = _borrowed(agent_leg_a)
+    agent_int_a = _borrowed(agent_int_a)
+    hull_ids_a = _borrowed(hull_ids_a)
+    circle_ids_a = _borrowed(circle_ids_a)
+    const_ids_a = _borrowed(const_ids_a)
+    poff_a = _borrowed(poff_a)
+    loff_a = _borrowed(loff_a)
+    n_a = _borrowed(n_a)
+    ap_fin_a = _borrowed(ap_fin_a)
+    primed_a = _borrowed(primed_a)
+    active_a = _borrowed(active_a)
+    agent_fin_a = _borrowed(agent_fin_a)
+    moving_a = _borrowed(moving_a)
+    param_table = _borrowed(param_table)
     n_copies = n_a.shape[0]
     per = (n_copies + chunks - 1) // chunks
     for chunk in numba.prange(chunks):
@@ -97,19 +203,34 @@ def _step_copies(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, wi
             t_cap = max(t_cap, n_a[c, N_T])
             h_cap = max(h_cap, n_a[c, N_H])
             r_cap = max(r_cap, n_a[c, N_R])
-        out = np.zeros((1, _OUT_SIZE))
-        pair = np.zeros((4, 1, t_cap))
-        visible = np.zeros((1, t_cap), dtype=np.bool_)
-        paper_row = np.zeros((1, max(width, 1)), dtype=np.float32)
-        table = np.zeros((1, max(k_neigh, 1), 7))
-        alive = np.ones(1, dtype=np.bool_)
-        hx = np.zeros(h_cap)
-        hy = np.zeros(h_cap)
-        hpsi = np.zeros(h_cap)
-        hact = np.zeros(h_cap, dtype=np.bool_)
-        mxy = np.zeros((r_cap, 2))
-        mr = np.zeros(r_cap)
-        mid = np.zeros(r_cap, dtype=np.int64)
+        out_owner = np.zeros((1, _OUT_SIZE))
+        pair_owner = np.zeros((4, 1, t_cap))
+        visible_owner = np.zeros((1, t_cap), dtype=np.bool_)
+        paper_row_owner = np.zeros((1, max(width, 1)), dtype=np.float32)
+        table_owner = np.zeros((1, max(k_neigh, 1), 7))
+        alive_owner = np.ones(1, dtype=np.bool_)
+        hx_owner = np.zeros(h_cap)
+        hy_owner = np.zeros(h_cap)
+        hpsi_owner = np.zeros(h_cap)
+        hact_owner = np.zeros(h_cap, dtype=np.bool_)
+        mxy_owner = np.zeros((r_cap, 2))
+        mr_owner = np.zeros(r_cap)
+        mid_owner = np.zeros(r_cap, dtype=np.int64)
+        # The copies' views of the scratch arrays are borrowed too; the owners are kept alive past the loop
+        # (_keep below), so that the borrowed arrays never outlive their memory.
+        out = _borrowed(out_owner)
+        pair = _borrowed(pair_owner)
+        visible = _borrowed(visible_owner)
+        paper_row = _borrowed(paper_row_owner)
+        table = _borrowed(table_owner)
+        alive = _borrowed(alive_owner)
+        hx = _borrowed(hx_owner)
+        hy = _borrowed(hy_owner)
+        hpsi = _borrowed(hpsi_owner)
+        hact = _borrowed(hact_owner)
+        mxy = _borrowed(mxy_owner)
+        mr = _borrowed(mr_owner)
+        mid = _borrowed(mid_owner)
         rows = np.empty((64, 3), dtype=np.int64)
         for c in range(lo, hi):
             status[c] = ERR_NONE
@@ -139,14 +260,14 @@ def _step_copies(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, wi
                 # World._command_rpm: the agent's row (the first of ids) takes the command in rev/s.
                 command[ids[0], C_N] = rpm[c] * (1.0 / 60.0)
             if n[N_HAS_ENV]:
-                bad = W._step_impl(
+                bad = _world_step(
                     W._STAGE_ALL, r, ids, ap_table_a[c, :npp], ap_wp_a[c, :npp], ap_leg_a[c, :npp], y_int_a[c, :npp],
                     beta_a[c, :npp], ap_fin_a[c, :npp], pid_a[c, :npp], z_a[c, :npp], prev_a[c, :npp],
                     primed_a[c, :npp], psi_d_a[c, :npp],
                     params, state, command, consts5, active, pos, vel, heading, agent_wp, agent_leg, agent_fin,
                     watch, envv)
             else:
-                bad = W._step_impl(
+                bad = _world_step(
                     W._STAGE_ALL, r, ids, ap_table_a[c, :npp], ap_wp_a[c, :npp], ap_leg_a[c, :npp], y_int_a[c, :npp],
                     beta_a[c, :npp], ap_fin_a[c, :npp], pid_a[c, :npp], z_a[c, :npp], prev_a[c, :npp],
                     primed_a[c, :npp], psi_d_a[c, :npp],
@@ -197,12 +318,12 @@ def _step_copies(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, wi
             bv = bv_a[c, :n[N_B]]
             hull_len = hull_len_a[c, :nh]
             hull_beam = hull_beam_a[c, :nh]
-            count = collision.check_kernel(hx[:nh], hy[:nh], hpsi[:nh], hull_len, hull_beam, collide[0],
+            count = _contacts(hx[:nh], hy[:nh], hpsi[:nh], hull_len, hull_beam, collide[0],
                                            safety_a[c, :nh], hact[:nh], mxy[:m], mr[:m], args_c, pv, poff, pbox, lv,
                                            loff, lbox, bv, collision.CONTACT_TOL_M, rows)
             if count > rows.shape[0]:
                 rows = np.empty((2 * count, 3), dtype=np.int64)
-                count = collision.check_kernel(hx[:nh], hy[:nh], hpsi[:nh], hull_len, hull_beam, collide[0],
+                count = _contacts(hx[:nh], hy[:nh], hpsi[:nh], hull_len, hull_beam, collide[0],
                                                safety_a[c, :nh], hact[:nh], mxy[:m], mr[:m], args_c, pv, poff, pbox,
                                                lv, loff, lbox, bv, collision.CONTACT_TOL_M, rows)
             moving_flags = moving_a[c, :ns]
@@ -223,7 +344,7 @@ def _step_copies(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, wi
             agent_float = agent_float_a[c]
             pv_t = pair[:, :, :nt]
             vis_t = visible[:, :nt]
-            _sense_and_score(agent_int, agent_float, agent_wp, agent_leg, state, pos, vel, active,
+            _sense_score(agent_int, agent_float, agent_wp, agent_leg, state, pos, vel, active,
                              bodies_a[c, :nt], consts_a[c], out,
                              pv_t, vis_t, paper_row)
             if obs_kind == OBS_KIND_PAPER:
@@ -253,6 +374,8 @@ def _step_copies(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, wi
             out_moving[c] = moving
             for col in range(3):
                 out_terms[c, col] = out[0, _OUT_TERMS + col]
+        _keep(out_owner, pair_owner, visible_owner, paper_row_owner, table_owner, alive_owner, hx_owner, hy_owner,
+              hpsi_owner, hact_owner, mxy_owner, mr_owner, mid_owner)
 
 
 _step_serial = numba.njit(cache=True, nogil=True)(_step_copies)

@@ -67,7 +67,8 @@ else:
     # Inlined in Numba's IR into its caller.  Every out-of-line call that takes the parameter row costs an NRT
     # incref/decref pair (atomic) per call; on the per-stage path that was the calm kernel's measured slowdown.
     jit_inline = numba.njit(cache=True, fastmath=False, nogil=True, inline="always")
-    # The derivative (one out-of-line call per RK4 stage, the force model inlined into it) with numpy's error model:
+    # The steppers and the derivative (the force model and the derivative inlined into the RK4 loop, which is
+    # inlined into the steppers) with numpy's error model:
     # a float division by zero gives inf/NaN (which the integrator's finiteness check turns into a failed step)
     # instead of a branch to a ZeroDivisionError at every division.  Those raise branches kept LLVM's reference-count
     # pruning from pairing the parameter row's increfs with their decrefs: two atomic pairs per stage, measured as the
@@ -533,6 +534,12 @@ def derivative(p, psi, u, v, r, delta, n, delta_c, n_c, current_x, current_y):
 @jit_forces
 def derivative_env(p, psi, u, v, r, delta, n, delta_c, n_c, current_x, current_y, env, use_env):
     """:func:`derivative` with the wind and wave forces of the environment row ``env`` when ``use_env``."""
+    return _derivative_env(p, psi, u, v, r, delta, n, delta_c, n_c, current_x, current_y, env, use_env)
+
+
+@jit_inline_forces
+def _derivative_env(p, psi, u, v, r, delta, n, delta_c, n_c, current_x, current_y, env, use_env):
+    """:func:`derivative_env`'s body, inlined into the RK4 stages (:func:`_rk4`)."""
     cpsi = math.cos(psi)
     spsi = math.sin(psi)
     xdot = u * cpsi - v * spsi + current_x
@@ -568,23 +575,24 @@ def _rk4(p, x, y, psi, u, v, r, de, n, dc, nc, cx, cy, env, use_env, h, nsub):
     """``nsub`` classical RK4 steps of ``h`` seconds.  With a rudder lag (T_R > 0) delta is integrated as a state
     like the others; with a pure rate-limited servo (T_R = 0, the MMG standard) delta moves towards the command at
     the rate limit exactly, so the stages see delta at their own instants and RK4 meets no stiff mode.  One loop
-    for both (a select per stage): four call sites of the derivative, not eight, inlined into
-    :func:`advance_vessel_env`."""
+    for both (a select per stage): four call sites of the derivative, not eight, all inlined with this loop into
+    :func:`advance_vessel` and :func:`advance_vessel_env` (no call per stage: the hull's constants stay in registers
+    across the stages; measured 2-10 % of the MMG step on the shared machine)."""
     servo = not p[P_TRUD_S] > 0.0
     dmax = p[P_DMAX]
     target = _clip(dc, -dmax, dmax)
     rate_h = h * p[P_DRATE]
     hh = 0.5 * h
     for _ in range(nsub):
-        a1, b1, c1, d1, e1, f1, g1, k1 = derivative_env(p, psi, u, v, r, de, n, dc, nc, cx, cy, env, use_env)
+        a1, b1, c1, d1, e1, f1, g1, k1 = _derivative_env(p, psi, u, v, r, de, n, dc, nc, cx, cy, env, use_env)
         de2 = de + _clip(target - de, -0.5 * rate_h, 0.5 * rate_h) if servo else de + hh * g1
-        a2, b2, c2, d2, e2, f2, g2, k2 = derivative_env(
+        a2, b2, c2, d2, e2, f2, g2, k2 = _derivative_env(
             p, psi + hh * c1, u + hh * d1, v + hh * e1, r + hh * f1, de2, n + hh * k1, dc, nc, cx, cy, env, use_env)
         de3 = de2 if servo else de + hh * g2
-        a3, b3, c3, d3, e3, f3, g3, k3 = derivative_env(
+        a3, b3, c3, d3, e3, f3, g3, k3 = _derivative_env(
             p, psi + hh * c2, u + hh * d2, v + hh * e2, r + hh * f2, de3, n + hh * k2, dc, nc, cx, cy, env, use_env)
         de4 = de + _clip(target - de, -rate_h, rate_h) if servo else de + h * g3
-        a4, b4, c4, d4, e4, f4, g4, k4 = derivative_env(
+        a4, b4, c4, d4, e4, f4, g4, k4 = _derivative_env(
             p, psi + h * c3, u + h * d3, v + h * e3, r + h * f3, de4, n + h * k3, dc, nc, cx, cy, env, use_env)
         s6 = h / 6.0
         x += s6 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
@@ -598,7 +606,7 @@ def _rk4(p, x, y, psi, u, v, r, de, n, dc, nc, cx, cy, env, use_env, h, nsub):
     return x, y, psi, u, v, r, de, n
 
 
-@jit
+@jit_forces
 def advance_vessel(p, state, i, dc, nc, cx, cy, dt):
     """Advance vessel ``i`` (row of ``state``, parameters ``p``) by ``dt`` seconds in place with fixed-step RK4,
     commands (dc, nc) held and current (cx, cy).
@@ -610,7 +618,7 @@ def advance_vessel(p, state, i, dc, nc, cx, cy, dt):
     return _advance_vessel(p, state, i, dc, nc, cx, cy, None, False, dt)
 
 
-@jit
+@jit_forces
 def advance_vessel_env(p, state, i, dc, nc, cx, cy, env, use_env, dt):
     """:func:`advance_vessel` in wind and waves: ``env`` is the vessel's environment row (layout ``E_*``, built by
     :func:`marinetraffic.sim.dynamics.weather.environment`), held over the step; ``use_env`` False ignores it."""
