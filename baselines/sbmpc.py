@@ -1,6 +1,6 @@
 """The COLREG-aware classical avoider: scenario-based MPC on top of LOS-PID, in two versions.
 
-``sbmpc`` (version "2.2", :class:`SbMpcV2Avoider`): SB-MPC v2 (:mod:`marinetraffic.gnc.sbmpc`; Johansen et al. 2016,
+``sbmpc`` (version "2.3", :class:`SbMpcV2Avoider`): SB-MPC v2 (:mod:`marinetraffic.gnc.sbmpc`; Johansen et al. 2016,
 Hagen et al. 2018): roles from the judge's COLREG classifier, course offsets relative to the path angle, keep /
 slow / stop alternatives, Hagen's transitional cost, and a grounding cost from the scenario's chart (land, static
 polygons and circles, the area boundary: ``infos[agent]["nav"].chart``).  Static bodies are costed by the chart
@@ -74,6 +74,9 @@ class SbMpcV2Avoider(LosPid):
     """
 
     name = "sbmpc"
+    # "2.3": a commitment against chattering (Rule 8(b)): once a head-on or crossing give-way manoeuvre has been
+    # readily apparent, reducing the alteration costs k_commit while the role lasts and the reduction brings that
+    # ship within commit_range_L (released for a stand-on or overtaking role, or when holding is itself unsafe).
     # "2.2": with a stand-on and a give-way duty at once, the give-way action waits while the stand-on role's
     # give-way ship is in its early stage (Rule 17(a)(i) as the judge times it), unless the own Rule 16 deadline is
     # near or comes before that ship fails; and a cost for leaving a ship abreast at its own speed (the unresolved
@@ -81,7 +84,7 @@ class SbMpcV2Avoider(LosPid):
     # costs as the judge reads them (Rules 8(b), 13(d), 14-16), a 50 L/U horizon, the grounding cost ending at the
     # leg's end (:func:`_leg_end`) and a steeper return to a destination the ship would miss; "2" was the first
     # version-2 planner of 0.2's development.
-    version = "2.2"
+    version = "2.3"
     action = "rudder+speed"
 
     def __init__(self, *, params: sbmpc_v2.SbMpcV2Params | None = None, **los_pid_options):

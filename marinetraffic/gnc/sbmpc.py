@@ -80,6 +80,16 @@ the LOS course, no speed, no land.  Version 2, per candidate k = (chi_ca, P):
   wandering past the destination (Imazu 10, narrow-channel-v1).  A ship closing faster is the collision cost's
   (charged too, it cost Imazu 16 a near miss); a ship followed at the same speed is ordinary channel traffic
   (charged too, a follower in harbour-entrance-v1 touched a crossing ship).
+* Commitment (Rule 8(b), no succession of small alterations): once a head-on or crossing give-way role's
+  manoeuvre has been readily apparent (``apparent``) and that ship is in the cost, a behaviour that reduces the
+  last course offset (towards the leg, the nominal return included) by more than ``commit_tolerance_deg`` costs
+  ``k_commit`` when it brings such a ship within ``commit_range_L`` (plus the radii) at its predicted closest
+  approach; until the role ends (past the closest approach).  Not with a stand-on or overtaking role in the cost
+  (Rule 17 and Rule 13 keep the choice free: measured, Imazu 7, 15, 20 and 22 ended wandering), and not when the
+  held behaviour itself has a grounding cost or breaks a rule (a new ship, a bank ahead).  Measured: re-optimised
+  every decision, the offset swung between behaviours of near-equal cost, and the judge counted the reversals as
+  chattering (Imazu 6, 9, 12, 14, 18, 19, 21); the range condition keeps it from ratcheting (without it Imazu 18
+  timed out); 7 L (d_cl) left Imazu 9, 19 and 21 chattering, 14 L Imazu 19.
 * tau_i (Hagen 2018's transitional cost): a candidate that would pass target i on the other side than the behaviour
   chosen last time (side at the predicted closest approach, within d_cl) costs k_tau.  With g, against chattering.
 * G (grounding, :mod:`.chart`): along the predicted path, the signed clearance c(t) of own ship's centre to land,
@@ -170,6 +180,9 @@ class SbMpcV2Params:
     receding_free: bool = True
     return_angle_deg: float = 35.0
     k_transition: float = 1.0
+    k_commit: float = 2.0
+    commit_tolerance_deg: float = 2.0
+    commit_range_L: float = 20.0
     kappa_standon: float = 10.0
     k_standon: float = 1.0
     standon_time_nd: float = 15.0
@@ -219,6 +232,8 @@ class SbMpcV2Params:
             raise ValueError("need 0 <= safety_distance_L <= close_range_L")
         if not self.deadline_margin_nd >= 0.0:
             raise ValueError("deadline_margin_nd must be >= 0")
+        if not (self.k_commit >= 0.0 and self.commit_tolerance_deg > 0.0 and self.commit_range_L >= 0.0):
+            raise ValueError("need k_commit >= 0, commit_tolerance_deg > 0 and commit_range_L >= 0")
 
     @property
     def grid(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -242,11 +257,13 @@ _PACKED = ("horizon_nd", "sample_nd", "course_time_constant_nd", "max_turn_rate_
            "k_dchi_starboard", "k_dchi_port", "k_speed", "k_dspeed", "port_turn_deg", "k_aground", "k_ground",
            "ground_margin_L", "ground_time_weight_nd", "apparent_alteration_deg", "k_apparent", "k_path", "return_angle_deg",
            "k_path_end", "receding_free", "minimum_passing_L", "k_unresolved", "unresolved_range_L",
-           "unresolved_opening_U", "unresolved_speed_U")
+           "unresolved_opening_U", "unresolved_speed_U", "k_commit", "commit_tolerance_deg",
+           "commit_range_L")
 (P_HORIZON, P_SAMPLE, P_TCHI, P_RMAX, P_TU, P_SAFE, P_CLOSE, P_PEXP, P_QEXP, P_TW, P_KCOLL, P_KAPPA, P_KTAU,
  P_KSTANDON_KEEP, P_KSTANDON, P_KCHI_S, P_KCHI_P, P_KDCHI_S, P_KDCHI_P, P_KSPEED, P_KDSPEED, P_PORT_DEG,
  P_KAGROUND, P_KGROUND, P_GMARGIN, P_GTW, P_APPARENT_DEG, P_KAPPARENT, P_KPATH, P_RETURN_DEG,
- P_KPATH_END, P_RECEDING_FREE, P_MIN_PASS, P_KUNRES, P_UNRES_L, P_UNRES_OPEN, P_UNRES_SPEED) = range(len(_PACKED))
+ P_KPATH_END, P_RECEDING_FREE, P_MIN_PASS, P_KUNRES, P_UNRES_L, P_UNRES_OPEN, P_UNRES_SPEED, P_KCOMMIT,
+ P_COMMIT_TOL, P_COMMIT_RANGE) = range(len(_PACKED))
 
 
 @dataclass(frozen=True)
@@ -586,6 +603,7 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
     decay_u = 1.0 - math.exp(-sample / prm[P_TU])
     r_step = prm[P_RMAX] * sample
     port_eps = prm[P_PORT_DEG] * math.pi / 180.0
+    commit_tol = prm[P_COMMIT_TOL] * math.pi / 180.0
     apparent = prm[P_APPARENT_DEG] * math.pi / 180.0
     max_return = prm[P_RETURN_DEG] * math.pi / 180.0
     xs = np.empty(k_count)
@@ -596,6 +614,7 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
     per_speed = 0  # candidates per speed factor (the grid repeats the courses for every factor)
     while per_speed < g_count and factors[per_speed] == factors[0]:
         per_speed += 1
+    reduces = np.zeros(g_count, dtype=np.bool_)
     cmid = np.empty((per_speed, k_count))
     smid = np.empty((per_speed, k_count))
     cend = np.empty((per_speed, k_count))
@@ -643,6 +662,8 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
         waits = -math.inf  # s until the last stand-on role still waiting for its give-way ship is failing
         must_be_apparent = False  # a give-way role whose manoeuvre has not yet been readily apparent
         holds_leg_cost = False  # a latched head-on or crossing role: the path-end cost waits until there is none
+        keeps_free = False  # a latched stand-on or overtaking role in the cost: the choice stays free (no commitment)
+        committed = False  # a give-way role whose readily apparent manoeuvre has been made and is still in the cost
         for j in range(m):
             cand[j] = False
             if not mask[i, j]:
@@ -665,7 +686,13 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
                     give_way_due_any = give_way_due_any or give_way_due[i, j]
                     deadline = min(deadline, stage_end[i, j])
                     must_be_apparent = must_be_apparent or not apparent_done[i, j]
-                elif (r == 3 or r == 5) and not acting[i, j]:
+                    if r != 4:  # head-on, crossing give-way
+                        committed = committed or (apparent_done[i, j] and cand[j])
+                    elif cand[j]:  # overtaking: the ship may pass either side, and return once past and clear
+                        keeps_free = True
+                elif (r == 3 or r == 5) and cand[j]:
+                    keeps_free = True
+                if (r == 3 or r == 5) and not acting[i, j]:
                     stand_wait = True
                     if not standon_failing[i, j]:
                         defer_give_way = True
@@ -676,6 +703,16 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
         # ... and only when waiting can succeed: every such give-way ship fails before own Rule 16 deadline (else
         # Rule 17(a)(i) is broken whenever own ship acts, and the early action is the better passing; Imazu 16)
         defer_give_way = defer_give_way and not give_way_due_any and waits < deadline
+        # Commitment (Rule 8(b), no succession of small alterations): once a give-way manoeuvre has been readily
+        # apparent, the alteration made is held -- not reduced -- while that role lasts (until the target is past
+        # its closest approach, Rule 13(d) for an overtaking); re-optimised every decision, the offset swung back
+        # and forth between neighbouring behaviours of near-equal cost, which the judge counts as chattering
+        # (Imazu 6, 9, 12, 14, 18, 19; head-on-v1/v2).  Soft: a collision risk or a rule still outweighs it.
+        commit_dir = 0.0
+        held = -1
+        held_safe = False
+        if committed and not keeps_free and abs(last_offset[i]) >= commit_tol:
+            commit_dir = 1.0 if last_offset[i] > 0.0 else -1.0
         stand_wait = (stand_wait and not give_way) or defer_give_way
         reach_m = reach_speed * prm[P_HORIZON] * T + prm[P_GMARGIN] * L + own_r[i]
         n_seg = near_segments(x0, y0, reach_m, segments, seg_index) if has_ground else 0
@@ -725,6 +762,7 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
             command0 = los0 if nominal else pi_p + off
             port_turn = _ssa(command0 - chi0) < -port_eps
             hazard = 0.0
+            closer = False  # a committed role's ship predicted within d_cl (the commitment charges only then)
             for j in range(m):
                 sides[gi, j] = 0
                 if not cand[j]:
@@ -782,6 +820,9 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
                         coll = prm[P_KCOLL] * (1.0 + (dvx * dvx + dvy * dvy) / (u_ref[i] * u_ref[i]))
                         worst = max(worst, coll * risk)
                 d_min = math.sqrt(d_min2)
+                if (latched[i, j] and (role[i, j] == 1 or role[i, j] == 2) and apparent_done[i, j]
+                        and d_min <= radii + prm[P_COMMIT_RANGE] * L):
+                    closer = True
                 sides[gi, j] = side_min if d_min <= d_cl else 0
                 r = role[i, j]
                 unresolved = 0.0
@@ -862,8 +903,20 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
                 f += prm[P_KPATH_END] * y_end / (y_end + delta)
             total = hazard + standon + ground + f + g
             cost_out[i, gi] = total
-            if total < best_cost:
-                best_cost = total
+            reduces[gi] = (commit_dir != 0.0 and commit_dir * (course_off - last_offset[i]) < -commit_tol
+                           and closer)
+            if (commit_dir != 0.0 and not nominal and fac == last_factor[i]
+                    and abs(course_off - last_offset[i]) < commit_tol):
+                held = gi
+                held_safe = ground == 0.0 and hazard < prm[P_KAPPA]
+        # the commitment holds only while the held behaviour is itself safe: no grounding cost, no rule broken (a
+        # new ship, a bank ahead: then the choice is free again)
+        commit = held >= 0 and held_safe
+        for gi in range(g_count):
+            if commit and reduces[gi]:
+                cost_out[i, gi] += prm[P_KCOMMIT]
+            if cost_out[i, gi] < best_cost:
+                best_cost = cost_out[i, gi]
                 best = gi
         choice_out[i] = best
         offset_out[i] = (los0 - pi_p) if nominals[best] else offsets[best]
