@@ -75,7 +75,7 @@ class SbMpcV2Avoider(LosPid):
 
     name = "sbmpc"
     # "2.3": a commitment against chattering (Rule 8(b)): once a head-on or crossing give-way manoeuvre has been
-    # readily apparent, reducing the alteration costs k_commit while the role lasts and the reduction brings that
+    # readily apparent (or commanded), reducing the alteration costs k_commit while the role lasts and the reduction brings that
     # ship within commit_range_L (released for a stand-on or overtaking role, or when holding is itself unsafe).
     # "2.2": with a stand-on and a give-way duty at once, the give-way action waits while the stand-on role's
     # give-way ship is in its early stage (Rule 17(a)(i) as the judge times it), unless the own Rule 16 deadline is

@@ -81,7 +81,9 @@ the LOS course, no speed, no land.  Version 2, per candidate k = (chi_ca, P):
   (charged too, it cost Imazu 16 a near miss); a ship followed at the same speed is ordinary channel traffic
   (charged too, a follower in harbour-entrance-v1 touched a crossing ship).
 * Commitment (Rule 8(b), no succession of small alterations): once a head-on or crossing give-way role's
-  manoeuvre has been readily apparent (``apparent``) and that ship is in the cost, a behaviour that reduces the
+  manoeuvre has been readily apparent (``apparent``), or an alteration of ``apparent_alteration_deg`` has been
+  commanded (a first-order turn reaches it only asymptotically: head-on-v1/v2 returned to the leg before it
+  counted, and chattered), and that ship is in the cost, a behaviour that reduces the
   last course offset (towards the leg, the nominal return included) by more than ``commit_tolerance_deg`` costs
   ``k_commit`` when it brings such a ship within ``commit_range_L`` (plus the radii) at its predicted closest
   approach; until the role ends (past the closest approach).  Not with a stand-on or overtaking role in the cost
@@ -687,7 +689,9 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
                     deadline = min(deadline, stage_end[i, j])
                     must_be_apparent = must_be_apparent or not apparent_done[i, j]
                     if r != 4:  # head-on, crossing give-way
-                        committed = committed or (apparent_done[i, j] and cand[j])
+                        # the manoeuvre made, or an apparent alteration commanded and not yet achieved
+                        committed = committed or ((apparent_done[i, j] or abs(last_offset[i]) >= apparent - commit_tol)
+                                                  and cand[j])
                     elif cand[j]:  # overtaking: the ship may pass either side, and return once past and clear
                         keeps_free = True
                 elif (r == 3 or r == 5) and cand[j]:
@@ -820,8 +824,8 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
                         coll = prm[P_KCOLL] * (1.0 + (dvx * dvx + dvy * dvy) / (u_ref[i] * u_ref[i]))
                         worst = max(worst, coll * risk)
                 d_min = math.sqrt(d_min2)
-                if (latched[i, j] and (role[i, j] == 1 or role[i, j] == 2) and apparent_done[i, j]
-                        and d_min <= radii + prm[P_COMMIT_RANGE] * L):
+                if (latched[i, j] and (role[i, j] == 1 or role[i, j] == 2)
+                        and (apparent_done[i, j] or abs(last_offset[i]) >= apparent - commit_tol) and d_min <= radii + prm[P_COMMIT_RANGE] * L):
                     closer = True
                 sides[gi, j] = side_min if d_min <= d_cl else 0
                 r = role[i, j]

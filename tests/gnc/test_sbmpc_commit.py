@@ -1,6 +1,7 @@
 """SB-MPC v2's commitment (Rule 8(b), no succession of small alterations): once a give-way manoeuvre has been
-readily apparent, a behaviour that reduces the alteration made costs ``k_commit`` while the role lasts; before the
-manoeuvre is apparent, and once the role has ended, nothing is charged."""
+readily apparent (or an apparent alteration has been commanded), a behaviour that reduces the alteration costs
+``k_commit`` while the role lasts; before that, with a stand-on role in the cost, and once the role has ended,
+nothing is charged."""
 
 from __future__ import annotations
 
@@ -94,6 +95,17 @@ def test_no_commitment_before_the_manoeuvre_is_apparent():
     # own course still on the path angle: the 15 deg alteration commanded so far is not yet apparent
     charge, _ = _commit_charge(target, course_deg=0.0, last_offset_deg=15.0)
     assert np.allclose(charge, 0.0)
+
+
+def test_an_apparent_alteration_commanded_is_held_before_it_is_achieved():
+    """Own course 10 deg off the path angle after choosing 30 deg (the apparent alteration, not yet achieved: a
+    first-order turn reaches 30 deg only asymptotically, and the return in between was the chattering of
+    head-on-v1/v2): reductions are charged already."""
+    target = _crossing()
+    charge, planner = _commit_charge(target, course_deg=10.0, last_offset_deg=30.0)
+    offsets, _, nominals = _offsets_deg(planner)
+    assert np.allclose(charge[~nominals & (offsets >= 0.0) & (offsets < 29.0)], 2.0)
+    assert np.allclose(charge[~nominals & (offsets >= 30.0)], 0.0)
 
 
 def test_no_commitment_once_the_role_has_ended():
