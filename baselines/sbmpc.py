@@ -75,15 +75,14 @@ class SbMpcV2Avoider(LosPid):
 
     name = "sbmpc"
     # "2.3": a commitment against chattering (Rule 8(b)): once a head-on or crossing give-way manoeuvre has been
-    # readily apparent (or commanded), reducing the alteration costs k_commit while the role lasts and the reduction brings that
-    # ship within commit_range_L (released for a stand-on or overtaking role, or when holding is itself unsafe).
-    # "2.2": with a stand-on and a give-way duty at once, the give-way action waits while the stand-on role's
-    # give-way ship is in its early stage (Rule 17(a)(i) as the judge times it), unless the own Rule 16 deadline is
-    # near or comes before that ship fails; and a cost for leaving a ship abreast at its own speed (the unresolved
-    # term nu_i).  "2.1": the COLREG
-    # costs as the judge reads them (Rules 8(b), 13(d), 14-16), a 50 L/U horizon, the grounding cost ending at the
-    # leg's end (:func:`_leg_end`) and a steeper return to a destination the ship would miss; "2" was the first
-    # version-2 planner of 0.2's development.
+    # readily apparent (or commanded), reducing the alteration costs k_commit while the role lasts and the reduction
+    # brings that ship within commit_range_L (released for a stand-on or overtaking role, or when holding is itself
+    # unsafe).  "2.2": with a stand-on and a give-way duty at once, the give-way action waits while the stand-on
+    # role's give-way ship is in its early stage (Rule 17(a)(i) as the judge times it), unless the own Rule 16
+    # deadline is near or comes before that ship fails; and a cost for leaving a ship abreast at its own speed (the
+    # unresolved term nu_i).  "2.1": the COLREG costs as the judge reads them (Rules 8(b), 13(d), 14-16), a 50 L/U
+    # horizon, the grounding cost ending at the leg's end (:func:`_leg_end`) and a steeper return to a destination
+    # the ship would miss; "2" was the first version-2 planner of 0.2's development.
     version = "2.3"
     action = "rudder+speed"
 
