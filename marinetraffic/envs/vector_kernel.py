@@ -319,13 +319,13 @@ def _step_copies(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, wi
             hull_len = hull_len_a[c, :nh]
             hull_beam = hull_beam_a[c, :nh]
             count = _contacts(hx[:nh], hy[:nh], hpsi[:nh], hull_len, hull_beam, collide[0],
-                                           safety_a[c, :nh], hact[:nh], mxy[:m], mr[:m], args_c, pv, poff, pbox, lv,
-                                           loff, lbox, bv, collision.CONTACT_TOL_M, rows)
+                              safety_a[c, :nh], hact[:nh], mxy[:m], mr[:m], args_c, pv, poff, pbox, lv,
+                              loff, lbox, bv, collision.CONTACT_TOL_M, rows)
             if count > rows.shape[0]:
                 rows = np.empty((2 * count, 3), dtype=np.int64)
                 count = _contacts(hx[:nh], hy[:nh], hpsi[:nh], hull_len, hull_beam, collide[0],
-                                               safety_a[c, :nh], hact[:nh], mxy[:m], mr[:m], args_c, pv, poff, pbox,
-                                               lv, loff, lbox, bv, collision.CONTACT_TOL_M, rows)
+                                  safety_a[c, :nh], hact[:nh], mxy[:m], mr[:m], args_c, pv, poff, pbox,
+                                  lv, loff, lbox, bv, collision.CONTACT_TOL_M, rows)
             moving_flags = moving_a[c, :ns]
             collided = False
             moving = False
@@ -345,8 +345,8 @@ def _step_copies(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, wi
             pv_t = pair[:, :, :nt]
             vis_t = visible[:, :nt]
             _sense_score(agent_int, agent_float, agent_wp, agent_leg, state, pos, vel, active,
-                             bodies_a[c, :nt], consts_a[c], out,
-                             pv_t, vis_t, paper_row)
+                         bodies_a[c, :nt], consts_a[c], out,
+                         pv_t, vis_t, paper_row)
             if obs_kind == OBS_KIND_PAPER:
                 for col in range(width):
                     out_obs[c, col] = paper_row[0, col]
