@@ -28,6 +28,17 @@ torch = require("torch", "the learned baselines")
 MAX_MEMBERS = 4096
 
 
+class ArchiveError(ValueError):
+    """A file is not a usable checkpoint of ``family`` (set by each checkpoint module's subclass); the message
+    says why, naming the file and never echoing its contents."""
+
+    family = "learned-baseline"
+
+    def __init__(self, path, reason: str):
+        self.path, self.reason = str(path), reason
+        super().__init__(f"{path}: not a usable marinetraffic {self.family} checkpoint: {reason}")
+
+
 def save(data: dict, path: str | os.PathLike) -> Path:
     """Write atomically (:func:`marinetraffic.files.atomic_path`): an interrupted save leaves the old file."""
     path = Path(path)

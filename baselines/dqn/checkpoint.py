@@ -68,12 +68,10 @@ MAX_PARAMETERS = 16_000_000  # 64 MB of float32 weights
 MAX_NAME_CHARS = 64
 
 
-class CheckpointError(ValueError):
-    """A file is not a valid marinetraffic DQN checkpoint; the message says why."""
+class CheckpointError(torch_archive.ArchiveError):
+    """A file is not a usable marinetraffic DQN checkpoint; the message says why."""
 
-    def __init__(self, path, reason: str):
-        self.path, self.reason = str(path), reason
-        super().__init__(f"{path}: not a usable marinetraffic DQN checkpoint: {reason}")
+    family = "DQN"
 
 
 @dataclass(frozen=True)

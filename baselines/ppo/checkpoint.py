@@ -49,12 +49,10 @@ MAX_LAYERS = 6
 MAX_WIDTH = 2048
 
 
-class CheckpointError(ValueError):
+class CheckpointError(torch_archive.ArchiveError):
     """A file is not a usable marinetraffic PPO checkpoint; the message says why."""
 
-    def __init__(self, path, reason: str):
-        self.path, self.reason = str(path), reason
-        super().__init__(f"{path}: not a usable marinetraffic PPO checkpoint: {reason}")
+    family = "PPO"
 
 
 @dataclass(frozen=True)
