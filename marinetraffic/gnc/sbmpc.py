@@ -52,7 +52,13 @@ the LOS course, no speed, no land.  Version 2, per candidate k = (chi_ca, P):
   stand-on ship's track line (sign change of the lateral offset in its frame) ahead of its bow (the judge's Rule 15
   test; "ahead of its beam within close range" made every candidate a violation when a converging ship was
   alongside, Imazu cases 6, 12 and 14, and the cheapest violation was a port turn).  Stand-on acting: a turn to port
-  for a vessel on own port side while the risk persists (Rule 17(c)).  Rule 8(b): while a give-way role's manoeuvre
+  for a vessel on own port side while the risk persists (Rule 17(c)); and Rule 17(c) as the judge measures it, along
+  the prediction (:func:`_standon_port_turn`): for a latched stand-on role, or for an encounter the classifier's
+  gate would open on the way with a ship whose role is held past its closest approach (Rule 13(d): the judge has
+  ended that encounter and starts a new one), a predicted course ``turn_detect_deg`` or more to port of own course
+  at the encounter's start, with that ship on own port side and the predicted clearance below
+  ``standon_port_passing_L`` (tuned).  Measured: returning to the leg across the bow of the ship just overtaken,
+  the judge saw own ship as the stand-on ship of a new crossing and charged the turn (Imazu 7, 15, 22).  Rule 8(b): while a give-way role's manoeuvre
   has not yet been readily apparent, a behaviour altering course by less than ``apparent_alteration_deg`` and not
   halving the speed costs ``k_apparent`` (slow-downs a hull's speed floor keeps above half included); the role is
   marked apparent once own ship's course over ground is that far off the path angle or its speed halved (the state's
@@ -194,6 +200,10 @@ class SbMpcV2Params:
     turn_detect_deg: float = 5.0
     hold_speed_change: float = 0.15
     deadline_margin_nd: float = 2.0
+    # tuned (Rule 17(c) term, :func:`_standon_port_turn`): the predicted clearance under which the risk counts as
+    # persisting, the judge's preferred 4 L plus the prediction's error: 5 L left Imazu 7, 15, 22 breaking 17(c)
+    # (the real turn closed the passing more than predicted); 5.5-8 L measured the same; 6 L
+    standon_port_passing_L: float = 6.0
     k_unresolved: float = 1.0
     unresolved_range_L: float = 20.0
     unresolved_opening_U: float = 0.1
@@ -280,8 +290,9 @@ class SbMpcV2State:
     ``apparent`` (N, M): give-way roles for which own ship has already made a readily apparent action (Rule
     8(b) asks it of the manoeuvre, once: later, smaller corrections are not charged); ``target_course_rad`` /
     ``target_speed_mps`` (N, M): each target's course and speed over ground when its role latched (the judge asks
-    whether a give-way ship "has acted" against its motion at the encounter's start).  Targets must keep their
-    order between calls; when their number changes the per-target memory is dropped.
+    whether a give-way ship "has acted" against its motion at the encounter's start); ``own_course_rad`` (N, M):
+    own ship's course over ground then (the judge measures a stand-on ship's alterations from it, Rule 17(c)).
+    Targets must keep their order between calls; when their number changes the per-target memory is dropped.
     """
 
     course_offset_rad: np.ndarray
@@ -294,18 +305,20 @@ class SbMpcV2State:
     apparent: np.ndarray
     target_course_rad: np.ndarray
     target_speed_mps: np.ndarray
+    own_course_rad: np.ndarray
 
     @staticmethod
     def initial(n: int, m: int = 0) -> "SbMpcV2State":
         return SbMpcV2State(np.zeros(n), np.ones(n), np.zeros(n), np.ones(n, dtype=bool),
                             np.zeros((n, m), dtype=np.int64), np.zeros((n, m), dtype=bool),
                             np.zeros((n, m), dtype=np.int64), np.zeros((n, m), dtype=bool), np.zeros((n, m)),
-                            np.zeros((n, m)))
+                            np.zeros((n, m)), np.zeros((n, m)))
 
     def take(self, index) -> "SbMpcV2State":
         return SbMpcV2State(self.course_offset_rad[index], self.speed_factor[index], self.chosen_offset_rad[index],
                             self.nominal[index], self.roles[index], self.acting[index], self.side[index],
-                            self.apparent[index], self.target_course_rad[index], self.target_speed_mps[index])
+                            self.apparent[index], self.target_course_rad[index], self.target_speed_mps[index],
+                            self.own_course_rad[index])
 
 
 @dataclass(frozen=True)
@@ -343,7 +356,8 @@ class SbMpcV2:
         self._role_prm = np.array([c.encounter_range_L, c.dcpa_threshold_L, c.tcpa_window_nd, p.static_speed_U,
                                    p.minimum_passing_L, p.preferred_passing_L, p.close_range_L, p.early_range_L,
                                    p.early_tcpa_nd, p.tcpa_alone_factor, math.radians(p.turn_detect_deg),
-                                   p.hold_speed_change, p.deadline_margin_nd, p.standon_time_nd])
+                                   p.hold_speed_change, p.deadline_margin_nd, p.standon_time_nd,
+                                   p.standon_port_passing_L])
 
     def initial_state(self, n: int, m: int = 0) -> SbMpcV2State:
         return SbMpcV2State.initial(n, m)
@@ -364,8 +378,9 @@ class SbMpcV2:
         stage_end = np.full((n, m), math.inf)
         course0 = np.zeros((n, m))
         speed0 = np.zeros((n, m))
+        own0 = np.zeros((n, m))
         if m == 0:
-            return latched, role, acting, persists, port_side, due, failing, stage_end, course0, speed0
+            return latched, role, acting, persists, port_side, due, failing, stage_end, course0, speed0, own0
         # numpy's arctan2 for every bearing and heading, as the judge's classifier computes them
         psi_a = np.arctan2(vel[:, 1], vel[:, 0])
         psi_b = np.arctan2(targets.vel_mps[:, 1], targets.vel_mps[:, 0])
@@ -376,12 +391,13 @@ class SbMpcV2:
         acting_in = state.acting if same else acting
         course_in = state.target_course_rad if same else course0
         speed_in = state.target_speed_mps if same else speed0
+        own_in = state.own_course_rad if same else own0
         edge, head_on, doubt_w, tol = p.colregs._radians
         _roles_kernel(np.ascontiguousarray(rel), bear_ab, bear_ba, vel, psi_a, np.ascontiguousarray(targets.vel_mps),
                       psi_b, np.ascontiguousarray(targets.radius_m, dtype=np.float64), length, u_ref, mask,
-                      latched_in, acting_in, course_in, speed_in, self._role_prm, edge, head_on, doubt_w, tol,
-                      latched, role, acting, persists, port_side, due, failing, stage_end, course0, speed0)
-        return latched, role, acting, persists, port_side, due, failing, stage_end, course0, speed0
+                      latched_in, acting_in, course_in, speed_in, own_in, self._role_prm, edge, head_on, doubt_w, tol,
+                      latched, role, acting, persists, port_side, due, failing, stage_end, course0, speed0, own0)
+        return latched, role, acting, persists, port_side, due, failing, stage_end, course0, speed0, own0
 
     def plan(self, state: SbMpcV2State, own_pos_m, own_vel_mps, psi_path_rad, own_length_m, own_speed_ref_mps,
              targets: Targets, *, path: PathRef, own_radius_m=None, target_mask=None, chart=None,
@@ -428,7 +444,7 @@ class SbMpcV2:
         arrive_at = np.zeros(n, dtype=np.bool_) if arrive is None else np.ascontiguousarray(
             np.broadcast_to(np.asarray(arrive, dtype=np.bool_).reshape(-1), (n,))) & np.isfinite(leg_len)
         ch = chart_mod.EMPTY if chart is None else chart
-        latched, role, acting, persists, port_side, due, failing, stage_end, course0, speed0 = self.roles(
+        latched, role, acting, persists, port_side, due, failing, stage_end, course0, speed0, own0 = self.roles(
             state, pos, vel, length, u_ref, targets, mask)
         same_m = state.side.shape == (n, m)
         # Rule 8(b) memory: a give-way role (kept since the last decision) whose manoeuvre has been readily
@@ -458,11 +474,11 @@ class SbMpcV2:
                      role, latched != colregs.NONE, acting, persists, port_side, apparent, due, failing, stage_end,
                      state.course_offset_rad, state.speed_factor, side_in,
                      ch.segments, ch.vertices, ch.offsets, ch.boxes, ch.circles, ch.boundary,
-                     cost, choice, side, out_offset, in_cost)
+                     cost, choice, side, out_offset, in_cost, own0, self._role_prm, *self.params.colregs._radians)
         factor = self._factors[choice]
         chosen = self._offsets[choice]
         new_state = SbMpcV2State(out_offset, factor.copy(), chosen.copy(), self._nominal[choice], latched, acting,
-                                 side, apparent, course0, speed0)
+                                 side, apparent, course0, speed0, own0)
         if return_info:
             return out_offset, factor, new_state, PlanInfoV2(cost, np.where(in_cost, role, -1), latched, choice)
         return out_offset, factor, new_state
@@ -482,8 +498,8 @@ def _stage_end_s(rng, dcpa, tcpa, v_rel, range_m, tcpa_s, tcpa_alone_s):
 
 @_jit
 def _roles_kernel(rel, bear_ab, bear_ba, vel, psi_a, tvel, psi_b, trad, length, u_ref, mask, latched_in, acting_in,
-                  course_in, speed_in, prm, edge, head_on, doubt_w, tol, latched, role, acting, persists, port_side,
-                  due, failing, stage_end, course0, speed0):
+                  course_in, speed_in, own_in, prm, edge, head_on, doubt_w, tol, latched, role, acting, persists,
+                  port_side, due, failing, stage_end, course0, speed0, own0):
     """:meth:`SbMpcV2.roles` per pair (``prm``: :attr:`SbMpcV2._role_prm`)."""
     (range_L, dcpa_L, tcpa_nd, static_U, min_pass_L, pref_pass_L, close_L, early_L, early_nd, alone, turn_rad,
      speed_change, margin_nd, standon_nd) = (prm[0], prm[1], prm[2], prm[3], prm[4], prm[5], prm[6], prm[7], prm[8],
@@ -520,9 +536,9 @@ def _roles_kernel(rel, bear_ab, bear_ba, vel, psi_a, tvel, psi_b, trad, length, 
             latched[i, j] = lat
             t_speed = math.hypot(tvel[j, 0], tvel[j, 1])
             if held:  # the target's motion when the role latched (the judge's "has it acted" compares with it)
-                course0[i, j], speed0[i, j] = course_in[i, j], speed_in[i, j]
+                course0[i, j], speed0[i, j], own0[i, j] = course_in[i, j], speed_in[i, j], own_in[i, j]
             else:
-                course0[i, j], speed0[i, j] = psi_b[j], t_speed
+                course0[i, j], speed0[i, j], own0[i, j] = psi_b[j], t_speed, psi_a[i]
             clearance = dcpa - (0.5 * L + trad[j])  # predicted, at the present velocities
             standon = lat == colregs.CROSSING_STAND_ON or lat == colregs.BEING_OVERTAKEN
             give_way = lat == colregs.HEAD_ON or lat == colregs.CROSSING_GIVE_WAY or lat == colregs.OVERTAKING
@@ -588,13 +604,86 @@ def _return_cap(max_return, arrive, remaining, y_e):
 
 
 @_jit
+def _standon_port_turn(q, j, standing_on, course_at_latch, risk_now, latched, closing_now, tpos, tvx, tvy, xs, ys, us,
+                       chis, port_swing, chi_low, k_count, h, L, ua, radii, t_len, turn_lim, pref_pass, gate_range,
+                       gate_dcpa, gate_tcpa, edge, head_on, doubt_w, tol):
+    """Rule 17(c) as the judge reads it, along one candidate's prediction (course series ``chis[q]``): a stand-on
+    ship -- a latched crossing-stand-on or being-overtaken role, or one the classifier's gate would start on the way
+    with a ship whose role is held past its closest approach by Rule 13(d) (the judge has ended that encounter) --
+    alters course by ``turn_lim`` or more to port of its course at the encounter's start, with the target on its port
+    side, while the risk persists there or did at the encounter's start (closing, the predicted clearance at the
+    predicted velocities below the preferred passing distance).  The judge charges it once the give-way ship is
+    failing and Rule 17(a)(i) before: a violation either way.  Measured: returning to its leg after overtaking, own
+    ship turned across the bow of the ship it had overtaken, which the judge saw as a new crossing with own ship
+    standing on (Imazu 7, 15, 22)."""
+    if standing_on:
+        ref = course_at_latch
+        if _ssa(chi_low[q] - ref) > -turn_lim:
+            return False
+        in_encounter = True
+        risk_start = risk_now
+    else:
+        if not port_swing[q]:
+            return False
+        if not latched or closing_now:
+            # only a role held past its closest approach (Rule 13(d)): before it the judge's encounter lasts; and a
+            # gate predicted for a ship without a role was measured unreliable: abeam at the same speed and on a
+            # parallel course (Imazu 19 and 21 after their give-way turns), the DCPA hangs on own speed in the turn
+            # (predicted 5 L, 12 L in the track) and every return to the leg looked like a port turn into a crossing
+            return False
+        in_encounter = False
+        risk_start = False
+        ref = 0.0
+    pair_len, pair_time = colregs.pair_units_one(L, ua, t_len, ua)
+    psi_b = math.atan2(tvy, tvx)
+    near_before = False  # the DCPA was within the gate's at the sample before
+    for k in range(k_count):
+        t = (k + 1) * h
+        rx = tpos[j, 0] + tvx * t - xs[k]
+        ry = tpos[j, 1] + tvy * t - ys[k]
+        chi = chis[q, k]
+        c, s = math.cos(chi), math.sin(chi)
+        dvx = tvx - us[k] * c
+        dvy = tvy - us[k] * s
+        v2 = dvx * dvx + dvy * dvy
+        tcpa = -(rx * dvx + ry * dvy) / v2 if v2 > 1e-12 else 0.0
+        d2 = rx * rx + ry * ry
+        dcpa = math.sqrt(max(d2 - tcpa * tcpa * v2, 0.0)) if tcpa > 0.0 else math.sqrt(d2)
+        risk = tcpa > 0.0 and dcpa - radii < pref_pass * L
+        if not in_encounter:
+            near = dcpa <= gate_dcpa * pair_len
+            opened_by_dcpa = not near_before
+            near_before = near
+            if not (tcpa > 0.0 and tcpa <= gate_tcpa * pair_time and near and d2 <= (gate_range * pair_len) ** 2):
+                continue
+            ab = (math.atan2(ry, rx) - chi) % colregs.TWO_PI
+            ba = (math.atan2(-ry, -rx) - psi_b) % colregs.TWO_PI
+            code = colregs.pair_code_one(0.0 if ab >= colregs.TWO_PI - tol else ab,
+                                         0.0 if ba >= colregs.TWO_PI - tol else ba, chi, psi_b, True, edge,
+                                         head_on, doubt_w, tol)[0]
+            if code != colregs.CROSSING_STAND_ON and code != colregs.BEING_OVERTAKEN:
+                return False  # another role: its own rules are charged elsewhere
+            in_encounter = True
+            ref = chi
+            # the judge samples finely: an encounter the DCPA opens starts with the DCPA at the gate's, beyond the
+            # preferred passing (a coarse sample can land well inside it during a turn)
+            risk_start = risk and not opened_by_dcpa
+            continue
+        if tcpa <= 0.0:
+            return False  # past the closest approach
+        if _ssa(chi - ref) <= -turn_lim and c * ry - s * rx < 0.0 and (risk or risk_start):
+            return True
+    return False
+
+
+@_jit
 def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path, start, lookahead, leg_len, arrive,
                  length, u_ref,
                  own_r, u_nom, u_min, tpos, tvel, trad, mask, role, latched, acting, persists, port_side, apparent_done,
                  give_way_due, standon_failing, stage_end,
                  last_offset, last_factor,
                  last_side, segments, vertices, poly_offsets, boxes, circles, boundary, cost_out, choice_out,
-                 side_out, offset_out, in_cost):
+                 side_out, offset_out, in_cost, own_course0, role_prm, edge, head_on, doubt_w, tol):
     """The whole decision of every own ship (module docstring): broad phase, predictions, costs, choice."""
     n = pos.shape[0]
     m = tpos.shape[0]
@@ -621,6 +710,14 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
     smid = np.empty((per_speed, k_count))
     cend = np.empty((per_speed, k_count))
     send = np.empty((per_speed, k_count))
+    chis = np.empty((per_speed, k_count))  # predicted course (continuous, not wrapped), for Rule 17(c)
+    port_swing = np.zeros(per_speed, dtype=np.bool_)  # the course falls turn_detect_deg below its running maximum
+    chi_low = np.empty(per_speed)  # the least predicted course
+    # Rule 17(c) as the judge reads it: an alteration of turn_detect_deg to port of own course at the encounter's
+    # start, "risk persists" at the preferred passing distance; the classifier's gate in the pair's units
+    turn_lim = role_prm[10]
+    pref_pass = role_prm[14]
+    gate_range, gate_dcpa, gate_tcpa = role_prm[0], role_prm[1], role_prm[2]
     weights = np.empty(k_count)  # the risk's time weight w(t) per sample, the same for every ship and target
     for k in range(k_count):
         weights[k] = min(1.0, (prm[P_TW] / ((k + 1) * sample)) ** prm[P_QEXP])
@@ -734,6 +831,10 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
             q = gi % per_speed
             reuse = (not nominal) and gi >= per_speed
             x, y, chi, u = x0, y0, chi0, u0
+            if not reuse:
+                port_swing[q] = False
+                chi_low[q] = chi0
+                chi_peak = chi0
             for k in range(k_count):
                 if reuse:
                     cm, sm = cmid[q, k], smid[q, k]
@@ -753,6 +854,11 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
                     smid[q, k] = sm
                     cend[q, k] = math.cos(chi)
                     send[q, k] = math.sin(chi)
+                    chis[q, k] = chi
+                    chi_peak = max(chi_peak, chi)
+                    chi_low[q] = min(chi_low[q], chi)
+                    if chi <= chi_peak - turn_lim:
+                        port_swing[q] = True
                 u_next = u + (u_target - u) * decay_u
                 um = 0.5 * (u + u_next)
                 x += h * um * cm
@@ -849,6 +955,15 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
                         if (abreast and rx * dvx + ry * dvy < prm[P_UNRES_OPEN] * u_ref[i] * d_end
                                 and math.hypot(dvx, dvy) < prm[P_UNRES_SPEED] * u_ref[i]):
                             unresolved = prm[P_KUNRES]
+                standing_on = latched[i, j] and (r == 3 or r == 5)
+                closing_now = (tpos[j, 0] - x0) * (tvx - vel[i, 0]) + (tpos[j, 1] - y0) * (tvy - vel[i, 1]) < 0.0
+                port_17c = False
+                if r != 7:
+                    port_17c = _standon_port_turn(
+                        q, j, standing_on, own_course0[i, j], persists[i, j], latched[i, j], closing_now, tpos, tvx,
+                        tvy, xs, ys, us, chis, port_swing, chi_low, k_count, h, L, u_ref[i], own_r[i] + trad[j],
+                        2.0 * trad[j], turn_lim, pref_pass, gate_range, gate_dcpa, gate_tcpa, edge, head_on, doubt_w,
+                        tol)
                 active = latched[i, j] or d_min <= d_cl
                 violation = False
                 if active:
@@ -871,6 +986,7 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
                             violation = True
                     elif (r == 3 or r == 5) and acting[i, j]:  # stand-on acting: Rule 17(c)
                         violation = persists[i, j] and port_turn and port_side[i, j]
+                violation = violation or port_17c
                 total_j = worst + (prm[P_KAPPA] if violation else 0.0) + unresolved
                 if last_side[i, j] != 0 and sides[gi, j] != 0 and sides[gi, j] != last_side[i, j]:
                     total_j += prm[P_KTAU]
