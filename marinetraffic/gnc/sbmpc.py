@@ -45,7 +45,10 @@ the LOS course, no speed, no land.  Version 2, per candidate k = (chi_ca, P):
   that has moved over is left to pass.
 * mu_i (Rules 14-17), each as the compliance judge reads it: for a give-way role (head-on, crossing give-way,
   overtaking): a turn to port of the present course while the risk persists (closing with a predicted clearance
-  below ``preferred_passing_L``, the judge's definition); a predicted closest approach below ``minimum_passing_L``
+  below ``preferred_passing_L``, the judge's definition) and, head-on or crossing, a course ``turn_detect_deg`` or
+  more to port of own course at the encounter's start while that ship is closing (the judge's Rules 14 and 15
+  measure from there; "closing" for the risk, which the other ship's own manoeuvre may bring later: measured in
+  being-overtaken-v3); a predicted closest approach below ``minimum_passing_L``
   anywhere in the horizon (Rule 16, keep well clear: without it, a collision 48 L/U ahead -- the Imazu ships meet
   then -- cost less, time-discounted, than a bold turn); head-on: the target on own starboard side at a closest
   approach inside the horizon (passing starboard to starboard); crossing give-way: own ship's first crossing of the
@@ -973,6 +976,15 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
                         pass
                     elif r == 1 or r == 2 or r == 4:  # head-on, crossing give-way, overtaking
                         violation = persists[i, j] and port_turn
+                        # Rules 14 and 15 as the judge measures them: no alteration of turn_detect_deg to port of
+                        # own course at the encounter's start while the risk persists; "closing" stands for the risk
+                        # here, which a give-way ship's port turn may meet later through the other ship's own
+                        # manoeuvre (unseen by straight-line predictions).  Measured: being-overtaken-v3 turned to
+                        # port at a predicted 6.5 L, the overtaker came back to its route ahead and the judge
+                        # counted the turn under Rule 15.
+                        if ((r == 1 or r == 2) and latched[i, j] and closing_now
+                                and _ssa(command0 - own_course0[i, j]) <= -turn_lim):
+                            violation = True
                         # head-on: passing starboard to starboard (the side at a closest approach inside the
                         # horizon); crossing: crossing the stand-on ship's track ahead of its bow
                         if r == 1 and side_min == 1 and k_min < k_count - 1:
