@@ -73,7 +73,7 @@ from typing import Sequence
 import numpy as np
 
 from .. import geometry, units
-from ..gnc import colregs
+from ..gnc import colregs, rule_thresholds
 from ..gnc.colregs import ColregParams, Situation
 from .clearance import DEFAULT_BANDS, PassingBands
 from .tracks import ShipTrack, from_record
@@ -132,18 +132,18 @@ class ComplianceParams:
     version: str = COMPLIANCE_VERSION
     colregs: ColregParams = colregs.DEFAULT_PARAMS
     bands: PassingBands = DEFAULT_BANDS
-    turn_detect_deg: float = 5.0
+    turn_detect_deg: float = rule_thresholds.TURN_DETECT_DEG
     apparent_course_change_deg: float = 30.0
     apparent_speed_ratio: float = 0.5
-    hold_speed_change: float = 0.15
+    hold_speed_change: float = rule_thresholds.HOLD_SPEED_CHANGE
     reversal_deg: float = 5.0
     max_reversals: int = 2
     circling_turn_deg: float = 390.0
-    early_range_L: float = 24.0
-    early_tcpa_nd: float = 16.0
+    early_range_L: float = rule_thresholds.EARLY_RANGE_L
+    early_tcpa_nd: float = rule_thresholds.EARLY_TCPA_ND
     late_range_L: float = 12.0
     late_tcpa_nd: float = 8.0
-    tcpa_alone_factor: float = 2.0
+    tcpa_alone_factor: float = rule_thresholds.TCPA_ALONE_FACTOR
     circling_window_nd: float = 40.0
     reaction_time_nd: float = 3.0
     must_act_tcpa_nd: float = 4.0

@@ -142,7 +142,7 @@ import numba
 import numpy as np
 
 from . import chart as chart_mod
-from . import colregs
+from . import colregs, rule_thresholds
 from .avoidance import PathRef, Targets
 from .chart import clearance_one, near_segments
 
@@ -197,11 +197,11 @@ class SbMpcV2Params:
     kappa_standon: float = 10.0
     k_standon: float = 1.0
     standon_time_nd: float = 15.0
-    early_range_L: float = 24.0
-    early_tcpa_nd: float = 16.0
-    tcpa_alone_factor: float = 2.0
-    turn_detect_deg: float = 5.0
-    hold_speed_change: float = 0.15
+    early_range_L: float = rule_thresholds.EARLY_RANGE_L  # the judge's stages (one owner)
+    early_tcpa_nd: float = rule_thresholds.EARLY_TCPA_ND
+    tcpa_alone_factor: float = rule_thresholds.TCPA_ALONE_FACTOR
+    turn_detect_deg: float = rule_thresholds.TURN_DETECT_DEG
+    hold_speed_change: float = rule_thresholds.HOLD_SPEED_CHANGE
     deadline_margin_nd: float = 2.0
     # tuned (Rule 17(c) term, :func:`_standon_port_turn`): the predicted clearance under which the risk counts as
     # persisting, the judge's preferred 4 L plus the prediction's error: 5 L left Imazu 7, 15, 22 breaking 17(c)
