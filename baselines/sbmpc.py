@@ -1,6 +1,6 @@
 """The COLREG-aware classical avoider: scenario-based MPC on top of LOS-PID, in two versions.
 
-``sbmpc`` (version "2.3", :class:`SbMpcV2Avoider`): SB-MPC v2 (:mod:`marinetraffic.gnc.sbmpc`; Johansen et al. 2016,
+``sbmpc`` (version "2.4", :class:`SbMpcV2Avoider`): SB-MPC v2 (:mod:`marinetraffic.gnc.sbmpc`; Johansen et al. 2016,
 Hagen et al. 2018): roles from the judge's COLREG classifier, course offsets relative to the path angle, keep /
 slow / stop alternatives, Hagen's transitional cost, and a grounding cost from the scenario's chart (land, static
 polygons and circles, the area boundary: ``infos[agent]["nav"].chart``).  Static bodies are costed by the chart
@@ -74,6 +74,10 @@ class SbMpcV2Avoider(LosPid):
     """
 
     name = "sbmpc"
+    # "2.4": turns to port measured from own course at the encounter's start, as the judge measures them: Rule 17(c)
+    # along the prediction for a stand-on role (and for the crossing the judge opens when own ship returns across the
+    # bow of a ship it has overtaken, its role held by Rule 13(d)), Rules 14/15 while a head-on or crossing ship is
+    # closing.
     # "2.3": a commitment against chattering (Rule 8(b)): once a head-on or crossing give-way manoeuvre has been
     # readily apparent (or commanded), reducing the alteration costs k_commit while the role lasts and the reduction
     # brings that ship within commit_range_L (released for a stand-on or overtaking role, or when holding is itself
@@ -83,7 +87,7 @@ class SbMpcV2Avoider(LosPid):
     # unresolved term nu_i).  "2.1": the COLREG costs as the judge reads them (Rules 8(b), 13(d), 14-16), a 50 L/U
     # horizon, the grounding cost ending at the leg's end (:func:`_leg_end`) and a steeper return to a destination
     # the ship would miss; "2" was the first version-2 planner of 0.2's development.
-    version = "2.3"
+    version = "2.4"
     action = "rudder+speed"
 
     def __init__(self, *, params: sbmpc_v2.SbMpcV2Params | None = None, **los_pid_options):

@@ -61,11 +61,12 @@ the LOS course, no speed, no land.  Version 2, per candidate k = (chi_ca, P):
   ended that encounter and starts a new one), a predicted course ``turn_detect_deg`` or more to port of own course
   at the encounter's start, with that ship on own port side and the predicted clearance below
   ``standon_port_passing_L`` (tuned).  Measured: returning to the leg across the bow of the ship just overtaken,
-  the judge saw own ship as the stand-on ship of a new crossing and charged the turn (Imazu 7, 15, 22).  Rule 8(b): while a give-way role's manoeuvre
-  has not yet been readily apparent, a behaviour altering course by less than ``apparent_alteration_deg`` and not
-  halving the speed costs ``k_apparent`` (slow-downs a hull's speed floor keeps above half included); the role is
-  marked apparent once own ship's course over ground is that far off the path angle or its speed halved (the state's
-  ``apparent``: asked of the manoeuvre once, so that a ship that has turned away may run parallel to its leg).
+  the judge saw own ship as the stand-on ship of a new crossing and charged the turn (Imazu 7, 15, 22). Rule 8(b):
+  while a give-way role's manoeuvre has not yet been readily apparent, a behaviour altering course by less than
+  ``apparent_alteration_deg`` and not halving the speed costs ``k_apparent`` (slow-downs a hull's speed floor keeps
+  above half included); the role is marked apparent once own ship's course over ground is that far off the path
+  angle or its speed halved (the state's ``apparent``: asked of the manoeuvre once, so that a ship that has turned
+  away may run parallel to its leg).
 * Rule 13(d): an overtaking role is held past the closest approach until the ship overtaken is abaft own beam by
   more than 22.5 deg and beyond close range ("finally past and clear"); without it the return to the leg ahead of
   the ship overtaken was planned as a new crossing with own ship standing on.

@@ -18,7 +18,7 @@ from marinetraffic.sim import telegraph, vessels
 
 def test_both_versions_are_registered():
     v2, v1 = load_policy("sbmpc"), load_policy("sbmpc-v1")
-    assert isinstance(v2, SbMpcV2Avoider) and (v2.name, v2.version, v2.action) == ("sbmpc", "2.3", "rudder+speed")
+    assert isinstance(v2, SbMpcV2Avoider) and (v2.name, v2.version, v2.action) == ("sbmpc", "2.4", "rudder+speed")
     assert isinstance(v1, SbMpcAvoider) and (v1.name, v1.version, v1.action) == ("sbmpc-v1", "1", "continuous")
 
 
