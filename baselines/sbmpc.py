@@ -77,7 +77,7 @@ class SbMpcV2Avoider(LosPid):
     # "2.4": turns to port measured from own course at the encounter's start, as the judge measures them: Rule 17(c)
     # along the prediction for a stand-on role (and for the crossing the judge opens when own ship returns across the
     # bow of a ship it has overtaken, its role held by Rule 13(d)), Rules 14/15 while a head-on or crossing ship is
-    # closing.
+    # closing; a stand-on ship acting for a crossing ship does not take nearly that ship's velocity (Rule 17(b)).
     # "2.3": a commitment against chattering (Rule 8(b)): once a head-on or crossing give-way manoeuvre has been
     # readily apparent (or commanded), reducing the alteration costs k_commit while the role lasts and the reduction
     # brings that ship within commit_range_L (released for a stand-on or overtaking role, or when holding is itself

@@ -89,7 +89,10 @@ the LOS course, no speed, no land.  Version 2, per candidate k = (chi_ca, P):
   every return to the leg passing near it cost more than the saturated off-leg cost, and the episode ended
   wandering past the destination (Imazu 10, narrow-channel-v1).  A ship closing faster is the collision cost's
   (charged too, it cost Imazu 16 a near miss); a ship followed at the same speed is ordinary channel traffic
-  (charged too, a follower in harbour-entrance-v1 touched a crossing ship).
+  (charged too, a follower in harbour-entrance-v1 touched a crossing ship).  For a crossing stand-on role that is
+  acting (Rule 17(b)) the relative speed alone decides, at any range and opening rate: a stand-on ship that acts by taking
+  nearly the give-way ship's velocity leaves the encounter hanging (measured: Imazu 4 turned 60 deg, onto a course
+  15 deg off the crossing ship's at the same speed, and timed out beside it).
 * Commitment (Rule 8(b), no succession of small alterations): once a head-on or crossing give-way role's
   manoeuvre has been readily apparent (``apparent``), or an alteration of ``apparent_alteration_deg`` has been
   commanded (a first-order turn reaches it only asymptotically: head-on-v1/v2 returned to the leg before it
@@ -948,7 +951,21 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
                     rx = tpos[j, 0] + tvx * (k_count * h) - xs[k_end]
                     ry = tpos[j, 1] + tvy * (k_count * h) - ys[k_end]
                     d_end = math.hypot(rx, ry)
-                    if d_end < radii + prm[P_UNRES_L] * L:
+                    # (crossing only: a ship overtaking own ship closes slowly by its nature, and charging it made
+                    # a being-overtaken ship of encounters-random-v1 seed 1 hold on into a near miss)
+                    escape = acting[i, j] and r == 3
+                    if escape:
+                        # Rule 17(b): a stand-on ship acting for a give-way ship that does not give way settles
+                        # nothing by taking (nearly) that ship's velocity -- relative speed at the horizon's end
+                        # below unresolved_speed_U -- whatever the distance and however slowly it opens: measured,
+                        # Imazu 4 acted by 60 deg, 15 deg off the crossing ship's course at the same speed (0.26 U
+                        # relative, opening at 0.24 U), and ran beside it until its time ran out; at 75 deg (0.52 U)
+                        # it reached its goal
+                        dvx = tvx - us[k_end] * cc[k_end]
+                        dvy = tvy - us[k_end] * ss[k_end]
+                        if math.hypot(dvx, dvy) < prm[P_UNRES_SPEED] * u_ref[i]:
+                            unresolved = prm[P_KUNRES]
+                    elif d_end < radii + prm[P_UNRES_L] * L:
                         dvx = tvx - us[k_end] * cc[k_end]
                         dvy = tvy - us[k_end] * ss[k_end]
                         # abreast: within 45 deg of the beam (a ship followed or leading at the same speed, as in a

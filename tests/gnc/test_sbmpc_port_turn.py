@@ -152,3 +152,4 @@ def test_a_give_way_ship_does_not_turn_to_port_of_its_course_at_the_start_while_
     _, _, _, other = _plan(planner, ship, state=_with_start_course(latched, -45.0))
     assert _offset_cost(info, planner, -30.0) - _offset_cost(other, planner, -30.0) == pytest.approx(KAPPA)
     assert _offset_cost(info, planner, 30.0) == _offset_cost(other, planner, 30.0)
+
