@@ -16,7 +16,9 @@ the LOS course, no speed, no land.  Version 2, per candidate k = (chi_ca, P):
   which takes the ship back to its leg, the correction capped at ``return_angle_deg`` (a ship far off its leg
   rejoins it at 35 deg rather than crossing back at right angles, which would let a ship it has just overtaken
   catch up; but a ship that must arrive at its leg's end and would miss it at that angle steers for it, ``plan``'s
-  ``arrive``: else it sails past its destination and ends wandering); its course offset is that correction.
+  ``arrive``: else it sails past its destination and ends wandering); within Delta of that destination its
+  lookahead point is the destination itself, never nearer than a ship length (LOS aims past it there); its course
+  offset is that correction.
   P: keep (1), slow (0.5), stop (0) as fractions of the ship's nominal speed (what it sails at when nothing is in
   the way), floored at ``min_speed_mps`` (a hull's lowest validated speed: "stop" on a merchant ship is dead slow, not zero).
 * R_i(t) = w(t) (d_safe,i / max(d_i(t), r_i))^p within d_cl,i, else 0: distance risk, the ratio bounded at
@@ -105,7 +107,14 @@ the LOS course, no speed, no land.  Version 2, per candidate k = (chi_ca, P):
   k_path_end |y_e(T)| / (|y_e(T)| + Delta) unless a head-on or crossing role is latched (y_e(T): the predicted
   cross-track error at the horizon's end, so that of two safe behaviours the one that leaves the ship on its leg
   wins, as after overtaking; during a head-on or crossing it pulled a ship back towards the other's track:
-  measured, a contact of two avoiding ships in channel-bend-v1 seed 5001);
+  measured, a contact of two avoiding ships in channel-bend-v1 seed 5001), plus, for a ship that must arrive,
+  the return deadline k_return min(1, late / L), late = max(0, |y_e| - max(d_left, 0) tan(return angle)) where the
+  prediction has run ``return_lead_L`` (or passes the destination's perpendicular), which charges holding off the
+  leg past the last point from which the return angle still reaches the destination (measured, generated overtaking and
+  being-overtaken encounters: the off-leg cost saturates at k_path, below the risk of passing the ship just
+  overtaken at 4-6 L, so the ship held a parallel course 5-8 L off its leg past its destination and ended
+  wandering; a 3 L lead made more of them arrive, but the earlier returns turned to port across the bow of the ship
+  overtaken, Rule 17(c) as the judge reads that new crossing, in overtaking-v2 and Imazu 16);
   g = k_dchi (chi_ca - chi_last)^2 / (pi/2)^2
   (port weighted more) + k_dP |P - P_last| (hysteresis; Hagen's asymmetric change cost).
 
@@ -181,6 +190,8 @@ class SbMpcV2Params:
     k_path_end: float = 0.2
     receding_free: bool = True
     return_angle_deg: float = 35.0
+    k_return: float = 2.0
+    return_lead_L: float = 0.5
     k_transition: float = 1.0
     k_commit: float = 2.0
     commit_tolerance_deg: float = 2.0
@@ -236,6 +247,8 @@ class SbMpcV2Params:
             raise ValueError("deadline_margin_nd must be >= 0")
         if not (self.k_commit >= 0.0 and self.commit_tolerance_deg > 0.0 and self.commit_range_L >= 0.0):
             raise ValueError("need k_commit >= 0, commit_tolerance_deg > 0 and commit_range_L >= 0")
+        if not (self.k_return >= 0.0 and self.return_lead_L > 0.0):
+            raise ValueError("need k_return >= 0 and return_lead_L > 0")
 
     @property
     def grid(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -260,12 +273,12 @@ _PACKED = ("horizon_nd", "sample_nd", "course_time_constant_nd", "max_turn_rate_
            "ground_margin_L", "ground_time_weight_nd", "apparent_alteration_deg", "k_apparent", "k_path", "return_angle_deg",
            "k_path_end", "receding_free", "minimum_passing_L", "k_unresolved", "unresolved_range_L",
            "unresolved_opening_U", "unresolved_speed_U", "k_commit", "commit_tolerance_deg",
-           "commit_range_L")
+           "commit_range_L", "k_return", "return_lead_L")
 (P_HORIZON, P_SAMPLE, P_TCHI, P_RMAX, P_TU, P_SAFE, P_CLOSE, P_PEXP, P_QEXP, P_TW, P_KCOLL, P_KAPPA, P_KTAU,
  P_KSTANDON_KEEP, P_KSTANDON, P_KCHI_S, P_KCHI_P, P_KDCHI_S, P_KDCHI_P, P_KSPEED, P_KDSPEED, P_PORT_DEG,
  P_KAGROUND, P_KGROUND, P_GMARGIN, P_GTW, P_APPARENT_DEG, P_KAPPARENT, P_KPATH, P_RETURN_DEG,
  P_KPATH_END, P_RECEDING_FREE, P_MIN_PASS, P_KUNRES, P_UNRES_L, P_UNRES_OPEN, P_UNRES_SPEED, P_KCOMMIT,
- P_COMMIT_TOL, P_COMMIT_RANGE) = range(len(_PACKED))
+ P_COMMIT_TOL, P_COMMIT_RANGE, P_KRETURN, P_RETURN_LEAD) = range(len(_PACKED))
 
 
 @dataclass(frozen=True)
@@ -588,6 +601,35 @@ def _return_cap(max_return, arrive, remaining, y_e):
 
 
 @_jit
+def _nominal_correction(max_return, arrive, remaining, y_e, lookahead, length):
+    """The LOS correction of the nominal behaviour (its course is the path angle minus it): atan(y_e / lookahead)
+    capped by :func:`_return_cap`; for a ship that must arrive at its leg's end, the lookahead point lies no
+    farther along than that end (within ``lookahead`` of it the ship steers for the destination itself), but at
+    least one ship ``length`` ahead.  Measured: LOS aimed past the destination, a ship returning from a pass 1-2 L
+    off its leg crossed the destination's perpendicular outside the success radius and ended wandering
+    (overtaking-random-v1); without the floor the predicted course swung through 90 deg at the destination for any
+    cross-track error left, and the predictions beyond it steered the choice (narrow-channel-v1 ended wandering)."""
+    if arrive and 0.0 < remaining < lookahead:
+        lookahead = max(remaining, min(length, lookahead))
+    cap = _return_cap(max_return, arrive, remaining, y_e)
+    return min(max(math.atan(y_e / lookahead), -cap), cap)
+
+
+@_jit
+def _return_late(xs, ys, k_lead, sx, sy, cp, sp, leg_len, tan_return):
+    """How late (m; 0: in time) a predicted path leaves the return to its destination ``leg_len`` along the leg:
+    at sample ``k_lead`` (or where the path passes the destination's perpendicular, if sooner) the cross-track
+    error beyond what a return at the return angle can take back in the distance left,
+    |y_e| - max(d_left, 0) tan(return angle)."""
+    k = 0
+    left = leg_len - ((xs[0] - sx) * cp + (ys[0] - sy) * sp)
+    while k < k_lead and left > 0.0:
+        k += 1
+        left = leg_len - ((xs[k] - sx) * cp + (ys[k] - sy) * sp)
+    return max(abs(-(xs[k] - sx) * sp + (ys[k] - sy) * cp) - max(left, 0.0) * tan_return, 0.0)
+
+
+@_jit
 def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path, start, lookahead, leg_len, arrive,
                  length, u_ref,
                  own_r, u_nom, u_min, tpos, tvel, trad, mask, role, latched, acting, persists, port_side, apparent_done,
@@ -608,6 +650,7 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
     commit_tol = prm[P_COMMIT_TOL] * math.pi / 180.0
     apparent = prm[P_APPARENT_DEG] * math.pi / 180.0
     max_return = prm[P_RETURN_DEG] * math.pi / 180.0
+    tan_return = math.tan(max_return)
     xs = np.empty(k_count)
     ys = np.empty(k_count)
     cc = np.empty(k_count)
@@ -644,6 +687,7 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
         sp, cp = math.sin(pi_p), math.cos(pi_p)
         sx, sy = start[i, 0], start[i, 1]
         delta = lookahead[i]
+        lead_m = prm[P_RETURN_LEAD] * L
         y_e0 = -(x0 - sx) * sp + (y0 - sy) * cp
         # the grounding cost ends where a prediction passes the leg end's perpendicular when the ship arrives there
         # (destination) or turns there onto its next leg: land on the straight extension is not on its way.
@@ -651,8 +695,8 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
         # bend within the horizon, and the cheapest escape was to slow down and push it beyond the horizon
         # (island-crossing-v1 and channel-bend-v1 timed out at half speed)
         ground_until = leg_len[i] if (x0 - sx) * cp + (y0 - sy) * sp <= leg_len[i] else math.inf
-        cap0 = _return_cap(max_return, arrive[i], leg_len[i] - ((x0 - sx) * cp + (y0 - sy) * sp), y_e0)
-        los0 = pi_p - min(max(math.atan(y_e0 / delta), -cap0), cap0)
+        los0 = pi_p - _nominal_correction(max_return, arrive[i], leg_len[i] - ((x0 - sx) * cp + (y0 - sy) * sp),
+                                          y_e0, delta, L)
         off_leg = prm[P_KPATH] * abs(y_e0) / (abs(y_e0) + delta)
         # Broad phase: a target whose straight track never comes within d_cl of the disc own ship can reach.
         reach_speed = max(u0, u_nom[i] * max_factor)
@@ -734,14 +778,17 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
             q = gi % per_speed
             reuse = (not nominal) and gi >= per_speed
             x, y, chi, u = x0, y0, chi0, u0
+            run = 0.0  # distance run, for the return deadline's sample k_lead
+            k_lead = k_count - 1
             for k in range(k_count):
                 if reuse:
                     cm, sm = cmid[q, k], smid[q, k]
                 else:
                     if nominal:
                         y_e = -(x - sx) * sp + (y - sy) * cp
-                        cap = _return_cap(max_return, arrive[i], leg_len[i] - ((x - sx) * cp + (y - sy) * sp), y_e)
-                        command = pi_p - min(max(math.atan(y_e / delta), -cap), cap)
+                        command = pi_p - _nominal_correction(max_return, arrive[i],
+                                                             leg_len[i] - ((x - sx) * cp + (y - sy) * sp), y_e, delta,
+                                                             L)
                     else:
                         command = pi_p + off
                     dchi = _ssa(command - chi) * decay_chi
@@ -758,6 +805,9 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
                 x += h * um * cm
                 y += h * um * sm
                 u = u_next
+                if run < lead_m:
+                    run += h * um
+                    k_lead = k
                 xs[k] = x
                 ys[k] = y
                 cc[k] = cend[q, k]
@@ -905,6 +955,8 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
             if prm[P_KPATH_END] != 0.0 and not holds_leg_cost:  # off the leg at the horizon's end
                 y_end = abs(-(xs[k_count - 1] - sx) * sp + (ys[k_count - 1] - sy) * cp)
                 f += prm[P_KPATH_END] * y_end / (y_end + delta)
+            if arrive[i] and prm[P_KRETURN] != 0.0:
+                f += prm[P_KRETURN] * min(1.0, _return_late(xs, ys, k_lead, sx, sy, cp, sp, leg_len[i], tan_return) / L)
             total = hazard + standon + ground + f + g
             cost_out[i, gi] = total
             reduces[gi] = (commit_dir != 0.0 and commit_dir * (course_off - last_offset[i]) < -commit_tol
