@@ -27,6 +27,8 @@ the LOS course, no speed, no land.  Version 2, per candidate k = (chi_ca, P):
   d_safe carries no risk: a ship passed and clearing does not hold own ship off its leg (without it, rejoining the
   leg ahead of a ship just overtaken cost more than a standing parallel offset, and the episodes ended wandering
   past the destination).
+  For a ship that must arrive, no sample after its prediction passes the destination's perpendicular within
+  ``arrival_radius_L`` of it carries risk (it leaves the water there; a prediction that misses keeps every risk).
   C_i(t) = k_coll (1 + |v_i - v_own(t)|^2 / U^2) with own ship's predicted velocity: Johansen's relative-speed
   cost plus a floor, so that running alongside a ship at a small relative speed is not a cheap way to touch it.  No target's risk is ever masked.
 * Roles.  Own ship's situation towards each target is the pair rule of :func:`marinetraffic.gnc.colregs.
@@ -192,6 +194,7 @@ class SbMpcV2Params:
     return_angle_deg: float = 35.0
     k_return: float = 2.0
     return_lead_L: float = 0.5
+    arrival_radius_L: float = 0.5
     k_transition: float = 1.0
     k_commit: float = 2.0
     commit_tolerance_deg: float = 2.0
@@ -247,8 +250,8 @@ class SbMpcV2Params:
             raise ValueError("deadline_margin_nd must be >= 0")
         if not (self.k_commit >= 0.0 and self.commit_tolerance_deg > 0.0 and self.commit_range_L >= 0.0):
             raise ValueError("need k_commit >= 0, commit_tolerance_deg > 0 and commit_range_L >= 0")
-        if not (self.k_return >= 0.0 and self.return_lead_L > 0.0):
-            raise ValueError("need k_return >= 0 and return_lead_L > 0")
+        if not (self.k_return >= 0.0 and self.return_lead_L > 0.0 and self.arrival_radius_L >= 0.0):
+            raise ValueError("need k_return >= 0, return_lead_L > 0 and arrival_radius_L >= 0")
 
     @property
     def grid(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -273,12 +276,12 @@ _PACKED = ("horizon_nd", "sample_nd", "course_time_constant_nd", "max_turn_rate_
            "ground_margin_L", "ground_time_weight_nd", "apparent_alteration_deg", "k_apparent", "k_path", "return_angle_deg",
            "k_path_end", "receding_free", "minimum_passing_L", "k_unresolved", "unresolved_range_L",
            "unresolved_opening_U", "unresolved_speed_U", "k_commit", "commit_tolerance_deg",
-           "commit_range_L", "k_return", "return_lead_L")
+           "commit_range_L", "k_return", "return_lead_L", "arrival_radius_L")
 (P_HORIZON, P_SAMPLE, P_TCHI, P_RMAX, P_TU, P_SAFE, P_CLOSE, P_PEXP, P_QEXP, P_TW, P_KCOLL, P_KAPPA, P_KTAU,
  P_KSTANDON_KEEP, P_KSTANDON, P_KCHI_S, P_KCHI_P, P_KDCHI_S, P_KDCHI_P, P_KSPEED, P_KDSPEED, P_PORT_DEG,
  P_KAGROUND, P_KGROUND, P_GMARGIN, P_GTW, P_APPARENT_DEG, P_KAPPARENT, P_KPATH, P_RETURN_DEG,
  P_KPATH_END, P_RECEDING_FREE, P_MIN_PASS, P_KUNRES, P_UNRES_L, P_UNRES_OPEN, P_UNRES_SPEED, P_KCOMMIT,
- P_COMMIT_TOL, P_COMMIT_RANGE, P_KRETURN, P_RETURN_LEAD) = range(len(_PACKED))
+ P_COMMIT_TOL, P_COMMIT_RANGE, P_KRETURN, P_RETURN_LEAD, P_ARRIVAL_R) = range(len(_PACKED))
 
 
 @dataclass(frozen=True)
@@ -630,6 +633,17 @@ def _return_late(xs, ys, k_lead, sx, sy, cp, sp, leg_len, tan_return):
 
 
 @_jit
+def _arrival_samples(xs, ys, k_count, sx, sy, cp, sp, leg_len, radius):
+    """The samples of a prediction up to and including the first past the perpendicular of its destination
+    ``leg_len`` along the leg, if it passes within ``radius`` of the destination there (it arrives); else all
+    ``k_count``."""
+    for k in range(k_count):
+        if (xs[k] - sx) * cp + (ys[k] - sy) * sp > leg_len:
+            return k + 1 if abs(-(xs[k] - sx) * sp + (ys[k] - sy) * cp) <= radius else k_count
+    return k_count
+
+
+@_jit
 def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path, start, lookahead, leg_len, arrive,
                  length, u_ref,
                  own_r, u_nom, u_min, tpos, tvel, trad, mask, role, latched, acting, persists, port_side, apparent_done,
@@ -815,6 +829,11 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
                 us[k] = u
             command0 = los0 if nominal else pi_p + off
             port_turn = _ssa(command0 - chi0) < -port_eps
+            # a ship that arrives leaves the water at its destination: no collision risk after a prediction that
+            # reaches it (measured: a follower catching up only after own ship's arrival turned it off its leg 4 L
+            # before the destination, narrow-channel-v1); one that misses stays, and so do the risks
+            k_stop = (_arrival_samples(xs, ys, k_count, sx, sy, cp, sp, leg_len[i], prm[P_ARRIVAL_R] * L)
+                      if arrive[i] else k_count)
             hazard = 0.0
             closer = False  # a committed role's ship predicted within d_cl (the commitment charges only then)
             for j in range(m):
@@ -865,7 +884,7 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
                         dvy = tvy - us[k] * s
                         if rx * dvx + ry * dvy > 0.0:
                             close = False
-                    if close:
+                    if close and k < k_stop:
                         d = math.sqrt(d2)
                         ratio = d_safe / max(d, radii)
                         risk = weights[k] * (ratio if unit_p else ratio ** prm[P_PEXP])

@@ -87,7 +87,36 @@ def test_no_return_charge_in_time_or_without_a_destination_to_reach(pos_L, arriv
     assert np.all(charge == 0.0)
 
 
-@pytest.mark.parametrize("field, value", [("k_return", -1.0), ("return_lead_L", 0.0)])
+@pytest.mark.parametrize("field, value", [("k_return", -1.0), ("return_lead_L", 0.0), ("arrival_radius_L", -0.1)])
 def test_return_settings_are_checked(field, value):
     with pytest.raises(ValueError, match=field):
         SbMpcV2Params(**{field: value})
+
+
+def _follower_costs(cross_L, arrive):
+    """Costs (grid order) of own ship 3 L before its destination and ``cross_L`` off its leg, course north at 1 U,
+    with a ship 6 L astern on the leg at 2 U: it would touch own ship 5 L/U on, after own ship's arrival at 3 L/U."""
+    from sbmpc_calls import U
+    follower = Targets(np.array([[21.0 * L, 0.0]]), np.array([[2.0 * U, 0.0]]), np.array([0.5 * L]))
+    planner = SbMpcV2(SbMpcV2Params(k_return=0.0))
+    _, _, _, info = _plan(planner, follower, pos=(27.0 * L, cross_L * L), leg_start=(0.0, 0.0), leg_end=DESTINATION,
+                          arrive=np.array([arrive]))
+    offsets, factors, nominals = planner.params.grid
+    keep = factors == 1.0
+    return info.cost[0], keep & nominals, keep & ~nominals & np.isclose(np.degrees(offsets), 0.0)
+
+
+def test_a_ship_that_arrives_is_not_charged_for_a_follower_that_catches_up_only_after():
+    arriving, nominal, _ = _follower_costs(0.0, True)
+    passing, _, _ = _follower_costs(0.0, False)
+    # on the leg, the nominal behaviour arrives: the follower's contact after the arrival no longer counts (the
+    # risk before it, closing from 6 L to 2.5 L astern, still does)
+    assert 0.0 < arriving[nominal][0] < passing[nominal][0] - 1.0
+
+
+def test_a_prediction_that_misses_the_destination_keeps_every_risk():
+    # 2 L off the leg, holding the path angle passes the destination's perpendicular 2 L off it: the ship stays in
+    # the water and the follower's risk counts as for a ship that does not arrive
+    arriving, _, hold = _follower_costs(2.0, True)
+    passing, _, _ = _follower_costs(2.0, False)
+    assert arriving[hold][0] == pytest.approx(passing[hold][0], abs=1e-12)
