@@ -78,6 +78,9 @@ class SbMpcV2Avoider(LosPid):
     # along the prediction for a stand-on role (and for the crossing the judge opens when own ship returns across the
     # bow of a ship it has overtaken, its role held by Rule 13(d)), Rules 14/15 while a head-on or crossing ship is
     # closing; a stand-on ship acting for a crossing ship does not take nearly that ship's velocity (Rule 17(b)).
+    # Also the return to the route: within the lookahead of its destination the ship steers for it, a return
+    # deadline (k_return) charges holding off a leg it can no longer take back, and a prediction that arrives
+    # carries no risk afterwards.
     # "2.3": a commitment against chattering (Rule 8(b)): once a head-on or crossing give-way manoeuvre has been
     # readily apparent (or commanded), reducing the alteration costs k_commit while the role lasts and the reduction
     # brings that ship within commit_range_L (released for a stand-on or overtaking role, or when holding is itself
@@ -132,7 +135,7 @@ class SbMpcV2Avoider(LosPid):
         self._plans[agent] = state
         self.last_speed_factor[agent] = float(factor[0])
         cap = math.radians(self.planner.params.return_angle_deg)
-        if state.nominal[0] and abs(float(offset[0])) < cap - 1e-9:
+        if state.nominal[0] and abs(float(offset[0])) < cap - 1e-9 and not _steers_for_destination(nav, path):
             return 0.0  # the nominal behaviour: LOS-PID's own guidance law
         return ssa_one(float(path.pi_p_rad[0]) + float(offset[0]) - psi_los)
 
@@ -160,6 +163,18 @@ def _leg_end(nav) -> np.ndarray:
     if turn > math.radians(ROUTE_TURN_DEG):
         return (end + ADVANCE_L * nav.length_m * a / np.hypot(*a))[None, :]
     return np.full((1, 2), np.nan)
+
+
+def _steers_for_destination(nav, path: avoidance.PathRef) -> bool:
+    """Whether the planner's nominal behaviour steers for the destination rather than LOS-PID's lookahead point:
+    on the last leg, within the lookahead of its end (:func:`marinetraffic.gnc.sbmpc._nominal_correction`; LOS-PID's
+    own law would aim past the destination there)."""
+    if len(nav.route_m) != 1:
+        return False
+    pi_p = float(path.pi_p_rad[0])
+    to_end = np.asarray(nav.leg_end_m, dtype=float) - np.asarray(nav.position_m, dtype=float)
+    remaining = to_end[0] * math.cos(pi_p) + to_end[1] * math.sin(pi_p)
+    return 0.0 < remaining < float(path.lookahead_m[0])
 
 
 def speed_fraction(telegraph, speed_mps: float) -> float:
