@@ -105,6 +105,21 @@ PAIR_DCPA, PAIR_TCPA, PAIR_RANGE, PAIR_CR = range(4)
 @_jit
 def sense_kernel(agent_int, agent_float, waypoints, leg, state, pos, vel, active, bodies, consts, out, pair, visible,
                  observation):
+    """:func:`sense_kernel_into` with a scratch array of its own (:func:`sense_scratch`)."""
+    sense_kernel_into(agent_int, agent_float, waypoints, leg, state, pos, vel, active, bodies, consts, out, pair,
+                      visible, observation, sense_scratch(consts))
+
+
+@_jit
+def sense_scratch(consts):
+    """The scratch array of :func:`sense_kernel_into` for the sensing constants ``consts``: the culled rows' k
+    nearest surfaces (one entry at least)."""
+    return np.empty(max(int(consts[K_CULL]) - 1, 1))
+
+
+@_jit
+def sense_kernel_into(agent_int, agent_float, waypoints, leg, state, pos, vel, active, bodies, consts, out, pair,
+                      visible, observation, nearest):
     """The per-step sensing of every possible agent a whose ship is active (rows of the outputs; other rows are left
     untouched).  Targets j < N are the world's ships, j >= N the static bodies (``bodies``, columns
     ``BODY_*``).  ``waypoints`` and ``leg`` are the agents' routes and current legs (0-based, read only).
@@ -118,7 +133,10 @@ def sense_kernel(agent_int, agent_float, waypoints, leg, state, pos, vel, active
     the k nearest visible bodies) are bit-identical to :data:`CULL_NONE`; the planes of the pairs skipped hold NaN
     (scenes of at most :data:`_CULL_MIN_TARGETS` bodies are never culled).
     Previous step's critical obstacle (``agent_int[:, AI_CRITICAL]``) is assessed first, so that the bounds are
-    tight from the start."""
+    tight from the start.
+
+    ``nearest``: scratch of at least :func:`sense_scratch`'s size (a caller that senses every step keeps one, instead
+    of an allocation per call); each culled row writes its entries before it reads them."""
     risk_scaled = consts[K_RISK_SCALED] > 0.5
     risk_reduce = consts[K_RISK_REDUCE] > 0.5
     dcpa_scale_L = consts[K_DCPA_SCALE]
@@ -147,7 +165,8 @@ def sense_kernel(agent_int, agent_float, waypoints, leg, state, pos, vel, active
     if n_targets <= _CULL_MIN_TARGETS:
         cull = CULL_NONE  # a few pairs cost less than the bounds (both paths give the same outputs)
     fastest = 0.0  # the fastest active ship's speed over ground bounds every relative speed (static bodies: 0)
-    nearest = np.empty(max(cull - 1, 1))
+    if nearest.shape[0] < max(cull - 1, 1):
+        raise ValueError("sense_kernel_into: scratch too small for the culling constant")
     if cull != CULL_NONE:
         for j in range(n_ships):
             if active[j]:

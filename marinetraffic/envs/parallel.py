@@ -398,6 +398,7 @@ class MarineTrafficEnv(ParallelEnv):
         # Assess only the pairs that can decide the observation (bit-identical to assessing all of them).
         consts[obs.K_CULL] = obs.CULL_CRITICAL + (self.neighbours if mode == obs.OBS_NEIGHBOURS else 0)
         self._consts = consts
+        self._sense_scratch = obs.sense_scratch(consts[:obs.N_CONSTANTS])
         self._obs_rows = np.zeros((n_agents, max(width, 1)), dtype=np.float32)
         self._noisy = instance.sensing.position_noise_m > 0.0 or instance.sensing.velocity_noise_mps > 0.0
         self._max_steps = instance.termination.max_steps
@@ -627,7 +628,7 @@ class MarineTrafficEnv(ParallelEnv):
                 self._noise[:, 2:] = self._noise_rng.normal(0.0, sensing.velocity_noise_mps, (len(self._alive), 2))
         _sense_and_score(self._agent_int, self._agent_float, w.routes.waypoints_m, w.route_leg, w.state, w.position_m,
                          w.velocity_mps, w.active, self._bodies, self._consts, self._out, self._pair, self._visible,
-                         self._obs_rows)
+                         self._obs_rows, self._sense_scratch)
 
     def _end(self, live: list[str], hit: dict[int, list]
              ) -> tuple[dict[str, str], dict[str, bool], dict[str, bool]]:
@@ -939,13 +940,14 @@ wandering test (1.0 or 0.0)."""
 
 @numba.njit(cache=True, nogil=True)
 def _sense_and_score(agent_int, agent_float, waypoints, leg, state, pos, vel, active, bodies, consts, out, pair,
-                     visible, observation):
+                     visible, observation, nearest):
     """The observe phase's sensing and the reward phase's terms in one numba call (each written once, in its
     module): :func:`marinetraffic.envs.observations.sense_kernel`, then
     :func:`marinetraffic.envs.rewards.score_kernel` on the errors it wrote.  ``consts`` holds the sensing constants,
-    then the reward constants; ``out`` the sensing outputs, then the reward terms and the wandering test."""
-    obs.sense_kernel(agent_int, agent_float, waypoints, leg, state, pos, vel, active, bodies, consts[:obs.N_CONSTANTS],
-                     out[:, :obs.OUT_SIZE], pair, visible, observation)
+    then the reward constants; ``out`` the sensing outputs, then the reward terms and the wandering test;
+    ``nearest`` the sensing's scratch (:func:`marinetraffic.envs.observations.sense_scratch`)."""
+    obs.sense_kernel_into(agent_int, agent_float, waypoints, leg, state, pos, vel, active, bodies,
+                          consts[:obs.N_CONSTANTS], out[:, :obs.OUT_SIZE], pair, visible, observation, nearest)
     rw.score_kernel(active, agent_int[:, obs.AI_SHIP], agent_int[:, obs.AI_ROUTE_LEN], waypoints, leg, pos, vel,
                     out[:, obs.OUT_OWN:obs.OUT_OWN + 3], consts[obs.N_CONSTANTS:], out[:, _OUT_TERMS:_OUT_TERMS + 3],
                     out[:, _OUT_WANDER])

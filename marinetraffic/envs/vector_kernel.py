@@ -106,7 +106,7 @@ def _borrowed(typingctx, arr):
 # own time.  Not cached: only their inlined IR is used, inside the cached kernels below.
 _world_step = numba.njit(nogil=True, inline="always")(W._step_impl.py_func)
 _sense_score = numba.njit(nogil=True, inline="always")(_sense_and_score.py_func)
-_contacts = numba.njit(nogil=True, inline="always")(collision.check_kernel.py_func)
+_contacts = numba.njit(nogil=True, inline="always")(collision.check_kernel_into.py_func)
 
 
 @numba.njit(cache=True, nogil=True)
@@ -199,10 +199,12 @@ def _step_copies(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, wi
         t_cap = 1
         h_cap = 1
         r_cap = 1
+        k_cap = 1
         for c in range(lo, hi):
             t_cap = max(t_cap, n_a[c, N_T])
             h_cap = max(h_cap, n_a[c, N_H])
             r_cap = max(r_cap, n_a[c, N_R])
+            k_cap = max(k_cap, int(consts_a[c, obs.K_CULL]) - 1)
         out_owner = np.zeros((1, _OUT_SIZE))
         pair_owner = np.zeros((4, 1, t_cap))
         visible_owner = np.zeros((1, t_cap), dtype=np.bool_)
@@ -216,6 +218,9 @@ def _step_copies(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, wi
         mxy_owner = np.zeros((r_cap, 2))
         mr_owner = np.zeros(r_cap)
         mid_owner = np.zeros(r_cap, dtype=np.int64)
+        # The contact check's scratch (collision.check_scratch), once per chunk instead of once per copy and step.
+        per_ship_owner, hulls_owner, moving_owner, flags_owner = collision.check_scratch(h_cap, r_cap)
+        nearest_owner = np.empty(k_cap)  # the sensing's scratch (observations.sense_scratch), for every copy
         # The copies' views of the scratch arrays are borrowed too; the owners are kept alive past the loop
         # (_keep below), so that the borrowed arrays never outlive their memory.
         out = _borrowed(out_owner)
@@ -231,6 +236,11 @@ def _step_copies(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, wi
         mxy = _borrowed(mxy_owner)
         mr = _borrowed(mr_owner)
         mid = _borrowed(mid_owner)
+        per_ship = _borrowed(per_ship_owner)
+        hulls = _borrowed(hulls_owner)
+        moving_buf = _borrowed(moving_owner)
+        flags = _borrowed(flags_owner)
+        nearest = _borrowed(nearest_owner)
         rows = np.empty((64, 3), dtype=np.int64)
         for c in range(lo, hi):
             status[c] = ERR_NONE
@@ -320,12 +330,13 @@ def _step_copies(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, wi
             hull_beam = hull_beam_a[c, :nh]
             count = _contacts(hx[:nh], hy[:nh], hpsi[:nh], hull_len, hull_beam, collide[0],
                               safety_a[c, :nh], hact[:nh], mxy[:m], mr[:m], args_c, pv, poff, pbox, lv,
-                              loff, lbox, bv, collision.CONTACT_TOL_M, rows)
+                              loff, lbox, bv, collision.CONTACT_TOL_M, rows, per_ship, hulls, moving_buf, flags)
             if count > rows.shape[0]:
                 rows = np.empty((2 * count, 3), dtype=np.int64)
                 count = _contacts(hx[:nh], hy[:nh], hpsi[:nh], hull_len, hull_beam, collide[0],
                                   safety_a[c, :nh], hact[:nh], mxy[:m], mr[:m], args_c, pv, poff, pbox,
-                                  lv, loff, lbox, bv, collision.CONTACT_TOL_M, rows)
+                                  lv, loff, lbox, bv, collision.CONTACT_TOL_M, rows, per_ship, hulls, moving_buf,
+                                  flags)
             moving_flags = moving_a[c, :ns]
             collided = False
             moving = False
@@ -346,7 +357,7 @@ def _step_copies(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, wi
             vis_t = visible[:, :nt]
             _sense_score(agent_int, agent_float, agent_wp, agent_leg, state, pos, vel, active,
                          bodies_a[c, :nt], consts_a[c], out,
-                         pv_t, vis_t, paper_row)
+                         pv_t, vis_t, paper_row, nearest)
             if obs_kind == OBS_KIND_PAPER:
                 for col in range(width):
                     out_obs[c, col] = paper_row[0, col]
@@ -375,7 +386,8 @@ def _step_copies(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, wi
             for col in range(3):
                 out_terms[c, col] = out[0, _OUT_TERMS + col]
         _keep(out_owner, pair_owner, visible_owner, paper_row_owner, table_owner, alive_owner, hx_owner, hy_owner,
-              hpsi_owner, hact_owner, mxy_owner, mr_owner, mid_owner)
+              hpsi_owner, hact_owner, mxy_owner, mr_owner, mid_owner, per_ship_owner, hulls_owner, moving_owner,
+              flags_owner, nearest_owner)
 
 
 _step_serial = numba.njit(cache=True, nogil=True)(_step_copies)

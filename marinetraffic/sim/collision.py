@@ -317,17 +317,6 @@ def _emit(out, count, i, j, kind):
 
 
 @_jit
-def _broadcast(a, n):
-    """A fresh (n,) float64 copy of a per-ship input given with n entries or one."""
-    if a.shape[0] != n and a.shape[0] != 1:
-        raise ValueError("per-ship inputs need one value or one per ship")
-    out = np.empty(n)
-    for i in range(n):
-        out[i] = a[i] if a.shape[0] == n else a[0]
-    return out
-
-
-@_jit
 def _ship_pair(i, j, x, y, rb, safety, hulls, tol, out, count, poses=None, built=None):
     """The narrow phase of one ship pair whose cells neighbour: a bounding-circle test, then the safety discs or
     the exact hulls; a contact is emitted from both sides.  The test is symmetric in (i, j), so the order in which
@@ -435,40 +424,79 @@ def _ship_contacts(x, y, rb, safety, active, hulls, tol, out, count, poses, buil
 
 @_jit
 def check_kernel(x, y, psi, length_in, beam_in, bow_fraction, safety_in, active_in, moving_xy, moving_r,
-                  circles, pv, poff, pbox, lv, loff, lbox, bv, tol, out):
+                 circles, pv, poff, pbox, lv, loff, lbox, bv, tol, out):
     """All contacts of one step; writes rows (ship, other, kind) into ``out``, sorted, and returns how many there
     are (which may exceed ``out``'s capacity: the caller then grows it and calls again).
 
     Broadcasting happens here rather than in numpy: numpy's small-array calls cost more than the whole check.
     ``length_in``, ``beam_in``, ``safety_in`` have one entry or one per ship; ``active_in`` none (all active) or one
-    per ship; ``moving_r`` one entry or one per moving circle.
+    per ship; ``moving_r`` one entry or one per moving circle.  :func:`check_kernel_into` with scratch arrays of
+    its own (:func:`check_scratch`).
     """
+    per_ship, hulls, moving, flags = check_scratch(x.shape[0], moving_xy.shape[0])
+    return check_kernel_into(x, y, psi, length_in, beam_in, bow_fraction, safety_in, active_in, moving_xy, moving_r,
+                             circles, pv, poff, pbox, lv, loff, lbox, bv, tol, out, per_ship, hulls, moving, flags)
+
+
+@_jit
+def check_scratch(n, n_moving):
+    """Scratch arrays for :func:`check_kernel_into` with room for ``n`` ships and ``n_moving`` moving circles:
+    per-ship floats (5, n), outlines (5 n, 2), moving circles (n_moving, 3), per-ship flags (2, n)."""
+    return (np.empty((5, n)), np.empty((5 * n, 2)), np.empty((n_moving, 3)), np.empty((2, n), dtype=np.bool_))
+
+
+@_jit
+def _broadcast_into(a, n, dst):
+    """``dst[:n]`` = a per-ship input given with n entries or one."""
+    if a.shape[0] != n and a.shape[0] != 1:
+        raise ValueError("per-ship inputs need one value or one per ship")
+    for i in range(n):
+        dst[i] = a[i] if a.shape[0] == n else a[0]
+
+
+@_jit
+def check_kernel_into(x, y, psi, length_in, beam_in, bow_fraction, safety_in, active_in, moving_xy, moving_r,
+                      circles, pv, poff, pbox, lv, loff, lbox, bv, tol, out, per_ship, hulls, moving_buf, flags):
+    """:func:`check_kernel` on the caller's scratch arrays (:func:`check_scratch`'s shapes, or larger): a caller
+    that checks every step keeps them, instead of nine small allocations per call.  Every entry the check reads is
+    written first in this call, so the scratch carries nothing from one call to the next."""
     n = x.shape[0]
     if y.shape[0] != n or psi.shape[0] != n:
         raise ValueError("x_m, y_m and psi_rad need one entry per ship")
-    length = _broadcast(length_in, n)
-    beam = _broadcast(beam_in, n)
-    safety = _broadcast(safety_in, n)
-    active = np.ones(n, dtype=np.bool_)
+    nm = moving_xy.shape[0]
+    if per_ship.shape[0] < 5 or per_ship.shape[1] < n or hulls.shape[0] < 5 * n or moving_buf.shape[0] < nm \
+            or flags.shape[0] < 2 or flags.shape[1] < n:
+        raise ValueError("check_kernel_into: scratch arrays too small")
+    length = per_ship[0, :n]
+    beam = per_ship[1, :n]
+    safety = per_ship[2, :n]
+    hr = per_ship[3, :n]
+    rb = per_ship[4, :n]
+    active = flags[0, :n]
+    built = flags[1, :n]
+    _broadcast_into(length_in, n, length)
+    _broadcast_into(beam_in, n, beam)
+    _broadcast_into(safety_in, n, safety)
     if active_in.shape[0] != 0:
         if active_in.shape[0] != n:
             raise ValueError("active needs one entry per ship")
         for i in range(n):
             active[i] = active_in[i]
-    nm = moving_xy.shape[0]
-    moving = np.empty((nm, 3))
+    else:
+        for i in range(n):
+            active[i] = True
+    moving = moving_buf[:nm]
     if nm > 0:
-        mr = _broadcast(moving_r, nm)
+        if moving_r.shape[0] != nm and moving_r.shape[0] != 1:
+            raise ValueError("per-ship inputs need one value or one per ship")
         for k in range(nm):
             moving[k, 0] = moving_xy[k, 0]
             moving[k, 1] = moving_xy[k, 1]
-            moving[k, 2] = mr[k]
+            moving[k, 2] = moving_r[k] if moving_r.shape[0] == nm else moving_r[0]
     # Outlines only where a narrow phase needs them (_outline); the circumradii need none.
-    hulls = np.empty((5 * n, 2))
-    built = np.zeros(n, dtype=np.bool_)
+    for i in range(n):
+        built[i] = False
     poses = (x, y, psi, length, beam, bow_fraction)
-    hr = np.empty(n)
-    rb = np.empty(n)
     for i in range(n):
         hr[i] = _hull_radius(length[i], beam[i], bow_fraction)
         rb[i] = max(hr[i], safety[i])

@@ -302,6 +302,8 @@ class World:
 
         self._collider = collision.CollisionWorld.from_scenario(instance)
         self._contact_rows = np.empty((64, 3), dtype=np.int64)
+        # The collision kernel's scratch (every ship a hull, no moving circles: see _bind), kept for the episode.
+        self._contact_scratch = collision.check_scratch(n, 0)
         self.static_circles = np.array([(c.x_m, c.y_m, c.radius_m) for c in instance.circles]).reshape(-1, 3)
         self.reset()
 
@@ -624,10 +626,10 @@ class World:
         if self._collide_args is not None:
             # Every ship is a hull: the collision kernel straight on the prebuilt arguments (what
             # CollisionWorld.check does, without re-checking its inputs every step).
-            count = collision.check_kernel(*self._collide_args, self._contact_rows)
+            count = collision.check_kernel_into(*self._collide_args, self._contact_rows, *self._contact_scratch)
             if count > self._contact_rows.shape[0]:
                 self._contact_rows = np.empty((2 * count, 3), dtype=np.int64)
-                count = collision.check_kernel(*self._collide_args, self._contact_rows)
+                count = collision.check_kernel_into(*self._collide_args, self._contact_rows, *self._contact_scratch)
             if count == 0:
                 self._touching_now = _NO_PAIRS
                 return []
