@@ -200,7 +200,9 @@ def _step_copies(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, wi
         h_cap = 1
         r_cap = 1
         k_cap = 1
+        m_cap = 1
         for c in range(lo, hi):
+            m_cap = max(m_cap, n_a[c, N_M])
             t_cap = max(t_cap, n_a[c, N_T])
             h_cap = max(h_cap, n_a[c, N_H])
             r_cap = max(r_cap, n_a[c, N_R])
@@ -221,6 +223,9 @@ def _step_copies(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, wi
         # The contact check's scratch (collision.check_scratch), once per chunk instead of once per copy and step.
         per_ship_owner, hulls_owner, moving_owner, flags_owner = collision.check_scratch(h_cap, r_cap)
         nearest_owner = np.empty(k_cap)  # the sensing's scratch (observations.sense_scratch), for every copy
+        # The world step reads MMG row r's parameters at params[index[r]]: a copy's parameter block already holds
+        # one row per ship (ParamTable shares the blocks between copies), so the index is the identity.
+        identity_owner = np.arange(m_cap)
         # The copies' views of the scratch arrays are borrowed too; the owners are kept alive past the loop
         # (_keep below), so that the borrowed arrays never outlive their memory.
         out = _borrowed(out_owner)
@@ -241,6 +246,7 @@ def _step_copies(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, wi
         moving_buf = _borrowed(moving_owner)
         flags = _borrowed(flags_owner)
         nearest = _borrowed(nearest_owner)
+        identity = _borrowed(identity_owner)
         rows = np.empty((64, 3), dtype=np.int64)
         for c in range(lo, hi):
             status[c] = ERR_NONE
@@ -274,15 +280,15 @@ def _step_copies(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, wi
                     W._STAGE_ALL, r, ids, ap_table_a[c, :npp], ap_wp_a[c, :npp], ap_leg_a[c, :npp], y_int_a[c, :npp],
                     beta_a[c, :npp], ap_fin_a[c, :npp], pid_a[c, :npp], z_a[c, :npp], prev_a[c, :npp],
                     primed_a[c, :npp], psi_d_a[c, :npp],
-                    params, state, command, consts5, active, pos, vel, heading, agent_wp, agent_leg, agent_fin,
-                    watch, envv)
+                    params, identity[:nm], state, command, consts5, active, pos, vel, heading, agent_wp, agent_leg,
+                    agent_fin, watch, envv)
             else:
                 bad = _world_step(
                     W._STAGE_ALL, r, ids, ap_table_a[c, :npp], ap_wp_a[c, :npp], ap_leg_a[c, :npp], y_int_a[c, :npp],
                     beta_a[c, :npp], ap_fin_a[c, :npp], pid_a[c, :npp], z_a[c, :npp], prev_a[c, :npp],
                     primed_a[c, :npp], psi_d_a[c, :npp],
-                    params, state, command, consts5, active, pos, vel, heading, agent_wp, agent_leg, agent_fin,
-                    watch, None)
+                    params, identity[:nm], state, command, consts5, active, pos, vel, heading, agent_wp, agent_leg,
+                    agent_fin, watch, None)
             if bad >= 0:
                 status[c] = bad
                 out_code[c] = rw.NO_END
@@ -387,7 +393,7 @@ def _step_copies(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, wi
                 out_terms[c, col] = out[0, _OUT_TERMS + col]
         _keep(out_owner, pair_owner, visible_owner, paper_row_owner, table_owner, alive_owner, hx_owner, hy_owner,
               hpsi_owner, hact_owner, mxy_owner, mr_owner, mid_owner, per_ship_owner, hulls_owner, moving_owner,
-              flags_owner, nearest_owner)
+              flags_owner, nearest_owner, identity_owner)
 
 
 _step_serial = numba.njit(cache=True, nogil=True)(_step_copies)

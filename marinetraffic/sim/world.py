@@ -104,13 +104,22 @@ def packed_params(hulls, max_substep_nd: float) -> np.ndarray:
     """``dynamics.pack(hulls, max_substep_nd)``, value for value (a new array), each distinct hull packed once per
     process: a World is built per episode, and packing a hull's row in Python costs ~100 us (at 1 000 ships
     that was most of an episode's reset)."""
+    rows, index = packed_hull_params(hulls, max_substep_nd)
+    return rows[index]
+
+
+def packed_hull_params(hulls, max_substep_nd: float) -> tuple[np.ndarray, np.ndarray]:
+    """The distinct hulls' parameter rows (``dynamics.pack`` of them, a new array, each distinct hull packed once
+    per process) and each ship's row among them: ``rows[index]`` is :func:`packed_params`.  The step kernel reads a
+    ship's parameters through the index, so that a fleet of one hull reads one row that stays in cache (1 000 KCS
+    rows are 1.6 MB, beyond the L2 cache)."""
     if not hulls:
-        return dynamics.pack(hulls, max_substep_nd)
+        return dynamics.pack(hulls, max_substep_nd), np.zeros(0, dtype=np.int64)
     distinct, index = _distinct(hulls)
     # The key holds the (frozen, hashable) hulls themselves: equal hulls pack to equal rows.
     rows = _memo(("params", tuple(distinct), float(max_substep_nd)),
                  lambda: dynamics.pack(distinct, max_substep_nd))
-    return rows[index]
+    return rows.copy(), index
 
 
 def packed_envelopes(hulls) -> np.ndarray:
@@ -227,7 +236,10 @@ class World:
         self._autopilot_rows = self._mmg_row[self.autopilot_ids]
         self._mmg_names = [self.names[i] for i in self.mmg_ids]
         mmg_hulls = [self.hulls[i] for i in self.mmg_ids]
-        self.params = packed_params(mmg_hulls, instance.max_substep_nd)
+        self._hull_params, self._param_index = packed_hull_params(mmg_hulls, instance.max_substep_nd)
+        self.params = self._hull_params[self._param_index]
+        """The MMG ships' parameter rows (``dynamics.pack``, :attr:`mmg_ids` order); the step kernel reads the
+        distinct hulls' rows through an index instead (:func:`packed_hull_params`)."""
         # Weather, once per episode: None keeps the calm kernel (not a zero row, which would cost per stage).
         self.wind = (None if instance.wind is None else
                      weather.Wind(instance.wind.speed_mps, instance.wind.from_rad, instance.wind.gusts,
@@ -369,9 +381,9 @@ class World:
         # updates these arrays in place.
         self._step_args = (self._step_ids, self._ap_table, self._ap_routes.waypoints_m, g.leg, g.y_int_m,
                            g.beta_hat_rad, g.finished, self._pid_table, p.integral_rad_s, p.prev_error_rad, p.primed,
-                           self._psi_d, self.params, self.state, self.command, self._step_consts, self.active,
-                           self.position_m, self.velocity_mps, self.heading_rad, self.routes.waypoints_m,
-                           self._route_leg, self._route_finished, self._envelope_watch)
+                           self._psi_d, self._hull_params, self._param_index, self.state, self.command,
+                           self._step_consts, self.active, self.position_m, self.velocity_mps, self.heading_rad,
+                           self.routes.waypoints_m, self._route_leg, self._route_finished, self._envelope_watch)
         if self.environment is not None:
             self._step_args = self._step_args + (self.environment,)
             self._step_kernel = _world_step_env
@@ -703,8 +715,8 @@ _WATCH_SIZE = envelope.ENVELOPE_SIZE + 2
 
 @numba.njit(cache=True, nogil=True)
 def _world_step(stage, agent_rudder, ids, los_table, waypoints, leg, y_int, beta_hat, finished, pid_table, z,
-                prev_error, primed, psi_d, params, state, command, consts, active, position, velocity, heading,
-                agent_waypoints, agent_leg, agent_finished, watch):
+                prev_error, primed, psi_d, params, param_index, state, command, consts, active, position, velocity,
+                heading, agent_waypoints, agent_leg, agent_finished, watch):
     """One decision step of every MMG ship in one call (numba calls cost ~0.1 us per argument, numpy's small-array
     calls microseconds each, so the whole step is one kernel, its small inputs packed: ``ids`` and ``consts`` as
     ``World._step_ids`` and ``World._step_consts``):
@@ -722,27 +734,28 @@ def _world_step(stage, agent_rudder, ids, los_table, waypoints, leg, y_int, beta
     ship's envelope code changed to a nonzero one (rows flagged in ``watch``, :func:`_check_envelopes`).
     """
     return _step_impl(stage, agent_rudder, ids, los_table, waypoints, leg, y_int, beta_hat, finished, pid_table, z,
-                      prev_error, primed, psi_d, params, state, command, consts, active, position, velocity, heading,
-                      agent_waypoints, agent_leg, agent_finished, watch, None)
+                      prev_error, primed, psi_d, params, param_index, state, command, consts, active, position,
+                      velocity, heading, agent_waypoints, agent_leg, agent_finished, watch, None)
 
 
 @numba.njit(cache=True, nogil=True)
 def _world_step_env(stage, agent_rudder, ids, los_table, waypoints, leg, y_int, beta_hat, finished, pid_table, z,
-                    prev_error, primed, psi_d, params, state, command, consts, active, position, velocity, heading,
-                    agent_waypoints, agent_leg, agent_finished, watch, environment):
+                    prev_error, primed, psi_d, params, param_index, state, command, consts, active, position, velocity,
+                    heading, agent_waypoints, agent_leg, agent_finished, watch, environment):
     """:func:`_world_step` in wind and waves: ``environment`` holds the MMG ships' rows
     (:func:`marinetraffic.sim.dynamics.weather.environment`), each ship integrated by
     :func:`marinetraffic.sim.dynamics.kernel.advance_vessel_env`."""
     return _step_impl(stage, agent_rudder, ids, los_table, waypoints, leg, y_int, beta_hat, finished, pid_table, z,
-                      prev_error, primed, psi_d, params, state, command, consts, active, position, velocity, heading,
-                      agent_waypoints, agent_leg, agent_finished, watch, environment)
+                      prev_error, primed, psi_d, params, param_index, state, command, consts, active, position,
+                      velocity, heading, agent_waypoints, agent_leg, agent_finished, watch, environment)
 
 
 @numba.njit(cache=True, nogil=True)
 def _step_impl(stage, agent_rudder, ids, los_table, waypoints, leg, y_int, beta_hat, finished, pid_table, z,
-               prev_error, primed, psi_d, params, state, command, consts, active, position, velocity, heading,
-               agent_waypoints, agent_leg, agent_finished, watch, environment):
-    """The body of both step kernels; ``environment`` None (pruned at compile time) is calm water."""
+               prev_error, primed, psi_d, params, param_index, state, command, consts, active, position, velocity,
+               heading, agent_waypoints, agent_leg, agent_finished, watch, environment):
+    """The body of both step kernels; ``environment`` None (pruned at compile time) is calm water.  MMG row ``row``
+    sails with the parameters ``params[param_index[row]]`` (a row per distinct hull: :func:`packed_hull_params`)."""
     n_agents = agent_rudder.shape[0]
     n_ap = psi_d.shape[0]
     agent_rows = ids[:n_agents]
@@ -776,12 +789,13 @@ def _step_impl(stage, agent_rudder, ids, los_table, waypoints, leg, y_int, beta_
         if not active[mmg_ids[row]]:
             continue
         if environment is None:
-            ok = dynamics.kernel.advance_vessel(params[row], state, row, command[row, dynamics.C_DELTA],
-                                                command[row, dynamics.C_N], consts[0], consts[1], dt)
+            ok = dynamics.kernel.advance_vessel(params[param_index[row]], state, row,
+                                                command[row, dynamics.C_DELTA], command[row, dynamics.C_N], consts[0],
+                                                consts[1], dt)
         else:
-            ok = dynamics.kernel.advance_vessel_env(params[row], state, row, command[row, dynamics.C_DELTA],
-                                                    command[row, dynamics.C_N], consts[0], consts[1],
-                                                    environment[row], True, dt)
+            ok = dynamics.kernel.advance_vessel_env(params[param_index[row]], state, row,
+                                                    command[row, dynamics.C_DELTA], command[row, dynamics.C_N],
+                                                    consts[0], consts[1], environment[row], True, dt)
         if not ok and bad < 0:
             bad = row
     _refresh_mmg(state, mmg_ids, active, consts, position, velocity, heading)
