@@ -349,3 +349,48 @@ def test_broad_phase_falls_back_on_layouts_too_wide_for_the_grid():
     x, y = np.array([0.0, 0.0, 1e12]), np.array([0.0, B - 1.0, 0.0])
     contacts = CollisionWorld().check(x, y, np.zeros(3), L, B)
     assert _contacts(contacts) == [(0, 1, "ship"), (1, 0, "ship")]
+
+
+def test_check_kernel_into_reused_scratch_carries_nothing_between_calls():
+    """The scratch a caller keeps (the world, the batched env) gives the rows of a fresh check in every call, also
+    after a bigger scene and with every entry spoiled in between."""
+    rng = np.random.default_rng(7)
+    world = CollisionWorld(circles=[(400.0, 0.0, 60.0), (-300.0, 250.0, 40.0)],
+                           polygons=[np.array([[0.0, 500.0], [200.0, 500.0], [200.0, 700.0], [0.0, 700.0]])],
+                           boundary=np.array([[-2000.0, -2000.0], [2000.0, -2000.0], [2000.0, 2000.0],
+                                              [-2000.0, 2000.0]]))
+    statics = (world.circles, world.polygon_vertices, world.polygon_offsets, world.polygon_boxes,
+               world.land_vertices, world.land_offsets, world.land_boxes, world.boundary)
+    per_ship, hulls, moving, flags = collision.check_scratch(12, 3)
+    seen = 0
+    for n in (12, 3, 7, 1, 12):
+        x, y = rng.uniform(-1800.0, 1800.0, n) * 0.4, rng.uniform(-1800.0, 1800.0, n) * 0.4
+        psi = rng.uniform(-math.pi, math.pi, n)
+        length, beam = rng.uniform(100.0, 300.0, n), rng.uniform(15.0, 40.0, n)
+        safety = rng.uniform(0.0, 80.0, n)
+        active = rng.random(n) < 0.8
+        mxy, mr = rng.uniform(-600.0, 600.0, (2, 2)), np.array([30.0, 50.0])
+        args = (x, y, psi, length, beam, world.bow_fraction, safety, active, mxy, mr) + statics + \
+            (collision.CONTACT_TOL_M,)
+        fresh = np.empty((256, 3), dtype=np.int64)
+        count = collision.check_kernel(*args, fresh)
+        for a in (per_ship, hulls, moving):
+            a[...] = np.nan
+        flags[...] = True
+        kept = np.empty((256, 3), dtype=np.int64)
+        assert collision.check_kernel_into(*args, kept, per_ship, hulls, moving, flags) == count
+        np.testing.assert_array_equal(kept[:count], fresh[:count])
+        seen += count
+    assert seen > 0  # the scenes do meet something
+
+
+def test_check_kernel_into_refuses_scratch_too_small():
+    per_ship, hulls, moving, flags = collision.check_scratch(1, 0)
+    z = np.zeros(2)
+    with pytest.raises(ValueError, match="scratch"):
+        collision.check_kernel_into(z, z, z, z + 230.0, z + 32.2, 0.2, z, np.zeros(0, dtype=np.bool_),
+                                    np.zeros((0, 2)), np.zeros(1), np.zeros((0, 3)), np.zeros((0, 2)),
+                                    np.zeros(1, dtype=np.int64), np.zeros((0, 4)), np.zeros((0, 2)),
+                                    np.zeros(1, dtype=np.int64), np.zeros((0, 4)), np.zeros((0, 2)),
+                                    collision.CONTACT_TOL_M, np.empty((8, 3), dtype=np.int64), per_ship, hulls,
+                                    moving, flags)

@@ -271,3 +271,67 @@ def test_substep_count_follows_each_vessels_time_scale():
         for _ in range(nsub):
             dynamics.step(params, manual, command, dt / nsub)
         np.testing.assert_allclose(state, manual, rtol=1e-13, atol=1e-12)
+
+
+def _reference_rk4(vessel, state, delta_c, n_c, current, dt):
+    """advance_vessel's RK4 written out with kernel.derivative at every stage (which takes sin and cos of each
+    stage's rudder angle afresh): the compiled stepper, which reuses them when the angle repeats, must equal it
+    bit for bit."""
+    p = dynamics.pack([vessel])[0]
+    x, y, psi, u, v, r, de, n = (float(q) for q in state)
+    nsub = max(int(math.ceil(dt / p[kernel.P_MAXSUB_S] - 1e-9)), 1)
+    h = dt / nsub
+    servo = not p[kernel.P_TRUD_S] > 0.0
+    target = min(max(delta_c, -p[kernel.P_DMAX]), p[kernel.P_DMAX])
+    rate_h = h * p[kernel.P_DRATE]
+    hh = 0.5 * h
+
+    def clip(q, lo, hi):
+        return lo if q < lo else (hi if q > hi else q)
+
+    def f(psi_, u_, v_, r_, de_, n_):
+        return kernel.derivative(p, psi_, u_, v_, r_, de_, n_, delta_c, n_c, current[0], current[1])
+
+    for _ in range(nsub):
+        k1 = f(psi, u, v, r, de, n)
+        de2 = de + clip(target - de, -0.5 * rate_h, 0.5 * rate_h) if servo else de + hh * k1[6]
+        k2 = f(psi + hh * k1[2], u + hh * k1[3], v + hh * k1[4], r + hh * k1[5], de2, n + hh * k1[7])
+        de3 = de2 if servo else de + hh * k2[6]
+        k3 = f(psi + hh * k2[2], u + hh * k2[3], v + hh * k2[4], r + hh * k2[5], de3, n + hh * k2[7])
+        de4 = de + clip(target - de, -rate_h, rate_h) if servo else de + h * k3[6]
+        k4 = f(psi + h * k3[2], u + h * k3[3], v + h * k3[4], r + h * k3[5], de4, n + h * k3[7])
+        s6 = h / 6.0
+        x += s6 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0])
+        y += s6 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1])
+        psi += s6 * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2])
+        u += s6 * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3])
+        v += s6 * (k1[4] + 2.0 * k2[4] + 2.0 * k3[4] + k4[4])
+        r += s6 * (k1[5] + 2.0 * k2[5] + 2.0 * k3[5] + k4[5])
+        de = de4 if servo else de + s6 * (k1[6] + 2.0 * k2[6] + 2.0 * k3[6] + k4[6])
+        n += s6 * (k1[7] + 2.0 * k2[7] + 2.0 * k3[7] + k4[7])
+    return np.array([x, y, psi, u, v, r, de, n])
+
+
+@pytest.mark.parametrize("vessel", ALL_VESSELS, ids=lambda v: v.name)
+def test_rk4_reusing_the_rudder_trig_is_bit_for_bit_the_plain_rk4(vessel):
+    """Rudder commands that the servo reaches (the angle repeats over stages), that it chases (every stage's
+    angle new), amidships from both signs of zero, and astern propeller commands."""
+    params, state, command = _start(vessel)
+    rng = np.random.default_rng(3)
+    current = np.array([0.3, -0.2])
+    dt = 0.3 * vessel.length_m / vessel.design_speed_mps
+    commands = [0.0, -0.0, 0.02, -0.6, 0.6, 0.1, -0.0, 0.35]
+    for k in range(120):
+        command[0, dynamics.C_DELTA] = commands[k // 15] if k % 15 else float(rng.uniform(-0.7, 0.7))
+        if k == 90:
+            command[0, dynamics.C_N] = -0.5 * state[0, dynamics.S_N]
+        expected = _reference_rk4(vessel, state[0], command[0, 0], command[0, 1], current, dt)
+        kernel.advance(params, state, command, current, dt)
+        np.testing.assert_array_equal(state[0], expected)
+
+
+def test_same_angle_tells_zeros_apart_and_never_matches_nan():
+    pure = kernel.load_pure_python()
+    assert pure._same_angle(0.25, 0.25) and pure._same_angle(0.0, 0.0) and pure._same_angle(-0.0, -0.0)
+    assert not pure._same_angle(0.0, -0.0) and not pure._same_angle(-0.0, 0.0)
+    assert not pure._same_angle(math.nan, math.nan) and not pure._same_angle(0.25, 0.2500000000000001)
