@@ -303,15 +303,6 @@ def body_accelerations(p, u, v, r, delta, n):
 def body_accelerations_ext(p, u, v, r, delta, n, fx_ext, fy_ext, fn_ext, external):
     """:func:`body_accelerations` with external forces (N, N, N m, body axes, about midship) added when
     ``external``."""
-    return _body_accelerations_sc(p, u, v, r, delta, math.sin(delta), math.cos(delta), n, fx_ext, fy_ext, fn_ext,
-                                  external)
-
-
-@jit_inline_forces
-def _body_accelerations_sc(p, u, v, r, delta, sin_delta, cos_delta, n, fx_ext, fy_ext, fn_ext, external):
-    """:func:`body_accelerations_ext` given sin(delta) and cos(delta): the RK4 stages often see the same rudder
-    angle (a rate-limited servo holds it, or it has reached its command), and :func:`_rk4` then reuses the pair
-    instead of calling the library again (the same values: no result changes)."""
     L = p[P_L]
     U = p[P_U]
     rho = p[P_RHO]
@@ -394,8 +385,8 @@ def _body_accelerations_sc(p, u, v, r, delta, sin_delta, cos_delta, n, fx_ext, f
         vr = gamma * (v + p[P_LR] * L * r)
     alpha_r = delta - math.atan2(-vr, ur)
     fn = 0.5 * rho * p[P_AR] * p[P_FALPHA] * (ur * ur + vr * vr) * math.sin(alpha_r)
-    cd = cos_delta
-    x_rudder = -(1.0 - p[P_TR]) * fn * sin_delta
+    cd = math.cos(delta)
+    x_rudder = -(1.0 - p[P_TR]) * fn * math.sin(delta)
     y_rudder = -(1.0 + p[P_AH]) * fn * cd
     n_rudder = -(p[P_XR] + p[P_AH] * p[P_XH]) * L * fn * cd
 
@@ -548,16 +539,7 @@ def derivative_env(p, psi, u, v, r, delta, n, delta_c, n_c, current_x, current_y
 
 @jit_inline_forces
 def _derivative_env(p, psi, u, v, r, delta, n, delta_c, n_c, current_x, current_y, env, use_env):
-    """:func:`derivative_env`'s body."""
-    return _derivative_sc(p, psi, u, v, r, delta, math.sin(delta), math.cos(delta), n, delta_c, n_c, current_x,
-                          current_y, env, use_env)
-
-
-@jit_inline_forces
-def _derivative_sc(p, psi, u, v, r, delta, sin_delta, cos_delta, n, delta_c, n_c, current_x, current_y, env,
-                   use_env):
-    """:func:`_derivative_env` given sin(delta) and cos(delta) (:func:`_body_accelerations_sc`), inlined into the
-    RK4 stages (:func:`_rk4`)."""
+    """:func:`derivative_env`'s body, inlined into the RK4 stages (:func:`_rk4`)."""
     cpsi = math.cos(psi)
     spsi = math.sin(psi)
     xdot = u * cpsi - v * spsi + current_x
@@ -576,7 +558,7 @@ def _derivative_sc(p, psi, u, v, r, delta, sin_delta, cos_delta, n, delta_c, n_c
             wy += gy
             wn += gn
     # One call site, so that the compiler inlines the force model once.
-    udot, vdot, rdot = _body_accelerations_sc(p, u, v, r, delta, sin_delta, cos_delta, n, wx, wy, wn, use_env)
+    udot, vdot, rdot = body_accelerations_ext(p, u, v, r, delta, n, wx, wy, wn, use_env)
     dmax = p[P_DMAX]
     target = _clip(delta_c, -dmax, dmax)
     if p[P_TRUD_S] > 0.0:
@@ -589,64 +571,29 @@ def _derivative_sc(p, psi, u, v, r, delta, sin_delta, cos_delta, n, delta_c, n_c
 
 
 @jit_inline
-def _same_angle(a, b):
-    """Whether ``a`` and ``b`` are the same float (so their sines and cosines are): equal and of the same sign
-    (-0.0 == 0.0, but their sines differ in sign); NaN is never the same."""
-    return a == b and math.copysign(1.0, a) == math.copysign(1.0, b)
-
-
-@jit_inline
 def _rk4(p, x, y, psi, u, v, r, de, n, dc, nc, cx, cy, env, use_env, h, nsub):
     """``nsub`` classical RK4 steps of ``h`` seconds.  With a rudder lag (T_R > 0) delta is integrated as a state
     like the others; with a pure rate-limited servo (T_R = 0, the MMG standard) delta moves towards the command at
     the rate limit exactly, so the stages see delta at their own instants and RK4 meets no stiff mode.  One loop
     for both (a select per stage): four call sites of the derivative, not eight, all inlined with this loop into
     :func:`advance_vessel` and :func:`advance_vessel_env` (no call per stage: the hull's constants stay in registers
-    across the stages; measured 2-10 % of the MMG step on the shared machine).
-
-    sin(delta) and cos(delta) are computed only when a stage's delta differs from the last one's (the servo's
-    stages 2 and 3 always share it, and a rudder at its command holds it over every stage and substep): the same
-    values, a library call fewer."""
+    across the stages; measured 2-10 % of the MMG step on the shared machine)."""
     servo = not p[P_TRUD_S] > 0.0
     dmax = p[P_DMAX]
     target = _clip(dc, -dmax, dmax)
     rate_h = h * p[P_DRATE]
     hh = 0.5 * h
-    sd = math.sin(de)
-    cd = math.cos(de)
     for _ in range(nsub):
-        a1, b1, c1, d1, e1, f1, g1, k1 = _derivative_sc(p, psi, u, v, r, de, sd, cd, n, dc, nc, cx, cy, env,
-                                                        use_env)
+        a1, b1, c1, d1, e1, f1, g1, k1 = _derivative_env(p, psi, u, v, r, de, n, dc, nc, cx, cy, env, use_env)
         de2 = de + _clip(target - de, -0.5 * rate_h, 0.5 * rate_h) if servo else de + hh * g1
-        if _same_angle(de2, de):
-            sd2 = sd
-            cd2 = cd
-        else:
-            sd2 = math.sin(de2)
-            cd2 = math.cos(de2)
-        a2, b2, c2, d2, e2, f2, g2, k2 = _derivative_sc(
-            p, psi + hh * c1, u + hh * d1, v + hh * e1, r + hh * f1, de2, sd2, cd2, n + hh * k1, dc, nc, cx, cy, env,
-            use_env)
+        a2, b2, c2, d2, e2, f2, g2, k2 = _derivative_env(
+            p, psi + hh * c1, u + hh * d1, v + hh * e1, r + hh * f1, de2, n + hh * k1, dc, nc, cx, cy, env, use_env)
         de3 = de2 if servo else de + hh * g2
-        if _same_angle(de3, de2):
-            sd3 = sd2
-            cd3 = cd2
-        else:
-            sd3 = math.sin(de3)
-            cd3 = math.cos(de3)
-        a3, b3, c3, d3, e3, f3, g3, k3 = _derivative_sc(
-            p, psi + hh * c2, u + hh * d2, v + hh * e2, r + hh * f2, de3, sd3, cd3, n + hh * k2, dc, nc, cx, cy, env,
-            use_env)
+        a3, b3, c3, d3, e3, f3, g3, k3 = _derivative_env(
+            p, psi + hh * c2, u + hh * d2, v + hh * e2, r + hh * f2, de3, n + hh * k2, dc, nc, cx, cy, env, use_env)
         de4 = de + _clip(target - de, -rate_h, rate_h) if servo else de + h * g3
-        if _same_angle(de4, de3):
-            sd4 = sd3
-            cd4 = cd3
-        else:
-            sd4 = math.sin(de4)
-            cd4 = math.cos(de4)
-        a4, b4, c4, d4, e4, f4, g4, k4 = _derivative_sc(
-            p, psi + h * c3, u + h * d3, v + h * e3, r + h * f3, de4, sd4, cd4, n + h * k3, dc, nc, cx, cy, env,
-            use_env)
+        a4, b4, c4, d4, e4, f4, g4, k4 = _derivative_env(
+            p, psi + h * c3, u + h * d3, v + h * e3, r + h * f3, de4, n + h * k3, dc, nc, cx, cy, env, use_env)
         s6 = h / 6.0
         x += s6 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
         y += s6 * (b1 + 2.0 * b2 + 2.0 * b3 + b4)
@@ -654,14 +601,7 @@ def _rk4(p, x, y, psi, u, v, r, de, n, dc, nc, cx, cy, env, use_env, h, nsub):
         u += s6 * (d1 + 2.0 * d2 + 2.0 * d3 + d4)
         v += s6 * (e1 + 2.0 * e2 + 2.0 * e3 + e4)
         r += s6 * (f1 + 2.0 * f2 + 2.0 * f3 + f4)
-        de_next = de4 if servo else de + s6 * (g1 + 2.0 * g2 + 2.0 * g3 + g4)
-        if _same_angle(de_next, de4):
-            sd = sd4
-            cd = cd4
-        else:
-            sd = math.sin(de_next)
-            cd = math.cos(de_next)
-        de = de_next
+        de = de4 if servo else de + s6 * (g1 + 2.0 * g2 + 2.0 * g3 + g4)
         n += s6 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
     return x, y, psi, u, v, r, de, n
 
