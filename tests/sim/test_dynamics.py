@@ -274,9 +274,8 @@ def test_substep_count_follows_each_vessels_time_scale():
 
 
 def _reference_rk4(vessel, state, delta_c, n_c, current, dt):
-    """advance_vessel's RK4 written out with kernel.derivative at every stage (which takes sin and cos of each
-    stage's rudder angle afresh): the compiled stepper, which reuses them when the angle repeats, must equal it
-    bit for bit."""
+    """advance_vessel's RK4 written out with kernel.derivative at every stage: the compiled stepper, with the
+    derivative inlined into its stages, must equal it bit for bit."""
     p = dynamics.pack([vessel])[0]
     x, y, psi, u, v, r, de, n = (float(q) for q in state)
     nsub = max(int(math.ceil(dt / p[kernel.P_MAXSUB_S] - 1e-9)), 1)
@@ -313,9 +312,9 @@ def _reference_rk4(vessel, state, delta_c, n_c, current, dt):
 
 
 @pytest.mark.parametrize("vessel", ALL_VESSELS, ids=lambda v: v.name)
-def test_rk4_reusing_the_rudder_trig_is_bit_for_bit_the_plain_rk4(vessel):
-    """Rudder commands that the servo reaches (the angle repeats over stages), that it chases (every stage's
-    angle new), amidships from both signs of zero, and astern propeller commands."""
+def test_the_inlined_rk4_is_bit_for_bit_the_plain_rk4(vessel):
+    """Rudder commands that the servo reaches and that it chases, amidships from both signs of zero, and an astern
+    propeller command."""
     params, state, command = _start(vessel)
     rng = np.random.default_rng(3)
     current = np.array([0.3, -0.2])
@@ -329,9 +328,3 @@ def test_rk4_reusing_the_rudder_trig_is_bit_for_bit_the_plain_rk4(vessel):
         kernel.advance(params, state, command, current, dt)
         np.testing.assert_array_equal(state[0], expected)
 
-
-def test_same_angle_tells_zeros_apart_and_never_matches_nan():
-    pure = kernel.load_pure_python()
-    assert pure._same_angle(0.25, 0.25) and pure._same_angle(0.0, 0.0) and pure._same_angle(-0.0, -0.0)
-    assert not pure._same_angle(0.0, -0.0) and not pure._same_angle(-0.0, 0.0)
-    assert not pure._same_angle(math.nan, math.nan) and not pure._same_angle(0.25, 0.2500000000000001)
