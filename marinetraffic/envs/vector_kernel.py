@@ -10,9 +10,10 @@ and runs the standard env's own compiled phases on them, in the standard env's o
 * simulate: :func:`marinetraffic.sim.world._step_impl` (autopilot guidance and control, RK4 of every MMG ship,
   their poses, the agent's route progress, the envelope check), the gust update before it
   (:func:`marinetraffic.sim.dynamics.weather._set_air_velocity`), the constant-velocity ships after it
-  (:func:`marinetraffic.sim.world.constant_poses`), then contacts (:func:`marinetraffic.sim.collision.check_kernel`
-  on the same arguments :meth:`World.contacts <marinetraffic.sim.world.World.contacts>` builds, each hull's own
-  safety radius included); in the speed action modes the agent's rpm command first, as ``World.step`` sets it;
+  (:func:`marinetraffic.sim.world.constant_poses`), then contacts
+  (:func:`marinetraffic.sim.collision.check_kernel_into` on the same arguments
+  :meth:`World.contacts <marinetraffic.sim.world.World.contacts>` builds, each hull's own safety radius
+  included); in the speed action modes the agent's rpm command first, as ``World.step`` sets it;
 * observe and score: :func:`marinetraffic.envs.parallel._sense_and_score` (sensing, the paper observation, the
   reward terms and the wandering test) and :func:`marinetraffic.envs.observations.neighbours_kernel`;
 * end and reward: :data:`marinetraffic.envs.rewards.ending_kernel` and :data:`~marinetraffic.envs.rewards.reward_kernel`
@@ -23,7 +24,8 @@ So there is one physics and one reward: nothing here computes a force, a pose, a
 What keeps a copy's step cheap without changing a bit of it: the buffers and scratch arrays are borrowed
 (:func:`_borrowed`: views of them take no reference count, no atomic operation per view), and the world's step, the
 sensing and scoring and the contact check are inlined from their own Python functions (no argument passing of
-their some sixty arrays per copy).
+their some sixty arrays per copy), and the contact check and the sensing work in each chunk's scratch arrays (no
+allocation per copy and step).
 
 The copies are split into ``chunks`` contiguous blocks, one per thread (``prange``; the serial build runs them in
 turn), each with its own scratch arrays.  Which queued episode an ended copy takes is decided after every copy has
