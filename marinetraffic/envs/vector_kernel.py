@@ -10,9 +10,10 @@ and runs the standard env's own compiled phases on them, in the standard env's o
 * simulate: :func:`marinetraffic.sim.world._step_impl` (autopilot guidance and control, RK4 of every MMG ship,
   their poses, the agent's route progress, the envelope check), the gust update before it
   (:func:`marinetraffic.sim.dynamics.weather._set_air_velocity`), the constant-velocity ships after it
-  (:func:`marinetraffic.sim.world.constant_poses`), then contacts (:func:`marinetraffic.sim.collision.check_kernel`
-  on the same arguments :meth:`World.contacts <marinetraffic.sim.world.World.contacts>` builds, each hull's own
-  safety radius included); in the speed action modes the agent's rpm command first, as ``World.step`` sets it;
+  (:func:`marinetraffic.sim.world.constant_poses`), then contacts
+  (:func:`marinetraffic.sim.collision.check_kernel_into` on the same arguments
+  :meth:`World.contacts <marinetraffic.sim.world.World.contacts>` builds, each hull's own safety radius
+  included); in the speed action modes the agent's rpm command first, as ``World.step`` sets it;
 * observe and score: :func:`marinetraffic.envs.parallel._sense_and_score` (sensing, the paper observation, the
   reward terms and the wandering test) and :func:`marinetraffic.envs.observations.neighbours_kernel`;
 * end and reward: :data:`marinetraffic.envs.rewards.ending_kernel` and :data:`~marinetraffic.envs.rewards.reward_kernel`
@@ -23,7 +24,8 @@ So there is one physics and one reward: nothing here computes a force, a pose, a
 What keeps a copy's step cheap without changing a bit of it: the buffers and scratch arrays are borrowed
 (:func:`_borrowed`: views of them take no reference count, no atomic operation per view), and the world's step, the
 sensing and scoring and the contact check are inlined from their own Python functions (no argument passing of
-their some sixty arrays per copy).
+their some sixty arrays per copy), and the contact check and the sensing work in each chunk's scratch arrays (no
+allocation per copy and step).
 
 The copies are split into ``chunks`` contiguous blocks, one per thread (``prange``; the serial build runs them in
 turn), each with its own scratch arrays.  Which queued episode an ended copy takes is decided after every copy has
@@ -106,7 +108,7 @@ def _borrowed(typingctx, arr):
 # own time.  Not cached: only their inlined IR is used, inside the cached kernels below.
 _world_step = numba.njit(nogil=True, inline="always")(W._step_impl.py_func)
 _sense_score = numba.njit(nogil=True, inline="always")(_sense_and_score.py_func)
-_contacts = numba.njit(nogil=True, inline="always")(collision.check_kernel.py_func)
+_contacts = numba.njit(nogil=True, inline="always")(collision.check_kernel_into.py_func)
 
 
 @numba.njit(cache=True, nogil=True)
@@ -199,10 +201,14 @@ def _step_copies(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, wi
         t_cap = 1
         h_cap = 1
         r_cap = 1
+        k_cap = 1
+        m_cap = 1
         for c in range(lo, hi):
+            m_cap = max(m_cap, n_a[c, N_M])
             t_cap = max(t_cap, n_a[c, N_T])
             h_cap = max(h_cap, n_a[c, N_H])
             r_cap = max(r_cap, n_a[c, N_R])
+            k_cap = max(k_cap, int(consts_a[c, obs.K_CULL]) - 1)
         out_owner = np.zeros((1, _OUT_SIZE))
         pair_owner = np.zeros((4, 1, t_cap))
         visible_owner = np.zeros((1, t_cap), dtype=np.bool_)
@@ -216,6 +222,12 @@ def _step_copies(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, wi
         mxy_owner = np.zeros((r_cap, 2))
         mr_owner = np.zeros(r_cap)
         mid_owner = np.zeros(r_cap, dtype=np.int64)
+        # The contact check's scratch (collision.check_scratch), once per chunk instead of once per copy and step.
+        per_ship_owner, hulls_owner, moving_owner, flags_owner = collision.check_scratch(h_cap, r_cap)
+        nearest_owner = np.empty(k_cap)  # the sensing's scratch (observations.sense_scratch), for every copy
+        # The world step reads MMG row r's parameters at params[index[r]]: a copy's parameter block already holds
+        # one row per ship (ParamTable shares the blocks between copies), so the index is the identity.
+        identity_owner = np.arange(m_cap)
         # The copies' views of the scratch arrays are borrowed too; the owners are kept alive past the loop
         # (_keep below), so that the borrowed arrays never outlive their memory.
         out = _borrowed(out_owner)
@@ -231,6 +243,12 @@ def _step_copies(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, wi
         mxy = _borrowed(mxy_owner)
         mr = _borrowed(mr_owner)
         mid = _borrowed(mid_owner)
+        per_ship = _borrowed(per_ship_owner)
+        hulls = _borrowed(hulls_owner)
+        moving_buf = _borrowed(moving_owner)
+        flags = _borrowed(flags_owner)
+        nearest = _borrowed(nearest_owner)
+        identity = _borrowed(identity_owner)
         rows = np.empty((64, 3), dtype=np.int64)
         for c in range(lo, hi):
             status[c] = ERR_NONE
@@ -264,15 +282,15 @@ def _step_copies(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, wi
                     W._STAGE_ALL, r, ids, ap_table_a[c, :npp], ap_wp_a[c, :npp], ap_leg_a[c, :npp], y_int_a[c, :npp],
                     beta_a[c, :npp], ap_fin_a[c, :npp], pid_a[c, :npp], z_a[c, :npp], prev_a[c, :npp],
                     primed_a[c, :npp], psi_d_a[c, :npp],
-                    params, state, command, consts5, active, pos, vel, heading, agent_wp, agent_leg, agent_fin,
-                    watch, envv)
+                    params, identity[:nm], state, command, consts5, active, pos, vel, heading, agent_wp, agent_leg,
+                    agent_fin, watch, envv)
             else:
                 bad = _world_step(
                     W._STAGE_ALL, r, ids, ap_table_a[c, :npp], ap_wp_a[c, :npp], ap_leg_a[c, :npp], y_int_a[c, :npp],
                     beta_a[c, :npp], ap_fin_a[c, :npp], pid_a[c, :npp], z_a[c, :npp], prev_a[c, :npp],
                     primed_a[c, :npp], psi_d_a[c, :npp],
-                    params, state, command, consts5, active, pos, vel, heading, agent_wp, agent_leg, agent_fin,
-                    watch, None)
+                    params, identity[:nm], state, command, consts5, active, pos, vel, heading, agent_wp, agent_leg,
+                    agent_fin, watch, None)
             if bad >= 0:
                 status[c] = bad
                 out_code[c] = rw.NO_END
@@ -320,12 +338,13 @@ def _step_copies(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, wi
             hull_beam = hull_beam_a[c, :nh]
             count = _contacts(hx[:nh], hy[:nh], hpsi[:nh], hull_len, hull_beam, collide[0],
                               safety_a[c, :nh], hact[:nh], mxy[:m], mr[:m], args_c, pv, poff, pbox, lv,
-                              loff, lbox, bv, collision.CONTACT_TOL_M, rows)
+                              loff, lbox, bv, collision.CONTACT_TOL_M, rows, per_ship, hulls, moving_buf, flags)
             if count > rows.shape[0]:
                 rows = np.empty((2 * count, 3), dtype=np.int64)
                 count = _contacts(hx[:nh], hy[:nh], hpsi[:nh], hull_len, hull_beam, collide[0],
                                   safety_a[c, :nh], hact[:nh], mxy[:m], mr[:m], args_c, pv, poff, pbox,
-                                  lv, loff, lbox, bv, collision.CONTACT_TOL_M, rows)
+                                  lv, loff, lbox, bv, collision.CONTACT_TOL_M, rows, per_ship, hulls, moving_buf,
+                                  flags)
             moving_flags = moving_a[c, :ns]
             collided = False
             moving = False
@@ -346,7 +365,7 @@ def _step_copies(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, wi
             vis_t = visible[:, :nt]
             _sense_score(agent_int, agent_float, agent_wp, agent_leg, state, pos, vel, active,
                          bodies_a[c, :nt], consts_a[c], out,
-                         pv_t, vis_t, paper_row)
+                         pv_t, vis_t, paper_row, nearest)
             if obs_kind == OBS_KIND_PAPER:
                 for col in range(width):
                     out_obs[c, col] = paper_row[0, col]
@@ -375,7 +394,8 @@ def _step_copies(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, wi
             for col in range(3):
                 out_terms[c, col] = out[0, _OUT_TERMS + col]
         _keep(out_owner, pair_owner, visible_owner, paper_row_owner, table_owner, alive_owner, hx_owner, hy_owner,
-              hpsi_owner, hact_owner, mxy_owner, mr_owner, mid_owner)
+              hpsi_owner, hact_owner, mxy_owner, mr_owner, mid_owner, per_ship_owner, hulls_owner, moving_owner,
+              flags_owner, nearest_owner, identity_owner)
 
 
 _step_serial = numba.njit(cache=True, nogil=True)(_step_copies)
