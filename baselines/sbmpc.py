@@ -80,7 +80,9 @@ class SbMpcV2Avoider(LosPid):
     # closing; a stand-on ship acting for a crossing ship does not take nearly that ship's velocity (Rule 17(b)).
     # Also the return to the route: within the lookahead of its destination the ship steers for it, a return
     # deadline (k_return) charges holding off a leg it can no longer take back, and a prediction that arrives
-    # carries no risk afterwards.
+    # carries no risk afterwards.  Then (issue 11, Imazu 17): for a ship that must arrive, a crossing ship with no
+    # encounter open that will pass clear only after own ship's arrival is not an unresolved encounter, and the
+    # return deadline is charged 1.5 L ahead along the prediction (was 0.5 L; tuned between measured failures).
     # "2.3": a commitment against chattering (Rule 8(b)): once a head-on or crossing give-way manoeuvre has been
     # readily apparent (or commanded), reducing the alteration costs k_commit while the role lasts and the reduction
     # brings that ship within commit_range_L (released for a stand-on or overtaking role, or when holding is itself

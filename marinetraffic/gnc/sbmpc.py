@@ -96,7 +96,14 @@ the LOS course, no speed, no land.  Version 2, per candidate k = (chi_ca, P):
   (charged too, a follower in harbour-entrance-v1 touched a crossing ship).  For a crossing stand-on role that is
   acting (Rule 17(b)) the relative speed alone decides, at any range and opening rate: a stand-on ship that acts by taking
   nearly the give-way ship's velocity leaves the encounter hanging (measured: Imazu 4 turned 60 deg, onto a course
-  15 deg off the crossing ship's at the same speed, and timed out beside it).
+  15 deg off the crossing ship's at the same speed, and timed out beside it).  For a ship that must arrive, a
+  crossing ship with no encounter open (the classifier's gate; its role prospective) is not unresolved when, from
+  the horizon's end, it closes to pass at least ``minimum_passing_L`` clear within the classifier's TCPA window, but
+  only after own ship, sailing on, has passed its destination's perpendicular (:func:`_settled_after_arrival`): the
+  passing settles it, after own ship's episode has ended.  Measured: a ship crossing slowly 17 L to port (0.17 U
+  relative) was charged for every parallel course; own ship drifted off its leg at +15 deg instead and ended
+  wandering (Imazu 17); with a latched role, or without the window or the arrival, Imazu 4 timed out and Imazu 13
+  ended wandering; with a being-overtaken role as well, crossing-stand-on-random-v1 seed 2 timed out.
 * Commitment (Rule 8(b), no succession of small alterations): once a head-on or crossing give-way role's
   manoeuvre has been readily apparent (``apparent``), or an alteration of ``apparent_alteration_deg`` has been
   commanded (a first-order turn reaches it only asymptotically: head-on-v1/v2 returned to the leg before it
@@ -129,7 +136,8 @@ the LOS course, no speed, no land.  Version 2, per candidate k = (chi_ca, P):
   being-overtaken encounters: the off-leg cost saturates at k_path, below the risk of passing the ship just
   overtaken at 4-6 L, so the ship held a parallel course 5-8 L off its leg past its destination and ended
   wandering; a 3 L lead made more of them arrive, but the earlier returns turned to port across the bow of the ship
-  overtaken, Rule 17(c) as the judge reads that new crossing, in overtaking-v2 and Imazu 16);
+  overtaken, Rule 17(c) as the judge reads that new crossing, in overtaking-v2 and Imazu 16; 1.5 L, tuned between
+  failures measured at 1.375 L and 1.75 L, the field's comment);
   g = k_dchi (chi_ca - chi_last)^2 / (pi/2)^2
   (port weighted more) + k_dP |P - P_last| (hysteresis; Hagen's asymmetric change cost).
 
@@ -206,7 +214,12 @@ class SbMpcV2Params:
     receding_free: bool = True
     return_angle_deg: float = 35.0
     k_return: float = 2.0
-    return_lead_L: float = 0.5
+    # tuned (return deadline, charged where the prediction has run this far): 0.5, 1 and 1.375 L left Imazu 17
+    # returning too late (a parallel course 17 L off its leg up to the deadline, then a steep return across the bow
+    # of the ship it had overtaken: Rule 17(c) in the new crossing); 1.75 and 2 L ended encounter-dynamic-v1 seed 15
+    # wandering, 2.5 and 3 L turned overtaking-v2 back across its overtaken ship's bow (17(c)); 1.5 L measured clean
+    # on both (a narrow window: the deadline times the return, it does not plan it)
+    return_lead_L: float = 1.5
     arrival_radius_L: float = 0.5
     k_transition: float = 1.0
     k_commit: float = 2.0
@@ -740,6 +753,29 @@ def _arrival_samples(xs, ys, k_count, sx, sy, cp, sp, leg_len, radius):
 
 
 @_jit
+def _settled_after_arrival(x, y, vx, vy, rx, ry, tvx, tvy, sx, sy, cp, sp, leg_len, clear_m, window_s):
+    """Whether a pair at a prediction's end (own ship at (x, y) with velocity (vx, vy); the target at the relative
+    position (rx, ry) with velocity (tvx, tvy)) is closing to a passing of at least ``clear_m`` (DCPA, centres)
+    within ``window_s`` (the classifier's TCPA window: an encounter the judge could open), whose closest approach
+    comes only after own ship, sailing on, has passed the perpendicular of its destination ``leg_len`` along the
+    leg.  Such a pair is settled by passing, and not in own ship's episode: it ends at that perpendicular (arrived,
+    or wandering past it).  A pair not closing (abreast, opening slowly: it never settles), or an own ship not
+    making way towards its destination, is not."""
+    dvx, dvy = tvx - vx, tvy - vy
+    v2 = dvx * dvx + dvy * dvy
+    closing = -(rx * dvx + ry * dvy)
+    along = vx * cp + vy * sp
+    if closing <= 0.0 or v2 <= 0.0 or along <= 0.0:
+        return False
+    tcpa = closing / v2
+    if tcpa > window_s:
+        return False
+    dcpa = math.sqrt(max(rx * rx + ry * ry - tcpa * tcpa * v2, 0.0))
+    left = leg_len - ((x - sx) * cp + (y - sy) * sp)
+    return dcpa >= clear_m and left < along * tcpa
+
+
+@_jit
 def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path, start, lookahead, leg_len, arrive,
                  length, u_ref,
                  own_r, u_nom, u_min, tpos, tvel, trad, mask, role, latched, acting, persists, port_side, apparent_done,
@@ -1034,7 +1070,19 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
                         dvy = tvy - us[k_end] * ss[k_end]
                         if math.hypot(dvx, dvy) < prm[P_UNRES_SPEED] * u_ref[i]:
                             unresolved = prm[P_KUNRES]
-                    elif d_end < radii + prm[P_UNRES_L] * L:
+                    elif d_end < radii + prm[P_UNRES_L] * L and not (
+                            # a ship with no encounter open (the classifier's gate) that is closing to pass clear
+                            # (the minimum passing distance) only after own ship's arrival: that passing settles
+                            # it, beyond the end of own ship's episode (measured: a ship crossing slowly from 17 L
+                            # to port was charged for every parallel course, own ship kept drifting off its leg
+                            # at +15 deg and ended wandering, Imazu 17; with a latched role, or without the
+                            # window, the minimum passing or the arrival, Imazu 4 timed out and 13 wandered)
+                            arrive[i] and not latched[i, j] and (r == 2 or r == 3)
+                            and _settled_after_arrival(xs[k_end], ys[k_end], us[k_end] * cc[k_end],
+                                                       us[k_end] * ss[k_end], rx, ry, tvx, tvy, sx, sy, cp, sp,
+                                                       leg_len[i], d_keep_clear,
+                                                       gate_tcpa * colregs.pair_units_one(L, u_ref[i], 2.0 * trad[j],
+                                                                                          u_ref[i])[1])):
                         dvx = tvx - us[k_end] * cc[k_end]
                         dvy = tvy - us[k_end] * ss[k_end]
                         # abreast: within 45 deg of the beam (a ship followed or leading at the same speed, as in a
