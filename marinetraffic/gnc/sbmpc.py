@@ -776,6 +776,24 @@ def _settled_after_arrival(x, y, vx, vy, rx, ry, tvx, tvy, sx, sy, cp, sp, leg_l
 
 
 @_jit
+def _gives_way(role):
+    """A give-way role: head-on (both give way), crossing give-way, overtaking."""
+    return role == colregs.HEAD_ON or role == colregs.CROSSING_GIVE_WAY or role == colregs.OVERTAKING
+
+
+@_jit
+def _stands_on(role):
+    """A stand-on role: crossing stand-on, being overtaken."""
+    return role == colregs.CROSSING_STAND_ON or role == colregs.BEING_OVERTAKEN
+
+
+@_jit
+def _crossing(role):
+    """A crossing role, either side."""
+    return role == colregs.CROSSING_GIVE_WAY or role == colregs.CROSSING_STAND_ON
+
+
+@_jit
 def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path, start, lookahead, leg_len, arrive,
                  length, u_ref,
                  own_r, u_nom, u_min, tpos, tvel, trad, mask, role, latched, acting, persists, port_side, apparent_done,
@@ -879,22 +897,22 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
             in_cost[i, j] = cand[j]
             if latched[i, j]:
                 r = role[i, j]
-                if r == 1 or r == 2 or r == 3:
+                if r == colregs.HEAD_ON or r == colregs.CROSSING_GIVE_WAY or r == colregs.CROSSING_STAND_ON:
                     holds_leg_cost = True
-                if r == 1 or r == 2 or r == 4:
+                if _gives_way(r):
                     give_way = True
                     give_way_due_any = give_way_due_any or give_way_due[i, j]
                     deadline = min(deadline, stage_end[i, j])
                     must_be_apparent = must_be_apparent or not apparent_done[i, j]
-                    if r != 4:  # head-on, crossing give-way
+                    if r != colregs.OVERTAKING:  # head-on, crossing give-way
                         # the manoeuvre made, or an apparent alteration commanded and not yet achieved
                         committed = committed or ((apparent_done[i, j] or abs(last_offset[i]) >= apparent - commit_tol)
                                                   and cand[j])
                     elif cand[j]:  # overtaking: the ship may pass either side, and return once past and clear
                         keeps_free = True
-                elif (r == 3 or r == 5) and cand[j]:
+                elif _stands_on(r) and cand[j]:
                     keeps_free = True
-                if (r == 3 or r == 5) and not acting[i, j]:
+                if _stands_on(r) and not acting[i, j]:
                     stand_wait = True
                     if not standon_failing[i, j]:
                         defer_give_way = True
@@ -1042,13 +1060,13 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
                         coll = prm[P_KCOLL] * (1.0 + (dvx * dvx + dvy * dvy) / (u_ref[i] * u_ref[i]))
                         worst = max(worst, coll * risk)
                 d_min = math.sqrt(d_min2)
-                if (latched[i, j] and (role[i, j] == 1 or role[i, j] == 2)
+                if (latched[i, j] and (role[i, j] == colregs.HEAD_ON or role[i, j] == colregs.CROSSING_GIVE_WAY)
                         and (apparent_done[i, j] or abs(last_offset[i]) >= apparent - commit_tol) and d_min <= radii + prm[P_COMMIT_RANGE] * L):
                     closer = True
                 sides[gi, j] = side_min if d_min <= d_cl else 0
                 r = role[i, j]
                 unresolved = 0.0
-                if prm[P_KUNRES] != 0.0 and r != 7:
+                if prm[P_KUNRES] != 0.0 and r != ROLE_OBSTACLE:
                     # still near and not opening at the horizon's end: running beside a ship at its own speed
                     # settles nothing (measured: a stand-on ship that turned onto the crossing ship's course
                     # stayed abreast of it and never got back to its leg, Imazu 4)
@@ -1058,7 +1076,7 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
                     d_end = math.hypot(rx, ry)
                     # (crossing only: a ship overtaking own ship closes slowly by its nature, and charging it made
                     # a being-overtaken ship of encounters-random-v1 seed 1 hold on into a near miss)
-                    escape = acting[i, j] and r == 3
+                    escape = acting[i, j] and r == colregs.CROSSING_STAND_ON
                     if escape:
                         # Rule 17(b): a stand-on ship acting for a give-way ship that does not give way settles
                         # nothing by taking (nearly) that ship's velocity -- relative speed at the horizon's end
@@ -1077,7 +1095,7 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
                             # to port was charged for every parallel course, own ship kept drifting off its leg
                             # at +15 deg and ended wandering, Imazu 17; with a latched role, or without the
                             # window, the minimum passing or the arrival, Imazu 4 timed out and 13 wandered)
-                            arrive[i] and not latched[i, j] and (r == 2 or r == 3)
+                            arrive[i] and not latched[i, j] and _crossing(r)
                             and _settled_after_arrival(xs[k_end], ys[k_end], us[k_end] * cc[k_end],
                                                        us[k_end] * ss[k_end], rx, ry, tvx, tvy, sx, sy, cp, sp,
                                                        leg_len[i], d_keep_clear,
@@ -1093,10 +1111,10 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
                         if (abreast and rx * dvx + ry * dvy < prm[P_UNRES_OPEN] * u_ref[i] * d_end
                                 and math.hypot(dvx, dvy) < prm[P_UNRES_SPEED] * u_ref[i]):
                             unresolved = prm[P_KUNRES]
-                standing_on = latched[i, j] and (r == 3 or r == 5)
+                standing_on = latched[i, j] and _stands_on(r)
                 closing_now = (tpos[j, 0] - x0) * (tvx - vel[i, 0]) + (tpos[j, 1] - y0) * (tvy - vel[i, 1]) < 0.0
                 port_17c = False
-                if r != 7:
+                if r != ROLE_OBSTACLE:
                     port_17c = _standon_port_turn(
                         q, j, standing_on, own_course0[i, j], persists[i, j], latched[i, j], closing_now, tpos, tvx,
                         tvy, xs, ys, us, chis, port_swing, chi_low, k_count, h, L, u_ref[i], own_r[i] + trad[j],
@@ -1105,11 +1123,11 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
                 active = latched[i, j] or d_min <= d_cl
                 violation = False
                 if active:
-                    if (r == 1 or r == 2 or r == 4) and defer_give_way:
+                    if _gives_way(r) and defer_give_way:
                         # a give-way duty whose early stage has time left waits for a stand-on role (Rule 17(a)(i)
                         # towards the other ship): its rules are not yet broken by any behaviour
                         pass
-                    elif r == 1 or r == 2 or r == 4:  # head-on, crossing give-way, overtaking
+                    elif _gives_way(r):
                         violation = persists[i, j] and port_turn
                         # Rules 14 and 15 as the judge measures them: no alteration of turn_detect_deg to port of
                         # own course at the encounter's start while the risk persists; "closing" stands for the risk
@@ -1117,21 +1135,21 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
                         # manoeuvre (unseen by straight-line predictions).  Measured: being-overtaken-v3 turned to
                         # port at a predicted 6.5 L, the overtaker came back to its route ahead and the judge
                         # counted the turn under Rule 15.
-                        if ((r == 1 or r == 2) and latched[i, j] and closing_now
+                        if ((r == colregs.HEAD_ON or r == colregs.CROSSING_GIVE_WAY) and latched[i, j] and closing_now
                                 and _ssa(command0 - own_course0[i, j]) <= -turn_lim):
                             violation = True
                         # head-on: passing starboard to starboard (the side at a closest approach inside the
                         # horizon); crossing: crossing the stand-on ship's track ahead of its bow
-                        if r == 1 and side_min == 1 and k_min < k_count - 1:
+                        if r == colregs.HEAD_ON and side_min == 1 and k_min < k_count - 1:
                             violation = True
-                        if r == 2 and crosses_ahead:
+                        if r == colregs.CROSSING_GIVE_WAY and crosses_ahead:
                             violation = True
                         # Rule 16 (keep well clear): a behaviour that leaves the passing below the minimum
                         # acceptable distance breaks the give-way duty however late the closest approach comes
                         # (the time-discounted risk alone let a collision 48 L/U ahead cost less than a turn)
                         if d_min < d_keep_clear:
                             violation = True
-                    elif (r == 3 or r == 5) and acting[i, j]:  # stand-on acting: Rule 17(c)
+                    elif _stands_on(r) and acting[i, j]:  # stand-on acting: Rule 17(c)
                         violation = persists[i, j] and port_turn and port_side[i, j]
                 violation = violation or port_17c
                 total_j = worst + (prm[P_KAPPA] if violation else 0.0) + unresolved
