@@ -245,7 +245,8 @@ DYNAMIC_PLUS = IMPROVED_DYNAMIC.replace(
         "observation mode paper-dynamic named explicitly (the paper's 9 values; 'paper' would give 7 in a "
         "free-water episode, where nothing moves)",
         "12 000 episodes (paper: 8 000), epsilon 1 -> 0.02 over the first 6 000"))
-"""``dqn-dynamic-plus``: the paper's dynamic network trained where avoidance is needed (issue 13)."""
+"""The first ``dqn-dynamic-plus``: the paper's dynamic network trained where avoidance is needed (issue 13);
+replaced in session 8 by ``DYNAMIC_PLUS_4_9500`` (its card lists both)."""
 
 _PLUS2_SHAPING = (
     "a narrower cross-track reward: r1 = 2 exp(-d_c^2 / 2) - 1 (paper eq. 9: / 12.5, nearly flat within 1 L of the "
@@ -290,6 +291,67 @@ DYNAMIC_PLUS_2 = IMPROVED_DYNAMIC.replace(
 narrower cross-track reward.  Tried (one run, seed 0) and not shipped: on its targets it was no better than the
 shipped ``dqn-dynamic-plus`` (``python benchmarks/dqn_targets.py --policies RUN/policy.pt`` measures it)."""
 
+_PLUS3_COMMON = (
+    "no safety radius in training (a collision is hull contact, as in evaluation; the first two attempts' 1 L and "
+    "0.5 L ended many training episodes early)",
+    "collision rewards -400 (paper: -100 static, -200 moving)",
+) + _PLUS2_SHAPING + (
+    "trained on encounter-dynamic-plus-v3.yaml: the encounter-rich distribution encounter-dynamic-v1 (each moving "
+    "circle drawn to meet the ship on its route; 15 % free water) instead of paper-dynamic-v1, whose obstacles "
+    "rarely meet the ship (LOS-PID, which avoids nothing, succeeds in 92.5 % of its episodes)",
+)
+
+DYNAMIC_PLUS_3 = IMPROVED_DYNAMIC.replace(
+    name="dqn-dynamic-plus", scenario="encounter-dynamic-plus-v3.yaml", eval_scenario="encounter-dynamic-v1",
+    observation="paper-dynamic", episodes=12_000, epsilon_episodes=6_000,
+    deviations=_IMPROVEMENTS + _PLUS3_COMMON + (
+        "observation mode paper-dynamic named explicitly (the paper's 9 values; 'paper' would give 7 in a "
+        "free-water episode, where nothing moves)",
+        "12 000 episodes (paper: 8 000), epsilon 1 -> 0.02 over the first 6 000"))
+"""Third ``dqn-dynamic-plus`` attempt (session 8): the paper's observation without a safety radius, with the
+narrower cross-track reward.  Its runs and figures are in the ``dqn-dynamic-plus`` model card."""
+
+DYNAMIC_PLUS_4 = IMPROVED_DYNAMIC.replace(
+    name="dqn-dynamic-plus", scenario="encounter-dynamic-plus-v3.yaml", eval_scenario="encounter-dynamic-v1",
+    observation="neighbours", episodes=12_000, epsilon_episodes=6_000,
+    deviations=_IMPROVEMENTS + _PLUS3_COMMON + (
+        "observation neighbours instead of the paper's eq. 8: own [d_c, chi_e, d_wp, r', u', v', rudder / 35 deg] "
+        "and the 8 nearest bodies, each [x, y, vx, vy relative in the body frame, size, CR, present] (63 values): "
+        "up to three obstacles meet the ship, and the paper's vector shows one at a time",
+        "12 000 episodes (paper: 8 000), epsilon 1 -> 0.02 over the first 6 000"))
+"""Fourth ``dqn-dynamic-plus`` attempt (session 8): ``DYNAMIC_PLUS_3`` with the neighbours observation.  Its runs
+and figures are in the ``dqn-dynamic-plus`` model card."""
+
+_NEIGHBOURS_12K = (
+    "observation neighbours instead of the paper's eq. 8: own [d_c, chi_e, d_wp, r', u', v', rudder / 35 deg] "
+    "and the 8 nearest bodies, each [x, y, vx, vy relative in the body frame, size, CR, present] (63 values): "
+    "up to three obstacles meet the ship, and the paper's vector shows one at a time",
+    "12 000 episodes (paper: 8 000), epsilon 1 -> 0.02 over the first 6 000",
+)
+
+DYNAMIC_PLUS_5 = IMPROVED_DYNAMIC.replace(
+    name="dqn-dynamic-plus", scenario="encounter-dynamic-plus-v4.yaml", eval_scenario="encounter-dynamic-v1",
+    observation="neighbours", episodes=12_000, epsilon_episodes=6_000,
+    deviations=_IMPROVEMENTS + _PLUS3_COMMON[:2] + _PLUS2_SHAPING + (
+        "a wandering penalty of -400 (paper: none), the collision rewards' value: evaluation counts wandering "
+        "(eq. 11) as a failure like a collision, and without a penalty a ship that dodged near the end lost only "
+        "the +20 goal reward by wandering past the 0.5 L circle",
+        "trained on encounter-dynamic-plus-v4.yaml: the encounter-rich distribution encounter-dynamic-v1 (each moving "
+        "circle drawn to meet the ship on its route; 15 % free water) instead of paper-dynamic-v1, whose obstacles "
+        "rarely meet the ship (LOS-PID, which avoids nothing, succeeds in 92.5 % of its episodes)",
+    ) + _NEIGHBOURS_12K)
+"""Fifth ``dqn-dynamic-plus`` attempt (session 8): ``DYNAMIC_PLUS_4`` with a wandering penalty.  Its runs and
+figures are in the ``dqn-dynamic-plus`` model card."""
+
+DYNAMIC_PLUS_4_9500 = DYNAMIC_PLUS_4.replace(
+    episodes=9_500, deviations=DYNAMIC_PLUS_4.deviations[:-1] + (
+        "9 500 episodes (paper: 8 000), epsilon 1 -> 0.02 over the first 6 000: the checkpoint after 9 500 of the "
+        "12 000-episode run of DYNAMIC_PLUS_4 (seed 0), chosen by success on validation seeds of "
+        "encounter-dynamic-v1 (3 000 000 .. 3 000 599, disjoint from the held-out seeds) and on the fixed cases "
+        "among the checkpoints written every 500 episodes (the schedules do not depend on the episode count, so "
+        "a 9 500-episode run is that run's first 9 500 episodes)",))
+"""``DYNAMIC_PLUS_4`` stopped after 9 500 episodes: what shipped as ``dqn-dynamic-plus`` (session 8)."""
+
 CONFIGS: dict[str, DQNConfig] = {
     "static": PAPER_STATIC,
     "dynamic": PAPER_DYNAMIC,
@@ -303,6 +365,10 @@ CONFIGS: dict[str, DQNConfig] = {
     "dynamic-plus": DYNAMIC_PLUS,
     "static-plus-2": STATIC_PLUS_2,
     "dynamic-plus-2": DYNAMIC_PLUS_2,
+    "dynamic-plus-3": DYNAMIC_PLUS_3,
+    "dynamic-plus-4": DYNAMIC_PLUS_4,
+    "dynamic-plus-5": DYNAMIC_PLUS_5,
+    "dynamic-plus-4-9500": DYNAMIC_PLUS_4_9500,
 }
 """Configurations by the name given to ``marinetraffic train dqn --config``."""
 
@@ -311,7 +377,7 @@ SHIPPED_POLICIES: dict[str, str] = {
     "static-improved": "dqn-static",
     "dynamic": "dqn-dynamic",
     "static-plus": "dqn-static-plus",
-    "dynamic-plus": "dqn-dynamic-plus",
+    "dynamic-plus-4-9500": "dqn-dynamic-plus",
 }
 """``--config`` -> the shipped policy (``--policy``) whose checkpoint that configuration trained; a test checks
 each against the checkpoint's own configuration.  (``dqn-dynamic`` is Table 1 as written, which met the dynamic

@@ -15,7 +15,11 @@ from marinetraffic.baselines.dqn import config as cfgmod  # noqa: E402
 @pytest.mark.parametrize("base, plus", [(cfgmod.IMPROVED_STATIC, cfgmod.STATIC_PLUS),
                                         (cfgmod.IMPROVED_DYNAMIC, cfgmod.DYNAMIC_PLUS),
                                         (cfgmod.IMPROVED_STATIC, cfgmod.STATIC_PLUS_2),
-                                        (cfgmod.IMPROVED_DYNAMIC, cfgmod.DYNAMIC_PLUS_2)])
+                                        (cfgmod.IMPROVED_DYNAMIC, cfgmod.DYNAMIC_PLUS_2),
+                                        (cfgmod.IMPROVED_DYNAMIC, cfgmod.DYNAMIC_PLUS_3),
+                                        (cfgmod.IMPROVED_DYNAMIC, cfgmod.DYNAMIC_PLUS_4),
+                                        (cfgmod.IMPROVED_DYNAMIC, cfgmod.DYNAMIC_PLUS_5),
+                                        (cfgmod.IMPROVED_DYNAMIC, cfgmod.DYNAMIC_PLUS_4_9500)])
 def test_plus_configs_change_only_documented_fields(base, plus):
     a, b = base.to_dict(), plus.to_dict()
     changed = {k for k in a if a[k] != b[k]}
@@ -93,3 +97,45 @@ def test_second_dynamic_plus_trains_on_the_encounter_draws_with_the_neighbours_o
     assert {n: getattr(train.instance.rewards, n) for n in changed} == changed
     rest = [f.name for f in dataclasses.fields(train.instance.rewards) if f.name not in changed]
     assert all(getattr(train.instance.rewards, n) == getattr(test.instance.rewards, n) for n in rest)
+
+
+# session 8: config, observation size, the reward fields its training variant changes (no safety radius in any)
+SESSION8_DYNAMIC = [
+    (cfgmod.DYNAMIC_PLUS_3, 9, {"collision_static": -400.0, "collision_moving": -400.0, "cross_track_scale_L2": 2.0}),
+    (cfgmod.DYNAMIC_PLUS_4, 63, {"collision_static": -400.0, "collision_moving": -400.0, "cross_track_scale_L2": 2.0}),
+    (cfgmod.DYNAMIC_PLUS_5, 63, {"collision_static": -400.0, "collision_moving": -400.0, "cross_track_scale_L2": 2.0,
+                                 "wandering": -400.0}),
+]
+
+
+@pytest.mark.parametrize("c, size, changed", SESSION8_DYNAMIC, ids=["plus-3", "plus-4", "plus-5"])
+def test_session8_dynamic_variants_train_on_the_encounter_draws_without_a_safety_radius(c, size, changed):
+    train = marinetraffic.parallel_env(c.resolved_scenario(), observation=c.observation)
+    test = marinetraffic.parallel_env(c.evaluation_scenario, observation=c.observation)
+    for seed in (0, 1, 2, 1_000_003, 2**62 + 9):
+        obs_train, _ = train.reset(seed=seed)
+        obs_test, _ = test.reset(seed=seed)
+        assert [(v.x_m, v.y_m, v.psi_rad, v.radius_m) for v in train.instance.vessels] == \
+            [(v.x_m, v.y_m, v.psi_rad, v.radius_m) for v in test.instance.vessels]
+        assert obs_train["own"].shape == (size,)
+        np.testing.assert_array_equal(obs_train["own"], obs_test["own"])
+    assert train.instance.termination.safety_radius_m == 0.0 == test.instance.termination.safety_radius_m
+    assert train.instance.termination == test.instance.termination
+    assert {n: getattr(train.instance.rewards, n) for n in changed} == changed
+    rest = [f.name for f in dataclasses.fields(train.instance.rewards) if f.name not in changed]
+    assert all(getattr(train.instance.rewards, n) == getattr(test.instance.rewards, n) for n in rest)
+
+
+def test_shipped_dynamic_plus_is_the_9500_episode_prefix_of_dynamic_plus_4():
+    from marinetraffic.baselines.dqn.checkpoint import load_checkpoint
+
+    c, run = cfgmod.DYNAMIC_PLUS_4_9500, cfgmod.DYNAMIC_PLUS_4
+    # Only the episode count and its sentence differ; epsilon is scheduled over a fixed 6 000 episodes, so a
+    # 9 500-episode run is the 12 000-episode run's first 9 500 episodes.
+    assert c.replace(episodes=run.episodes, deviations=run.deviations) == run
+    assert c.deviations[:-1] == run.deviations[:-1] and "9 500" in c.deviations[-1]
+    assert c.epsilon_episodes == run.epsilon_episodes == 6_000 and c.episodes % c.sync_every == 0
+    ckpt = load_checkpoint("dqn-dynamic-plus", kind="policy")
+    assert ckpt.config == c and ckpt.episode == c.episodes and ckpt.seed == 0
+    assert cfgmod.SHIPPED_POLICIES["dynamic-plus-4-9500"] == "dqn-dynamic-plus"
+    assert "dynamic-plus" not in cfgmod.SHIPPED_POLICIES and cfgmod.CONFIGS["dynamic-plus"] is cfgmod.DYNAMIC_PLUS
