@@ -137,7 +137,7 @@ class SbMpcV2Avoider(LosPid):
         self._plans[agent] = state
         self.last_speed_factor[agent] = float(factor[0])
         cap = math.radians(self.planner.params.return_angle_deg)
-        if state.nominal[0] and abs(float(offset[0])) < cap - 1e-9 and not _steers_for_destination(nav, path):
+        if state.nominal[0] and abs(float(offset[0])) < cap - 1e-9 and not state.toward_destination[0]:
             return 0.0  # the nominal behaviour: LOS-PID's own guidance law
         return ssa_one(float(path.pi_p_rad[0]) + float(offset[0]) - psi_los)
 
@@ -165,18 +165,6 @@ def _leg_end(nav) -> np.ndarray:
     if turn > math.radians(ROUTE_TURN_DEG):
         return (end + ADVANCE_L * nav.length_m * a / np.hypot(*a))[None, :]
     return np.full((1, 2), np.nan)
-
-
-def _steers_for_destination(nav, path: avoidance.PathRef) -> bool:
-    """Whether the planner's nominal behaviour steers for the destination rather than LOS-PID's lookahead point:
-    on the last leg, within the lookahead of its end (:func:`marinetraffic.gnc.sbmpc._nominal_correction`; LOS-PID's
-    own law would aim past the destination there)."""
-    if len(nav.route_m) != 1:
-        return False
-    pi_p = float(path.pi_p_rad[0])
-    to_end = np.asarray(nav.leg_end_m, dtype=float) - np.asarray(nav.position_m, dtype=float)
-    remaining = to_end[0] * math.cos(pi_p) + to_end[1] * math.sin(pi_p)
-    return 0.0 < remaining < float(path.lookahead_m[0])
 
 
 def speed_fraction(telegraph, speed_mps: float) -> float:

@@ -166,6 +166,7 @@ import numpy as np
 
 from . import chart as chart_mod
 from . import colregs, rule_thresholds
+from . import risk as risk_mod
 from .avoidance import PathRef, Targets
 from .chart import clearance_one, near_segments
 
@@ -319,7 +320,9 @@ class SbMpcV2State:
     """Planner memory per own ship (N) and target (M).
 
     ``course_offset_rad`` / ``speed_factor``: the last output (offset relative to the path angle, the LOS
-    correction when the nominal behaviour was chosen; ``nominal`` tells which); ``chosen_offset_rad``: the grid
+    correction when the nominal behaviour was chosen; ``nominal`` tells which); ``toward_destination`` (N,): the
+    nominal behaviour steered for the destination itself (within the lookahead of it on the last leg), not for a
+    lookahead point along the leg; ``chosen_offset_rad``: the grid
     offset last chosen (the hysteresis compares with it); ``roles`` (N, M): latched situation codes
     (:data:`colregs.SITUATIONS`, 0 = none); ``acting`` (N, M): stand-on roles that have become "acting";
     ``side`` (N, M): the side each target passes on under the last choice (+1 starboard, -1 port, 0 unknown);
@@ -335,6 +338,7 @@ class SbMpcV2State:
     speed_factor: np.ndarray
     chosen_offset_rad: np.ndarray
     nominal: np.ndarray
+    toward_destination: np.ndarray
     roles: np.ndarray
     acting: np.ndarray
     side: np.ndarray
@@ -345,16 +349,16 @@ class SbMpcV2State:
 
     @staticmethod
     def initial(n: int, m: int = 0) -> "SbMpcV2State":
-        return SbMpcV2State(np.zeros(n), np.ones(n), np.zeros(n), np.ones(n, dtype=bool),
+        return SbMpcV2State(np.zeros(n), np.ones(n), np.zeros(n), np.ones(n, dtype=bool), np.zeros(n, dtype=bool),
                             np.zeros((n, m), dtype=np.int64), np.zeros((n, m), dtype=bool),
                             np.zeros((n, m), dtype=np.int64), np.zeros((n, m), dtype=bool), np.zeros((n, m)),
                             np.zeros((n, m)), np.zeros((n, m)))
 
     def take(self, index) -> "SbMpcV2State":
         return SbMpcV2State(self.course_offset_rad[index], self.speed_factor[index], self.chosen_offset_rad[index],
-                            self.nominal[index], self.roles[index], self.acting[index], self.side[index],
-                            self.apparent[index], self.target_course_rad[index], self.target_speed_mps[index],
-                            self.own_course_rad[index])
+                            self.nominal[index], self.toward_destination[index], self.roles[index],
+                            self.acting[index], self.side[index], self.apparent[index], self.target_course_rad[index],
+                            self.target_speed_mps[index], self.own_course_rad[index])
 
 
 @dataclass(frozen=True)
@@ -503,6 +507,7 @@ class SbMpcV2:
         choice = np.empty(n, dtype=np.int64)
         side = np.zeros((n, m), dtype=np.int64)
         out_offset = np.empty(n)
+        toward = np.zeros(n, dtype=np.bool_)
         in_cost = np.zeros((n, m), dtype=np.bool_)
         _plan_kernel(self._packed, self._offsets, self._factors, self._nominal, self._k, pos, vel, psi_path, start,
                      lookahead, leg_len, arrive_at, length, u_ref, own_r, u_nom, u_min, targets.pos_m, targets.vel_mps,
@@ -510,11 +515,11 @@ class SbMpcV2:
                      role, latched != colregs.NONE, acting, persists, port_side, apparent, due, failing, stage_end,
                      state.course_offset_rad, state.speed_factor, side_in,
                      ch.segments, ch.vertices, ch.offsets, ch.boxes, ch.circles, ch.boundary,
-                     cost, choice, side, out_offset, in_cost, own0, self._role_prm, *self.params.colregs._radians)
+                     cost, choice, side, out_offset, toward, in_cost, own0, self._role_prm, *self.params.colregs._radians)
         factor = self._factors[choice]
         chosen = self._offsets[choice]
-        new_state = SbMpcV2State(out_offset, factor.copy(), chosen.copy(), self._nominal[choice], latched, acting,
-                                 side, apparent, course0, speed0, own0)
+        new_state = SbMpcV2State(out_offset, factor.copy(), chosen.copy(), self._nominal[choice], toward, latched,
+                                 acting, side, apparent, course0, speed0, own0)
         if return_info:
             return out_offset, factor, new_state, PlanInfoV2(cost, np.where(in_cost, role, -1), latched, choice)
         return out_offset, factor, new_state
@@ -681,10 +686,8 @@ def _standon_port_turn(q, j, standing_on, course_at_latch, risk_now, latched, cl
         c, s = math.cos(chi), math.sin(chi)
         dvx = tvx - us[k] * c
         dvy = tvy - us[k] * s
-        v2 = dvx * dvx + dvy * dvy
-        tcpa = -(rx * dvx + ry * dvy) / v2 if v2 > 1e-12 else 0.0
+        dcpa, tcpa = risk_mod.pair_cpa(rx, ry, dvx, dvy)  # as the judge's classifier computes it
         d2 = rx * rx + ry * ry
-        dcpa = math.sqrt(max(d2 - tcpa * tcpa * v2, 0.0)) if tcpa > 0.0 else math.sqrt(d2)
         risk = tcpa > 0.0 and dcpa - radii < pref_pass * L
         if not in_encounter:
             near = dcpa <= gate_dcpa * pair_len
@@ -713,6 +716,13 @@ def _standon_port_turn(q, j, standing_on, course_at_latch, risk_now, latched, cl
 
 
 @_jit
+def _toward_destination(arrive, remaining, lookahead):
+    """Whether the nominal behaviour steers for the destination itself rather than a lookahead point along the leg:
+    a ship that must arrive at its leg's end, within ``lookahead`` of it (``remaining`` metres ahead)."""
+    return arrive and 0.0 < remaining < lookahead
+
+
+@_jit
 def _nominal_correction(max_return, arrive, remaining, y_e, lookahead, length):
     """The LOS correction of the nominal behaviour (its course is the path angle minus it): atan(y_e / lookahead)
     capped by :func:`_return_cap`; for a ship that must arrive at its leg's end, the lookahead point lies no
@@ -721,7 +731,7 @@ def _nominal_correction(max_return, arrive, remaining, y_e, lookahead, length):
     off its leg crossed the destination's perpendicular outside the success radius and ended wandering
     (overtaking-random-v1); without the floor the predicted course swung through 90 deg at the destination for any
     cross-track error left, and the predictions beyond it steered the choice (narrow-channel-v1 ended wandering)."""
-    if arrive and 0.0 < remaining < lookahead:
+    if _toward_destination(arrive, remaining, lookahead):
         lookahead = max(remaining, min(length, lookahead))
     cap = _return_cap(max_return, arrive, remaining, y_e)
     return min(max(math.atan(y_e / lookahead), -cap), cap)
@@ -761,16 +771,10 @@ def _settled_after_arrival(x, y, vx, vy, rx, ry, tvx, tvy, sx, sy, cp, sp, leg_l
     leg.  Such a pair is settled by passing, and not in own ship's episode: it ends at that perpendicular (arrived,
     or wandering past it).  A pair not closing (abreast, opening slowly: it never settles), or an own ship not
     making way towards its destination, is not."""
-    dvx, dvy = tvx - vx, tvy - vy
-    v2 = dvx * dvx + dvy * dvy
-    closing = -(rx * dvx + ry * dvy)
+    dcpa, tcpa = risk_mod.pair_cpa(rx, ry, tvx - vx, tvy - vy)
     along = vx * cp + vy * sp
-    if closing <= 0.0 or v2 <= 0.0 or along <= 0.0:
+    if tcpa <= 0.0 or tcpa > window_s or along <= 0.0:
         return False
-    tcpa = closing / v2
-    if tcpa > window_s:
-        return False
-    dcpa = math.sqrt(max(rx * rx + ry * ry - tcpa * tcpa * v2, 0.0))
     left = leg_len - ((x - sx) * cp + (y - sy) * sp)
     return dcpa >= clear_m and left < along * tcpa
 
@@ -800,7 +804,7 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
                  give_way_due, standon_failing, stage_end,
                  last_offset, last_factor,
                  last_side, segments, vertices, poly_offsets, boxes, circles, boundary, cost_out, choice_out,
-                 side_out, offset_out, in_cost, own_course0, role_prm, edge, head_on, doubt_w, tol):
+                 side_out, offset_out, toward_out, in_cost, own_course0, role_prm, edge, head_on, doubt_w, tol):
     """The whole decision of every own ship (module docstring): broad phase, predictions, costs, choice."""
     n = pos.shape[0]
     m = tpos.shape[0]
@@ -867,8 +871,9 @@ def _plan_kernel(prm, offsets, factors, nominals, n_samples, pos, vel, psi_path,
         # bend within the horizon, and the cheapest escape was to slow down and push it beyond the horizon
         # (island-crossing-v1 and channel-bend-v1 timed out at half speed)
         ground_until = leg_len[i] if (x0 - sx) * cp + (y0 - sy) * sp <= leg_len[i] else math.inf
-        los0 = pi_p - _nominal_correction(max_return, arrive[i], leg_len[i] - ((x0 - sx) * cp + (y0 - sy) * sp),
-                                          y_e0, delta, L)
+        remaining0 = leg_len[i] - ((x0 - sx) * cp + (y0 - sy) * sp)
+        los0 = pi_p - _nominal_correction(max_return, arrive[i], remaining0, y_e0, delta, L)
+        toward_out[i] = _toward_destination(arrive[i], remaining0, delta)
         off_leg = prm[P_KPATH] * abs(y_e0) / (abs(y_e0) + delta)
         # Broad phase: a target whose straight track never comes within d_cl of the disc own ship can reach.
         reach_speed = max(u0, u_nom[i] * max_factor)

@@ -48,6 +48,18 @@ def test_away_from_the_destination_the_nominal_behaviour_is_los():
     assert arriving == pytest.approx(_nominal((10.0 * L, 1.0 * L), False)[0], abs=1e-12)
 
 
+@pytest.mark.parametrize("along_L, arrive, toward", [(28.0, True, True), (28.0, False, False), (10.0, True, False),
+                                                    (31.0, True, False)])
+def test_the_planner_reports_when_its_nominal_steers_for_the_destination(along_L, arrive, toward):
+    # the SB-MPC policy hands the nominal behaviour to LOS-PID's own law except then (LOS-PID would aim past it):
+    # the planner, which owns the test, says so in its state (28 L: within the 3 L lookahead; 31 L: past the end)
+    planner = SbMpcV2(SbMpcV2Params())
+    _, _, state, _ = _plan(planner, NO_TARGETS, pos=(along_L * L, 0.5 * L), leg_start=(0.0, 0.0),
+                           leg_end=DESTINATION, arrive=np.array([arrive]))
+    assert bool(state.toward_destination[0]) is toward
+    assert bool(state.take(np.array([0])).toward_destination[0]) is toward
+
+
 def _return_charge(pos, arrive=True, **options):
     """Cost per behaviour with ``k_return`` = 2 minus with 0 (grid order), own ship at ``pos`` on course north."""
     costs = []

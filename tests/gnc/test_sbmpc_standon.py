@@ -78,11 +78,10 @@ def test_a_ship_left_abreast_at_its_own_speed_costs_the_unresolved_term():
     assert cost[away] == base[away]  # turned away: 50 L apart at the horizon's end
 
 
-def test_the_stage_thresholds_are_the_judges():
+def test_the_passing_distances_are_the_judges():
+    # the stage thresholds have one owner, gnc.rule_thresholds (test_sbmpc_thresholds.py); the passing bands are
+    # the judge's clearance bands
     p, judge = SbMpcV2Params(), DEFAULT_COMPLIANCE
-    assert (p.early_range_L, p.early_tcpa_nd, p.tcpa_alone_factor) == (judge.early_range_L, judge.early_tcpa_nd,
-                                                                       judge.tcpa_alone_factor)
-    assert (p.turn_detect_deg, p.hold_speed_change) == (judge.turn_detect_deg, judge.hold_speed_change)
     assert (p.minimum_passing_L, p.preferred_passing_L) == (judge.bands.minimum_L, judge.bands.preferred_L)
 
 
