@@ -343,6 +343,11 @@ _GRID_MAX_CELLS = 1 << 26
 precision that keeps touching pairs in neighbouring cells; no real scenario comes near it)."""
 
 
+_ALL_PAIRS_MAX = 16
+"""Active ships up to which :func:`_ship_contacts` tests every pair instead of building the grid (finite positions):
+at 4 hulls (imazu-14) the grid's six small arrays, sort and searches were most of the contact check."""
+
+
 @_jit
 def _ship_contacts_sweep(x, y, rb, safety, active, hulls, tol, out, count, ids, poses, built):
     """Ship pairs by sort-and-sweep on x of the bounding circles (the fallback of :func:`_ship_contacts`)."""
@@ -371,21 +376,32 @@ def _ship_contacts(x, y, rb, safety, active, hulls, tol, out, count, poses, buil
     layouts too wide for the cell indices fall back to the sweep on x."""
     n = x.shape[0]
     m = 0
-    for i in range(n):
-        if active[i]:
-            m += 1
-    if m < 2:
-        return count
-    ids = np.empty(m, dtype=np.int64)
-    m = 0
     biggest = 0.0
     finite = True
     for i in range(n):
         if active[i]:
-            ids[m] = i
             m += 1
             biggest = max(biggest, rb[i])
             finite = finite and math.isfinite(x[i]) and math.isfinite(y[i]) and math.isfinite(rb[i])
+    if m < 2:
+        return count
+    if finite and m <= _ALL_PAIRS_MAX:
+        # A few ships: every pair, with no allocation, sort or search (the grid's arrays cost more than the pairs).
+        # The grid and the sweep only leave out pairs whose bounding circles cannot meet, which _ship_pair rejects
+        # too, so the same pairs are emitted (and sorted by the caller): the same contacts.
+        for i in range(n):
+            if not active[i]:
+                continue
+            for j in range(i + 1, n):
+                if active[j]:
+                    count = _ship_pair(i, j, x, y, rb, safety, hulls, tol, out, count, poses, built)
+        return count
+    ids = np.empty(m, dtype=np.int64)
+    m = 0
+    for i in range(n):
+        if active[i]:
+            ids[m] = i
+            m += 1
     if not finite:
         return _ship_contacts_sweep(x, y, rb, safety, active, hulls, tol, out, count, ids, poses, built)
     x0, x1, y0, y1 = x[ids[0]], x[ids[0]], y[ids[0]], y[ids[0]]

@@ -344,6 +344,34 @@ def test_grid_broad_phase_finds_exactly_the_brute_force_contacts(layout):
     assert found_any > 20  # the fleets are dense enough to test something
 
 
+@pytest.mark.parametrize("layout", ["lanes", "cluster", "spread"])
+def test_few_ships_every_pair_finds_exactly_the_brute_force_contacts(layout):
+    # Up to collision._ALL_PAIRS_MAX active ships the broad phase tests every pair instead of the grid.
+    rng = np.random.default_rng({"lanes": 11, "cluster": 12, "spread": 13}[layout])
+    found_any = 0
+    for _ in range(40):
+        n = int(rng.integers(2, collision._ALL_PAIRS_MAX + 4))
+        x, y, psi, length, beam, safety = _fleet(rng, layout, n)
+        if layout != "lanes":
+            x, y = x / (4.0 if layout == "cluster" else 40.0), y / (4.0 if layout == "cluster" else 40.0)  # denser
+        active = rng.random(n) < 0.9
+        got = CollisionWorld().check(x, y, psi, length, beam, safety_radius_m=safety, active=active)
+        ours = sorted((int(a), int(b), 0) for a, b, kind in got if kind == "ship")
+        expect = _brute_force_ship_rows(x, y, psi, length, beam, safety, active)
+        assert ours == expect
+        found_any += len(expect)
+    assert found_any > 10
+
+
+def test_broad_phase_falls_back_to_the_sweep_for_a_fleet_too_wide_for_the_grid():
+    # More ships than the every-pair path takes, one of them 1e12 m away: the sweep on x finds the touching pair.
+    n = collision._ALL_PAIRS_MAX + 3
+    x = np.concatenate([[0.0, 0.0, 1e12], 5000.0 * np.arange(1, n - 2)])
+    y = np.concatenate([[0.0, B - 1.0, 0.0], np.zeros(n - 3)])
+    contacts = CollisionWorld().check(x, y, np.zeros(n), L, B)
+    assert _contacts(contacts) == [(0, 1, "ship"), (1, 0, "ship")]
+
+
 def test_broad_phase_falls_back_on_layouts_too_wide_for_the_grid():
     # Two touching hulls next to a ship 1e12 m away: more cells than the grid indexes, the sweep on x instead.
     x, y = np.array([0.0, 0.0, 1e12]), np.array([0.0, B - 1.0, 0.0])
