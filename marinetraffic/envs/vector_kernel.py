@@ -11,9 +11,9 @@ and runs the standard env's own compiled phases on them, in the standard env's o
   their poses, the agent's route progress, the envelope check), the gust update before it
   (:func:`marinetraffic.sim.dynamics.weather._set_air_velocity`), the constant-velocity ships after it
   (:func:`marinetraffic.sim.world.constant_poses`), then contacts
-  (:func:`marinetraffic.sim.collision.check_kernel_into` on the same arguments
+  (:func:`marinetraffic.sim.collision.check_ship_into`, the agent's own contacts, on the same arguments
   :meth:`World.contacts <marinetraffic.sim.world.World.contacts>` builds, each hull's own safety radius
-  included); in the speed action modes the agent's rpm command first, as ``World.step`` sets it;
+  included: the agent's rows of the world's check); in the speed action modes the agent's rpm command first, as ``World.step`` sets it;
 * observe and score: :func:`marinetraffic.envs.parallel._sense_and_score` (sensing, the paper observation, the
   reward terms and the wandering test) and :func:`marinetraffic.envs.observations.neighbours_kernel`;
 * end and reward: :data:`marinetraffic.envs.rewards.ending_kernel` and :data:`~marinetraffic.envs.rewards.reward_kernel`
@@ -109,7 +109,7 @@ def _borrowed(typingctx, arr):
 # own time.  Not cached: only their inlined IR is used, inside the cached kernels below.
 _world_step = numba.njit(nogil=True, inline="always")(W._step_impl.py_func)
 _sense_score = numba.njit(nogil=True, inline="always")(_sense_and_score.py_func)
-_contacts = numba.njit(nogil=True, inline="always")(collision.check_kernel_into.py_func)
+_contacts = numba.njit(nogil=True, inline="always")(collision.check_ship_into.py_func)
 
 
 @numba.njit(cache=True, nogil=True)
@@ -337,12 +337,13 @@ def _step_copies(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, wi
             bv = bv_a[c, :n[N_B]]
             hull_len = hull_len_a[c, :nh]
             hull_beam = hull_beam_a[c, :nh]
-            count = _contacts(hx[:nh], hy[:nh], hpsi[:nh], hull_len, hull_beam, collide[0],
+            agent_hull = n[N_AGENT_HULL]
+            count = _contacts(agent_hull, hx[:nh], hy[:nh], hpsi[:nh], hull_len, hull_beam, collide[0],
                               safety_a[c, :nh], hact[:nh], mxy[:m], mr[:m], args_c, pv, poff, pbox, lv,
                               loff, lbox, bv, collision.CONTACT_TOL_M, rows, per_ship, hulls, moving_buf, flags)
             if count > rows.shape[0]:
                 rows = np.empty((2 * count, 3), dtype=np.int64)
-                count = _contacts(hx[:nh], hy[:nh], hpsi[:nh], hull_len, hull_beam, collide[0],
+                count = _contacts(agent_hull, hx[:nh], hy[:nh], hpsi[:nh], hull_len, hull_beam, collide[0],
                                   safety_a[c, :nh], hact[:nh], mxy[:m], mr[:m], args_c, pv, poff, pbox,
                                   lv, loff, lbox, bv, collision.CONTACT_TOL_M, rows, per_ship, hulls, moving_buf,
                                   flags)
@@ -350,7 +351,7 @@ def _step_copies(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, wi
             collided = False
             moving = False
             for q in range(count):
-                if rows[q, 0] != n[N_AGENT_HULL]:
+                if rows[q, 0] != agent_hull:
                     continue
                 collided = True
                 kind = rows[q, 2]

@@ -55,6 +55,7 @@ DEFAULT_BOW_FRACTION = 0.2
 """Share of the length taken by the bow taper; the default of :func:`marinetraffic.geometry.hull_outline`."""
 
 _jit = numba.njit(cache=True, nogil=True)
+_jit_inline = numba.njit(cache=True, nogil=True, inline="always")
 
 
 # ---- geometric primitives (numba) ------------------------------------------------------------------------------
@@ -366,15 +367,24 @@ def _ship_contacts_sweep(x, y, rb, safety, active, hulls, tol, out, count, ids, 
 
 
 @_jit
-def _ship_contacts(x, y, rb, safety, active, hulls, tol, out, count, poses, built):
+def _ship_contacts(x, y, rb, safety, active, hulls, tol, out, count, poses, built, only=-1):
     """Every contact between two active ships, through a 2-D broad phase: a uniform grid whose cells are a little
     wider than the largest bounding circle's diameter, so that two bounding circles that meet lie in the same or
     neighbouring cells (3 x 3); occupied cells are found by binary search in the ships' sorted cell keys.  Each ship
     looks at the keys of its own and the eight neighbouring cells and keeps the pairs (i, j > i).  O(N log N) for
     any layout; sorting on x alone degrades to O(N^2) when ships share a lane across x (ships on parallel lanes at
     the same x: the benchmarks' fleets).  Non-finite positions (a state the world rejects before this point) and
-    layouts too wide for the cell indices fall back to the sweep on x."""
+    layouts too wide for the cell indices fall back to the sweep on x.  ``only`` >= 0: the pairs of ship ``only``
+    alone (each tested as (lower, higher) index, as every broad phase does)."""
     n = x.shape[0]
+    if only >= 0:
+        if not active[only]:
+            return count
+        for j in range(n):
+            if j != only and active[j]:
+                count = _ship_pair(min(only, j), max(only, j), x, y, rb, safety, hulls, tol, out, count, poses,
+                                   built)
+        return count
     m = 0
     biggest = 0.0
     finite = True
@@ -476,6 +486,20 @@ def check_kernel_into(x, y, psi, length_in, beam_in, bow_fraction, safety_in, ac
     """:func:`check_kernel` on the caller's scratch arrays (:func:`check_scratch`'s shapes, or larger): a caller
     that checks every step keeps them, instead of nine small allocations per call.  Every entry the check reads is
     written first in this call, so the scratch carries nothing from one call to the next."""
+    return check_ship_into(-1, x, y, psi, length_in, beam_in, bow_fraction, safety_in, active_in, moving_xy,
+                           moving_r, circles, pv, poff, pbox, lv, loff, lbox, bv, tol, out, per_ship, hulls,
+                           moving_buf, flags)
+
+
+@_jit_inline
+def check_ship_into(only, x, y, psi, length_in, beam_in, bow_fraction, safety_in, active_in, moving_xy, moving_r,
+                    circles, pv, poff, pbox, lv, loff, lbox, bv, tol, out, per_ship, hulls, moving_buf, flags):
+    """:func:`check_kernel_into` (``only`` = -1), or with ``only`` >= 0 the contacts of ship ``only`` alone: the
+    rows whose first column is ``only`` are exactly :func:`check_kernel_into`'s (its ship pairs, static shapes,
+    moving circles, land and boundary), and the only other rows are their mirrors (other, ``only``) of ship pairs;
+    no other ship's shapes are tested.  The batched env's kernel (:mod:`marinetraffic.envs.vector_kernel`) reads
+    only its agent's rows: scripted ships touching each other or land change no observation, reward or ending
+    there."""
     n = x.shape[0]
     if y.shape[0] != n or psi.shape[0] != n:
         raise ValueError("x_m, y_m and psi_rad need one entry per ship")
@@ -518,12 +542,12 @@ def check_kernel_into(x, y, psi, length_in, beam_in, bow_fraction, safety_in, ac
         rb[i] = max(hr[i], safety[i])
     count = 0
 
-    count = _ship_contacts(x, y, rb, safety, active, hulls, tol, out, count, poses, built)
+    count = _ship_contacts(x, y, rb, safety, active, hulls, tol, out, count, poses, built, only)
 
     nc = circles.shape[0]
     npoly = poff.shape[0] - 1
     for i in range(n):
-        if not active[i]:
+        if not active[i] or (only >= 0 and i != only):
             continue
         hs, he = 5 * i, 5 * i + 5
         # Static circles, then static polygons (numbered after the circles).

@@ -372,6 +372,39 @@ def test_broad_phase_falls_back_to_the_sweep_for_a_fleet_too_wide_for_the_grid()
     assert _contacts(contacts) == [(0, 1, "ship"), (1, 0, "ship")]
 
 
+@pytest.mark.parametrize("layout", ["lanes", "cluster", "spread"])
+def test_check_ship_into_gives_exactly_the_ships_rows_of_the_full_check(layout):
+    # The batched env reads only its agent's contacts: check_ship_into's rows of that ship must be the full check's.
+    rng = np.random.default_rng({"lanes": 21, "cluster": 22, "spread": 23}[layout])
+    world = CollisionWorld(circles=[(0.0, 0.0, 60.0), (-300.0, 250.0, 40.0)],
+                           polygons=[np.array([[0.0, 500.0], [200.0, 500.0], [200.0, 700.0], [0.0, 700.0]])],
+                           boundary=np.array([[-3000.0, -3000.0], [3000.0, -3000.0], [3000.0, 3000.0],
+                                              [-3000.0, 3000.0]]))
+    statics = (world.circles, world.polygon_vertices, world.polygon_offsets, world.polygon_boxes,
+               world.land_vertices, world.land_offsets, world.land_boxes, world.boundary)
+    found = 0
+    for _ in range(10):
+        n = int(rng.integers(2, 40))
+        x, y, psi, length, beam, safety = _fleet(rng, layout, n)
+        x, y = x / 8.0, y / 8.0
+        active = rng.random(n) < 0.9
+        moving_xy = rng.normal(0.0, 300.0, (3, 2))
+        moving_r = rng.uniform(10.0, 80.0, 3)
+        args = (x, y, psi, length, beam, world.bow_fraction, safety, active, moving_xy, moving_r, *statics,
+                collision.CONTACT_TOL_M)
+        out = np.zeros((8 * n * n + 64, 3), dtype=np.int64)
+        count = collision.check_kernel_into(*args, out, *collision.check_scratch(n, 3))
+        full = out[:count].tolist()
+        for ship in range(n):
+            mine = np.zeros_like(out)
+            k = collision.check_ship_into(ship, *args, mine, *collision.check_scratch(n, 3))
+            rows = mine[:k].tolist()
+            assert [r for r in rows if r[0] == ship] == [r for r in full if r[0] == ship]
+            assert all(r[0] == ship or (r[1] == ship and r[2] == 0) for r in rows)
+            found += sum(r[0] == ship for r in rows)
+    assert found > 10
+
+
 def test_broad_phase_falls_back_on_layouts_too_wide_for_the_grid():
     # Two touching hulls next to a ship 1e12 m away: more cells than the grid indexes, the sweep on x instead.
     x, y = np.array([0.0, 0.0, 1e12]), np.array([0.0, B - 1.0, 0.0])
