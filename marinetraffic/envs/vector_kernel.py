@@ -11,9 +11,9 @@ and runs the standard env's own compiled phases on them, in the standard env's o
   their poses, the agent's route progress, the envelope check), the gust update before it
   (:func:`marinetraffic.sim.dynamics.weather._set_air_velocity`), the constant-velocity ships after it
   (:func:`marinetraffic.sim.world.constant_poses`), then contacts
-  (:func:`marinetraffic.sim.collision.check_kernel_into` on the same arguments
+  (:func:`marinetraffic.sim.collision.check_ship_into`, the agent's own contacts, on the same arguments
   :meth:`World.contacts <marinetraffic.sim.world.World.contacts>` builds, each hull's own safety radius
-  included); in the speed action modes the agent's rpm command first, as ``World.step`` sets it;
+  included: the agent's rows of the world's check); in the speed action modes the agent's rpm command first, as ``World.step`` sets it;
 * observe and score: :func:`marinetraffic.envs.parallel._sense_and_score` (sensing, the paper observation, the
   reward terms and the wandering test) and :func:`marinetraffic.envs.observations.neighbours_kernel`;
 * end and reward: :data:`marinetraffic.envs.rewards.ending_kernel` and :data:`~marinetraffic.envs.rewards.reward_kernel`
@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import math
 
+import llvmlite.ir as ir
 import numba
 import numpy as np
 from numba.core import cgutils, types
@@ -108,7 +109,7 @@ def _borrowed(typingctx, arr):
 # own time.  Not cached: only their inlined IR is used, inside the cached kernels below.
 _world_step = numba.njit(nogil=True, inline="always")(W._step_impl.py_func)
 _sense_score = numba.njit(nogil=True, inline="always")(_sense_and_score.py_func)
-_contacts = numba.njit(nogil=True, inline="always")(collision.check_kernel_into.py_func)
+_contacts = numba.njit(nogil=True, inline="always")(collision.check_ship_into.py_func)
 
 
 @numba.njit(cache=True, nogil=True)
@@ -336,12 +337,13 @@ def _step_copies(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, wi
             bv = bv_a[c, :n[N_B]]
             hull_len = hull_len_a[c, :nh]
             hull_beam = hull_beam_a[c, :nh]
-            count = _contacts(hx[:nh], hy[:nh], hpsi[:nh], hull_len, hull_beam, collide[0],
+            agent_hull = n[N_AGENT_HULL]
+            count = _contacts(agent_hull, hx[:nh], hy[:nh], hpsi[:nh], hull_len, hull_beam, collide[0],
                               safety_a[c, :nh], hact[:nh], mxy[:m], mr[:m], args_c, pv, poff, pbox, lv,
                               loff, lbox, bv, collision.CONTACT_TOL_M, rows, per_ship, hulls, moving_buf, flags)
             if count > rows.shape[0]:
                 rows = np.empty((2 * count, 3), dtype=np.int64)
-                count = _contacts(hx[:nh], hy[:nh], hpsi[:nh], hull_len, hull_beam, collide[0],
+                count = _contacts(agent_hull, hx[:nh], hy[:nh], hpsi[:nh], hull_len, hull_beam, collide[0],
                                   safety_a[c, :nh], hact[:nh], mxy[:m], mr[:m], args_c, pv, poff, pbox,
                                   lv, loff, lbox, bv, collision.CONTACT_TOL_M, rows, per_ship, hulls, moving_buf,
                                   flags)
@@ -349,7 +351,7 @@ def _step_copies(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, wi
             collided = False
             moving = False
             for q in range(count):
-                if rows[q, 0] != n[N_AGENT_HULL]:
+                if rows[q, 0] != agent_hull:
                     continue
                 collided = True
                 kind = rows[q, 2]
@@ -452,6 +454,50 @@ def decode_actions(kind, discrete, box, paper_rudder, discrete_speeds, range_deg
     return -1
 
 
+def _prefetch_row(context, builder, prefetch, aryty, value, index):
+    """Code that asks the CPU to fetch the first two cache lines of row ``index`` (an intp) of the array ``value``
+    (LLVM's ``llvm.prefetch``: no load, no fault; lines past the row's end are clipped to its last byte)."""
+    i32 = ir.IntType(32)
+    ary = context.make_array(aryty)(context, builder, value=value)
+    stride = builder.extract_value(ary.strides, 0)
+    base = builder.bitcast(ary.data, cgutils.voidptr_t)
+    start = builder.mul(index, stride)
+    last = builder.sub(stride, ir.Constant(stride.type, 1))
+    for off in (0, 64):
+        o = ir.Constant(stride.type, off)
+        at = builder.add(start, builder.select(builder.icmp_signed("<", o, last), o, last))
+        # read access, keep in every cache level (locality 3), data
+        builder.call(prefetch, [builder.gep(base, [at]), ir.Constant(i32, 0), ir.Constant(i32, 3), ir.Constant(i32, 1)])
+
+
+@intrinsic
+def _prefetch_pairs(typingctx, groups, c, q):
+    """A hint to the CPU to fetch row ``c`` of every slot field and row ``q`` of every queue field of ``groups``
+    (:func:`.vector_layout.grouped`) into its caches; changes no value.  Why: an auto-reset copies some fifty rows
+    from a queue entry, and at N = 1 024 both the entry and the copy's rows are out of the core's caches; copied
+    field by field, the misses came one after another (measured: about 30 us per reset copy).  Asked for at once for
+    every copy that ended, they arrive together."""
+    if not isinstance(groups, types.BaseTuple):
+        return None
+
+    def codegen(context, builder, sig, args):
+        i32 = ir.IntType(32)
+        fnty = ir.FunctionType(ir.VoidType(), [cgutils.voidptr_t, i32, i32, i32])
+        prefetch = cgutils.get_or_insert_function(builder.module, fnty, "llvm.prefetch.p0")
+        rows = (context.cast(builder, args[1], sig.args[1], types.intp),
+                context.cast(builder, args[2], sig.args[2], types.intp))
+        for g, group_ty in enumerate(sig.args[0]):
+            group = builder.extract_value(args[0], g)
+            for k, pair_ty in enumerate(group_ty):
+                pair = builder.extract_value(group, k)
+                for side in (0, 1):
+                    _prefetch_row(context, builder, prefetch, pair_ty[side], builder.extract_value(pair, side),
+                                  rows[side])
+        return context.get_dummy_value()
+
+    return types.void(groups, c, q), codegen
+
+
 @_jit
 def _copy_rows(group, c, q):
     """Row c of every slot field of ``group`` from row q of its queue field."""
@@ -520,6 +566,11 @@ def reset_ended(groups, queue_obs, head, queue_len, out_code, out_obs, new_seed)
     copy ended: the buffer pairs are twice as many arrays for numba to unbox as the step takes."""
     n_a = groups[N_GROUP][N_IN_GROUP][0]
     width = out_obs.shape[1]
+    ahead = head
+    for c in range(out_code.shape[0]):
+        if out_code[c] != rw.NO_END:
+            _prefetch_pairs(groups, c, ahead % queue_len)
+            ahead += 1
     for c in range(out_code.shape[0]):
         if out_code[c] == rw.NO_END:
             new_seed[c] = -1
