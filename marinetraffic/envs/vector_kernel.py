@@ -36,7 +36,6 @@ from __future__ import annotations
 
 import math
 
-import llvmlite.ir as ir
 import numba
 import numpy as np
 from numba.core import cgutils, types
@@ -454,50 +453,6 @@ def decode_actions(kind, discrete, box, paper_rudder, discrete_speeds, range_deg
     return -1
 
 
-def _prefetch_row(context, builder, prefetch, aryty, value, index):
-    """Code that asks the CPU to fetch the first two cache lines of row ``index`` (an intp) of the array ``value``
-    (LLVM's ``llvm.prefetch``: no load, no fault; lines past the row's end are clipped to its last byte)."""
-    i32 = ir.IntType(32)
-    ary = context.make_array(aryty)(context, builder, value=value)
-    stride = builder.extract_value(ary.strides, 0)
-    base = builder.bitcast(ary.data, cgutils.voidptr_t)
-    start = builder.mul(index, stride)
-    last = builder.sub(stride, ir.Constant(stride.type, 1))
-    for off in (0, 64):
-        o = ir.Constant(stride.type, off)
-        at = builder.add(start, builder.select(builder.icmp_signed("<", o, last), o, last))
-        # read access, keep in every cache level (locality 3), data
-        builder.call(prefetch, [builder.gep(base, [at]), ir.Constant(i32, 0), ir.Constant(i32, 3), ir.Constant(i32, 1)])
-
-
-@intrinsic
-def _prefetch_pairs(typingctx, groups, c, q):
-    """A hint to the CPU to fetch row ``c`` of every slot field and row ``q`` of every queue field of ``groups``
-    (:func:`.vector_layout.grouped`) into its caches; changes no value.  Why: an auto-reset copies some fifty rows
-    from a queue entry, and at N = 1 024 both the entry and the copy's rows are out of the core's caches; copied
-    field by field, the misses came one after another (measured: about 30 us per reset copy).  Asked for at once for
-    every copy that ended, they arrive together."""
-    if not isinstance(groups, types.BaseTuple):
-        return None
-
-    def codegen(context, builder, sig, args):
-        i32 = ir.IntType(32)
-        fnty = ir.FunctionType(ir.VoidType(), [cgutils.voidptr_t, i32, i32, i32])
-        prefetch = cgutils.get_or_insert_function(builder.module, fnty, "llvm.prefetch.p0")
-        rows = (context.cast(builder, args[1], sig.args[1], types.intp),
-                context.cast(builder, args[2], sig.args[2], types.intp))
-        for g, group_ty in enumerate(sig.args[0]):
-            group = builder.extract_value(args[0], g)
-            for k, pair_ty in enumerate(group_ty):
-                pair = builder.extract_value(group, k)
-                for side in (0, 1):
-                    _prefetch_row(context, builder, prefetch, pair_ty[side], builder.extract_value(pair, side),
-                                  rows[side])
-        return context.get_dummy_value()
-
-    return types.void(groups, c, q), codegen
-
-
 @_jit
 def _copy_rows(group, c, q):
     """Row c of every slot field of ``group`` from row q of its queue field."""
@@ -566,11 +521,6 @@ def reset_ended(groups, queue_obs, head, queue_len, out_code, out_obs, new_seed)
     copy ended: the buffer pairs are twice as many arrays for numba to unbox as the step takes."""
     n_a = groups[N_GROUP][N_IN_GROUP][0]
     width = out_obs.shape[1]
-    ahead = head
-    for c in range(out_code.shape[0]):
-        if out_code[c] != rw.NO_END:
-            _prefetch_pairs(groups, c, ahead % queue_len)
-            ahead += 1
     for c in range(out_code.shape[0]):
         if out_code[c] == rw.NO_END:
             new_seed[c] = -1
