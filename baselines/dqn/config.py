@@ -270,6 +270,32 @@ STATIC_PLUS_2 = IMPROVED_STATIC.replace(
 Tried (one run, seed 0) and not shipped: on its targets it was worse than the shipped ``dqn-static-plus``
 (``python benchmarks/dqn_targets.py --policies RUN/policy.pt`` measures it)."""
 
+_SCALED_INPUTS = (
+    "observations multiplied by fixed factors (network.OBSERVATION_SCALES: distances / 18 L, angles / pi, d_c / 5 L, "
+    "r / 0.5) before the first layer: unscaled, d_wp and d_obs of 20-50 L drive the first tanh layer into "
+    "saturation, where d_c and chi_e no longer move the Q-values (the plus network weaved far from its waypoint and "
+    "circled in head-on-v1 with the other ship 40 L ahead, its five Q-values within 1 of -320)",
+)
+
+STATIC_PLUS_3 = STATIC_PLUS.replace(scale_observations=True, deviations=STATIC_PLUS.deviations + _SCALED_INPUTS)
+"""Third ``dqn-static-plus`` attempt (session 8): ``STATIC_PLUS`` with scaled observations."""
+
+STATIC_PLUS_10K = STATIC_PLUS.replace(
+    episodes=10_000,
+    deviations=STATIC_PLUS.deviations[:-1] + (
+        "10 000 episodes (paper: 9 000), epsilon 1 -> 0.02 over the first 3 500 (so that the first 7 000 episodes "
+        "are those of a static-plus run with the same seed)",))
+"""``STATIC_PLUS`` trained on to 10 000 episodes (session 8: run as a resumed static-plus run)."""
+
+STATIC_PLUS_4 = STATIC_PLUS.replace(
+    scenario="paper-static-plus-v3.yaml",
+    deviations=STATIC_PLUS.deviations[:-2] + (
+        "trained on paper-static-plus-v3.yaml: paper-static-v1's draw with obstacle radii 0.25-2.5 L (paper: "
+        "0.25-1 L; Fig. 6 case II's obstacle is 2.5 L) in 85 % of the episodes, free water (no obstacle, "
+        "destination 8-30 L away) in 15 %",
+        STATIC_PLUS.deviations[-1]))
+"""Fourth ``dqn-static-plus`` attempt (session 8): ``STATIC_PLUS`` on obstacles up to 2.5 L."""
+
 DYNAMIC_PLUS_2 = IMPROVED_DYNAMIC.replace(
     name="dqn-dynamic-plus", scenario="encounter-dynamic-plus-v2.yaml", eval_scenario="encounter-dynamic-v1",
     observation="neighbours", episodes=8_000, epsilon_episodes=4_000,
@@ -302,6 +328,9 @@ CONFIGS: dict[str, DQNConfig] = {
     "static-plus": STATIC_PLUS,
     "dynamic-plus": DYNAMIC_PLUS,
     "static-plus-2": STATIC_PLUS_2,
+    "static-plus-3": STATIC_PLUS_3,
+    "static-plus-10k": STATIC_PLUS_10K,
+    "static-plus-4": STATIC_PLUS_4,
     "dynamic-plus-2": DYNAMIC_PLUS_2,
 }
 """Configurations by the name given to ``marinetraffic train dqn --config``."""

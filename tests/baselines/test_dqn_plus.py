@@ -93,3 +93,35 @@ def test_second_dynamic_plus_trains_on_the_encounter_draws_with_the_neighbours_o
     assert {n: getattr(train.instance.rewards, n) for n in changed} == changed
     rest = [f.name for f in dataclasses.fields(train.instance.rewards) if f.name not in changed]
     assert all(getattr(train.instance.rewards, n) == getattr(test.instance.rewards, n) for n in rest)
+
+
+# ---- session 8: the static-plus variants, each STATIC_PLUS with the fields its deviations name --------------------
+
+@pytest.mark.parametrize("variant, fields", [(cfgmod.STATIC_PLUS_3, {"scale_observations"}),
+                                             (cfgmod.STATIC_PLUS_10K, {"episodes"}),
+                                             (cfgmod.STATIC_PLUS_4, {"scenario"})],
+                         ids=["plus-3", "plus-10k", "plus-4"])
+def test_session8_static_variants_change_only_their_documented_fields(variant, fields):
+    a, b = cfgmod.STATIC_PLUS.to_dict(), variant.to_dict()
+    assert {k for k in a if a[k] != b[k]} == fields | {"deviations"}
+    assert variant.name == "dqn-static-plus" and variant.evaluation_scenario == cfgmod.PAPER_STATIC_SCENARIO
+    assert len(variant.deviations) >= len(cfgmod.STATIC_PLUS.deviations)
+    # epsilon_episodes is fixed, so the first episodes of any of these runs do not depend on the total
+    assert variant.epsilon_episodes == 3_500 and variant.epsilon(3_499) == pytest.approx(variant.epsilon_end)
+
+
+def test_plus_v3_draws_obstacles_up_to_fig6_case_two_and_keeps_the_rest_of_plus_v1():
+    v1 = marinetraffic.parallel_env(cfgmod.STATIC_PLUS.resolved_scenario())
+    v3 = marinetraffic.parallel_env(cfgmod.STATIC_PLUS_4.resolved_scenario())
+    radii, free = [], 0
+    for seed in range(300):
+        v3.reset(seed=seed)
+        if not v3.instance.circles:
+            free += 1
+            continue
+        radii.append(v3.instance.circles[0].radius_m / 230.0)  # KCS L = 230 m
+    assert 20 <= free <= 75  # 15 % of 300, +-4 sigma
+    assert min(radii) >= 0.25 - 1e-9 and max(radii) <= 2.5 + 1e-9
+    assert sum(r > 1.0 for r in radii) > len(radii) / 2  # 1-2.5 L is 2/3 of the range; v1 never draws one
+    v1.reset(seed=0)
+    assert v3.instance.termination == v1.instance.termination and v3.instance.rewards == v1.instance.rewards
