@@ -232,8 +232,9 @@ STATIC_PLUS = IMPROVED_STATIC.replace(
         "in view (the paper's observation and its 50 L placeholder, unchanged)",
         "7 000 episodes (paper: 9 000; fewer to fit the CPU this machine had), epsilon 1 -> 0.02 over the first "
         "3 500"))
-"""``dqn-static-plus``: the paper's static network earning the paper's claims (issue 13); its model card says what
-was tried and measured."""
+"""The first ``dqn-static-plus`` (session 4, seed 0; shipped until session 8, when ``STATIC_PLUS_8K``, the same
+configuration stopped at 8 000 episodes with seed 1, replaced it): the paper's static network earning the paper's
+claims (issue 13); the model card says what was tried and measured."""
 
 DYNAMIC_PLUS = IMPROVED_DYNAMIC.replace(
     name="dqn-dynamic-plus", scenario="encounter-dynamic-plus-v1.yaml", eval_scenario="encounter-dynamic-v1",
@@ -272,20 +273,24 @@ Tried (one run, seed 0) and not shipped: on its targets it was worse than the sh
 
 _SCALED_INPUTS = (
     "observations multiplied by fixed factors (network.OBSERVATION_SCALES: distances / 18 L, angles / pi, d_c / 5 L, "
-    "r / 0.5) before the first layer: unscaled, d_wp and d_obs of 20-50 L drive the first tanh layer into "
-    "saturation, where d_c and chi_e no longer move the Q-values (the plus network weaved far from its waypoint and "
-    "circled in head-on-v1 with the other ship 40 L ahead, its five Q-values within 1 of -320)",
+    "r / 0.5) before the first layer, against the suspicion that unscaled d_wp and d_obs of 20-50 L saturate the first "
+    "tanh layer, so that d_c and chi_e barely move the Q-values (the first plus network weaved far from its "
+    "waypoint and circled in head-on-v1 with the other ship 40 L ahead, its five Q-values within 1 of -320)",
 )
 
 STATIC_PLUS_3 = STATIC_PLUS.replace(scale_observations=True, deviations=STATIC_PLUS.deviations + _SCALED_INPUTS)
-"""Third ``dqn-static-plus`` attempt (session 8): ``STATIC_PLUS`` with scaled observations."""
+"""Third ``dqn-static-plus`` attempt (session 8): ``STATIC_PLUS`` with scaled observations.  Tried (one run, seed
+0), not shipped: 82-88 % success on the validation seeds from 3 500 episodes on (the model card of
+``dqn-static-plus`` lists every run)."""
 
 STATIC_PLUS_10K = STATIC_PLUS.replace(
     episodes=10_000,
     deviations=STATIC_PLUS.deviations[:-1] + (
         "10 000 episodes (paper: 9 000), epsilon 1 -> 0.02 over the first 3 500 (so that the first 7 000 episodes "
         "are those of a static-plus run with the same seed)",))
-"""``STATIC_PLUS`` trained on to 10 000 episodes (session 8: run as a resumed static-plus run)."""
+"""``STATIC_PLUS`` trained on to 10 000 episodes (session 8: seed 1 as a static-plus run resumed with
+``--episodes 10000``, seed 2 from the start); the shipped ``dqn-static-plus`` is seed 1's checkpoint at 8 000
+(``STATIC_PLUS_8K``)."""
 
 STATIC_PLUS_4 = STATIC_PLUS.replace(
     scenario="paper-static-plus-v3.yaml",
@@ -294,7 +299,23 @@ STATIC_PLUS_4 = STATIC_PLUS.replace(
         "0.25-1 L; Fig. 6 case II's obstacle is 2.5 L) in 85 % of the episodes, free water (no obstacle, "
         "destination 8-30 L away) in 15 %",
         STATIC_PLUS.deviations[-1]))
-"""Fourth ``dqn-static-plus`` attempt (session 8): ``STATIC_PLUS`` on obstacles up to 2.5 L."""
+"""Fourth ``dqn-static-plus`` attempt (session 8): ``STATIC_PLUS`` on obstacles up to 2.5 L.  Tried (seed 1, and
+seed 2 as ``STATIC_PLUS_4_10K``), not shipped: Fig. 6 II reached, but no checkpoint beat ``STATIC_PLUS_8K`` on the
+validation targets."""
+
+STATIC_PLUS_4_10K = STATIC_PLUS_4.replace(
+    episodes=10_000, deviations=STATIC_PLUS_4.deviations[:-1] + STATIC_PLUS_10K.deviations[-1:])
+"""``STATIC_PLUS_4`` trained on to 10 000 episodes (session 8: seed 1 as a static-plus-4 run resumed with
+``--episodes 10000``, seed 2 from the start)."""
+
+STATIC_PLUS_8K = STATIC_PLUS_10K.replace(
+    episodes=8_000,
+    deviations=STATIC_PLUS.deviations[:-1] + (
+        "8 000 episodes (paper: 9 000), epsilon 1 -> 0.02 over the first 3 500: the checkpoint after 8 000 episodes "
+        "of a static-plus-10k run (seed 1), chosen on validation seeds and the fixed cases among the checkpoints "
+        "written every 500 episodes of session 8's runs (the model card gives the rule and every figure)",))
+"""``dqn-static-plus`` since session 8: ``STATIC_PLUS`` stopped at 8 000 episodes; with seed 1 it trains the shipped
+network (the first 8 000 episodes of a static-plus-10k run with the same seed)."""
 
 DYNAMIC_PLUS_2 = IMPROVED_DYNAMIC.replace(
     name="dqn-dynamic-plus", scenario="encounter-dynamic-plus-v2.yaml", eval_scenario="encounter-dynamic-v1",
@@ -331,6 +352,8 @@ CONFIGS: dict[str, DQNConfig] = {
     "static-plus-3": STATIC_PLUS_3,
     "static-plus-10k": STATIC_PLUS_10K,
     "static-plus-4": STATIC_PLUS_4,
+    "static-plus-4-10k": STATIC_PLUS_4_10K,
+    "static-plus-8k": STATIC_PLUS_8K,
     "dynamic-plus-2": DYNAMIC_PLUS_2,
 }
 """Configurations by the name given to ``marinetraffic train dqn --config``."""
@@ -339,7 +362,7 @@ SHIPPED_POLICIES: dict[str, str] = {
     "static": "dqn-paper-static",
     "static-improved": "dqn-static",
     "dynamic": "dqn-dynamic",
-    "static-plus": "dqn-static-plus",
+    "static-plus-8k": "dqn-static-plus",
     "dynamic-plus": "dqn-dynamic-plus",
 }
 """``--config`` -> the shipped policy (``--policy``) whose checkpoint that configuration trained; a test checks

@@ -99,8 +99,10 @@ def test_second_dynamic_plus_trains_on_the_encounter_draws_with_the_neighbours_o
 
 @pytest.mark.parametrize("variant, fields", [(cfgmod.STATIC_PLUS_3, {"scale_observations"}),
                                              (cfgmod.STATIC_PLUS_10K, {"episodes"}),
-                                             (cfgmod.STATIC_PLUS_4, {"scenario"})],
-                         ids=["plus-3", "plus-10k", "plus-4"])
+                                             (cfgmod.STATIC_PLUS_4, {"scenario"}),
+                                             (cfgmod.STATIC_PLUS_4_10K, {"scenario", "episodes"}),
+                                             (cfgmod.STATIC_PLUS_8K, {"episodes"})],
+                         ids=["plus-3", "plus-10k", "plus-4", "plus-4-10k", "plus-8k"])
 def test_session8_static_variants_change_only_their_documented_fields(variant, fields):
     a, b = cfgmod.STATIC_PLUS.to_dict(), variant.to_dict()
     assert {k for k in a if a[k] != b[k]} == fields | {"deviations"}
@@ -125,3 +127,15 @@ def test_plus_v3_draws_obstacles_up_to_fig6_case_two_and_keeps_the_rest_of_plus_
     assert sum(r > 1.0 for r in radii) > len(radii) / 2  # 1-2.5 L is 2/3 of the range; v1 never draws one
     v1.reset(seed=0)
     assert v3.instance.termination == v1.instance.termination and v3.instance.rewards == v1.instance.rewards
+
+
+def test_shipped_static_plus_is_the_checkpoint_its_config_names():
+    from marinetraffic.baselines.dqn.checkpoint import load_checkpoint
+
+    ckpt = load_checkpoint("dqn-static-plus", kind="policy")
+    assert cfgmod.SHIPPED_POLICIES["static-plus-8k"] == "dqn-static-plus"
+    assert "static-plus" not in cfgmod.SHIPPED_POLICIES  # the session-4 network it replaced
+    assert ckpt.config == cfgmod.STATIC_PLUS_8K and ckpt.episode == cfgmod.STATIC_PLUS_8K.episodes
+    assert ckpt.seed == 1
+    # the first 8 000 episodes of a static-plus-10k run: the two differ in the episode count and the words only
+    assert cfgmod.STATIC_PLUS_10K.replace(episodes=8_000, deviations=()) == cfgmod.STATIC_PLUS_8K.replace(deviations=())
