@@ -358,23 +358,19 @@ DYNAMIC_PLUS_3 = IMPROVED_DYNAMIC.replace(
 """Third ``dqn-dynamic-plus`` attempt (session 8): the paper's observation without a safety radius, with the
 narrower cross-track reward.  Its runs and figures are in the ``dqn-dynamic-plus`` model card."""
 
-DYNAMIC_PLUS_4 = IMPROVED_DYNAMIC.replace(
-    name="dqn-dynamic-plus", scenario="encounter-dynamic-plus-v3.yaml", eval_scenario="encounter-dynamic-v1",
-    observation="neighbours", episodes=12_000, epsilon_episodes=6_000,
-    deviations=_IMPROVEMENTS + _PLUS3_COMMON + (
-        "observation neighbours instead of the paper's eq. 8: own [d_c, chi_e, d_wp, r', u', v', rudder / 35 deg] "
-        "and the 8 nearest bodies, each [x, y, vx, vy relative in the body frame, size, CR, present] (63 values): "
-        "up to three obstacles meet the ship, and the paper's vector shows one at a time",
-        "12 000 episodes (paper: 8 000), epsilon 1 -> 0.02 over the first 6 000"))
-"""Fourth ``dqn-dynamic-plus`` attempt (session 8): ``DYNAMIC_PLUS_3`` with the neighbours observation.  Its runs
-and figures are in the ``dqn-dynamic-plus`` model card."""
-
 _NEIGHBOURS_12K = (
     "observation neighbours instead of the paper's eq. 8: own [d_c, chi_e, d_wp, r', u', v', rudder / 35 deg] "
     "and the 8 nearest bodies, each [x, y, vx, vy relative in the body frame, size, CR, present] (63 values): "
     "up to three obstacles meet the ship, and the paper's vector shows one at a time",
     "12 000 episodes (paper: 8 000), epsilon 1 -> 0.02 over the first 6 000",
 )
+
+DYNAMIC_PLUS_4 = IMPROVED_DYNAMIC.replace(
+    name="dqn-dynamic-plus", scenario="encounter-dynamic-plus-v3.yaml", eval_scenario="encounter-dynamic-v1",
+    observation="neighbours", episodes=12_000, epsilon_episodes=6_000,
+    deviations=_IMPROVEMENTS + _PLUS3_COMMON + _NEIGHBOURS_12K)
+"""Fourth ``dqn-dynamic-plus`` attempt (session 8): ``DYNAMIC_PLUS_3`` with the neighbours observation.  Its runs
+and figures are in the ``dqn-dynamic-plus`` model card."""
 
 DYNAMIC_PLUS_5 = IMPROVED_DYNAMIC.replace(
     name="dqn-dynamic-plus", scenario="encounter-dynamic-plus-v4.yaml", eval_scenario="encounter-dynamic-v1",
