@@ -78,19 +78,25 @@ def test_dynamic_plus_trains_on_the_encounter_distribution_with_the_papers_obser
     assert train.instance.rewards.collision_moving == -400.0 and test.instance.rewards.collision_moving == -200.0
 
 
-def test_second_dynamic_plus_trains_on_the_encounter_draws_with_the_neighbours_observation():
-    c = cfgmod.DYNAMIC_PLUS_2
-    assert c.observation == "neighbours"
-    train = marinetraffic.parallel_env(c.resolved_scenario(), observation=c.observation)
-    test = marinetraffic.parallel_env(c.evaluation_scenario, observation=c.observation)
+def _assert_same_draws(train, test, size):
+    """The training and evaluation scenarios draw the same ships and the same first observation (of ``size``
+    values) for the same seed, training seeds included."""
     for seed in (0, 1, 2, 1_000_003, 2**62 + 9):
         obs_train, _ = train.reset(seed=seed)
         obs_test, _ = test.reset(seed=seed)
         assert [(v.x_m, v.y_m, v.psi_rad, v.radius_m) for v in train.instance.vessels] == \
             [(v.x_m, v.y_m, v.psi_rad, v.radius_m) for v in test.instance.vessels]
-        # 7 own values and 8 neighbours of 7, whatever the draw holds (free water included).
-        assert obs_train["own"].shape == (63,)
+        assert obs_train["own"].shape == (size,)
         np.testing.assert_array_equal(obs_train["own"], obs_test["own"])
+
+
+def test_second_dynamic_plus_trains_on_the_encounter_draws_with_the_neighbours_observation():
+    c = cfgmod.DYNAMIC_PLUS_2
+    assert c.observation == "neighbours"
+    train = marinetraffic.parallel_env(c.resolved_scenario(), observation=c.observation)
+    test = marinetraffic.parallel_env(c.evaluation_scenario, observation=c.observation)
+    # 7 own values and 8 neighbours of 7, whatever the draw holds (free water included).
+    _assert_same_draws(train, test, 63)
     assert train.instance.termination.safety_radius_m == pytest.approx(115.0)
     assert test.instance.termination.safety_radius_m == 0.0
     changed = {"collision_static": -400.0, "collision_moving": -400.0, "cross_track_scale_L2": 2.0}
@@ -158,13 +164,7 @@ SESSION8_DYNAMIC = [
 def test_session8_dynamic_variants_train_on_the_encounter_draws_without_a_safety_radius(c, size, changed):
     train = marinetraffic.parallel_env(c.resolved_scenario(), observation=c.observation)
     test = marinetraffic.parallel_env(c.evaluation_scenario, observation=c.observation)
-    for seed in (0, 1, 2, 1_000_003, 2**62 + 9):
-        obs_train, _ = train.reset(seed=seed)
-        obs_test, _ = test.reset(seed=seed)
-        assert [(v.x_m, v.y_m, v.psi_rad, v.radius_m) for v in train.instance.vessels] == \
-            [(v.x_m, v.y_m, v.psi_rad, v.radius_m) for v in test.instance.vessels]
-        assert obs_train["own"].shape == (size,)
-        np.testing.assert_array_equal(obs_train["own"], obs_test["own"])
+    _assert_same_draws(train, test, size)
     assert train.instance.termination.safety_radius_m == 0.0 == test.instance.termination.safety_radius_m
     assert train.instance.termination == test.instance.termination
     assert {n: getattr(train.instance.rewards, n) for n in changed} == changed
