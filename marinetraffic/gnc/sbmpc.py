@@ -695,11 +695,9 @@ def _standon_port_turn(q, j, standing_on, course_at_latch, risk_now, latched, cl
             near_before = near
             if not (tcpa > 0.0 and tcpa <= gate_tcpa * pair_time and near and d2 <= (gate_range * pair_len) ** 2):
                 continue
-            ab = (math.atan2(ry, rx) - chi) % colregs.TWO_PI
-            ba = (math.atan2(-ry, -rx) - psi_b) % colregs.TWO_PI
-            code = colregs.pair_code_one(0.0 if ab >= colregs.TWO_PI - tol else ab,
-                                         0.0 if ba >= colregs.TWO_PI - tol else ba, chi, psi_b, True, edge,
-                                         head_on, doubt_w, tol)[0]
+            ab = colregs.relative_bearing_one(math.atan2(ry, rx), chi, tol)
+            ba = colregs.relative_bearing_one(math.atan2(-ry, -rx), psi_b, tol)
+            code = colregs.pair_code_one(ab, ba, chi, psi_b, True, edge, head_on, doubt_w, tol)[0]
             if code != colregs.CROSSING_STAND_ON and code != colregs.BEING_OVERTAKEN:
                 return False  # another role: its own rules are charged elsewhere
             in_encounter = True
