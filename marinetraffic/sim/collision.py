@@ -473,7 +473,7 @@ def check_scratch(n, n_moving):
 
 @_jit
 def _broadcast_into(a, n, dst):
-    """``dst[:n]`` = a per-ship input given with n entries or one."""
+    """``dst[:n]`` = a per-ship (or per-circle) input given with n entries or one."""
     if a.shape[0] != n and a.shape[0] != 1:
         raise ValueError("per-ship inputs need one value or one per ship")
     for i in range(n):
@@ -527,12 +527,10 @@ def check_ship_into(only, x, y, psi, length_in, beam_in, bow_fraction, safety_in
             active[i] = True
     moving = moving_buf[:nm]
     if nm > 0:
-        if moving_r.shape[0] != nm and moving_r.shape[0] != 1:
-            raise ValueError("per-ship inputs need one value or one per ship")
+        _broadcast_into(moving_r, nm, moving[:, 2])
         for k in range(nm):
             moving[k, 0] = moving_xy[k, 0]
             moving[k, 1] = moving_xy[k, 1]
-            moving[k, 2] = moving_r[k] if moving_r.shape[0] == nm else moving_r[0]
     # Outlines only where a narrow phase needs them (_outline); the circumradii need none.
     for i in range(n):
         built[i] = False
