@@ -100,19 +100,12 @@ def _memo(key: tuple, build) -> np.ndarray:
     return rows
 
 
-def packed_params(hulls, max_substep_nd: float) -> np.ndarray:
-    """``dynamics.pack(hulls, max_substep_nd)``, value for value (a new array), each distinct hull packed once per
-    process: a World is built per episode, and packing a hull's row in Python costs ~100 us (at 1 000 ships
-    that was most of an episode's reset)."""
-    rows, index = packed_hull_params(hulls, max_substep_nd)
-    return rows[index]
-
-
 def packed_hull_params(hulls, max_substep_nd: float) -> tuple[np.ndarray, np.ndarray]:
-    """The distinct hulls' parameter rows (``dynamics.pack`` of them, a new array, each distinct hull packed once
-    per process) and each ship's row among them: ``rows[index]`` is :func:`packed_params`.  The step kernel reads a
-    ship's parameters through the index, so that a fleet of one hull reads one row that stays in cache (1 000 KCS
-    rows are 1.6 MB, beyond the L2 cache)."""
+    """The distinct hulls' parameter rows (``dynamics.pack`` of them, a new array) and each ship's row among them:
+    ``rows[index]`` is ``dynamics.pack(hulls, max_substep_nd)`` value for value.  Each distinct hull is packed once
+    per process: a World is built per episode, and packing a hull's row in Python costs ~100 us (at 1 000 ships
+    that was most of an episode's reset).  The step kernel reads a ship's parameters through the index, so that a
+    fleet of one hull reads one row that stays in cache (1 000 KCS rows are 1.6 MB, beyond the L2 cache)."""
     if not hulls:
         return dynamics.pack(hulls, max_substep_nd), np.zeros(0, dtype=np.int64)
     distinct, index = _distinct(hulls)

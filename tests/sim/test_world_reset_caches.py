@@ -36,18 +36,20 @@ def test_packed_rows_equal_packing_each_hull():
     hulls = [vessels.get_vessel(t) for t in ("kcs", "kvlcc2", "kcs", "kcs-mmg-standard", "kvlcc2")]
     for max_substep in (0.1, 0.05):
         expected = dynamics.pack(hulls, max_substep)
-        got = world_module.packed_params(hulls, max_substep)
+        rows, index = world_module.packed_hull_params(hulls, max_substep)
+        assert rows.shape[0] == 3 and index.tolist() == [0, 1, 0, 2, 1]  # one row per distinct hull
+        got = rows[index]
         assert np.array_equal(got, expected)
-        again = world_module.packed_params(hulls, max_substep)
-        assert np.array_equal(again, expected)
-        assert got.flags.writeable and not np.shares_memory(got, again)
+        again, index_again = world_module.packed_hull_params(hulls, max_substep)
+        assert np.array_equal(again[index_again], expected)
+        assert rows.flags.writeable and not np.shares_memory(rows, again)
     assert np.array_equal(world_module.packed_envelopes(hulls), envelope.pack_envelopes(hulls))
-    assert world_module.packed_params([], 0.1).shape == dynamics.pack([], 0.1).shape
+    assert world_module.packed_hull_params([], 0.1)[0].shape == dynamics.pack([], 0.1).shape
 
 
 def test_packed_rows_follow_the_sub_step():
     hull = [vessels.get_vessel("kcs")]
-    coarse, fine = world_module.packed_params(hull, 0.1), world_module.packed_params(hull, 0.05)
+    coarse, fine = world_module.packed_hull_params(hull, 0.1)[0], world_module.packed_hull_params(hull, 0.05)[0]
     assert not np.array_equal(coarse, fine)  # the key holds the sub-step: no row of another sub-step comes back
 
 
