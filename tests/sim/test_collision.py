@@ -328,6 +328,16 @@ def _fleet(rng, layout, n):
     return x, y, rng.uniform(-math.pi, math.pi, n), length, length * rng.uniform(0.1, 0.2, n), safety
 
 
+def _assert_ship_rows_are_the_brute_force(rng, x, y, psi, length, beam, safety) -> int:
+    """The ship contacts of the fleet (about 90 % of it active) are exactly the brute force's; how many there are."""
+    active = rng.random(x.shape[0]) < 0.9
+    got = CollisionWorld().check(x, y, psi, length, beam, safety_radius_m=safety, active=active)
+    ours = sorted((int(a), int(b), 0) for a, b, kind in got if kind == "ship")
+    expect = _brute_force_ship_rows(x, y, psi, length, beam, safety, active)
+    assert ours == expect
+    return len(expect)
+
+
 @pytest.mark.parametrize("layout", ["lanes", "cluster", "spread"])
 def test_grid_broad_phase_finds_exactly_the_brute_force_contacts(layout):
     rng = np.random.default_rng({"lanes": 1, "cluster": 2, "spread": 3}[layout])
@@ -335,12 +345,7 @@ def test_grid_broad_phase_finds_exactly_the_brute_force_contacts(layout):
     for _ in range(12):
         n = int(rng.integers(2, 160))
         x, y, psi, length, beam, safety = _fleet(rng, layout, n)
-        active = rng.random(n) < 0.9
-        got = CollisionWorld().check(x, y, psi, length, beam, safety_radius_m=safety, active=active)
-        ours = sorted((int(a), int(b), 0) for a, b, kind in got if kind == "ship")
-        expect = _brute_force_ship_rows(x, y, psi, length, beam, safety, active)
-        assert ours == expect
-        found_any += len(expect)
+        found_any += _assert_ship_rows_are_the_brute_force(rng, x, y, psi, length, beam, safety)
     assert found_any > 20  # the fleets are dense enough to test something
 
 
@@ -354,12 +359,7 @@ def test_few_ships_every_pair_finds_exactly_the_brute_force_contacts(layout):
         x, y, psi, length, beam, safety = _fleet(rng, layout, n)
         if layout != "lanes":
             x, y = x / (4.0 if layout == "cluster" else 40.0), y / (4.0 if layout == "cluster" else 40.0)  # denser
-        active = rng.random(n) < 0.9
-        got = CollisionWorld().check(x, y, psi, length, beam, safety_radius_m=safety, active=active)
-        ours = sorted((int(a), int(b), 0) for a, b, kind in got if kind == "ship")
-        expect = _brute_force_ship_rows(x, y, psi, length, beam, safety, active)
-        assert ours == expect
-        found_any += len(expect)
+        found_any += _assert_ship_rows_are_the_brute_force(rng, x, y, psi, length, beam, safety)
     assert found_any > 10
 
 
