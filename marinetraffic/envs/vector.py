@@ -71,8 +71,7 @@ from . import vector_kernel as vk
 from .parallel import (_PAPER_RUDDER_RAD, ACTION_CONTINUOUS, ACTION_CONTINUOUS_NORMALISED, ACTION_PAPER,
                        ACTION_RUDDER_SPEED, ACTION_RUDDER_SPEED_DISCRETE, DISCRETE_SPEEDS, PAPER_RUDDER_DEG,
                        RUDDER_RANGE_DEG, MarineTrafficEnv, check_seed)
-from .vector_layout import (N_PARAMS, N_SEED, N_STEP, F, Layout, ParamTable, grouped, pack_episode, relayout,
-                            unsupported)
+from .vector_layout import N_SEED, N_STEP, F, Layout, ParamTable, grouped, pack_episode, relayout, unsupported
 
 INFO_MODES = ("minimal", "terms")
 _PAPER_RUDDER = np.array(_PAPER_RUDDER_RAD, dtype=np.float64)  # the standard env's own table (math.radians)
@@ -271,8 +270,7 @@ class MarineTrafficVectorEnv(_Batch, VectorEnv):
         if why is not None:
             raise ValueError(f"scenario {self.scenario.id}, seed {seed}: the batched env does not serve {why}; use "
                              "marinetraffic.envs.vector.SteppedVectorEnv (make_vector_env picks it by scenario)")
-        fields, counts, params = pack_episode(env, seed)
-        fields["n"][N_PARAMS] = self._params.row(params)
+        fields, counts = pack_episode(env, seed, self._params)
         if self._layout is None or not self._layout.fits(counts):
             new = Layout.for_counts(counts) if self._layout is None else self._layout.grown(counts)
             if self._layout is None:
@@ -283,7 +281,7 @@ class MarineTrafficVectorEnv(_Batch, VectorEnv):
                 self._queue = relayout(self._layout, new, self._queue, self._queue_len, filled["queue"])
             self._layout = new
         self._layout.write(self._slots if which == "slots" else self._queue, row, fields)
-        self._param_array = self._params.array(self._layout)
+        self._param_array = self._params.array()
         self._groups = grouped(self._slots, self._queue)  # what the kernel's auto-reset copies
         return first
 

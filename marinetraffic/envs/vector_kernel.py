@@ -48,7 +48,7 @@ from . import observations as obs
 from . import rewards as rw
 from .parallel import _OUT_SIZE, _OUT_TERMS, _OUT_WANDER, _sense_and_score
 from .vector_layout import (FIELD_GROUPS, FIELDS, N_AGENT_HULL, N_B, N_C, N_ENVELOPE, N_G1, N_GUSTS, N_H, N_HAS_ENV, N_I, N_K,
-                            N_LG1, N_LV, N_M, N_MAX_STEPS, N_P, N_PARAMS, N_R, N_S, N_SEED, N_ST, N_STEP, N_T, N_V,
+                            N_LG1, N_LV, N_M, N_MAX_STEPS, N_P, N_R, N_S, N_SEED, N_ST, N_STEP, N_T, N_V,
                             N_WANDER)
 
 OBS_KIND_PAPER = 0
@@ -62,7 +62,7 @@ _KERNEL_FIELDS = (
     "environment", "step_consts", "position", "velocity", "heading", "size", "circle_radius", "agent_wp",
     "agent_float", "bodies", "consts", "static_pos", "static_size", "hull_length", "hull_beam", "circles", "pv",
     "pbox", "lv", "lbox", "bv", "collide", "safety", "const_start", "const_velocity", "terminal", "gust", "wind",
-    "clock", "telegraph", "ids",
+    "clock", "telegraph", "ids", "param_index",
     "ap_leg", "agent_leg", "agent_int", "hull_ids", "circle_ids", "const_ids", "poff", "loff", "n", "ap_finished",
     "primed", "active", "agent_finished", "moving")
 F_N = _KERNEL_FIELDS.index("n")
@@ -124,14 +124,15 @@ def _step_copies(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, wi
     propeller command ``rpm[c]`` (rev/min, held from this step on, as ``World.step``'s ``agent_rpm``); per copy its
     observation row, reward, ending code (rewards.NO_END or an index into rewards.ENDINGS), ``status`` (ERR_NONE or a diverged MMG row), whether a collision's other party
     moves, and the step's reward terms r1, r2, r3.  ``fields``: the buffers (:mod:`.vector_layout`), in
-    :data:`FIELDS` order; ``param_table``: the shared hull parameter blocks (:class:`.vector_layout.ParamTable`).
+    :data:`FIELDS` order; ``param_table``: the distinct hull parameter rows every copy shares
+    (:class:`.vector_layout.ParamTable`), which each copy's ``param_index`` field indexes.
     Compiled twice: serial and with ``prange`` over ``chunks`` blocks."""
     (ap_table_a, ap_wp_a, y_int_a, beta_a, pid_a, z_a, prev_a, psi_d_a, state_a, command_a, watch_a, env_a,
      step_consts_a, pos_a, vel_a, heading_a, size_a, circle_r_a, agent_wp_a, agent_float_a, bodies_a, consts_a,
      static_pos_a, static_size_a, hull_len_a, hull_beam_a, circles_a, pv_a, pbox_a, lv_a, lbox_a, bv_a, collide_a,
-     safety_a, cstart_a, cvel_a, terminal_a, gust_a, wind_a, clock_a, _telegraph_a, ids_a, ap_leg_a, agent_leg_a,
-     agent_int_a, hull_ids_a, circle_ids_a, const_ids_a, poff_a, loff_a, n_a, ap_fin_a, primed_a, active_a,
-     agent_fin_a, moving_a) = fields
+     safety_a, cstart_a, cvel_a, terminal_a, gust_a, wind_a, clock_a, _telegraph_a, ids_a, param_index_a, ap_leg_a,
+     agent_leg_a, agent_int_a, hull_ids_a, circle_ids_a, const_ids_a, poff_a, loff_a, n_a, ap_fin_a, primed_a,
+     active_a, agent_fin_a, moving_a) = fields
     # Views of borrowed buffers carry no reference count (_borrowed): the caller holds ``fields`` and
     # ``param_table`` for the whole call.
     ap_table_a = _borrowed(ap_table_a)
@@ -175,6 +176,7 @@ def _step_copies(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, wi
     wind_a = _borrowed(wind_a)
     clock_a = _borrowed(clock_a)
     ids_a = _borrowed(ids_a)
+    param_index_a = _borrowed(param_index_a)
     ap_leg_a = _borrowed(ap_leg_a)
     agent_leg_a = _borrowed(agent_leg_a)
     agent_int_a = _borrowed(agent_int_a)
@@ -202,9 +204,7 @@ def _step_copies(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, wi
         h_cap = 1
         r_cap = 1
         k_cap = 1
-        m_cap = 1
         for c in range(lo, hi):
-            m_cap = max(m_cap, n_a[c, N_M])
             t_cap = max(t_cap, n_a[c, N_T])
             h_cap = max(h_cap, n_a[c, N_H])
             r_cap = max(r_cap, n_a[c, N_R])
@@ -225,9 +225,6 @@ def _step_copies(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, wi
         # The contact check's scratch (collision.check_scratch), once per chunk instead of once per copy and step.
         per_ship_owner, hulls_owner, moving_owner, flags_owner = collision.check_scratch(h_cap, r_cap)
         nearest_owner = np.empty(k_cap)  # the sensing's scratch (observations.sense_scratch), for every copy
-        # The world step reads MMG row r's parameters at params[index[r]]: a copy's parameter block already holds
-        # one row per ship (ParamTable shares the blocks between copies), so the index is the identity.
-        identity_owner = np.arange(m_cap)
         # The copies' views of the scratch arrays are borrowed too; the owners are kept alive past the loop
         # (_keep below), so that the borrowed arrays never outlive their memory.
         out = _borrowed(out_owner)
@@ -248,7 +245,6 @@ def _step_copies(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, wi
         moving_buf = _borrowed(moving_owner)
         flags = _borrowed(flags_owner)
         nearest = _borrowed(nearest_owner)
-        identity = _borrowed(identity_owner)
         rows = np.empty((64, 3), dtype=np.int64)
         for c in range(lo, hi):
             status[c] = ERR_NONE
@@ -256,7 +252,7 @@ def _step_copies(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, wi
             ns, nm, npp, nt, nh, nr = n[N_S], n[N_M], n[N_P], n[N_T], n[N_H], n[N_R]
             state = state_a[c, :nm]
             command = command_a[c, :nm]
-            params = param_table[n[N_PARAMS], :nm]
+            param_index = param_index_a[c, :nm]  # the world step reads MMG row r at param_table[param_index[r]]
             watch = watch_a[c, :nm]
             consts5 = step_consts_a[c]
             pos = pos_a[c, :ns]
@@ -282,14 +278,14 @@ def _step_copies(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, wi
                     W._STAGE_ALL, r, ids, ap_table_a[c, :npp], ap_wp_a[c, :npp], ap_leg_a[c, :npp], y_int_a[c, :npp],
                     beta_a[c, :npp], ap_fin_a[c, :npp], pid_a[c, :npp], z_a[c, :npp], prev_a[c, :npp],
                     primed_a[c, :npp], psi_d_a[c, :npp],
-                    params, identity[:nm], state, command, consts5, active, pos, vel, heading, agent_wp, agent_leg,
+                    param_table, param_index, state, command, consts5, active, pos, vel, heading, agent_wp, agent_leg,
                     agent_fin, watch, envv)
             else:
                 bad = _world_step(
                     W._STAGE_ALL, r, ids, ap_table_a[c, :npp], ap_wp_a[c, :npp], ap_leg_a[c, :npp], y_int_a[c, :npp],
                     beta_a[c, :npp], ap_fin_a[c, :npp], pid_a[c, :npp], z_a[c, :npp], prev_a[c, :npp],
                     primed_a[c, :npp], psi_d_a[c, :npp],
-                    params, identity[:nm], state, command, consts5, active, pos, vel, heading, agent_wp, agent_leg,
+                    param_table, param_index, state, command, consts5, active, pos, vel, heading, agent_wp, agent_leg,
                     agent_fin, watch, None)
             if bad >= 0:
                 status[c] = bad
@@ -396,7 +392,7 @@ def _step_copies(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, wi
                 out_terms[c, col] = out[0, _OUT_TERMS + col]
         _keep(out_owner, pair_owner, visible_owner, paper_row_owner, table_owner, alive_owner, hx_owner, hy_owner,
               hpsi_owner, hact_owner, mxy_owner, mr_owner, mid_owner, per_ship_owner, hulls_owner, moving_owner,
-              flags_owner, nearest_owner, identity_owner)
+              flags_owner, nearest_owner)
 
 
 _step_serial = numba.njit(cache=True, nogil=True)(_step_copies)

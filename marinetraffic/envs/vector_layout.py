@@ -11,6 +11,12 @@ copy: a reshaped view costs numba about 40 ns, a slice about 1 ns, and a step ta
 
 The packing reads the standard env right after its own ``reset(seed)`` (:func:`pack_episode`), so that a copy's
 first state is the standard env's, by construction, not a second implementation of it.
+
+The hull parameters are kept as the world keeps them (:func:`marinetraffic.sim.world.packed_hull_params`): one row
+per distinct hull, in one table that every copy and queued episode shares (:class:`ParamTable`), and per copy each
+MMG ship's row of that table (the ``param_index`` field), through which the world's step reads them.  A fleet of
+1 000 KCS is then one 1.6 kB row that every ship reads, not a block of 1 000 equal rows (1.6 MB, beyond the L2
+cache), for 1 000 indices (8 kB) per copy.
 """
 
 from __future__ import annotations
@@ -32,16 +38,16 @@ COUNT_SYMBOLS = ("S", "M", "P", "T", "H", "R", "C", "G1", "V", "LG1", "LV", "B",
 ships, C static circles, G1 static polygons + 1 (offsets), V their vertices, LG1 land polygons + 1, LV their
 vertices, B boundary vertices, K constant-velocity ships, I world step ids, ST static sensing bodies."""
 # Padded inner dimensions (capacities, not counted per episode).
-INNER_SYMBOLS = ("KA", "KP", "PCOL", "ECOL")
-"""KA agent route points, KP autopilot route points, PCOL hull parameter columns, ECOL environment columns."""
+INNER_SYMBOLS = ("KA", "KP", "ECOL")
+"""KA agent route points, KP autopilot route points, ECOL environment columns."""
 
 (N_S, N_M, N_P, N_T, N_H, N_R, N_C, N_G1, N_V, N_LG1, N_LV, N_B, N_K, N_I, N_ST) = range(len(COUNT_SYMBOLS))
-N_HAS_ENV, N_GUSTS, N_MAX_STEPS, N_WANDER, N_AGENT_HULL, N_AGENT, N_SEED, N_STEP, N_ENVELOPE, N_PARAMS = range(
-    len(COUNT_SYMBOLS), len(COUNT_SYMBOLS) + 10)
-N_SIZE = N_PARAMS + 1
+N_HAS_ENV, N_GUSTS, N_MAX_STEPS, N_WANDER, N_AGENT_HULL, N_AGENT, N_SEED, N_STEP, N_ENVELOPE = range(
+    len(COUNT_SYMBOLS), len(COUNT_SYMBOLS) + 9)
+N_SIZE = N_ENVELOPE + 1
 """Columns of the per-copy int field ``n``: the counts, then flags and scalars (weather environment rows present,
 gusting wind, time limit, wandering enabled, the agent's index among the hull ships and among all ships, the
-episode seed, the step count, envelope events so far, the row of the hull parameter table its MMG ships use)."""
+episode seed, the step count, envelope events so far)."""
 
 _WATCH = world_module._WATCH_SIZE
 STEP_CONSTS_SIZE = 6
@@ -94,6 +100,7 @@ FIELDS = (
     ("clock", "f", (2,)),  # t_s, the episode's return so far
     ("telegraph", "f", (3,)),  # the agent's rpm anchors (rev/s): speed fractions -1, 0, +1 (sim.telegraph)
     ("ids", "i", ("I",)),
+    ("param_index", "i", ("M",)),  # each MMG ship's row of the shared hull parameter table (ParamTable)
     ("ap_leg", "i", ("P",)),
     ("agent_leg", "i", (1,)),
     ("agent_int", "i", (1, 4)),
@@ -194,10 +201,10 @@ def relayout(old: Layout, new: Layout, buffers, rows: int, filled: int):
     return out
 
 
-def pack_episode(env, seed: int) -> tuple[dict[str, np.ndarray], dict[str, int], np.ndarray]:
+def pack_episode(env, seed: int, params: "ParamTable") -> tuple[dict[str, np.ndarray], dict[str, int]]:
     """The fields and counts of the episode a standard :class:`~marinetraffic.envs.parallel.MarineTrafficEnv`
-    has just started (``env.reset(seed=seed)``), read from its world and sensing buffers, and its MMG ships' hull
-    parameters (kept apart: copies share them, :class:`ParamTable`)."""
+    has just started (``env.reset(seed=seed)``), read from its world and sensing buffers; its hulls' parameter rows
+    go into the shared table ``params`` (``param_index``: its MMG ships' rows there)."""
     w = env.world
     inst = env.instance
     g, p = w._ap_guidance, w._ap_autopilot
@@ -236,8 +243,9 @@ def pack_episode(env, seed: int) -> tuple[dict[str, np.ndarray], dict[str, int],
         "const_start": w._constant_start, "const_velocity": w._constant_velocity,
         "terminal": np.array(rw.terminal_constants(inst.rewards)), "gust": gust, "wind": wind,
         "clock": np.array([w.t_s, 0.0]), "telegraph": np.array([tel.rps_low, tel.rps_design, tel.rps_high]),
-        "ids": w._step_ids, "ap_leg": g.leg, "agent_leg": w._route_leg,
-        "agent_int": env._agent_int, "hull_ids": hull_ids, "circle_ids": w._circle_ids.astype(np.int64),
+        "ids": w._step_ids, "param_index": params.index(w._hull_params, w._param_index), "ap_leg": g.leg,
+        "agent_leg": w._route_leg, "agent_int": env._agent_int, "hull_ids": hull_ids,
+        "circle_ids": w._circle_ids.astype(np.int64),
         "const_ids": w._constant_ids, "poff": c.polygon_offsets, "loff": c.land_offsets, "n": n,
         "ap_finished": g.finished, "primed": p.primed, "active": w.active, "agent_finished": w._route_finished,
         "moving": w.moving,
@@ -249,7 +257,7 @@ def pack_episode(env, seed: int) -> tuple[dict[str, np.ndarray], dict[str, int],
               "V": c.polygon_vertices.shape[0], "LG1": len(c.land_offsets), "LV": c.land_vertices.shape[0],
               "B": c.boundary.shape[0], "K": len(w._constant_ids), "I": len(w._step_ids),
               "ST": len(env._static_size), "KA": agent_wp.shape[1], "KP": ap_wp.shape[1],
-              "PCOL": w.params.shape[1], "ECOL": env_rows.shape[1] if has_env else 0}
+              "ECOL": env_rows.shape[1] if has_env else 0}
     for k, s in enumerate(COUNT_SYMBOLS):
         n[k] = counts[s]
     n[N_HAS_ENV] = has_env
@@ -261,35 +269,40 @@ def pack_episode(env, seed: int) -> tuple[dict[str, np.ndarray], dict[str, int],
     n[N_SEED] = seed
     n[N_STEP] = w.step_count
     n[N_ENVELOPE] = len(w.envelope_events)
-    return fields, counts, w.params
+    return fields, counts
 
 
 class ParamTable:
-    """The distinct hull parameter blocks (the MMG ships' ``dynamics.pack`` rows, (M, PCOL)) of the packed episodes:
-    copies of a scenario mostly sail the same hulls, and one shared block stays in cache where a copy per episode
-    (1.6 kB per KCS) would not.  :meth:`row` gives a block's row; :meth:`array` the (rows, M, PCOL) table."""
+    """The distinct hull parameter rows (``dynamics.pack`` rows) of every packed episode, in one
+    (rows, PARAM_SIZE) table (:meth:`array`) that all copies share, as one world shares its distinct hulls' rows
+    between its ships (:func:`marinetraffic.sim.world.packed_hull_params`): copies of a scenario mostly sail the
+    same few hulls, and a row read by every ship of every copy stays in cache.  Rows are only appended, so the
+    indices already packed stay valid when a new hull comes."""
 
     def __init__(self):
-        self._rows: dict[tuple, int] = {}
-        self._blocks: list[np.ndarray] = []
+        self._row_of: dict[bytes, int] = {}
+        self._rows: list[np.ndarray] = []
         self._array = None
 
-    def row(self, params: np.ndarray) -> int:
-        key = (params.shape, params.tobytes())
-        k = self._rows.get(key)
+    def index(self, hull_params: np.ndarray, param_index: np.ndarray) -> np.ndarray:
+        """Each MMG ship's row of the table, for a world whose ship r sails ``hull_params[param_index[r]]``
+        (``World._hull_params``, ``World._param_index``): the world's own index, mapped through the table."""
+        rows = np.array([self._row(p) for p in hull_params], dtype=np.int64)
+        return rows[param_index]
+
+    def _row(self, params: np.ndarray) -> int:
+        # Keyed by the bytes: rows equal bit for bit are one row (the step reads the same numbers either way).
+        key = params.tobytes()
+        k = self._row_of.get(key)
         if k is None:
-            k = self._rows[key] = len(self._blocks)
-            self._blocks.append(params.copy())
+            k = self._row_of[key] = len(self._rows)
+            self._rows.append(params.copy())
             self._array = None
         return k
 
-    def array(self, layout: "Layout") -> np.ndarray:
-        cap = layout.cap
-        if self._array is None or self._array.shape[1:] != (cap["M"], cap["PCOL"]):
-            table = np.zeros((max(len(self._blocks), 1), cap["M"], cap["PCOL"]))
-            for k, b in enumerate(self._blocks):
-                table[k, :b.shape[0], :b.shape[1]] = b
-            self._array = table
+    def array(self) -> np.ndarray:
+        if self._array is None:
+            self._array = np.stack(self._rows) if self._rows else np.zeros((1, dyn_kernel.PARAM_SIZE))
         return self._array
 
 

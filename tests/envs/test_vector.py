@@ -9,7 +9,7 @@ import pytest
 
 import marinetraffic  # noqa: F401  (registers the Gymnasium ids)
 from marinetraffic.envs import rewards as rw
-from marinetraffic.envs import vector
+from marinetraffic.envs import vector, vector_layout
 from marinetraffic.envs.single import SingleShipEnv
 from marinetraffic.envs.vector import MarineTrafficVectorEnv, SteppedVectorEnv, make_vector_env
 from marinetraffic.envs.parallel import ACTION_MODES
@@ -197,6 +197,47 @@ def test_channel_with_land_polygon_current_and_traffic(channel):
     for c in range(n):
         endings += _replay(channel, log, actions, c, {})["endings"]
     assert "collision" in endings  # land, the polygon or traffic: the kernel's contacts were exercised
+
+
+def test_two_hulls_share_the_parameter_table_and_sail_as_in_the_standard_env(channel, tmp_path):
+    # The channel with a KVLCC2 ferry: two distinct hulls, so an index that picked the wrong row would move a ship
+    # with the other hull's parameters.
+    path = tmp_path / "channel-kvlcc2-test-v1.yaml"
+    text = CHANNEL.replace("id: channel-test-v1", "id: channel-kvlcc2-test-v1")
+    text = text.replace("{name: ferry, type: kcs,", "{name: ferry, type: kvlcc2,")
+    path.write_text(text, encoding="utf-8")
+    n = 3
+    venv = MarineTrafficVectorEnv(str(path), n, pool_size=2)
+    actions = _actions("paper", 150, n, seed=4)
+    log = _run(venv, actions, seed=0)
+    endings = []
+    for c in range(n):
+        endings += _replay(str(path), log, actions, c, {})["endings"]
+    assert endings, "no episode ended: the test would not see the index copied by an auto-reset"
+    # One row per distinct hull for all copies and queued episodes (not one per ship and copy), and each copy's
+    # index picks, for every MMG ship, the row its standard env's world sails with.
+    table = venv._param_array
+    assert table.shape[0] == 2
+    index = venv._slots[vector_layout.F["param_index"]]  # after auto-resets: copied from the queue
+    for c, seed in enumerate(venv.episode_seeds):
+        ref = SingleShipEnv(str(path))
+        ref.reset(seed=int(seed))
+        w = ref.parallel.world
+        assert len(w.mmg_ids) == 2
+        np.testing.assert_array_equal(table[index[c, :len(w.mmg_ids)]], w.params)
+
+
+def test_the_parameter_table_keeps_distinct_rows_and_maps_each_worlds_index():
+    table = vector_layout.ParamTable()
+    a = np.arange(6.0).reshape(2, 3)
+    b = np.array([[9.0, 9.0, 9.0], [3.0, 4.0, 5.0]])  # its second row is a's second
+    first = table.index(a, np.array([1, 0, 1, 1]))
+    second = table.index(b, np.array([0, 1, 1]))
+    rows = table.array()
+    assert rows.shape == (3, 3)  # a's two rows and b's new one
+    np.testing.assert_array_equal(rows[first], a[[1, 0, 1, 1]])
+    np.testing.assert_array_equal(rows[second], b[[0, 1, 1]])
+    assert list(first) == [1, 0, 1, 1]  # appending b's row left a's indices as they were
 
 
 def test_auto_reset_seeds_follow_the_documented_rule():
