@@ -2,7 +2,7 @@
 N = 1, 64, 1024, 4096 copies, beside Gymnasium's SyncVectorEnv of the standard env and of CartPole-v1, in one run.
 
     python benchmarks/vector.py [--seconds S] [--rounds R] [--threads K] [--sizes 1,64,1024,4096] [--no-families]
-                                [--json FILE] [--write-readme]
+                                [--families ID,ID,...] [--json FILE] [--write-readme]
 
 Every figure is steps (copy-steps: one ``step`` of N copies counts N) per CPU second of this process
 (``time.process_time``, which counts every thread's time, so a 2-thread row is judged per core too), taken over at
@@ -16,7 +16,7 @@ episode in Python costs about 1 ms), the pool row again on ``--threads`` numba t
 ``gymnasium.make_vec("marinetraffic/PaperStatic-v0", vectorization_mode="sync")`` (up to N = 1024: per-env cost
 does not depend on N, and 4096 standard envs take minutes to build), and SyncVectorEnv of CartPole-v1.
 
-Then, unless ``--no-families``, one row per scenario family at N = 1024 (pool mode) against the standard env
+Then, unless ``--no-families``, one row per scenario family (``--families``: some of them) at N = 1024 (pool mode) against the standard env
 (``SingleShipEnv``, one copy) in the same run: the paper's static and dynamic distributions, random crossings with
 autopilot traffic, Imazu case 14 (three constant-course hulls), the gusting wind and current square, and head-on-v1,
 whose avoiding (SB-MPC) traffic the batched env steps per copy (:class:`~marinetraffic.envs.vector.SteppedVectorEnv`).
@@ -129,6 +129,8 @@ def main(argv=None) -> dict:
     parser.add_argument("--threads", type=int, default=2, help="numba threads of the threaded rows (2; 1: none)")
     parser.add_argument("--sizes", default="1,64,1024,4096", help="numbers of copies (1,64,1024,4096)")
     parser.add_argument("--no-families", action="store_true", help="skip the per-family table")
+    parser.add_argument("--families", default=",".join(FAMILIES),
+                        help="scenario ids of the per-family table (default: all six); a short A/B run times a few")
     parser.add_argument("--json", metavar="FILE", help="also write the figures as JSON")
     parser.add_argument("--write-readme", action="store_true",
                         help="write the figures into README.md between its vector-speed markers")
@@ -174,7 +176,7 @@ def main(argv=None) -> dict:
 
     if not args.no_families:
         frows: list[tuple[str, _Row, _Row]] = []
-        for scenario in FAMILIES:
+        for scenario in args.families.split(","):
             frows.append((scenario, _Row(f"batched {scenario} N=1024", _batched(scenario, 1024, pool_size=1024),
                                          1024), _SingleRow(f"standard {scenario}", _single(scenario), 1)))
         _rounds([r for _, a, b in frows for r in (a, b)], args.rounds, args.seconds)
