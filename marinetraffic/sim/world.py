@@ -230,9 +230,6 @@ class World:
         self._mmg_names = [self.names[i] for i in self.mmg_ids]
         mmg_hulls = [self.hulls[i] for i in self.mmg_ids]
         self._hull_params, self._param_index = packed_hull_params(mmg_hulls, instance.max_substep_nd)
-        self.params = self._hull_params[self._param_index]
-        """The MMG ships' parameter rows (``dynamics.pack``, :attr:`mmg_ids` order); the step kernel reads the
-        distinct hulls' rows through an index instead (:func:`packed_hull_params`)."""
         # Weather, once per episode: None keeps the calm kernel (not a zero row, which would cost per stage).
         self.wind = (None if instance.wind is None else
                      weather.Wind(instance.wind.speed_mps, instance.wind.from_rad, instance.wind.gusts,
@@ -447,6 +444,13 @@ class World:
             self._retired_mmg = True
 
     # ---- stepping -------------------------------------------------------------------------------------------------
+
+    @property
+    def params(self) -> np.ndarray:
+        """The MMG ships' parameter rows (``dynamics.pack``, :attr:`mmg_ids` order), built when asked for: the step
+        kernel reads the distinct hulls' rows through an index instead (:func:`packed_hull_params`), and a fleet of
+        1 000 KCS need not copy its one row 1 000 times at every reset."""
+        return self._hull_params[self._param_index]
 
     def mmg_index(self, ship: int) -> int:
         """Row of an MMG ship in :attr:`state` (x, y, psi, u, v, r, delta, n); -1 for kinematic ships."""
