@@ -1,6 +1,6 @@
 """How many episodes of a distribution can be won at all: a measured lower bound on the success ceiling.
 
-    python benchmarks/avoidability.py [--scenarios encounter-dynamic-v1,paper-static-v1] [--seeds 200]
+    python benchmarks/avoidability.py [--scenarios encounter-dynamic-v1,paper-static-v1,paper-dynamic-v1] [--seeds 200]
                                       [--first-seed 1000000] [--rounds 5] [--batch 192] [--cpu-budget 8]
                                       [--action paper] [--policies los-pid,sbmpc,DQN] [--write-docs] [--json FILE]
 
@@ -62,7 +62,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs" / "training.md"
 MARKER = "avoidability"
-DEFAULT_SCENARIOS = ("encounter-dynamic-v1", "paper-static-v1")
+DEFAULT_SCENARIOS = ("encounter-dynamic-v1", "paper-static-v1", "paper-dynamic-v1")
 STATIC_SCENARIOS = ("paper-static-v1",)
 DQN_FOR = {"paper-static-v1": "dqn-static-plus"}  # every other scenario: dqn-dynamic-plus
 DEFAULT_DQN = "dqn-dynamic-plus"
@@ -396,11 +396,17 @@ def describe_lost(scenario, result: SeedResult, action_mode: str) -> str:
     dest = own.route_m[-1]
     text = (f"best plan: {rep['end']} after {rep['steps']} steps, closest {result.best_closest_L:.2f} L; destination "
             f"{math.hypot(dest[0] - own.x_m, dest[1] - own.y_m) / L:.1f} L away")
+    statics = inst.static_names
     for name in rep["hit"]:
         v = next((v for v in inst.vessels if v.name == name), None)
         if v is not None:
             size = f"radius {v.radius_m / L:.2f} L" if v.radius_m is not None else v.type
-            text += f"; hit {name} ({v.speed_mps / U:.2f} U, {size}, starting {math.hypot(v.x_m - own.x_m, v.y_m - own.y_m) / L:.1f} L away)"
+            text += (f"; hit {name} ({v.speed_mps / U:.2f} U, {size}, starting "
+                     f"{math.hypot(v.x_m - own.x_m, v.y_m - own.y_m) / L:.1f} L away)")
+        elif name in statics and statics.index(name) < len(inst.circles):
+            c = inst.circles[statics.index(name)]
+            gap = math.hypot(c.x_m - own.x_m, c.y_m - own.y_m) - c.radius_m
+            text += f"; hit {name} (static, radius {c.radius_m / L:.2f} L, its edge {gap / L:.2f} L from the start)"
         else:
             text += f"; hit {name}"
     return text
@@ -416,9 +422,12 @@ def verify(scenario, result: SeedResult, action_mode: str) -> bool:
 
 def policy_successes(names: list[str], scenario: str, seeds: list[int]) -> dict[str, set[int]]:
     """The seeds each policy wins, measured as benchmarks/dqn_targets.py does."""
+    import torch
+
     from marinetraffic.baselines.dqn.evaluate import evaluate
     from marinetraffic.policies import load_policy
 
+    torch.set_num_threads(1)  # the machine is shared: one thread, as the searches
     out = {}
     for name in names:
         policy = load_policy(name) if not name.endswith(".pt") else load_policy("dqn", checkpoint=name)
@@ -465,8 +474,16 @@ def measure(scenario: str, seeds: list[int], args, progress: bool = True) -> dic
             "lost": [{"seed": r.seed, "class": r.lost_class, "candidates": r.candidates, "ends": r.ends,
                       "detail": r.detail} for r in lost],
             "won_by": _won_by(results), "candidates": int(sum(r.candidates for r in results)),
+            "narrowest": _narrowest(results),
             "search_cpu_s": search_cpu, "policy_cpu_s": time.process_time() - t1,
             "rounds": args.rounds, "batch": args.batch, "cpu_budget_s": args.cpu_budget}
+
+
+def _narrowest(results: list[SeedResult], k: int = 5) -> list[tuple[int, int, int]]:
+    """The k won seeds with the fewest winning candidates (seed, winners, candidates): how narrow a window the
+    hardest won episodes leave."""
+    won = [(r.ends["goal"], r.seed, r.candidates) for r in results if r.won]
+    return [(seed, goals, n) for goals, seed, n in sorted(won)[:k]]
 
 
 def _won_by(results: list[SeedResult]) -> dict[str, int]:
@@ -485,7 +502,7 @@ def table(rows: list[dict]) -> str:
     for m in rows:
         names += [n for n in m["policies"] if n not in names]
     head = ("| scenario | seeds | won by a plan (lower bound) | won by a plan or a policy | "
-            + " | ".join(f"`{n}`" for n in names) + " | seeds no plan wins |")
+            + "".join(f"`{n}` | " for n in names) + "seeds no plan wins |")
     lines = [head, "|" + "---|" * (5 + len(names))]
     for m in rows:
         n = m["n"]
@@ -513,6 +530,8 @@ def notes(rows: list[dict], load: str) -> str:
         if m["unverified"]:
             extra.append(f"{len(m['unverified'])} win(s) of the batched env not confirmed by the standard env "
                          "(not counted)")
+        if m["narrowest"]:
+            extra.append("fewest winning plans: " + ", ".join(f"seed {s} {g} of {n}" for s, g, n in m["narrowest"]))
         out.append(f"- `{m['scenario']}` ({m['action']} rudders): won by {won_by}; {m['candidates']} candidate plans, "
                    f"{m['search_cpu_s']:.0f} CPU s for the search, {m['policy_cpu_s']:.0f} for the policies. Seeds no "
                    f"plan wins: {lost}." + (" " + "; ".join(extra) + "." if extra else ""))

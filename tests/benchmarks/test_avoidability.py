@@ -64,15 +64,18 @@ def test_steering_turns_towards_the_waypoint():
     assert list(AV["actions_for"](np.array([-1.0, -0.5, 0.1, 0.6, 1.0]), "paper")) == [0, 1, 2, 3, 4]
 
 
-def test_search_wins_an_episode_that_holding_course_loses(tmp_path):
+@pytest.mark.parametrize("action", [None, "continuous-normalised"])
+def test_search_wins_an_episode_that_holding_course_loses(tmp_path, action):
     scenario = _scenario(tmp_path, BLOCKED, "blocked")
-    search = AV["Search"](scenario, batch=160, rounds=2, cpu_budget_s=1e9)
+    search = AV["Search"](scenario, batch=160, rounds=2, cpu_budget_s=1e9, action_mode=action)
+    assert search.action_mode == (action or "paper")
     hold = AV["structured_plans"](search.horizon).take([0, 1])  # hold course, steer for the destination
     assert hold.label == ["hold course", "steer for the destination"]
     from marinetraffic.envs import rewards as rw
     from marinetraffic.envs.vector import MarineTrafficVectorEnv
 
-    out = AV["fly"](MarineTrafficVectorEnv(scenario, 2, pool_size=1), 0, hold, search.action_mode)
+    env = MarineTrafficVectorEnv(scenario, 2, pool_size=1, **({"action": action} if action else {}))
+    out = AV["fly"](env, 0, hold, search.action_mode)
     assert list(out.end) == [rw.CODE_COLLISION, rw.CODE_COLLISION]
     result = search.run(0)
     assert result.won and result.plan not in hold.label
@@ -106,7 +109,6 @@ def test_the_table_counts_seeds():
     assert "| `x-v1` | 1..4 (4) | **75.0%** (3) | 75.0% (3) | 25.0% (1) | collision 1 |" in text
 
 
-@pytest.mark.parametrize("mode", ["rudder+speed"])
-def test_other_action_modes_are_refused(mode):
+def test_other_action_modes_are_refused():
     with pytest.raises(ValueError, match="paper"):
-        AV["actions_for"](np.zeros(2), mode)
+        AV["actions_for"](np.zeros(2), "rudder+speed")
