@@ -498,19 +498,27 @@ def _won_by(results: list[SeedResult]) -> dict[str, int]:
 
 
 def table(rows: list[dict]) -> str:
-    names = []
-    for m in rows:
-        names += [n for n in m["policies"] if n not in names]
+    """One row per scenario; the policies in the order asked, one column per place in that order (a column whose
+    policy differs by scenario, the DQN network of each target, names it in its cells)."""
+    width = max(len(m["policies"]) for m in rows)
+    columns = []
+    for k in range(width):
+        names = list(dict.fromkeys(list(m["policies"])[k] for m in rows if len(m["policies"]) > k))
+        columns.append(names)
     head = ("| scenario | seeds | won by a plan (lower bound) | won by a plan or a policy | "
-            + "".join(f"`{n}` | " for n in names) + "seeds no plan wins |")
-    lines = [head, "|" + "---|" * (5 + len(names))]
+            + "".join(" / ".join(f"`{n}`" for n in names) + " | " for names in columns) + "seeds no plan wins |")
+    lines = [head, "|" + "---|" * (5 + width)]
     for m in rows:
         n = m["n"]
         cells = [f"`{m['scenario']}`", f"{m['seeds']} ({n})", f"**{m['won'] / n:.1%}** ({m['won']})",
                  f"{m['union'] / n:.1%} ({m['union']})"]
-        for name in names:
-            k = m["policies"].get(name)
-            cells.append("-" if k is None else f"{k / n:.1%} ({k})")
+        policies = list(m["policies"].items())
+        for k, names in enumerate(columns):
+            if k >= len(policies):
+                cells.append("-")
+                continue
+            name, wins = policies[k]
+            cells.append((f"`{name}` " if len(names) > 1 else "") + f"{wins / n:.1%} ({wins})")
         cells.append(", ".join(f"{c} {k}" for c, k in sorted(m["lost_classes"].items())) or "none")
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
