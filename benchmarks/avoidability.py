@@ -475,8 +475,22 @@ def measure(scenario: str, seeds: list[int], args, progress: bool = True) -> dic
                       "detail": r.detail} for r in lost],
             "won_by": _won_by(results), "candidates": int(sum(r.candidates for r in results)),
             "narrowest": _narrowest(results),
+            "plan_of": {r.seed: r.plan for r in results if r.won},
+            "policy_losses": {n: _losses(w, results) for n, w in wins.items()},
             "search_cpu_s": search_cpu, "policy_cpu_s": time.process_time() - t1,
             "rounds": args.rounds, "batch": args.batch, "cpu_budget_s": args.cpu_budget}
+
+
+def _losses(wins: set[int], results: list[SeedResult]) -> dict[str, int]:
+    """The seeds a policy loses, by what the search needed to win them: nothing but steering for the destination,
+    a manoeuvre, or nothing wins them."""
+    out = {"steer for the destination": 0, "a manoeuvre": 0, "no plan": 0}
+    for r in results:
+        if r.seed in wins:
+            continue
+        key = "no plan" if not r.won else r.plan if r.plan == "steer for the destination" else "a manoeuvre"
+        out[key] += 1
+    return out
 
 
 def _narrowest(results: list[SeedResult], k: int = 5) -> list[tuple[int, int, int]]:
@@ -538,6 +552,11 @@ def notes(rows: list[dict], load: str) -> str:
         if m["unverified"]:
             extra.append(f"{len(m['unverified'])} win(s) of the batched env not confirmed by the standard env "
                          "(not counted)")
+        for name, why in m["policy_losses"].items():
+            phrase = {"steer for the destination": "won by steering for the destination",
+                      "a manoeuvre": "won with a manoeuvre", "no plan": "won by no plan"}
+            extra.append(f"`{name}` loses {sum(why.values())} seeds: " + ", ".join(
+                f"{v} {phrase[k]}" for k, v in why.items() if v))
         if m["narrowest"]:
             extra.append("fewest winning plans: " + ", ".join(f"seed {s} {g} of {n}" for s, g, n in m["narrowest"]))
         out.append(f"- `{m['scenario']}` ({m['action']} rudders): won by {won_by}; {m['candidates']} candidate plans, "

@@ -112,3 +112,13 @@ def test_the_table_counts_seeds():
 def test_other_action_modes_are_refused():
     with pytest.raises(ValueError, match="paper"):
         AV["actions_for"](np.zeros(2), "rudder+speed")
+
+
+def test_a_policy_s_losses_are_split_by_what_winning_them_needed():
+    def res(seed, won, plan):
+        return AV["SeedResult"](seed=seed, won=won, plan=plan, candidates=1, rounds=1, cpu_s=0.0, cut=False,
+                                ends={}, latest_collision_step=None, best_closest_L=0.0)
+
+    results = [res(1, True, "steer for the destination"), res(2, True, "offset +30 deg for 8 steps"),
+               res(3, True, "refined"), res(4, False, None), res(5, True, "steer for the destination")]
+    assert AV["_losses"]({5}, results) == {"steer for the destination": 1, "a manoeuvre": 2, "no plan": 1}
