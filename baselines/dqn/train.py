@@ -37,6 +37,11 @@ running episodes finish and, with an output folder, a *training* checkpoint is w
 restores both networks, the Adam state, the replay buffer, both generators, the step counters and the log, so a
 resumed run continues exactly as the uninterrupted one (episodes after the last checkpoint are re-run, and the CSV
 log is rewritten to the checkpoint's rows first).
+
+``snapshot_every`` = S (an option, a multiple of ``sync_every``; off by default): at every S-th episode's sync
+point the policy is also kept as ``OUT/snapshots/ep-EEEEE.pt`` (a policy checkpoint, as ``policy.pt`` would be
+after that many episodes), so that a run's checkpoints can be compared afterwards (``last.pt`` is overwritten at
+each sync point).  Snapshots change nothing in the run itself.
 """
 
 from __future__ import annotations
@@ -72,6 +77,7 @@ EVAL_SEED_BASE = 1_000_000
 """Held-out evaluation seeds are ``EVAL_SEED_BASE + i``; training seeds are all >= 2**62."""
 TRAINING_CHECKPOINT = "last.pt"
 POLICY_CHECKPOINT = "policy.pt"
+SNAPSHOT_DIR = "snapshots"
 LOG_NAME = "episodes.csv"
 PLOT_NAME = CURVE_NAME
 LOG_FIELDS = ("episode", "seed", "steps", "return", "end", "success", "epsilon", "lr", "loss", "gradient_steps",
@@ -83,6 +89,11 @@ def episode_seed(run_seed: int, episode: int) -> int:
     """The environment seed of training episode ``episode`` of run ``run_seed`` (in [2**62, 2**63))."""
     ss = np.random.SeedSequence(int(run_seed), spawn_key=(TRAIN_BRANCH, int(episode)))
     return int(ss.generate_state(1, np.uint64)[0] >> np.uint64(2)) | (1 << 62)
+
+
+def snapshot_path(out: str | os.PathLike, episode: int) -> Path:
+    """Where ``snapshot_every`` keeps the policy after ``episode`` episodes: ``OUT/snapshots/ep-00500.pt``."""
+    return Path(out) / SNAPSHOT_DIR / f"ep-{int(episode):05d}.pt"
 
 
 def _generator(run_seed: int, branch: int) -> np.random.Generator:
@@ -120,13 +131,23 @@ class Timing:
 class Trainer:
     """A DQN training run.  ``out=None`` trains in memory (no files); ``episodes`` overrides the config's count
     (the epsilon schedule then runs over that many episodes, unless the config fixes ``epsilon_episodes``).
-    ``tensorboard``: a folder for TensorBoard event files, or True for ``OUT/tensorboard`` (needs ``out``)."""
+    ``tensorboard``: a folder for TensorBoard event files, or True for ``OUT/tensorboard`` (needs ``out``).
+    ``snapshot_every``: keep the policy every that many episodes in ``OUT/snapshots`` (:func:`snapshot_path`); a
+    multiple of the config's ``sync_every``, since only there have all running episodes finished."""
 
     def __init__(self, config: DQNConfig, *, seed: int = 0, out: str | os.PathLike | None = None,
                  episodes: int | None = None, resume: bool = False,
-                 tensorboard: bool | str | os.PathLike | None = None, torch_threads: int = 1):
+                 tensorboard: bool | str | os.PathLike | None = None, torch_threads: int = 1,
+                 snapshot_every: int | None = None):
         if episodes is not None:
             config = config.replace(episodes=int(episodes))
+        if snapshot_every is not None:
+            if type(snapshot_every) is not int or snapshot_every <= 0 or snapshot_every % config.sync_every:
+                raise ValueError(f"snapshot_every must be a positive multiple of the config's sync_every "
+                                 f"({config.sync_every}), got {snapshot_every!r}")
+            if out is None:
+                raise ValueError("snapshot_every writes to OUT/snapshots and needs an output folder")
+        self.snapshot_every = snapshot_every
         self.config = config
         self.seed = int(seed)
         self.out = Path(out) if out is not None else None
@@ -201,6 +222,8 @@ class Trainer:
                 self._run_block(self.episode, block_end, on_episode)
                 if self.out is not None:
                     self.save_training_checkpoint()
+                    if self.snapshot_every and self.episode == block_end and block_end % self.snapshot_every == 0:
+                        self.save_policy_checkpoint(snapshot_path(self.out, self.episode))
             if self.stop_requested and self.episode < cfg.episodes:
                 return self.history  # stopped early: the training checkpoint above is where --resume starts
             if self.out is not None:
@@ -505,6 +528,16 @@ def _config_name(text: str) -> str:
     return text
 
 
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"expected a positive whole number of episodes, got {text!r}")
+    return value
+
+
 def configs_help() -> str:
     """The epilog of ``train dqn --help``: each --config, the run it names, what it trains and the shipped policy it
     produced."""
@@ -537,6 +570,9 @@ def build_parser(prog: str = "marinetraffic train dqn") -> argparse.ArgumentPars
     parser.add_argument("--resume", action="store_true", help="continue the interrupted run in --out")
     parser.add_argument("--scenario", default=None, help="train on another scenario id or YAML file")
     parser.add_argument("--num-envs", type=int, default=None, help="environment copies stepped in lock step")
+    parser.add_argument("--snapshot-every", type=_positive_int, default=None, metavar="K",
+                        help="also keep the policy every K episodes as OUT/snapshots/ep-00500.pt ... (K a multiple "
+                             "of the config's sync_every; last.pt is overwritten at every sync point)")
     add_tensorboard_option(parser)
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     return parser
@@ -556,13 +592,18 @@ def cli_main(argv: list[str] | None = None) -> int:
     if changes:
         config = config.replace(**changes)
     out = Path(args.out) if args.out else Path("runs") / f"{config.name}-seed{args.seed}"
+    if args.snapshot_every and args.snapshot_every % config.sync_every:
+        print(f"error: --snapshot-every {args.snapshot_every} is not a multiple of config {args.config!r}'s "
+              f"sync_every ({config.sync_every}): snapshots are kept only where all running episodes have finished",
+              file=sys.stderr)
+        return 2
     if not args.resume and (out / TRAINING_CHECKPOINT).exists():
         print(f"error: {out} already holds a run; pass --resume to continue it or choose another --out",
               file=sys.stderr)
         return 2
     try:
         trainer = Trainer(config, seed=args.seed, out=out, episodes=args.episodes, resume=args.resume,
-                          tensorboard=tensorboard_dir(args.tensorboard, out))
+                          tensorboard=tensorboard_dir(args.tensorboard, out), snapshot_every=args.snapshot_every)
     except (CheckpointError, FileNotFoundError, MissingExtra) as exc:  # a bad or missing last.pt: the reason, not a traceback
         print(f"error: {exc}", file=sys.stderr)
         return 2
@@ -632,5 +673,7 @@ def _resume_command(args, out: Path) -> str:
         parts += ["--scenario", args.scenario]
     if args.num_envs:
         parts += ["--num-envs", str(args.num_envs)]
+    if args.snapshot_every:
+        parts += ["--snapshot-every", str(args.snapshot_every)]
     parts += tensorboard_argv(args.tensorboard)
     return " ".join(shlex.quote(p) for p in parts) + " --resume"

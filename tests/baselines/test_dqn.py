@@ -17,7 +17,8 @@ from marinetraffic.baselines.dqn.network import NumpyMirror, QNetwork  # noqa: E
 from marinetraffic.baselines.dqn.policy import DQNPolicy  # noqa: E402
 from marinetraffic.baselines.dqn.replay import ReplayBuffer  # noqa: E402
 from marinetraffic.baselines.dqn.train import (EVAL_SEED_BASE, LOG_NAME, PLOT_NAME, POLICY_CHECKPOINT,  # noqa: E402
-                                               TRAINING_CHECKPOINT, Trainer, episode_seed, moving_average)
+                                               SNAPSHOT_DIR, TRAINING_CHECKPOINT, Trainer, episode_seed,
+                                               moving_average, snapshot_path)
 
 # A small but complete configuration: the paper's static set-up with a short buffer and small batches, so that a
 # few episodes already make gradient steps.
@@ -300,6 +301,52 @@ def test_resume_continues_the_episode_counter_and_reproduces_the_run(trained, tm
     assert len((tmp_path / LOG_NAME).read_text().splitlines()) == 5  # header + 4 rows, none duplicated
     with pytest.raises(CheckpointError, match="seed"):
         Trainer(SMALL, seed=8, out=tmp_path, resume=True)
+
+
+def test_snapshots_keep_the_network_of_each_kth_episode_and_change_nothing_else(trained, tmp_path):
+    _, _, history = trained
+    trainer = Trainer(SMALL, seed=7, out=tmp_path, snapshot_every=2)
+    final = trainer.run()
+    assert [r["loss"] for r in final] == [r["loss"] for r in history]  # the run is the one without snapshots
+    assert sorted(p.name for p in (tmp_path / SNAPSHOT_DIR).iterdir()) == ["ep-00002.pt", "ep-00004.pt"]
+    assert snapshot_path(tmp_path, 2) == tmp_path / SNAPSHOT_DIR / "ep-00002.pt"
+    early = load_checkpoint(snapshot_path(tmp_path, 2), kind="policy")
+    last = load_checkpoint(snapshot_path(tmp_path, 4), kind="policy")
+    assert (early.episode, last.episode) == (2, 4) and early.seed == last.seed == 7 and early.config == SMALL
+    # The episode-2 snapshot holds the network after two episodes (a 2-episode run on the same schedules), not
+    # the final one; the episode-4 snapshot is the policy.pt of the finished run.
+    prefix = Trainer(SMALL.replace(episodes=2, epsilon_episodes=4), seed=7)
+    prefix.run()
+    final_state = load_checkpoint(tmp_path / POLICY_CHECKPOINT).data["model"]
+    for key, value in prefix.q_network.state_dict().items():
+        torch.testing.assert_close(early.data["model"][key], value, rtol=0, atol=0)
+        torch.testing.assert_close(last.data["model"][key], final_state[key], rtol=0, atol=0)
+    assert any(not torch.equal(early.data["model"][k], final_state[k]) for k in final_state)
+    assert DQNPolicy(snapshot_path(tmp_path, 2)).act  # loads as a policy
+
+
+def test_snapshots_need_a_multiple_of_sync_every_and_an_output_folder(tmp_path):
+    with pytest.raises(ValueError, match="multiple of the config's sync_every"):
+        Trainer(SMALL, seed=7, out=tmp_path, snapshot_every=3)
+    with pytest.raises(ValueError, match="multiple"):
+        Trainer(SMALL, seed=7, out=tmp_path, snapshot_every=0)
+    with pytest.raises(ValueError, match="needs an output folder"):
+        Trainer(SMALL, seed=7, snapshot_every=2)
+
+
+def test_cli_snapshot_every_writes_snapshots_and_refuses_an_off_schedule_value(tmp_path, monkeypatch, capsys):
+    from marinetraffic.baselines.dqn.train import cli_main
+
+    monkeypatch.setitem(cfgmod.CONFIGS, "test-small", SMALL)  # sync_every 2, 4 episodes
+    out = tmp_path / "run"
+    base = ["--config", "test-small", "--seed", "7", "--out", str(out), "--no-progress"]
+    assert cli_main(base + ["--snapshot-every", "3"]) == 2
+    assert "not a multiple" in capsys.readouterr().err and not out.exists()
+    with pytest.raises(SystemExit):
+        cli_main(base + ["--snapshot-every", "-2"])
+    assert cli_main(base + ["--snapshot-every", "4"]) == 0
+    assert sorted(p.name for p in (out / SNAPSHOT_DIR).iterdir()) == ["ep-00004.pt"]
+    assert load_checkpoint(snapshot_path(out, 4), kind="policy").episode == 4
 
 
 def test_training_checkpoint_of_the_hand_written_adam_format_is_refused_for_resume(trained, tmp_path):
