@@ -96,6 +96,15 @@ def snapshot_path(out: str | os.PathLike, episode: int) -> Path:
     return Path(out) / SNAPSHOT_DIR / f"ep-{int(episode):05d}.pt"
 
 
+def snapshot_schedule_error(snapshot_every, config: DQNConfig) -> str | None:
+    """Why ``snapshot_every`` cannot be kept to (None: it can): snapshots are taken only at sync points, where all
+    running episodes have finished, so it must be a positive multiple of the config's ``sync_every``."""
+    if type(snapshot_every) is not int or snapshot_every <= 0 or snapshot_every % config.sync_every:
+        return (f"snapshot_every must be a positive multiple of config {config.name!r}'s sync_every "
+                f"({config.sync_every}), got {snapshot_every!r}")
+    return None
+
+
 def _generator(run_seed: int, branch: int) -> np.random.Generator:
     return np.random.Generator(np.random.PCG64(np.random.SeedSequence(int(run_seed), spawn_key=(branch,))))
 
@@ -142,9 +151,9 @@ class Trainer:
         if episodes is not None:
             config = config.replace(episodes=int(episodes))
         if snapshot_every is not None:
-            if type(snapshot_every) is not int or snapshot_every <= 0 or snapshot_every % config.sync_every:
-                raise ValueError(f"snapshot_every must be a positive multiple of the config's sync_every "
-                                 f"({config.sync_every}), got {snapshot_every!r}")
+            why = snapshot_schedule_error(snapshot_every, config)
+            if why:
+                raise ValueError(why)
             if out is None:
                 raise ValueError("snapshot_every writes to OUT/snapshots and needs an output folder")
         self.snapshot_every = snapshot_every
@@ -592,10 +601,9 @@ def cli_main(argv: list[str] | None = None) -> int:
     if changes:
         config = config.replace(**changes)
     out = Path(args.out) if args.out else Path("runs") / f"{config.name}-seed{args.seed}"
-    if args.snapshot_every and args.snapshot_every % config.sync_every:
-        print(f"error: --snapshot-every {args.snapshot_every} is not a multiple of config {args.config!r}'s "
-              f"sync_every ({config.sync_every}): snapshots are kept only where all running episodes have finished",
-              file=sys.stderr)
+    why = args.snapshot_every and snapshot_schedule_error(args.snapshot_every, config)
+    if why:
+        print(f"error: --snapshot-every: {why}", file=sys.stderr)
         return 2
     if not args.resume and (out / TRAINING_CHECKPOINT).exists():
         print(f"error: {out} already holds a run; pass --resume to continue it or choose another --out",

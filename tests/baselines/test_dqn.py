@@ -326,7 +326,7 @@ def test_snapshots_keep_the_network_of_each_kth_episode_and_change_nothing_else(
 
 
 def test_snapshots_need_a_multiple_of_sync_every_and_an_output_folder(tmp_path):
-    with pytest.raises(ValueError, match="multiple of the config's sync_every"):
+    with pytest.raises(ValueError, match=r"multiple of config '.*'s sync_every \(2\), got 3"):
         Trainer(SMALL, seed=7, out=tmp_path, snapshot_every=3)
     with pytest.raises(ValueError, match="multiple"):
         Trainer(SMALL, seed=7, out=tmp_path, snapshot_every=0)
@@ -341,7 +341,7 @@ def test_cli_snapshot_every_writes_snapshots_and_refuses_an_off_schedule_value(t
     out = tmp_path / "run"
     base = ["--config", "test-small", "--seed", "7", "--out", str(out), "--no-progress"]
     assert cli_main(base + ["--snapshot-every", "3"]) == 2
-    assert "not a multiple" in capsys.readouterr().err and not out.exists()
+    assert "positive multiple of config 'test-small'" in capsys.readouterr().err and not out.exists()
     with pytest.raises(SystemExit):
         cli_main(base + ["--snapshot-every", "-2"])
     assert cli_main(base + ["--snapshot-every", "4"]) == 0
