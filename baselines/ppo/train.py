@@ -14,7 +14,11 @@ Per iteration:
    ``collision_penalty`` (1 000) on a collision and ``wandering_penalty`` (100) on wandering.  The paper's step
    reward holds r3 = -d_wp / 4, so far from the destination (15 L: -3.75 a step, about -375 over the 100-step
    horizon of gamma 0.99) ending the episode on an obstacle (-100 or -200) is worth more than sailing on; with the
-   extra penalties every ending but the goal costs more than any continuation.  Logged returns are the env's.
+   extra penalties every ending but the goal costs more than any continuation.  Optionally
+   (``clearance_weight`` > 0, off in the default config ``ppo``, on in ``ppo-clearance``) an episode is also
+   charged ``clearance_weight * (1 - C(d_min))``, C the score's clearance credit of the smallest hull clearance
+   the observation showed over the episode, on the steps that lower that minimum (:mod:`.shaping`).  Logged
+   returns are the env's.
 2. **GAE** (lambda ``gae_lambda``) over the rollout, then ``update_epochs`` passes of ``num_minibatches`` shuffled
    minibatches: the clipped surrogate objective (``clip_coef``) on normalised advantages, the clipped value loss,
    minus ``ent_coef`` x entropy, gradients clipped to ``max_grad_norm``; Adam with the learning rate annealed
@@ -52,6 +56,7 @@ torch = require("torch", "the PPO trainer")
 from .checkpoint import (KIND_POLICY, KIND_TRAINING, CheckpointError, load_checkpoint, save_checkpoint, stamp)
 from .families import MIXTURE, PILOT, Family, family_seed_base
 from .network import ActorCritic, RunningMeanStd
+from .shaping import clearance_charge, observed_clearance_L
 
 OBSERVATION = "neighbours"
 ACTION = "continuous-normalised"
@@ -59,6 +64,8 @@ TRAINING_CHECKPOINT = "last.pt"
 POLICY_CHECKPOINT = "policy.pt"
 LOG_NAME = "iterations.csv"
 WINDOW = 200  # episodes in the success-rate window (over all families)
+CLEARANCE_WEIGHT = 200.0  # ppo-clearance: a pass at the near-miss edge costs 100, as wandering does (model card)
+NEAR_MISS_L = 1.0  # the passing bands' near-miss edge, for the log's near-miss rate (observed clearance)
 from marinetraffic.envs.rewards import ENDINGS, END_COLLISION, END_GOAL, END_TIME, END_WANDERING  # noqa: E402
 
 
@@ -87,6 +94,7 @@ class PPOConfig:
     reward_clip: float = 10.0
     collision_penalty: float = 1000.0   # ours: added to the env's -100/-200 (see module docstring)
     wandering_penalty: float = 100.0    # ours: the paper's wandering ending costs nothing
+    clearance_weight: float = 0.0       # ours: weight of the episode clearance term (.shaping); 0 = off
     checkpoint_every: int = 20
 
     def to_dict(self) -> dict:
@@ -107,11 +115,19 @@ class PPOConfig:
         return self.num_steps * sum(f.num_envs for f in self.families)
 
 
+CONFIGS: dict[str, PPOConfig] = {
+    "ppo": PPOConfig(),
+    "ppo-clearance": PPOConfig(name="ppo-clearance", clearance_weight=CLEARANCE_WEIGHT),
+}
+"""Named configs of ``marinetraffic train ppo --config``: ``ppo`` (the default) trained the card's first run; the
+model card names the config of the shipped checkpoint."""
+
+
 @dataclass
 class _Stats:
     """Episodes finished since the start, per family, for the log."""
 
-    recent: list = field(default_factory=list)  # (family index, ending, return) of the last WINDOW episodes
+    recent: list = field(default_factory=list)  # (family, ending, return, min observed clearance) of recent episodes
     episodes: int = 0
 
 
@@ -165,21 +181,32 @@ class Trainer:
             obs, _ = env.reset(seed=family_seed_base(self.seed, i, self.restart))
             parts.append(obs)
         self._ep_return = np.zeros(self.n_copies)
+        self._ep_min_clearance = np.full(self.n_copies, np.inf)
         return np.concatenate(parts).astype(np.float32)
 
     def _step_envs(self, actions: np.ndarray):
         """Step every family with its slice of ``actions``: stacked (obs, rewards, terminated, truncated) and the
-        (copy index, final observation) of the truncated copies and (family, ending, return) of ended episodes."""
+        (copy index, final observation) of the truncated copies and (family, ending, return, min observed
+        clearance) of ended episodes."""
         obs, rew, term, trunc, truncated_final, ended = [], [], [], [], [], []  # r is a copy: the env keeps none
         for f, env in enumerate(self.envs):
             lo, hi = self._slices[f], self._slices[f + 1]
             o, r, te, tr, info = env.step(actions[lo:hi])
             obs.append(o), rew.append(r), term.append(te), trunc.append(tr)
+            after = o  # what each copy's own episode looks like after the step (an ended one: its final obs)
+            if "final_obs" in info:
+                after = np.where(info["_final_obs"][:, None], info["final_obs"], o)
+            mine = self._ep_min_clearance[lo:hi]
+            before = mine.copy()
+            np.minimum(mine, observed_clearance_L(after), out=mine)
+            if self.config.clearance_weight > 0.0:
+                r -= clearance_charge(before, mine, self.config.clearance_weight)
             if "final_info" in info:
                 fin = info["final_info"]
                 for i in np.flatnonzero(info["_final_info"]):
                     end = ENDINGS[int(fin["end"][i])]
-                    ended.append((f, end, float(fin["return"][i])))
+                    ended.append((f, end, float(fin["return"][i]), float(mine[i])))
+                    mine[i] = np.inf
                     r[i] -= self._penalty.get(end, 0.0)
                     if tr[i]:
                         truncated_final.append((lo + i, info["final_obs"][i]))
@@ -276,8 +303,8 @@ class Trainer:
         return np.clip(scaled, -self.config.reward_clip, self.config.reward_clip).astype(np.float32)
 
     def _record(self, ended) -> None:
-        for f, end, ret in ended:
-            self.stats.recent.append((f, end, ret))
+        for f, end, ret, clearance in ended:
+            self.stats.recent.append((f, end, ret, clearance))
             self.stats.episodes += 1
         if len(self.stats.recent) > WINDOW * 4:
             del self.stats.recent[:-WINDOW * 2]
@@ -342,17 +369,20 @@ class Trainer:
 
     def _row(self, losses: dict, rollout_s: float, learn_s: float) -> dict:
         recent = self.stats.recent[-WINDOW:]
-        rate = lambda end: sum(e == end for _, e, _ in recent) / len(recent) if recent else math.nan  # noqa: E731
+        rate = lambda end: sum(e == end for _, e, _, _ in recent) / len(recent) if recent else math.nan  # noqa: E731
+        seen = [c for _, _, _, c in recent if math.isfinite(c)]  # episodes that had anything in view
         row = {"iteration": self.iteration, "env_steps": self.env_steps, "episodes": self.stats.episodes,
                "wall_s": round(self.wall_s, 2), "cpu_s": round(self.cpu_s, 2),
-               "return": float(np.mean([r for _, _, r in recent])) if recent else math.nan,
+               "return": float(np.mean([r for _, _, r, _ in recent])) if recent else math.nan,
                "success": rate(END_GOAL), "collision": rate(END_COLLISION), "wandering": rate(END_WANDERING),
-               "time": rate(END_TIME), "lr": self.optimizer.param_groups[0]["lr"],
+               "time": rate(END_TIME),
+               "near_miss": sum(c < NEAR_MISS_L for c in seen) / len(seen) if seen else math.nan,
+               "median_clearance": float(np.median(seen)) if seen else math.nan, "lr": self.optimizer.param_groups[0]["lr"],
                "log_std": float(self.net.log_std.detach().mean()), "rollout_s": round(rollout_s, 3),
                "learn_s": round(learn_s, 3)}
         row.update(losses)
         for f, fam in enumerate(self.config.families):
-            mine = [e for g, e, _ in self.stats.recent if g == f][-50:]
+            mine = [e for g, e, _, _ in self.stats.recent if g == f][-50:]
             row[f"success/{fam.name}"] = sum(e == END_GOAL for e in mine) / len(mine) if mine else math.nan
         return row
 
@@ -467,6 +497,10 @@ def build_parser(prog: str = "marinetraffic train ppo") -> argparse.ArgumentPars
         epilog="examples:\n  marinetraffic train ppo --seed 0 --time-limit 2400 --out runs/ppo\n"
                "  marinetraffic train ppo --seed 0 --time-limit 2400 --out runs/ppo --resume\n"
                "  marinetraffic train ppo --pilot --total-steps 200000 --out runs/ppo-pilot")
+    parser.add_argument("--config", choices=sorted(CONFIGS), default="ppo",
+                        help="named hyper-parameters (default ppo; the model card names the shipped one's)")
+    parser.add_argument("--clearance-weight", type=float, default=None, metavar="W",
+                        help="override the config's clearance term weight (0 = off; see shaping.py)")
     parser.add_argument("--seed", type=int, default=0, help="run seed (network init, minibatches, episode seeds)")
     parser.add_argument("--out", default=None, help="output folder (default runs/ppo-seed<S>)")
     parser.add_argument("--total-steps", type=int, default=None, help="env steps to train for (default 20 000 000)")
@@ -489,7 +523,13 @@ def cli_main(argv: list[str] | None = None) -> int:
         changes["time_limit_s"] = args.time_limit
     if args.pilot:
         changes["families"] = PILOT
-    config = dataclasses.replace(PPOConfig(), **changes)
+    if args.clearance_weight is not None:
+        if not (math.isfinite(args.clearance_weight) and args.clearance_weight >= 0.0):
+            print(f"error: --clearance-weight must be a finite number >= 0, got {args.clearance_weight}",
+                  file=sys.stderr)
+            return 2
+        changes["clearance_weight"] = args.clearance_weight
+    config = dataclasses.replace(CONFIGS[args.config], **changes)
     out = Path(args.out) if args.out else Path("runs") / f"ppo-seed{args.seed}"
     if not args.resume and (out / TRAINING_CHECKPOINT).exists():
         print(f"error: {out} already holds a run; pass --resume to continue it or choose another --out",
@@ -506,7 +546,7 @@ def cli_main(argv: list[str] | None = None) -> int:
         if not args.no_progress:
             print(f"it {row['iteration']:4d}  steps {row['env_steps']:>9d}  wall {row['wall_s']:7.0f}s  "
                   f"ret {row['return']:8.2f}  succ {row['success']:.2f}  coll {row['collision']:.2f}  "
-                  f"kl {row['approx_kl']:.4f}  ev {row['explained_variance']:.2f}  std {math.exp(row['log_std']):.3f}"
+                  f"nm {row['near_miss']:.2f}  clr {row['median_clearance']:.2f}  kl {row['approx_kl']:.4f}  ev {row['explained_variance']:.2f}  std {math.exp(row['log_std']):.3f}"
                   f"  roll {row['rollout_s']:.1f}s learn {row['learn_s']:.1f}s", flush=True)
 
     import threading
