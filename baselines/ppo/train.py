@@ -377,7 +377,8 @@ class Trainer:
                "success": rate(END_GOAL), "collision": rate(END_COLLISION), "wandering": rate(END_WANDERING),
                "time": rate(END_TIME),
                "near_miss": sum(c < NEAR_MISS_L for c in seen) / len(seen) if seen else math.nan,
-               "median_clearance": float(np.median(seen)) if seen else math.nan, "lr": self.optimizer.param_groups[0]["lr"],
+               "median_clearance": float(np.median(seen)) if seen else math.nan,
+               "lr": self.optimizer.param_groups[0]["lr"],
                "log_std": float(self.net.log_std.detach().mean()), "rollout_s": round(rollout_s, 3),
                "learn_s": round(learn_s, 3)}
         row.update(losses)
@@ -546,7 +547,8 @@ def cli_main(argv: list[str] | None = None) -> int:
         if not args.no_progress:
             print(f"it {row['iteration']:4d}  steps {row['env_steps']:>9d}  wall {row['wall_s']:7.0f}s  "
                   f"ret {row['return']:8.2f}  succ {row['success']:.2f}  coll {row['collision']:.2f}  "
-                  f"nm {row['near_miss']:.2f}  clr {row['median_clearance']:.2f}  kl {row['approx_kl']:.4f}  ev {row['explained_variance']:.2f}  std {math.exp(row['log_std']):.3f}"
+                  f"nm {row['near_miss']:.2f}  clr {row['median_clearance']:.2f}  kl {row['approx_kl']:.4f}  "
+                  f"ev {row['explained_variance']:.2f}  std {math.exp(row['log_std']):.3f}"
                   f"  roll {row['rollout_s']:.1f}s learn {row['learn_s']:.1f}s", flush=True)
 
     import threading
