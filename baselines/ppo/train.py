@@ -495,7 +495,9 @@ def build_parser(prog: str = "marinetraffic train ppo") -> argparse.ArgumentPars
                                "last.pt, policy.pt and training.png.  Ctrl-C finishes the iteration and writes a "
                                "checkpoint.",
         formatter_class=argparse.RawDescriptionHelpFormatter,
-        epilog="examples:\n  marinetraffic train ppo --seed 0 --time-limit 2400 --out runs/ppo\n"
+        epilog="examples:\n  marinetraffic train ppo --config ppo-clearance --seed 0 --time-limit 3000 --out runs/ppo"
+               "    (the shipped network)\n"
+               "  marinetraffic train ppo --seed 0 --time-limit 2400 --out runs/ppo\n"
                "  marinetraffic train ppo --seed 0 --time-limit 2400 --out runs/ppo --resume\n"
                "  marinetraffic train ppo --pilot --total-steps 200000 --out runs/ppo-pilot")
     parser.add_argument("--config", choices=sorted(CONFIGS), default="ppo",
