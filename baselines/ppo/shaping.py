@@ -26,7 +26,7 @@ from __future__ import annotations
 import numpy as np
 
 from marinetraffic.envs.observations import NEIGHBOUR_NAMES, OWN_NAMES
-from marinetraffic.evaluation.score import DEFAULT_SCORE, ScoreParams
+from marinetraffic.evaluation.score import DEFAULT_SCORE, ScoreParams, clearance_knots
 
 OWN_HALF_LENGTH_L = 0.5
 _X, _Y, _SIZE, _PRESENT = (NEIGHBOUR_NAMES.index(c) for c in ("x_rel", "y_rel", "size", "present"))
@@ -47,13 +47,11 @@ def observed_clearance_L(obs: np.ndarray) -> np.ndarray:
 
 
 def clearance_shortfall(clearance_L: np.ndarray, params: ScoreParams = DEFAULT_SCORE) -> np.ndarray:
-    """1 - C(d) elementwise, C the score's clearance credit (the same knots: contact, near miss, minimum,
-    preferred); 0 for inf (nothing in view)."""
-    b = params.bands
-    knots_x = np.array([0.0, b.near_miss_L, b.minimum_L, b.preferred_L])
-    knots_c = np.array([params.credit_contact, params.credit_near_miss, params.credit_minimum, 1.0])
+    """1 - C(d) elementwise, C the score's clearance credit (its own knots, ``score.clearance_knots``); 0 for inf
+    (nothing in view)."""
+    knots_x, knots_c = np.array(clearance_knots(params)).T
     d = np.asarray(clearance_L, dtype=np.float64)
-    credit = np.interp(np.minimum(d, b.preferred_L), knots_x, knots_c)
+    credit = np.interp(np.minimum(d, knots_x[-1]), knots_x, knots_c)
     return np.where(d <= 0.0, 1.0, 1.0 - credit)
 
 

@@ -85,6 +85,14 @@ def _unit(x: float) -> float:
     return min(1.0, max(0.0, float(x)))
 
 
+def clearance_knots(params: ScoreParams = DEFAULT_SCORE) -> tuple[tuple[float, float], ...]:
+    """The (clearance in L, credit) corners of :func:`clearance_credit`'s piecewise-linear grading: contact, the
+    near-miss edge, the minimum acceptable distance and the preferred distance."""
+    b = params.bands
+    return ((0.0, params.credit_contact), (b.near_miss_L, params.credit_near_miss),
+            (b.minimum_L, params.credit_minimum), (b.preferred_L, 1.0))
+
+
 def clearance_credit(min_clearance_L: float | None, params: ScoreParams = DEFAULT_SCORE) -> float:
     """C(d) in [0, 1]: 0 on contact, then linear between the band edges (``credit_contact`` at 0+,
     ``credit_near_miss`` at the near-miss edge, ``credit_minimum`` at the minimum acceptable distance, 1 at the
@@ -94,11 +102,9 @@ def clearance_credit(min_clearance_L: float | None, params: ScoreParams = DEFAUL
     d = float(min_clearance_L)
     if math.isnan(d):
         raise ValueError("min_clearance_L is NaN")
-    b = params.bands
     if d <= 0.0:
         return 0.0
-    knots = ((0.0, params.credit_contact), (b.near_miss_L, params.credit_near_miss),
-             (b.minimum_L, params.credit_minimum), (b.preferred_L, 1.0))
+    knots = clearance_knots(params)
     for (x0, y0), (x1, y1) in zip(knots, knots[1:]):
         if d < x1:
             return y0 + (y1 - y0) * (d - x0) / (x1 - x0)
