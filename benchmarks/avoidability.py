@@ -59,6 +59,9 @@ from pathlib import Path
 
 import numpy as np
 
+from marinetraffic.envs.observations import OWN_NAMES, PAPER_STATIC_NAMES
+from marinetraffic.envs.parallel import PAPER_RUDDER_DEG, RUDDER_RANGE_DEG
+
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs" / "training.md"
 MARKER = "avoidability"
@@ -75,7 +78,9 @@ BLOCK = 8  # steps per block of random plans and of the refinement's noise (2.4 
 ELITES = 16
 COLLISION_PENALTY_L = 5.0
 EARLY_STEPS = 8  # a collision within this many decisions is "at the start" (doomed_seeds' horizon)
-OBS_CHI_E, OBS_D_WP, OBS_R = 1, 2, 3  # columns shared by the paper and neighbours observations
+OBS_CHI_E, OBS_D_WP, OBS_R = (PAPER_STATIC_NAMES.index(c) for c in ("chi_e", "d_wp", "r"))
+# ...the same columns of the neighbours observation, which the plans may fly too:
+assert (OBS_CHI_E, OBS_D_WP, OBS_R) == tuple(OWN_NAMES.index(c) for c in ("chi_e", "d_wp", "r"))
 
 
 # ---- plans ----------------------------------------------------------------------------------------------------
@@ -186,7 +191,7 @@ def refined_plans(rng: np.random.Generator, elites: Plans, n: int, width: float)
 
 # ---- flying plans ---------------------------------------------------------------------------------------------
 
-_PAPER_FRACTIONS = np.array([-35.0, -20.0, 0.0, 20.0, 35.0]) / 35.0  # the paper's rudders (PAPER_RUDDER_DEG) / 35
+_PAPER_FRACTIONS = np.array(PAPER_RUDDER_DEG) / RUDDER_RANGE_DEG  # the paper's rudders as fractions of 35 deg
 
 
 def rudder_fractions(obs: np.ndarray, kind: np.ndarray, value: np.ndarray) -> np.ndarray:
