@@ -103,13 +103,14 @@ def test_the_finished_episodes_are_kept_and_resume_needs_only_the_rest(suite_fil
 
 @pytest.mark.parametrize("backend", ["serial", "process"])
 def test_a_policy_that_never_returns_meets_the_episode_timeout(suite_file, tmp_path, backend):
-    # 5 s: building the env and playing step 0 must fit inside the limit even on a loaded 2-core machine (a fresh
-    # worker process may load its compiled kernels then), so that the hang at step 1 is what the alarm stops.
+    # 15 s: building the env and playing step 0 must fit inside the limit even on a loaded 2-core machine (a fresh
+    # worker process may load its compiled kernels then; 5 s was too little at load 6-7, beside two training jobs),
+    # so that the hang at step 1 is what the alarm stops.
     done = _evaluate("--policy", "faulty_policies:hangs", "--suite", str(suite_file), "--backend", backend,
-                     "--workers", "2", "--episode-timeout", "5", "--out", str(tmp_path / "r.json"))
+                     "--workers", "2", "--episode-timeout", "15", "--out", str(tmp_path / "r.json"))
     _no_traceback(done)
     assert done.returncode == 3, done.stderr
-    assert "at step 1: the episode did not finish within 5 s (--episode-timeout)" in done.stderr
+    assert "at step 1: the episode did not finish within 15 s (--episode-timeout)" in done.stderr
 
 
 def test_the_failure_crosses_process_boundaries_with_its_fields():
@@ -233,8 +234,10 @@ def test_a_second_run_on_the_same_out_refuses_at_once(suite_file, tmp_path):
     out = tmp_path / "r.json"
     marker = tmp_path / "marker"
     marker.mkdir()
+    # The first run sleeps an hour a step (it is killed below): it holds the lock for as long as the second run
+    # takes to start, however loaded the machine, and never writes the result itself.
     first = subprocess.Popen([sys.executable, "-m", "marinetraffic.cli", "evaluate", "--no-progress", "--policy",
-                              "faulty_policies:sleepy", "--policy-option", "delay_s=0.05", "--suite",
+                              "faulty_policies:sleepy", "--policy-option", "delay_s=3600", "--suite",
                               str(suite_file), "--backend", "serial", "--out", str(out)],
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                              env=_env(MARINETRAFFIC_TEST_MARKER=str(marker)))
