@@ -426,22 +426,32 @@ def _ship_contacts(x, y, rb, safety, active, hulls, tol, out, count, poses, buil
     if (x1 - x0) / cell > _GRID_MAX_CELLS or (y1 - y0) / cell > _GRID_MAX_CELLS:
         return _ship_contacts_sweep(x, y, rb, safety, active, hulls, tol, out, count, ids, poses, built)
     stride = int((y1 - y0) / cell) + 3  # rows 1 .. ny + 1 are occupied; 0 and ny + 2 pad the 3 x 3 look-up
-    cx = np.empty(m, dtype=np.int64)
-    cy = np.empty(m, dtype=np.int64)
     keys = np.empty(m, dtype=np.int64)
     for a in range(m):
-        cx[a] = int((x[ids[a]] - x0) / cell)
-        cy[a] = int((y[ids[a]] - y0) / cell) + 1
-        keys[a] = cx[a] * stride + cy[a]
+        keys[a] = int((x[ids[a]] - x0) / cell) * stride + int((y[ids[a]] - y0) / cell) + 1
     order = np.argsort(keys)
     sorted_keys = keys[order]
-    for a in range(m):
+    # The ships in key order: the key range [base - 1, base + 1] of each neighbouring column (base = key + dcx
+    # stride) only moves up from one ship to the next, so three pairs of pointers that only advance find the ranges
+    # a binary search would (start: the first key >= base - 1, stop: the first key > base + 1) in O(N) in all,
+    # instead of six searches per ship (measured: most of the broad phase at 1 000 ships).  The same pairs are
+    # tested, in another order; the caller sorts the rows.
+    start = np.zeros(3, dtype=np.int64)
+    stop = np.zeros(3, dtype=np.int64)
+    for q in range(m):
+        a = order[q]
         i = ids[a]
-        for dcx in range(-1, 2):
-            base = (cx[a] + dcx) * stride + cy[a]
-            start = np.searchsorted(sorted_keys, base - 1)
-            stop = np.searchsorted(sorted_keys, base + 1, side="right")
-            for p in range(start, stop):
+        for d in range(3):
+            base = sorted_keys[q] + (d - 1) * stride
+            s = start[d]
+            while s < m and sorted_keys[s] < base - 1:
+                s += 1
+            start[d] = s
+            e = max(stop[d], s)
+            while e < m and sorted_keys[e] <= base + 1:
+                e += 1
+            stop[d] = e
+            for p in range(s, e):
                 j = ids[order[p]]
                 if j > i:
                     count = _ship_pair(i, j, x, y, rb, safety, hulls, tol, out, count, poses, built)
