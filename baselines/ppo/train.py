@@ -56,6 +56,7 @@ torch = require("torch", "the PPO trainer")
 from .checkpoint import (KIND_POLICY, KIND_TRAINING, CheckpointError, load_checkpoint, save_checkpoint, stamp)
 from .families import MIXTURE, PILOT, Family, family_seed_base
 from .network import ActorCritic, RunningMeanStd
+from .colreg_shaping import give_way_duty, port_turn_charge
 from .shaping import clearance_charge, observed_clearance_L
 
 OBSERVATION = "neighbours"
@@ -65,7 +66,9 @@ POLICY_CHECKPOINT = "policy.pt"
 LOG_NAME = "iterations.csv"
 WINDOW = 200  # episodes in the success-rate window (over all families)
 CLEARANCE_WEIGHT = 200.0  # ppo-clearance: a pass at the near-miss edge costs 100, as wandering does (model card)
+PORT_TURN_WEIGHT = 20.0  # ppo-colregs: a hard port turn (r' about -0.4) while a give-way risk persists costs ~8 a step
 NEAR_MISS_L = 1.0  # the passing bands' near-miss edge, for the log's near-miss rate (observed clearance)
+from marinetraffic.envs.observations import OWN_NAMES  # noqa: E402
 from marinetraffic.envs.rewards import ENDINGS, END_COLLISION, END_GOAL, END_TIME, END_WANDERING  # noqa: E402
 
 
@@ -95,6 +98,7 @@ class PPOConfig:
     collision_penalty: float = 1000.0   # ours: added to the env's -100/-200 (see module docstring)
     wandering_penalty: float = 100.0    # ours: the paper's wandering ending costs nothing
     clearance_weight: float = 0.0       # ours: weight of the episode clearance term (.shaping); 0 = off
+    port_turn_weight: float = 0.0       # ours: weight of the give-way port-turn charge (.colreg_shaping); 0 = off
     checkpoint_every: int = 20
 
     def to_dict(self) -> dict:
@@ -118,6 +122,7 @@ class PPOConfig:
 CONFIGS: dict[str, PPOConfig] = {
     "ppo": PPOConfig(),
     "ppo-clearance": PPOConfig(name="ppo-clearance", clearance_weight=CLEARANCE_WEIGHT),
+    "ppo-colregs": PPOConfig(name="ppo-colregs", clearance_weight=CLEARANCE_WEIGHT, port_turn_weight=PORT_TURN_WEIGHT),
 }
 """Named configs of ``marinetraffic train ppo --config``: ``ppo`` (the default) trained the card's first run; the
 model card names the config of the shipped checkpoint."""
@@ -129,6 +134,8 @@ class _Stats:
 
     recent: list = field(default_factory=list)  # (family, ending, return, min observed clearance) of recent episodes
     episodes: int = 0
+    duty_steps: int = 0       # copy-steps under a give-way duty (.colreg_shaping), this iteration
+    port_duty_steps: int = 0  # ... of which turning to port (r' < 0)
 
 
 class Trainer:
@@ -201,6 +208,12 @@ class Trainer:
             np.minimum(mine, observed_clearance_L(after), out=mine)
             if self.config.clearance_weight > 0.0:
                 r -= clearance_charge(before, mine, self.config.clearance_weight)
+            duty = give_way_duty(after)  # logged whatever the weight: the port-turn rate under a duty
+            port = duty & (after[:, OWN_NAMES.index("r")] < 0.0)
+            self.stats.duty_steps += int(duty.sum())
+            self.stats.port_duty_steps += int(port.sum())
+            if self.config.port_turn_weight > 0.0:
+                r -= port_turn_charge(after, self.config.port_turn_weight, duty)
             if "final_info" in info:
                 fin = info["final_info"]
                 for i in np.flatnonzero(info["_final_info"]):
@@ -272,7 +285,8 @@ class Trainer:
                 self.iteration += 1
                 self.wall_s = time.perf_counter() - wall0
                 self.cpu_s = time.process_time() - cpu0
-                row = self._row(losses, t_learn - t_roll, time.perf_counter() - t_learn)
+                row = self._row(losses, t_learn - t_roll, time.perf_counter() - t_learn, T * n)
+                self.stats.duty_steps = self.stats.port_duty_steps = 0
                 self.history.append(row)
                 self._log(row)
                 if tb is not None:
@@ -367,7 +381,8 @@ class Trainer:
 
     # ---- log ------------------------------------------------------------------------------------------------------
 
-    def _row(self, losses: dict, rollout_s: float, learn_s: float) -> dict:
+    def _row(self, losses: dict, rollout_s: float, learn_s: float, rollout_steps: int = 0) -> dict:
+        """The log row; ``give_way_share`` and ``port_turn_in_give_way`` cover this iteration's rollout only."""
         recent = self.stats.recent[-WINDOW:]
         rate = lambda end: sum(e == end for _, e, _, _ in recent) / len(recent) if recent else math.nan  # noqa: E731
         seen = [c for _, _, _, c in recent if math.isfinite(c)]  # episodes that had anything in view
@@ -378,6 +393,9 @@ class Trainer:
                "time": rate(END_TIME),
                "near_miss": sum(c < NEAR_MISS_L for c in seen) / len(seen) if seen else math.nan,
                "median_clearance": float(np.median(seen)) if seen else math.nan,
+               "give_way_share": self.stats.duty_steps / max(1, rollout_steps),
+               "port_turn_in_give_way": (self.stats.port_duty_steps / self.stats.duty_steps
+                                         if self.stats.duty_steps else math.nan),
                "lr": self.optimizer.param_groups[0]["lr"],
                "log_std": float(self.net.log_std.detach().mean()), "rollout_s": round(rollout_s, 3),
                "learn_s": round(learn_s, 3)}
@@ -504,6 +522,8 @@ def build_parser(prog: str = "marinetraffic train ppo") -> argparse.ArgumentPars
                         help="named hyper-parameters (default ppo; the model card names the shipped one's)")
     parser.add_argument("--clearance-weight", type=float, default=None, metavar="W",
                         help="override the config's clearance term weight (0 = off; see shaping.py)")
+    parser.add_argument("--port-turn-weight", type=float, default=None, metavar="W",
+                        help="override the config's give-way port-turn charge (0 = off; see colreg_shaping.py)")
     parser.add_argument("--seed", type=int, default=0, help="run seed (network init, minibatches, episode seeds)")
     parser.add_argument("--out", default=None, help="output folder (default runs/ppo-seed<S>)")
     parser.add_argument("--total-steps", type=int, default=None, help="env steps to train for (default 20 000 000)")
@@ -532,6 +552,12 @@ def cli_main(argv: list[str] | None = None) -> int:
                   file=sys.stderr)
             return 2
         changes["clearance_weight"] = args.clearance_weight
+    if args.port_turn_weight is not None:
+        if not (math.isfinite(args.port_turn_weight) and args.port_turn_weight >= 0.0):
+            print(f"error: --port-turn-weight must be a finite number >= 0, got {args.port_turn_weight}",
+                  file=sys.stderr)
+            return 2
+        changes["port_turn_weight"] = args.port_turn_weight
     config = dataclasses.replace(CONFIGS[args.config], **changes)
     out = Path(args.out) if args.out else Path("runs") / f"ppo-seed{args.seed}"
     if not args.resume and (out / TRAINING_CHECKPOINT).exists():
@@ -549,7 +575,8 @@ def cli_main(argv: list[str] | None = None) -> int:
         if not args.no_progress:
             print(f"it {row['iteration']:4d}  steps {row['env_steps']:>9d}  wall {row['wall_s']:7.0f}s  "
                   f"ret {row['return']:8.2f}  succ {row['success']:.2f}  coll {row['collision']:.2f}  "
-                  f"nm {row['near_miss']:.2f}  clr {row['median_clearance']:.2f}  kl {row['approx_kl']:.4f}  "
+                  f"nm {row['near_miss']:.2f}  clr {row['median_clearance']:.2f}  "
+                  f"gw {row['give_way_share']:.3f} port {row['port_turn_in_give_way']:.2f}  kl {row['approx_kl']:.4f}  "
                   f"ev {row['explained_variance']:.2f}  std {math.exp(row['log_std']):.3f}"
                   f"  roll {row['rollout_s']:.1f}s learn {row['learn_s']:.1f}s", flush=True)
 

@@ -1,0 +1,102 @@
+"""A training-reward term for COLREG Rules 14 and 15 (``PPOConfig.port_turn_weight``, off by default): a charge on
+turning to port while the own ship has a give-way duty.
+
+Compliance v2 (:mod:`marinetraffic.evaluation.compliance`) fails a head-on (Rule 14) or crossing give-way (Rule 15)
+encounter in which the own ship turns to port while the risk persists; the shipped ``ppo`` complies in 18 % of its
+public-v3 encounters (SB-MPC 63 %), and the env's reward says nothing of which way to turn.  This term charges
+each step ``weight * max(0, -r')`` (r' the observed yaw rate r L / U, negative = turning to port, the compliance
+module's sign: course alteration positive to starboard) on the steps where at least one present neighbour puts the
+own ship in ``head-on`` or ``crossing-give-way``.  It charges the course change the judge sees, not the rudder
+command (the yaw rate lags the rudder by a few steps; the discount carries the charge back).  It is not a drain
+that ending the episode stops (the pitfall of a per-step clearance charge, :mod:`.shaping`): holding course or
+turning to starboard costs nothing.
+
+The situation is the judge's own classifier, :func:`marinetraffic.gnc.colregs.classify_pair` (version 2: its
+sectors, head-on band, Rule 14(c) doubt band and risk gate), applied to what the ``neighbours`` observation holds,
+in the observer's body frame (x forward, y starboard, so own heading 0, clockwise angles as the classifier's x
+north / y east), in own units (L = 1, U = 1):
+
+* own ship: at the origin, heading 0, velocity (u', v') (the observed body-frame velocity), length 1, speed 1;
+* neighbour: position (x_rel, y_rel), velocity (u' + vx_rel, v' + vy_rel); its heading is taken as its course over
+  ground (the observation has no heading of other ships; they differ by the drift angle, a few degrees), its length
+  as twice its ``size`` (a ship's size is its half length) and its design speed as its present speed (the pair
+  units take the larger ship's L / U; a floor of ``MOVING_SPEED_U`` keeps it finite).
+* a neighbour slower than ``MOVING_SPEED_U`` over ground is a static body (static circles and the bounding circles
+  of polygons are observed with velocity minus the own ship's): no encounter.  Moving circular obstacles (the
+  paper's distributions) cannot be told from ships in the observation and are treated as ships; the judge does
+  not judge them, so the term errs towards a starboard turn there, which no rule forbids.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from marinetraffic.envs.observations import NEIGHBOUR_NAMES, OWN_NAMES
+from marinetraffic.evaluation.clearance import DEFAULT_BANDS
+from marinetraffic.gnc import colregs
+
+OWN_HALF_LENGTH_L = 0.5
+MOVING_SPEED_U = 0.05
+"""Below this speed over ground (in own U) a neighbour is a static body."""
+GIVE_WAY_CODES = (colregs.HEAD_ON, colregs.CROSSING_GIVE_WAY)
+"""Own-ship situations with a duty to keep out of the way by turning to starboard (Rules 14, 15)."""
+
+_R, _U, _V = (OWN_NAMES.index(c) for c in ("r", "u", "v"))
+_X, _Y, _VX, _VY, _SIZE, _PRESENT = (NEIGHBOUR_NAMES.index(c)
+                                     for c in ("x_rel", "y_rel", "vx_rel", "vy_rel", "size", "present"))
+
+
+def _rows(obs: np.ndarray) -> np.ndarray:
+    obs = np.asarray(obs, dtype=np.float64)
+    width = len(NEIGHBOUR_NAMES)
+    extra = obs.shape[1] - len(OWN_NAMES) if obs.ndim == 2 else -1
+    if extra <= 0 or extra % width:
+        raise ValueError(f"not a neighbours observation: shape {obs.shape} (expected 7 + 7 k columns)")
+    return obs[:, len(OWN_NAMES):].reshape(obs.shape[0], -1, width)
+
+
+def observed_situations(obs: np.ndarray, *, persisting_only: bool = False) -> np.ndarray:
+    """(n, k) own-ship situation codes (:data:`marinetraffic.gnc.colregs.SITUATIONS` indices) against each
+    neighbour row of (n, 7 + 7 k) ``neighbours`` observations, by :func:`colregs.classify_pair` on the observed
+    geometry (module docstring); ``colregs.NONE`` for padding rows and static bodies.  ``persisting_only``: also
+    ``NONE`` where the risk no longer persists in the judge's sense (compliance v2: closing, TCPA > 0, with a
+    predicted clearance DCPA - both half lengths below the preferred passing distance, 4 L)."""
+    rows = _rows(obs)
+    obs = np.asarray(obs, dtype=np.float64)
+    n, k, _ = rows.shape
+    own_vel = np.stack([obs[:, _U], obs[:, _V]], axis=1)  # (n, 2)
+    pos_b = rows[:, :, [_X, _Y]]
+    vel_b = own_vel[:, None, :] + rows[:, :, [_VX, _VY]]
+    speed_b = np.hypot(vel_b[..., 0], vel_b[..., 1])
+    moving = (rows[:, :, _PRESENT] > 0.5) & (speed_b >= MOVING_SPEED_U)
+    codes = np.full((n, k), colregs.NONE, dtype=np.int64)
+    if not moving.any():
+        return codes
+    own_vel_k = np.broadcast_to(own_vel[:, None, :], (n, k, 2))[moving]
+    result = colregs.classify_pair(
+        np.zeros_like(own_vel_k), own_vel_k, 0.0, pos_b[moving], vel_b[moving],
+        np.arctan2(vel_b[..., 1], vel_b[..., 0])[moving],
+        length_a_m=1.0, speed_a_mps=1.0, length_b_m=np.maximum(2.0 * rows[:, :, _SIZE][moving], 1e-6),
+        speed_b_mps=np.maximum(speed_b[moving], MOVING_SPEED_U))
+    code = result.code_a
+    if persisting_only:
+        predicted_L = result.dcpa_m - OWN_HALF_LENGTH_L - rows[:, :, _SIZE][moving]
+        persists = (result.tcpa_s > 0.0) & (predicted_L < DEFAULT_BANDS.preferred_L)
+        code = np.where(persists, code, colregs.NONE)
+    codes[moving] = code
+    return codes
+
+
+def give_way_duty(obs: np.ndarray) -> np.ndarray:
+    """(n,) bool: some neighbour puts the own ship in ``head-on`` or ``crossing-give-way`` while the risk
+    persists (``observed_situations(..., persisting_only=True)``)."""
+    return np.isin(observed_situations(obs, persisting_only=True), GIVE_WAY_CODES).any(axis=1)
+
+
+def port_turn_charge(obs: np.ndarray, weight: float, duty: np.ndarray | None = None) -> np.ndarray:
+    """(n,) the term subtracted from each copy's reward for the step that produced ``obs``:
+    ``weight * max(0, -r')`` where :func:`give_way_duty` holds (pass ``duty`` if already computed), else 0."""
+    obs = np.asarray(obs, dtype=np.float64)
+    if duty is None:
+        duty = give_way_duty(obs)
+    return np.where(duty, float(weight) * np.maximum(0.0, -obs[:, _R]), 0.0)
