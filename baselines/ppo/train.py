@@ -17,8 +17,10 @@ Per iteration:
    extra penalties every ending but the goal costs more than any continuation.  Optionally
    (``clearance_weight`` > 0, off in the default config ``ppo``, on in ``ppo-clearance``) an episode is also
    charged ``clearance_weight * (1 - C(d_min))``, C the score's clearance credit of the smallest hull clearance
-   the observation showed over the episode, on the steps that lower that minimum (:mod:`.shaping`).  Logged
-   returns are the env's.
+   the observation showed over the episode, on the steps that lower that minimum (:mod:`.shaping`).  Optionally
+   (``port_turn_weight`` > 0, on in ``ppo-colregs`` only) each step is charged ``port_turn_weight * max(0, -r')``
+   while a head-on or crossing give-way risk persists (:mod:`.colreg_shaping`, the judge's classifier on the
+   observation).  Logged returns are the env's.
 2. **GAE** (lambda ``gae_lambda``) over the rollout, then ``update_epochs`` passes of ``num_minibatches`` shuffled
    minibatches: the clipped surrogate objective (``clip_coef``) on normalised advantages, the clipped value loss,
    minus ``ent_coef`` x entropy, gradients clipped to ``max_grad_norm``; Adam with the learning rate annealed
