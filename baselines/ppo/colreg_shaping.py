@@ -35,7 +35,8 @@ from marinetraffic.envs.observations import NEIGHBOUR_NAMES, OWN_NAMES
 from marinetraffic.evaluation.clearance import DEFAULT_BANDS
 from marinetraffic.gnc import colregs
 
-OWN_HALF_LENGTH_L = 0.5
+from .shaping import OWN_HALF_LENGTH_L, neighbour_rows
+
 MOVING_SPEED_U = 0.05
 """Below this speed over ground (in own U) a neighbour is a static body."""
 GIVE_WAY_CODES = (colregs.HEAD_ON, colregs.CROSSING_GIVE_WAY)
@@ -46,22 +47,13 @@ _X, _Y, _VX, _VY, _SIZE, _PRESENT = (NEIGHBOUR_NAMES.index(c)
                                      for c in ("x_rel", "y_rel", "vx_rel", "vy_rel", "size", "present"))
 
 
-def _rows(obs: np.ndarray) -> np.ndarray:
-    obs = np.asarray(obs, dtype=np.float64)
-    width = len(NEIGHBOUR_NAMES)
-    extra = obs.shape[1] - len(OWN_NAMES) if obs.ndim == 2 else -1
-    if extra <= 0 or extra % width:
-        raise ValueError(f"not a neighbours observation: shape {obs.shape} (expected 7 + 7 k columns)")
-    return obs[:, len(OWN_NAMES):].reshape(obs.shape[0], -1, width)
-
-
 def observed_situations(obs: np.ndarray, *, persisting_only: bool = False) -> np.ndarray:
     """(n, k) own-ship situation codes (:data:`marinetraffic.gnc.colregs.SITUATIONS` indices) against each
     neighbour row of (n, 7 + 7 k) ``neighbours`` observations, by :func:`colregs.classify_pair` on the observed
     geometry (module docstring); ``colregs.NONE`` for padding rows and static bodies.  ``persisting_only``: also
     ``NONE`` where the risk no longer persists in the judge's sense (compliance v2: closing, TCPA > 0, with a
     predicted clearance DCPA - both half lengths below the preferred passing distance, 4 L)."""
-    rows = _rows(obs)
+    rows = neighbour_rows(obs)
     obs = np.asarray(obs, dtype=np.float64)
     n, k, _ = rows.shape
     own_vel = np.stack([obs[:, _U], obs[:, _V]], axis=1)  # (n, 2)

@@ -32,15 +32,20 @@ OWN_HALF_LENGTH_L = 0.5
 _X, _Y, _SIZE, _PRESENT = (NEIGHBOUR_NAMES.index(c) for c in ("x_rel", "y_rel", "size", "present"))
 
 
+def neighbour_rows(obs: np.ndarray) -> np.ndarray:
+    """(n, k, 7) the neighbour rows (``NEIGHBOUR_NAMES`` columns) of (n, 7 + 7 k) ``neighbours`` observations."""
+    obs = np.asarray(obs, dtype=np.float64)
+    width = len(NEIGHBOUR_NAMES)
+    extra = obs.shape[1] - len(OWN_NAMES) if obs.ndim == 2 else -1
+    if extra <= 0 or extra % width:
+        raise ValueError(f"not a neighbours observation: shape {obs.shape} (expected 7 + 7 k columns)")
+    return obs[:, len(OWN_NAMES):].reshape(obs.shape[0], -1, width)
+
+
 def observed_clearance_L(obs: np.ndarray) -> np.ndarray:
     """(n,) the smallest hull-clearance estimate over the present neighbours of (n, 7 + 7 k) ``neighbours``
     observations (module docstring); inf where no neighbour is present; never below 0."""
-    obs = np.asarray(obs, dtype=np.float64)
-    width = len(NEIGHBOUR_NAMES)
-    extra = obs.shape[1] - len(OWN_NAMES)
-    if obs.ndim != 2 or extra <= 0 or extra % width:
-        raise ValueError(f"not a neighbours observation: shape {obs.shape} (expected 7 + 7 k columns)")
-    rows = obs[:, len(OWN_NAMES):].reshape(obs.shape[0], -1, width)
+    rows = neighbour_rows(obs)
     d = np.hypot(rows[:, :, _X], rows[:, :, _Y]) - rows[:, :, _SIZE] - OWN_HALF_LENGTH_L
     d = np.where(rows[:, :, _PRESENT] > 0.5, np.maximum(d, 0.0), np.inf)
     return d.min(axis=1)
