@@ -548,18 +548,14 @@ def cli_main(argv: list[str] | None = None) -> int:
         changes["time_limit_s"] = args.time_limit
     if args.pilot:
         changes["families"] = PILOT
-    if args.clearance_weight is not None:
-        if not (math.isfinite(args.clearance_weight) and args.clearance_weight >= 0.0):
-            print(f"error: --clearance-weight must be a finite number >= 0, got {args.clearance_weight}",
-                  file=sys.stderr)
+    for weight in ("clearance_weight", "port_turn_weight"):  # the two training-reward terms' weights
+        value = getattr(args, weight)
+        if value is None:
+            continue
+        if not (math.isfinite(value) and value >= 0.0):
+            print(f"error: --{weight.replace('_', '-')} must be a finite number >= 0, got {value}", file=sys.stderr)
             return 2
-        changes["clearance_weight"] = args.clearance_weight
-    if args.port_turn_weight is not None:
-        if not (math.isfinite(args.port_turn_weight) and args.port_turn_weight >= 0.0):
-            print(f"error: --port-turn-weight must be a finite number >= 0, got {args.port_turn_weight}",
-                  file=sys.stderr)
-            return 2
-        changes["port_turn_weight"] = args.port_turn_weight
+        changes[weight] = value
     config = dataclasses.replace(CONFIGS[args.config], **changes)
     out = Path(args.out) if args.out else Path("runs") / f"ppo-seed{args.seed}"
     if not args.resume and (out / TRAINING_CHECKPOINT).exists():
