@@ -59,8 +59,11 @@ from pathlib import Path
 
 import numpy as np
 
+import marinetraffic
+from marinetraffic.envs import rewards as rw
 from marinetraffic.envs.observations import OWN_NAMES, PAPER_STATIC_NAMES
-from marinetraffic.envs.parallel import PAPER_RUDDER_DEG, RUDDER_RANGE_DEG
+from marinetraffic.envs.parallel import PAPER_RUDDER_DEG, RUDDER_RANGE_DEG, MarineTrafficEnv
+from marinetraffic.envs.vector import MarineTrafficVectorEnv
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs" / "training.md"
@@ -225,8 +228,6 @@ class Outcome:
 def fly(env, seed: int, plans: Plans, action_mode: str, *, stop_on_goal: bool = True) -> Outcome:
     """Every plan on the episode of ``seed``, one per copy of ``env`` (num_envs == len(plans)).  Copies that ended
     auto-reset onto other episodes; what they do after is ignored."""
-    from marinetraffic.envs import rewards as rw
-
     n, horizon = plans.kind.shape
     if env.num_envs != n:
         raise ValueError(f"env has {env.num_envs} copies for {n} plans")
@@ -257,8 +258,6 @@ def fly(env, seed: int, plans: Plans, action_mode: str, *, stop_on_goal: bool = 
 
 def replay(scenario, seed: int, kind: np.ndarray, value: np.ndarray, action_mode: str) -> dict:
     """One plan flown in the standard env (full infos): its ending, steps, and what it collided with."""
-    import marinetraffic
-
     env = marinetraffic.parallel_env(scenario, action=action_mode)
     observations, _ = env.reset(seed=int(seed))
     agent = env.possible_agents[0]
@@ -298,8 +297,6 @@ class SeedResult:
 
 
 def _score(out: Outcome) -> np.ndarray:
-    from marinetraffic.envs import rewards as rw
-
     s = out.closest_L + COLLISION_PENALTY_L * (out.end == rw.CODE_COLLISION)
     return np.where(out.end == rw.CODE_GOAL, -np.inf, s)
 
@@ -309,9 +306,6 @@ class Search:
 
     def __init__(self, scenario, *, batch: int = 192, rounds: int = 5, cpu_budget_s: float = 8.0,
                  action_mode: str | None = None, search_seed: int = SEARCH_SEED):
-        from marinetraffic.envs.parallel import MarineTrafficEnv
-        from marinetraffic.envs.vector import MarineTrafficVectorEnv
-
         kwargs = {} if action_mode is None else {"action": action_mode}
         self.env = MarineTrafficVectorEnv(scenario, batch, pool_size=1, **kwargs)
         self.scenario = self.env.scenario
@@ -328,8 +322,6 @@ class Search:
             raise ValueError(f"batch {self.batch} is smaller than the {len(self.structured)} structured plans")
 
     def run(self, seed: int) -> SeedResult:
-        from marinetraffic.envs import rewards as rw
-
         t0 = time.process_time()
         rng = np.random.default_rng((self.search_seed, int(seed)))
         tried: list[Plans] = []
