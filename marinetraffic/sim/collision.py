@@ -370,10 +370,10 @@ def _ship_contacts_sweep(x, y, rb, safety, active, hulls, tol, out, count, ids, 
 def _ship_contacts(x, y, rb, safety, active, hulls, tol, out, count, poses, built, only=-1):
     """Every contact between two active ships, through a 2-D broad phase: a uniform grid whose cells are a little
     wider than the largest bounding circle's diameter, so that two bounding circles that meet lie in the same or
-    neighbouring cells (3 x 3); occupied cells are found by binary search in the ships' sorted cell keys.  Each ship
-    looks at the keys of its own and the eight neighbouring cells and keeps the pairs (i, j > i).  O(N log N) for
-    any layout; sorting on x alone degrades to O(N^2) when ships share a lane across x (ships on parallel lanes at
-    the same x: the benchmarks' fleets).  Non-finite positions (a state the world rejects before this point) and
+    neighbouring cells (3 x 3); occupied cells are found in the ships' sorted cell keys by pointers that only
+    advance (below).  Each ship looks at the keys of its own and the eight neighbouring cells and keeps the pairs
+    (i, j > i).  O(N log N) for any layout (the sort); sorting on x alone degrades to O(N^2) when ships share a lane
+    across x (ships on parallel lanes at the same x: the benchmarks' fleets).  Non-finite positions (a state the world rejects before this point) and
     layouts too wide for the cell indices fall back to the sweep on x.  ``only`` >= 0: the pairs of ship ``only``
     alone (each tested as (lower, higher) index, as every broad phase does)."""
     n = x.shape[0]
