@@ -49,6 +49,9 @@ from pathlib import Path
 
 import numpy as np
 
+from marinetraffic.envs.observations import OWN_NAMES
+from marinetraffic.envs.rewards import ENDINGS, END_COLLISION, END_GOAL, END_TIME, END_WANDERING
+from marinetraffic.evaluation.clearance import DEFAULT_BANDS
 from marinetraffic.extras import MissingExtra, require
 from marinetraffic.trainlog import (CURVE_NAME, TensorBoardLog, add_tensorboard_option, require_tensorboard,
                                    tensorboard_dir)
@@ -69,9 +72,6 @@ LOG_NAME = "iterations.csv"
 WINDOW = 200  # episodes in the success-rate window (over all families)
 CLEARANCE_WEIGHT = 200.0  # ppo-clearance: a pass at the near-miss edge costs 100, as wandering does (model card)
 PORT_TURN_WEIGHT = 20.0  # ppo-colregs: a hard port turn (r' about -0.4) while a give-way risk persists costs ~8 a step
-NEAR_MISS_L = 1.0  # the passing bands' near-miss edge, for the log's near-miss rate (observed clearance)
-from marinetraffic.envs.observations import OWN_NAMES  # noqa: E402
-from marinetraffic.envs.rewards import ENDINGS, END_COLLISION, END_GOAL, END_TIME, END_WANDERING  # noqa: E402
 
 
 @dataclass(frozen=True)
@@ -393,7 +393,7 @@ class Trainer:
                "return": float(np.mean([r for _, _, r, _ in recent])) if recent else math.nan,
                "success": rate(END_GOAL), "collision": rate(END_COLLISION), "wandering": rate(END_WANDERING),
                "time": rate(END_TIME),
-               "near_miss": sum(c < NEAR_MISS_L for c in seen) / len(seen) if seen else math.nan,
+               "near_miss": sum(c < DEFAULT_BANDS.near_miss_L for c in seen) / len(seen) if seen else math.nan,
                "median_clearance": float(np.median(seen)) if seen else math.nan,
                "give_way_share": self.stats.duty_steps / max(1, rollout_steps),
                "port_turn_in_give_way": (self.stats.port_duty_steps / self.stats.duty_steps
