@@ -58,7 +58,26 @@ MIXTURE: tuple[Family, ...] = (
 )
 """The default mixture (the model card states the shares it trained with)."""
 
-PILOT: tuple[Family, ...] = tuple(Family(f.name, f.scenario, max(1, f.num_envs // 4)) for f in MIXTURE)
+MIXTURE_V4: tuple[Family, ...] = MIXTURE + (
+    # Imazu-like encounters at the Imazu set's scale (a 96 L route): one to three constant-velocity targets on
+    # collision courses to one meeting point (baselines/ppo/scenarios/imazu-like-*.yaml; generated, never the
+    # suite's imazu-NN)
+    Family("imazu-like-1", "imazu-like-1-v1", 4),
+    Family("imazu-like-2", "imazu-like-2-v1", 10),
+    Family("imazu-like-3", "imazu-like-3-v1", 10),
+    # land: two near-round islands on or beside the route (baselines/ppo/scenarios/islands-v1.yaml)
+    Family("islands", "islands-v1", 16),
+)
+"""The mixture of config ``ppo-v4``: :data:`MIXTURE` and three families for what the board tests and it lacked
+(all served by the compiled kernel: targets hold course and speed, land is a polygon)."""
+
+
+def pilot_families(families: tuple[Family, ...]) -> tuple[Family, ...]:
+    """A quarter of each family's copies (at least one): the trainer's ``--pilot``."""
+    return tuple(Family(f.name, f.scenario, max(1, f.num_envs // 4)) for f in families)
+
+
+PILOT: tuple[Family, ...] = pilot_families(MIXTURE)
 """A quarter of the copies (short runs and the smoke test)."""
 
 

@@ -84,8 +84,13 @@ class ActorCritic(nn.Module):
     sqrt 2 in hidden layers, 0.01 on the actor's output, 1 on the critic's)."""
 
     def __init__(self, obs_size: int, action_size: int, hidden: tuple[int, ...] = (64, 64),
-                 initial_log_std: float = -0.5):
+                 initial_log_std: float = -0.5, max_log_std: float | None = None):
         super().__init__()
+        # a ceiling on the exploration noise (None: none; the deterministic policy, the mean, does not use it); the
+        # log std starts at or below it, so that it can still fall (a clamped parameter gets no gradient)
+        self.max_log_std = None if max_log_std is None else float(max_log_std)
+        if self.max_log_std is not None:
+            initial_log_std = min(float(initial_log_std), self.max_log_std)
         self.obs_size, self.action_size, self.hidden = int(obs_size), int(action_size), tuple(int(h) for h in hidden)
         self.actor = _mlp(self.obs_size, self.hidden, self.action_size, 0.01)
         self.critic = _mlp(self.obs_size, self.hidden, 1, 1.0)
@@ -96,12 +101,21 @@ class ActorCritic(nn.Module):
 
     def distribution(self, obs):
         mean = self.actor(obs)
-        return torch.distributions.Normal(mean, self.log_std.expand_as(mean).exp())
+        log_std = self.log_std if self.max_log_std is None else self.log_std.clamp(max=self.max_log_std)
+        return torch.distributions.Normal(mean, log_std.expand_as(mean).exp())
 
     def evaluate(self, obs, actions):
-        """(log-probability of ``actions``, entropy, value) for a minibatch."""
+        """(log-probability of ``actions``, entropy, value, the Gaussian's mean) for a minibatch."""
         dist = self.distribution(obs)
-        return dist.log_prob(actions).sum(-1), dist.entropy().sum(-1), self.value(obs)
+        return dist.log_prob(actions).sum(-1), dist.entropy().sum(-1), self.value(obs), dist.mean
+
+
+def mean_bound_loss(mean, bound: float = 1.0):
+    """mean over the batch of sum_i max(0, |mean_i| - bound)^2: zero while the Gaussian's mean stays inside the
+    action range [-bound, bound] (the env clips the command there), growing outside it.  Why: without it the mean
+    of the colregs run drifted to +4 .. +9 in a full-rudder turn, where the clipped command no longer depends on the
+    observation at all (the model card's circling diagnosis)."""
+    return (torch.relu(mean.abs() - float(bound)) ** 2).sum(-1).mean()
 
 
 def expected_shapes(obs_size: int, action_size: int, hidden: tuple[int, ...]) -> dict[str, tuple[int, ...]]:

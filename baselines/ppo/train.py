@@ -18,13 +18,21 @@ Per iteration:
    (``clearance_weight`` > 0, off in the default config ``ppo``, on in ``ppo-clearance``) an episode is also
    charged ``clearance_weight * (1 - C(d_min))``, C the score's clearance credit of the smallest hull clearance
    the observation showed over the episode, on the steps that lower that minimum (:mod:`.shaping`).  Optionally
-   (``port_turn_weight`` > 0, on in ``ppo-colregs`` only) each step is charged ``port_turn_weight * max(0, -r')``
-   while a head-on or crossing give-way risk persists (:mod:`.colreg_shaping`, the judge's classifier on the
-   observation).  Logged returns are the env's.
+   (``port_turn_weight`` > 0, on in ``ppo-colregs`` and ``ppo-v4``) each step is charged
+   ``port_turn_weight * max(0, -r')`` while a head-on or crossing give-way risk persists (:mod:`.colreg_shaping`,
+   the judge's classifier on the observation).  Optionally (``progress_weight`` > 0, off in every named config:
+   tried in pilots, model card) the potential-based term gamma Phi(s') - Phi(s), Phi = -weight d_wp
+   (:mod:`.progress_shaping`).  Logged returns are the env's.  With ``reward_norm_per_family`` (``ppo-v4``) each
+   family's copies have their own running return std, so that the long routes of the Imazu-like families
+   (r3 = -d_wp / 4 over 96 L) do not set every family's scale.
 2. **GAE** (lambda ``gae_lambda``) over the rollout, then ``update_epochs`` passes of ``num_minibatches`` shuffled
    minibatches: the clipped surrogate objective (``clip_coef``) on normalised advantages, the clipped value loss,
-   minus ``ent_coef`` x entropy, gradients clipped to ``max_grad_norm``; Adam with the learning rate annealed
-   linearly to 0 over ``total_steps``.
+   minus ``ent_coef`` x entropy, plus ``mean_bound_coef`` x the squared excess of the Gaussian's mean beyond the
+   action range [-1, 1] (:func:`.network.mean_bound_loss`; ``ppo-v4``), gradients clipped to ``max_grad_norm``;
+   Adam with the learning rate annealed linearly to 0 over ``total_steps``.  ``max_log_std`` (``ppo-v4``) caps the
+   exploration noise.  Why both (model card): the colregs run's noise grew to a std of 1.31 on a [-1, 1] rudder,
+   and its mean to +4 .. +9 in full-rudder turns, where the clipped command no longer depends on the course error:
+   its deterministic policy circles near the start of about a fifth of the dynamic episodes.
 
 The run ends at ``total_steps`` env steps or after ``time_limit_s`` wall seconds (the last iteration finishes), and
 writes ``policy.pt`` (shipped as ``checkpoints/ppo.pt``), the CSV log and the training curve.  A training checkpoint
@@ -59,9 +67,10 @@ from marinetraffic.trainlog import (CURVE_NAME, TensorBoardLog, add_tensorboard_
 torch = require("torch", "the PPO trainer")
 
 from .checkpoint import (KIND_POLICY, KIND_TRAINING, CheckpointError, load_checkpoint, save_checkpoint, stamp)
-from .families import MIXTURE, PILOT, Family, family_seed_base
-from .network import ActorCritic, RunningMeanStd
+from .families import MIXTURE, MIXTURE_V4, Family, family_seed_base, pilot_families
+from .network import ActorCritic, RunningMeanStd, mean_bound_loss
 from .colreg_shaping import give_way_duty, port_turn_charge
+from .progress_shaping import progress_term
 from .shaping import clearance_charge, observed_clearance_L
 
 OBSERVATION = "neighbours"
@@ -72,6 +81,7 @@ LOG_NAME = "iterations.csv"
 WINDOW = 200  # episodes in the success-rate window (over all families)
 CLEARANCE_WEIGHT = 200.0  # ppo-clearance: a pass at the near-miss edge costs 100, as wandering does (model card)
 PORT_TURN_WEIGHT = 20.0  # ppo-colregs: a hard port turn (r' about -0.4) while a give-way risk persists costs ~8 a step
+MAX_LOG_STD_V4 = -1.0    # ppo-v4: exploration noise at most 0.37 of the rudder range (the colregs run's grew to 1.31)
 
 
 @dataclass(frozen=True)
@@ -101,6 +111,12 @@ class PPOConfig:
     wandering_penalty: float = 100.0    # ours: the paper's wandering ending costs nothing
     clearance_weight: float = 0.0       # ours: weight of the episode clearance term (.shaping); 0 = off
     port_turn_weight: float = 0.0       # ours: weight of the give-way port-turn charge (.colreg_shaping); 0 = off
+    progress_weight: float = 0.0        # ours: weight of the potential-based progress term (.progress_shaping); 0 = off
+    max_log_std: float | None = None    # ours: ceiling on the Gaussian's log std (None = none; see the model card)
+    mean_bound_coef: float = 0.0        # ours: weight of the loss on the mean outside [-1, 1] (network.mean_bound_loss)
+    reward_norm_per_family: bool = False  # ours: one running return std per family instead of one for all copies
+    log_give_way: bool | None = None    # classify the neighbours for the log's give-way columns; None = when the
+                                        # port-turn term is on (it needs the classification anyway)
     checkpoint_every: int = 20
 
     def to_dict(self) -> dict:
@@ -117,6 +133,12 @@ class PPOConfig:
         return cls(**d)
 
     @property
+    def logs_give_way(self) -> bool:
+        """Whether the rollout classifies every copy's neighbours (``log_give_way``, by default with the port-turn
+        term): about 0.44 ms a step at 148 copies spent only on the log's give-way columns otherwise."""
+        return self.port_turn_weight > 0.0 if self.log_give_way is None else bool(self.log_give_way)
+
+    @property
     def batch_size(self) -> int:
         return self.num_steps * sum(f.num_envs for f in self.families)
 
@@ -125,6 +147,9 @@ CONFIGS: dict[str, PPOConfig] = {
     "ppo": PPOConfig(),
     "ppo-clearance": PPOConfig(name="ppo-clearance", clearance_weight=CLEARANCE_WEIGHT),
     "ppo-colregs": PPOConfig(name="ppo-colregs", clearance_weight=CLEARANCE_WEIGHT, port_turn_weight=PORT_TURN_WEIGHT),
+    "ppo-v4": PPOConfig(name="ppo-v4", families=MIXTURE_V4, clearance_weight=CLEARANCE_WEIGHT,
+                        port_turn_weight=PORT_TURN_WEIGHT, max_log_std=MAX_LOG_STD_V4, mean_bound_coef=0.5,
+                        reward_norm_per_family=True),
 }
 """Named configs of ``marinetraffic train ppo --config``: ``ppo`` (the default) trained the card's first run; the
 model card names the config of the shipped checkpoint."""
@@ -138,6 +163,7 @@ class _Stats:
     episodes: int = 0
     duty_steps: int = 0       # copy-steps under a give-way duty (.colreg_shaping), this iteration
     port_duty_steps: int = 0  # ... of which turning to port (r' < 0)
+    mean_outside: int = 0     # copy-steps whose Gaussian mean lay outside the action range [-1, 1], this iteration
 
 
 class Trainer:
@@ -159,11 +185,16 @@ class Trainer:
         self.obs_size = int(self.envs[0].single_observation_space.shape[0])
         self.action_size = int(self.envs[0].single_action_space.shape[0])
         self.observation_names = list(self.envs[0]._sampler.observation_names)
-        self.net = ActorCritic(self.obs_size, self.action_size, config.hidden, config.initial_log_std)
+        if config.port_turn_weight > 0.0 and config.log_give_way is False:
+            raise ValueError("the port-turn term classifies the neighbours anyway: log_give_way cannot be off with it")
+        self.net = ActorCritic(self.obs_size, self.action_size, config.hidden, config.initial_log_std,
+                               config.max_log_std)
         self.optimizer = torch.optim.Adam(self.net.parameters(), lr=config.learning_rate, eps=1e-5, foreach=False)
         self.obs_rms = RunningMeanStd(self.obs_size)
         self.n_copies = sum(f.num_envs for f in config.families)
-        self.ret_rms = RunningMeanStd(1)
+        # one return normaliser for all copies, or one per family (``reward_norm_per_family``): a family of long
+        # routes (r3 = -d_wp / 4 over a 96 L route) otherwise sets the scale every family's rewards are divided by
+        self.ret_rms = [RunningMeanStd(1) for _ in (config.families if config.reward_norm_per_family else (None,))]
         self._disc_return = np.zeros(self.n_copies)
         self._penalty = {END_COLLISION: config.collision_penalty, END_WANDERING: config.wandering_penalty}
         self._slices = np.cumsum([0] + [f.num_envs for f in config.families])
@@ -210,12 +241,15 @@ class Trainer:
             np.minimum(mine, observed_clearance_L(after), out=mine)
             if self.config.clearance_weight > 0.0:
                 r -= clearance_charge(before, mine, self.config.clearance_weight)
-            duty = give_way_duty(after)  # logged whatever the weight: the port-turn rate under a duty
-            port = duty & (after[:, OWN_NAMES.index("r")] < 0.0)
-            self.stats.duty_steps += int(duty.sum())
-            self.stats.port_duty_steps += int(port.sum())
-            if self.config.port_turn_weight > 0.0:
-                r -= port_turn_charge(after, self.config.port_turn_weight, duty)
+            if self.config.progress_weight > 0.0:
+                r += progress_term(self._obs[lo:hi], after, te, self.config.gamma, self.config.progress_weight)
+            if self.config.logs_give_way:  # the log's port-turn rate under a duty (and the port-turn term's gate)
+                duty = give_way_duty(after)
+                port = duty & (after[:, OWN_NAMES.index("r")] < 0.0)
+                self.stats.duty_steps += int(duty.sum())
+                self.stats.port_duty_steps += int(port.sum())
+                if self.config.port_turn_weight > 0.0:
+                    r -= port_turn_charge(after, self.config.port_turn_weight, duty)
             if "final_info" in info:
                 fin = info["final_info"]
                 for i in np.flatnonzero(info["_final_info"]):
@@ -260,6 +294,7 @@ class Trainer:
                     x = torch.from_numpy(self.obs_rms.normalise(self._obs))
                     with torch.no_grad():
                         dist = self.net.distribution(x)
+                        self.stats.mean_outside += int((dist.mean.abs() > 1.0).sum())
                         action = dist.sample()
                         logp = dist.log_prob(action).sum(-1)
                         value = self.net.value(x)
@@ -288,7 +323,7 @@ class Trainer:
                 self.wall_s = time.perf_counter() - wall0
                 self.cpu_s = time.process_time() - cpu0
                 row = self._row(losses, t_learn - t_roll, time.perf_counter() - t_learn, T * n)
-                self.stats.duty_steps = self.stats.port_duty_steps = 0
+                self.stats.duty_steps = self.stats.port_duty_steps = self.stats.mean_outside = 0
                 self.history.append(row)
                 self._log(row)
                 if tb is not None:
@@ -313,9 +348,17 @@ class Trainer:
     def _scale_rewards(self, reward: np.ndarray, done: np.ndarray) -> np.ndarray:
         """Rewards divided by the running std of the discounted return (NormalizeReward), clipped."""
         self._disc_return = self._disc_return * self.config.gamma + reward
-        self.ret_rms.update(self._disc_return[:, None])
+        if len(self.ret_rms) == 1:
+            self.ret_rms[0].update(self._disc_return[:, None])
+            std = np.full(self.n_copies, math.sqrt(self.ret_rms[0].var[0] + 1e-8))
+        else:
+            std = np.empty(self.n_copies)
+            for f, rms in enumerate(self.ret_rms):
+                lo, hi = self._slices[f], self._slices[f + 1]
+                rms.update(self._disc_return[lo:hi, None])
+                std[lo:hi] = math.sqrt(rms.var[0] + 1e-8)
         self._disc_return[done] = 0.0
-        scaled = reward / math.sqrt(self.ret_rms.var[0] + 1e-8)
+        scaled = reward / std
         return np.clip(scaled, -self.config.reward_clip, self.config.reward_clip).astype(np.float32)
 
     def _record(self, ended) -> None:
@@ -354,7 +397,7 @@ class Trainer:
             order = torch.from_numpy(self.rng.permutation(size))
             for start in range(0, size, mb):
                 i = order[start:start + mb]
-                new_logp, entropy, new_v = self.net.evaluate(b_obs[i], b_act[i])
+                new_logp, entropy, new_v, new_mean = self.net.evaluate(b_obs[i], b_act[i])
                 log_ratio = new_logp - b_logp[i]
                 ratio = log_ratio.exp()
                 with torch.no_grad():
@@ -370,6 +413,8 @@ class Trainer:
                     v_loss = 0.5 * ((new_v - b_ret[i]) ** 2).mean()
                 ent = entropy.mean()
                 loss = pg_loss - cfg.ent_coef * ent + cfg.vf_coef * v_loss
+                if cfg.mean_bound_coef > 0.0:
+                    loss = loss + cfg.mean_bound_coef * mean_bound_loss(new_mean)
                 self.optimizer.zero_grad()
                 loss.backward()
                 torch.nn.utils.clip_grad_norm_(self.net.parameters(), cfg.max_grad_norm)
@@ -384,7 +429,8 @@ class Trainer:
     # ---- log ------------------------------------------------------------------------------------------------------
 
     def _row(self, losses: dict, rollout_s: float, learn_s: float, rollout_steps: int = 0) -> dict:
-        """The log row; ``give_way_share`` and ``port_turn_in_give_way`` cover this iteration's rollout only."""
+        """The log row; ``give_way_share``, ``port_turn_in_give_way`` and ``mean_outside_range`` cover this
+        iteration's rollout only."""
         recent = self.stats.recent[-WINDOW:]
         rate = lambda end: sum(e == end for _, e, _, _ in recent) / len(recent) if recent else math.nan  # noqa: E731
         seen = [c for _, _, _, c in recent if math.isfinite(c)]  # episodes that had anything in view
@@ -395,17 +441,26 @@ class Trainer:
                "time": rate(END_TIME),
                "near_miss": sum(c < DEFAULT_BANDS.near_miss_L for c in seen) / len(seen) if seen else math.nan,
                "median_clearance": float(np.median(seen)) if seen else math.nan,
-               "give_way_share": self.stats.duty_steps / max(1, rollout_steps),
+               "give_way_share": (self.stats.duty_steps / max(1, rollout_steps) if self.config.logs_give_way
+                                  else math.nan),
                "port_turn_in_give_way": (self.stats.port_duty_steps / self.stats.duty_steps
                                          if self.stats.duty_steps else math.nan),
+               "mean_outside_range": self.stats.mean_outside / max(1, rollout_steps),
                "lr": self.optimizer.param_groups[0]["lr"],
-               "log_std": float(self.net.log_std.detach().mean()), "rollout_s": round(rollout_s, 3),
+               "log_std": self._effective_log_std(), "rollout_s": round(rollout_s, 3),
                "learn_s": round(learn_s, 3)}
         row.update(losses)
         for f, fam in enumerate(self.config.families):
             mine = [e for g, e, _, _ in self.stats.recent if g == f][-50:]
             row[f"success/{fam.name}"] = sum(e == END_GOAL for e in mine) / len(mine) if mine else math.nan
         return row
+
+    def _effective_log_std(self) -> float:
+        """The mean log std the rollout samples with (the parameter under the ``max_log_std`` ceiling)."""
+        log_std = self.net.log_std.detach()
+        if self.config.max_log_std is not None:
+            log_std = log_std.clamp(max=self.config.max_log_std)
+        return float(log_std.mean())
 
     def _open_log(self) -> None:
         self._csv = None
@@ -452,11 +507,23 @@ class Trainer:
 
     def save_training_checkpoint(self, path=None) -> Path:
         data = self._header(KIND_TRAINING)
-        data.update({"optimizer": self.optimizer.state_dict(), "reward_rms": self.ret_rms.state_dict(),
+        data.update({"optimizer": self.optimizer.state_dict(), "reward_rms": self._reward_rms_state(),
                      "counters": {"wall_s": self.wall_s, "cpu_s": self.cpu_s, "restart": self.restart,
                                   "episodes": self.stats.episodes},
                      "history": [dict(r) for r in self.history]})
         return save_checkpoint(data, path or self.out / TRAINING_CHECKPOINT)
+
+    def _reward_rms_state(self):
+        """The return normaliser's state: one state dict (the global normaliser, as before) or a list per family."""
+        states = [rms.state_dict() for rms in self.ret_rms]
+        return states if self.config.reward_norm_per_family else states[0]
+
+    def _load_reward_rms(self, state) -> None:
+        states = state if isinstance(state, list) else [state]
+        if len(states) != len(self.ret_rms):
+            raise ValueError(f"{len(states)} return normalisers saved, {len(self.ret_rms)} expected")
+        for rms, st in zip(self.ret_rms, states):
+            rms.load_state_dict(st)
 
     def _resume(self) -> None:
         if self.out is None:
@@ -481,7 +548,7 @@ class Trainer:
             self.net.load_state_dict(data["model"])
             self.optimizer.load_state_dict(data["optimizer"])
             self.obs_rms.load_state_dict(data["obs_rms"])
-            self.ret_rms.load_state_dict(data["reward_rms"])
+            self._load_reward_rms(data["reward_rms"])
             counters = data["counters"]
             self.wall_s, self.cpu_s = float(counters["wall_s"]), float(counters["cpu_s"])
             self.restart = int(counters["restart"]) + 1
@@ -526,13 +593,23 @@ def build_parser(prog: str = "marinetraffic train ppo") -> argparse.ArgumentPars
                         help="override the config's clearance term weight (0 = off; see shaping.py)")
     parser.add_argument("--port-turn-weight", type=float, default=None, metavar="W",
                         help="override the config's give-way port-turn charge (0 = off; see colreg_shaping.py)")
+    parser.add_argument("--progress-weight", type=float, default=None, metavar="W",
+                        help="override the config's potential-based progress term (0 = off; see progress_shaping.py)")
+    parser.add_argument("--max-log-std", type=float, default=None, metavar="X",
+                        help="override the config's ceiling on the exploration noise's log std")
+    parser.add_argument("--mean-bound-coef", type=float, default=None, metavar="C",
+                        help="override the config's weight of the loss on the Gaussian's mean outside [-1, 1]")
+    parser.add_argument("--log-give-way", action=argparse.BooleanOptionalAction, default=None,
+                        help="classify every copy's neighbours for the log's give-way columns (default: only when "
+                             "the port-turn term is on, which needs it; about 0.44 ms a step at 148 copies)")
     parser.add_argument("--seed", type=int, default=0, help="run seed (network init, minibatches, episode seeds)")
     parser.add_argument("--out", default=None, help="output folder (default runs/ppo-seed<S>)")
     parser.add_argument("--total-steps", type=int, default=None, help="env steps to train for (default 20 000 000)")
     parser.add_argument("--time-limit", type=float, default=None, metavar="SECONDS",
                         help="stop after this many wall seconds (the running iteration finishes; the learning "
                              "rate anneals over whichever budget ends first)")
-    parser.add_argument("--pilot", action="store_true", help="a quarter of the env copies of each family")
+    parser.add_argument("--pilot", action="store_true", help="a quarter of the env copies of each of the config's "
+                                                             "families")
     parser.add_argument("--resume", action="store_true", help="continue the interrupted run in --out")
     add_tensorboard_option(parser)
     parser.add_argument("--no-progress", action="store_true", help="no per-iteration line")
@@ -547,8 +624,8 @@ def cli_main(argv: list[str] | None = None) -> int:
     if args.time_limit is not None:
         changes["time_limit_s"] = args.time_limit
     if args.pilot:
-        changes["families"] = PILOT
-    for weight in ("clearance_weight", "port_turn_weight"):  # the two training-reward terms' weights
+        changes["families"] = pilot_families(CONFIGS[args.config].families)
+    for weight in ("clearance_weight", "port_turn_weight", "progress_weight", "mean_bound_coef"):  # weights >= 0
         value = getattr(args, weight)
         if value is None:
             continue
@@ -556,7 +633,18 @@ def cli_main(argv: list[str] | None = None) -> int:
             print(f"error: --{weight.replace('_', '-')} must be a finite number >= 0, got {value}", file=sys.stderr)
             return 2
         changes[weight] = value
+    if args.max_log_std is not None:
+        if not math.isfinite(args.max_log_std):
+            print(f"error: --max-log-std must be a finite number, got {args.max_log_std}", file=sys.stderr)
+            return 2
+        changes["max_log_std"] = args.max_log_std
+    if args.log_give_way is not None:
+        changes["log_give_way"] = args.log_give_way
     config = dataclasses.replace(CONFIGS[args.config], **changes)
+    if config.port_turn_weight > 0.0 and config.log_give_way is False:
+        print("error: --no-log-give-way with the port-turn term on: the term classifies the neighbours anyway",
+              file=sys.stderr)
+        return 2
     out = Path(args.out) if args.out else Path("runs") / f"ppo-seed{args.seed}"
     if not args.resume and (out / TRAINING_CHECKPOINT).exists():
         print(f"error: {out} already holds a run; pass --resume to continue it or choose another --out",

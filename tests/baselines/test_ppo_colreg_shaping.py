@@ -114,7 +114,7 @@ TINY = PPOConfig(name="ppo-colreg-test", families=(fam.Family("crossing-give-way
 
 def test_the_trainer_charges_the_port_turn_term_on_the_step_reward():
     weight = 3.0
-    plain = Trainer(TINY, seed=2)
+    plain = Trainer(dataclasses.replace(TINY, log_give_way=True), seed=2)  # logs the duty without the term
     shaped = Trainer(dataclasses.replace(TINY, port_turn_weight=weight), seed=2)
     charged = 0
     for t in range(80):
