@@ -4,7 +4,9 @@ Every family is one batched env (:func:`marinetraffic.envs.vector.make_vector_en
 serves the scenario, one standard env per copy, :class:`~marinetraffic.envs.vector.SteppedVectorEnv`, where traffic
 avoids with SB-MPC), stepped in turn with the others on every rollout step, so a family's share of the data is its
 share of the copies.  The families with avoiding traffic step at about a tenth of the kernel's rate (measured:
-2.7 k against 27-36 k steps per CPU second with 64 copies), so they get few copies.
+2.7 k against 27-36 k steps per CPU second with 64 copies), so they get few copies.  The four families
+:data:`MIXTURE_V4` adds (constant-velocity targets, land polygons) run in the kernel: 46-84 k steps per CPU second
+with 32 copies, against 33 k for paper-static in the same measurement (model card).
 
 **Seeds.**  Family ``f`` of run seed ``s`` starts its copies on the batched env's consecutive seeds from
 :func:`family_seed_base` ``= 2**62 + (s mod 2**10) * 2**50 + f * 2**40 + restart * 2**30`` (``restart``: how

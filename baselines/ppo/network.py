@@ -113,8 +113,8 @@ class ActorCritic(nn.Module):
 def mean_bound_loss(mean, bound: float = 1.0):
     """mean over the batch of sum_i max(0, |mean_i| - bound)^2: zero while the Gaussian's mean stays inside the
     action range [-bound, bound] (the env clips the command there), growing outside it.  Why: without it the mean
-    of the colregs run drifted to +4 .. +9 in a full-rudder turn, where the clipped command no longer depends on the
-    observation at all (the model card's circling diagnosis)."""
+    of the colregs run stayed above +1 (up to +9.6) in full-rudder turns whatever the course error, where the
+    clipped command no longer depends on it (the model card's circling diagnosis)."""
     return (torch.relu(mean.abs() - float(bound)) ** 2).sum(-1).mean()
 
 

@@ -31,8 +31,9 @@ Per iteration:
    action range [-1, 1] (:func:`.network.mean_bound_loss`; ``ppo-v4``), gradients clipped to ``max_grad_norm``;
    Adam with the learning rate annealed linearly to 0 over ``total_steps``.  ``max_log_std`` (``ppo-v4``) caps the
    exploration noise.  Why both (model card): the colregs run's noise grew to a std of 1.31 on a [-1, 1] rudder,
-   and its mean to +4 .. +9 in full-rudder turns, where the clipped command no longer depends on the course error:
-   its deterministic policy circles near the start of about a fifth of the dynamic episodes.
+   and in full-rudder turns its mean stayed above +1 (up to +9.6) whatever the course error, so the clipped
+   command no longer depended on it: its deterministic policy circles near the start of about a fifth of the
+   dynamic episodes.
 
 The run ends at ``total_steps`` env steps or after ``time_limit_s`` wall seconds (the last iteration finishes), and
 writes ``policy.pt`` (shipped as ``checkpoints/ppo.pt``), the CSV log and the training curve.  A training checkpoint

@@ -138,7 +138,7 @@ def test_the_mean_bound_loss_is_zero_inside_the_action_range_and_grows_outside()
     assert float(mean_bound_loss(inside)) == 0.0
     mean = torch.tensor([[3.0], [-1.5], [0.0], [1.0]], requires_grad=True)
     loss = mean_bound_loss(mean)
-    assert float(loss) == pytest.approx((2.0 ** 2 + 0.5 ** 2) / 4)
+    assert float(loss.detach()) == pytest.approx((2.0 ** 2 + 0.5 ** 2) / 4)
     loss.backward()
     np.testing.assert_allclose(mean.grad.numpy()[:, 0], [1.0, -0.25, 0.0, 0.0])  # pulls only the outside means in
 

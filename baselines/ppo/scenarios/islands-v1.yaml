@@ -4,8 +4,9 @@
 # jittered by up to 0.5 L in each axis) centred at (-5 L, -1 L) and (9 L, 2.5 L).  So a route may run through
 # either island, graze it or clear it on either side.  The islands are near round because the `neighbours`
 # observation (and with it the trainer's clearance charge) sees a land polygon only through its bounding circle:
-# for these it overstates the land by at most about 0.7 L; a long coast's circle would cover the route.  Along-track
-# waypoint acceptance (format 2), as the suite's land files.
+# for these the circle's radius exceeds the island's nearest edge from its vertex mean by 0.82 L (median) and at
+# most 1.37 L over 2 000 draws (4 000 islands); a long coast's circle would cover the route.  Along-track waypoint
+# acceptance (format 2), as the suite's land files.
 format_version: 2
 id: islands-v1
 description: "Two near-round islands on or beside a 50 L route, the route's ends drawn per episode."
