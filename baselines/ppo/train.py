@@ -136,7 +136,8 @@ class PPOConfig:
     @property
     def logs_give_way(self) -> bool:
         """Whether the rollout classifies every copy's neighbours (``log_give_way``, by default with the port-turn
-        term): about 0.44 ms a step at 148 copies spent only on the log's give-way columns otherwise."""
+        term): measured 3.3-3.4 ms of CPU a rollout step at 148 copies (17.6-18.3 ms with it, 14.3-14.9 without;
+        random rudders, load 1.9), spent only on the log's give-way columns otherwise."""
         return self.port_turn_weight > 0.0 if self.log_give_way is None else bool(self.log_give_way)
 
     @property
@@ -602,7 +603,7 @@ def build_parser(prog: str = "marinetraffic train ppo") -> argparse.ArgumentPars
                         help="override the config's weight of the loss on the Gaussian's mean outside [-1, 1]")
     parser.add_argument("--log-give-way", action=argparse.BooleanOptionalAction, default=None,
                         help="classify every copy's neighbours for the log's give-way columns (default: only when "
-                             "the port-turn term is on, which needs it; about 0.44 ms a step at 148 copies)")
+                             "the port-turn term is on, which needs it; about 3.4 ms of CPU a step at 148 copies)")
     parser.add_argument("--seed", type=int, default=0, help="run seed (network init, minibatches, episode seeds)")
     parser.add_argument("--out", default=None, help="output folder (default runs/ppo-seed<S>)")
     parser.add_argument("--total-steps", type=int, default=None, help="env steps to train for (default 20 000 000)")
