@@ -149,11 +149,13 @@ def test_the_mean_bound_term_pulls_a_saturated_policy_back_and_the_log_counts_it
     with torch.no_grad():  # a policy whose mean rudder is far outside the range everywhere
         trainer.net.actor[-1].bias.fill_(4.0)
     trainer.run()
-    rows = list(csv.DictReader(open(tmp_path / LOG_NAME)))
+    with open(tmp_path / LOG_NAME) as fh:
+        rows = list(csv.DictReader(fh))
     outside = [float(r["mean_outside_range"]) for r in rows]
     assert outside[0] == 1.0  # every copy-step of the first rollout had its mean outside [-1, 1]
     plain = Trainer(dataclasses.replace(config, mean_bound_coef=0.0), seed=3)
     with torch.no_grad():
         plain.net.actor[-1].bias.fill_(4.0)
     plain.run()
-    assert float(plain.net.actor[-1].bias) - float(trainer.net.actor[-1].bias) > 0.1  # the term pulled the mean in
+    pulled = float(plain.net.actor[-1].bias.detach()) - float(trainer.net.actor[-1].bias.detach())
+    assert pulled > 0.1  # the term pulled the mean in
