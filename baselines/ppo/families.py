@@ -4,7 +4,9 @@ Every family is one batched env (:func:`marinetraffic.envs.vector.make_vector_en
 serves the scenario, one standard env per copy, :class:`~marinetraffic.envs.vector.SteppedVectorEnv`, where traffic
 avoids with SB-MPC), stepped in turn with the others on every rollout step, so a family's share of the data is its
 share of the copies.  The families with avoiding traffic step at about a tenth of the kernel's rate (measured:
-2.7 k against 27-36 k steps per CPU second with 64 copies), so they get few copies.
+2.7 k against 27-36 k steps per CPU second with 64 copies), so they get few copies.  The four families
+:data:`MIXTURE_V4` adds (constant-velocity targets, land polygons) run in the kernel: 46-84 k steps per CPU second
+with 32 copies, against 33 k for paper-static in the same measurement (model card).
 
 **Seeds.**  Family ``f`` of run seed ``s`` starts its copies on the batched env's consecutive seeds from
 :func:`family_seed_base` ``= 2**62 + (s mod 2**10) * 2**50 + f * 2**40 + restart * 2**30`` (``restart``: how
@@ -58,7 +60,26 @@ MIXTURE: tuple[Family, ...] = (
 )
 """The default mixture (the model card states the shares it trained with)."""
 
-PILOT: tuple[Family, ...] = tuple(Family(f.name, f.scenario, max(1, f.num_envs // 4)) for f in MIXTURE)
+MIXTURE_V4: tuple[Family, ...] = MIXTURE + (
+    # Imazu-like encounters at the Imazu set's scale (a 96 L route): one to three constant-velocity targets on
+    # collision courses to one meeting point (baselines/ppo/scenarios/imazu-like-*.yaml; generated, never the
+    # suite's imazu-NN)
+    Family("imazu-like-1", "imazu-like-1-v1", 4),
+    Family("imazu-like-2", "imazu-like-2-v1", 10),
+    Family("imazu-like-3", "imazu-like-3-v1", 10),
+    # land: two near-round islands on or beside the route (baselines/ppo/scenarios/islands-v1.yaml)
+    Family("islands", "islands-v1", 16),
+)
+"""The mixture of config ``ppo-v4``: :data:`MIXTURE` and three families for what the board tests and it lacked
+(all served by the compiled kernel: targets hold course and speed, land is a polygon)."""
+
+
+def pilot_families(families: tuple[Family, ...]) -> tuple[Family, ...]:
+    """A quarter of each family's copies (at least one): the trainer's ``--pilot``."""
+    return tuple(Family(f.name, f.scenario, max(1, f.num_envs // 4)) for f in families)
+
+
+PILOT: tuple[Family, ...] = pilot_families(MIXTURE)
 """A quarter of the copies (short runs and the smoke test)."""
 
 
