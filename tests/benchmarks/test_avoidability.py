@@ -1,4 +1,5 @@
-"""benchmarks/avoidability.py: its search wins what holding course loses, and never wins the unwinnable."""
+"""benchmarks/avoidability.py and its plan search (marinetraffic.baselines.plan_search): the search wins what holding
+course loses, and never wins the unwinnable."""
 
 from __future__ import annotations
 
@@ -7,6 +8,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
+from marinetraffic.baselines import plan_search as ps
 
 AV = runpy.run_path(str(Path(__file__).resolve().parents[2] / "benchmarks" / "avoidability.py"))
 
@@ -58,24 +61,24 @@ def test_steering_turns_towards_the_waypoint():
     # chi_e > 0: the course is to starboard of the waypoint's bearing, so the rudder goes to port (negative).
     obs = np.zeros((3, 9), dtype=np.float32)
     obs[:, 1] = [0.4, -0.4, 0.0]
-    kind = np.full(3, AV["STEER"], dtype=np.int8)
-    frac = AV["rudder_fractions"](obs, kind, np.zeros(3))
+    kind = np.full(3, ps.STEER, dtype=np.int8)
+    frac = ps.rudder_fractions(obs, kind, np.zeros(3))
     assert frac[0] < 0 < frac[1] and frac[2] == 0.0
-    assert list(AV["actions_for"](np.array([-1.0, -0.5, 0.1, 0.6, 1.0]), "paper")) == [0, 1, 2, 3, 4]
+    assert list(ps.actions_for(np.array([-1.0, -0.5, 0.1, 0.6, 1.0]), "paper")) == [0, 1, 2, 3, 4]
 
 
 @pytest.mark.parametrize("action", [None, "continuous-normalised"])
 def test_search_wins_an_episode_that_holding_course_loses(tmp_path, action):
     scenario = _scenario(tmp_path, BLOCKED, "blocked")
-    search = AV["Search"](scenario, batch=160, rounds=2, cpu_budget_s=1e9, action_mode=action)
+    search = ps.Search(scenario, batch=160, rounds=2, cpu_budget_s=1e9, action_mode=action)
     assert search.action_mode == (action or "paper")
-    hold = AV["structured_plans"](search.horizon).take([0, 1])  # hold course, steer for the destination
+    hold = ps.structured_plans(search.horizon).take([0, 1])  # hold course, steer for the destination
     assert hold.label == ["hold course", "steer for the destination"]
     from marinetraffic.envs import rewards as rw
     from marinetraffic.envs.vector import MarineTrafficVectorEnv
 
     env = MarineTrafficVectorEnv(scenario, 2, pool_size=1, **({"action": action} if action else {}))
-    out = AV["fly"](env, 0, hold, search.action_mode)
+    out = ps.fly(env, 0, hold, search.action_mode)
     assert list(out.end) == [rw.CODE_COLLISION, rw.CODE_COLLISION]
     result = search.run(0)
     assert result.won and result.plan not in hold.label
@@ -85,7 +88,7 @@ def test_search_wins_an_episode_that_holding_course_loses(tmp_path, action):
 
 def test_an_inevitable_collision_is_not_won(tmp_path):
     scenario = _scenario(tmp_path, RAMMED, "rammed")
-    search = AV["Search"](scenario, batch=160, rounds=2, cpu_budget_s=1e9)
+    search = ps.Search(scenario, batch=160, rounds=2, cpu_budget_s=1e9)
     result = search.run(0)
     assert not result.won and result.plan is None
     assert result.ends["collision"] == result.candidates == 2 * 160
@@ -97,7 +100,7 @@ def test_an_inevitable_collision_is_not_won(tmp_path):
 
 def test_a_destination_beyond_the_time_limit_is_out_of_reach(tmp_path):
     scenario = _scenario(tmp_path, FAR, "far")
-    result = AV["Search"](scenario, batch=160, rounds=1, cpu_budget_s=1e9).run(0)
+    result = ps.Search(scenario, batch=160, rounds=1, cpu_budget_s=1e9).run(0)
     assert not result.won and result.ends["collision"] == 0 and result.ends["time_limit"] == 160
     assert AV["classify"](result) == "out-of-reach"
 
@@ -111,12 +114,12 @@ def test_the_table_counts_seeds():
 
 def test_other_action_modes_are_refused():
     with pytest.raises(ValueError, match="paper"):
-        AV["actions_for"](np.zeros(2), "rudder+speed")
+        ps.actions_for(np.zeros(2), "rudder+speed")
 
 
 def test_a_policy_s_losses_are_split_by_what_winning_them_needed():
     def res(seed, won, plan):
-        return AV["SeedResult"](seed=seed, won=won, plan=plan, candidates=1, rounds=1, cpu_s=0.0, cut=False,
+        return ps.SeedResult(seed=seed, won=won, plan=plan, candidates=1, rounds=1, cpu_s=0.0, cut=False,
                                 ends={}, latest_collision_step=None, best_closest_L=0.0)
 
     results = [res(1, True, "steer for the destination"), res(2, True, "offset +30 deg for 8 steps"),
