@@ -28,11 +28,12 @@ search_seed, episode_seed))``.
 **Which winner.**  ``pick="first"`` (the avoidability bound's choice) takes the first winning candidate of the
 winning round.  ``pick="safest"`` (for demonstrations, where a plan that merely wins teaches poorly) takes, among
 the winning round's winners, the one with the largest hull clearance capped at :data:`CLEARANCE_CAP_L`, then the
-highest env return: beyond that cap more room changes nothing that matters (it is the judge's "acceptable" band,
-:data:`marinetraffic.evaluation.clearance.DEFAULT_BANDS` ``minimum_L``), and the return rewards holding the track
-and arriving sooner.  The clearance per candidate is a lower bound read from the ``neighbours`` observation (the
-env must be built with it): min over steps and present bodies of centre distance - body size - L/2 (every point of
-the hull lies within L/2 of its centre), clipped at 0.
+highest env return.  The cap is the judge's near-miss edge (``DEFAULT_BANDS.near_miss_L``, 1 L): below it a plan
+is a near miss, above it more room is bought with detours, and a wide loop that wins with a poor return (off the
+track, late) teaches worse than a pass at 1 L that holds the track; the return rewards holding the track and
+arriving sooner.  The clearance per candidate is a lower bound read from the ``neighbours`` observation (the env
+must be built with it): min over steps and present bodies of centre distance - body size - L/2 (every point of the
+hull lies within L/2 of its centre), clipped at 0.
 """
 
 from __future__ import annotations
@@ -48,10 +49,11 @@ from marinetraffic.envs import rewards as rw
 from marinetraffic.envs.observations import NEIGHBOUR_NAMES, OWN_NAMES, PAPER_STATIC_NAMES
 from marinetraffic.envs.parallel import PAPER_RUDDER_DEG, RUDDER_RANGE_DEG, MarineTrafficEnv
 from marinetraffic.envs.vector import MarineTrafficVectorEnv
+from marinetraffic.evaluation.clearance import DEFAULT_BANDS
 
 SEARCH_SEED = 20261221
 
-CLEARANCE_CAP_L = 2.0  # pick="safest": clearance beyond this many L counts as this much (module docstring)
+CLEARANCE_CAP_L = DEFAULT_BANDS.near_miss_L  # pick="safest": more clearance than this counts as this much
 PICKS = ("first", "safest")
 STEER, RUDDER = 0, 1  # a plan step: steer for a course offset (rad), or hold a rudder (fraction of 35 deg)
 GAIN = 2.0  # rudder fraction per rad of course error: full rudder from about 30 deg off

@@ -62,6 +62,12 @@ class DQNConfig:
     action: str = "paper"
     eval_scenario: str | None = None  # None: evaluate on the training scenario
     deviations: tuple[str, ...] = ()
+    # Ours: DQN from demonstrations (Hester et al. 2018; train.py's docstring), off unless ``demonstrations`` is set
+    demonstrations: str | None = None  # a demonstration file (bare *.json: baselines/dqn/demos/)
+    demo_pretrain_steps: int = 0  # gradient steps on demonstrations alone before the first episode
+    demo_share: float = 0.0  # fraction of every batch drawn from the demonstrations once episodes run
+    demo_margin: float = 0.8  # l(a_E, a) for a != a_E in the large-margin loss (Hester et al.: 0.8)
+    demo_lambda: float = 1.0  # weight of the large-margin loss J_E beside the TD loss
 
     def __post_init__(self):
         _check_types(self)
@@ -84,6 +90,16 @@ class DQNConfig:
             raise ValueError(f"gamma must be in [0, 1], got {self.gamma}")
         if self.learning_starts < self.batch_size:
             raise ValueError("learning_starts must be at least one batch")
+        if self.demo_pretrain_steps < 0:
+            raise ValueError(f"demo_pretrain_steps must be >= 0, got {self.demo_pretrain_steps}")
+        if not 0.0 <= self.demo_share < 1.0:
+            raise ValueError(f"demo_share must be in [0, 1), got {self.demo_share}")
+        if self.demo_margin < 0.0 or self.demo_lambda < 0.0:
+            raise ValueError("demo_margin and demo_lambda must be >= 0")
+        if self.demonstrations is None and any(getattr(self, k) != v for k, v in DEMO_DEFAULTS.items()):
+            raise ValueError("the demo_* fields need a demonstrations file")
+        if self.demonstrations is not None and not (self.demo_share > 0.0 or self.demo_pretrain_steps > 0):
+            raise ValueError("a demonstrations file needs demo_share > 0 or demo_pretrain_steps > 0")
 
     @property
     def evaluation_scenario(self) -> str:
@@ -113,9 +129,13 @@ class DQNConfig:
     # ---- (de)serialisation ----------------------------------------------------------------------------------------
 
     def to_dict(self) -> dict:
-        """Plain types only (lists for tuples), so that a checkpoint loads with ``weights_only=True``."""
+        """Plain types only (lists for tuples), so that a checkpoint loads with ``weights_only=True``.  Without
+        demonstrations the demonstration fields are left out, so that such a config (every one before them)
+        serialises, and its checkpoints and model cards read, exactly as before."""
         out = {}
         for f in dataclasses.fields(self):
+            if self.demonstrations is None and f.name in DEMO_FIELDS:
+                continue
             value = getattr(self, f.name)
             out[f.name] = list(value) if isinstance(value, tuple) else value
         return out
@@ -135,11 +155,15 @@ class DQNConfig:
         return dataclasses.replace(self, **changes)
 
 
+DEMO_FIELDS = ("demonstrations", "demo_pretrain_steps", "demo_share", "demo_margin", "demo_lambda")
+DEMO_DEFAULTS = {f.name: f.default for f in dataclasses.fields(DQNConfig) if f.name in DEMO_FIELDS[1:]}
+"""The demonstration fields and the values that switch DQfD off (a config without demonstrations keeps them)."""
+
 MAX_LAYERS = 8
 MAX_WIDTH = 4096  # 8 layers of 4096: 134 M parameters at most; a checkpoint's own size bounds it far lower
 
 
-_NULLABLE = {"epsilon_episodes": int, "grad_clip": float, "eval_scenario": str}
+_NULLABLE = {"epsilon_episodes": int, "grad_clip": float, "eval_scenario": str, "demonstrations": str}
 
 
 def _check_types(config: "DQNConfig") -> None:

@@ -42,6 +42,26 @@ log is rewritten to the checkpoint's rows first).
 point the policy is also kept as ``OUT/snapshots/ep-EEEEE.pt`` (a policy checkpoint, as ``policy.pt`` would be
 after that many episodes), so that a run's checkpoints can be compared afterwards (``last.pt`` is overwritten at
 each sync point).  Snapshots change nothing in the run itself.
+
+**DQN from demonstrations** (DQfD, Hester et al. 2018; a documented deviation of the paper's DQN, on only when the
+config names a ``demonstrations`` file, so that every other config runs exactly as above).  The demonstration
+episodes (:mod:`.demonstrations`: winning plans of the plan search, stored as action sequences) are replayed in the
+training scenario when the trainer is built and kept, apart from the replay buffer and never overwritten, as
+transitions.  Before the first episode, ``demo_pretrain_steps`` gradient steps on batches drawn from the
+demonstrations alone; then ordinary DQN as above, each batch drawing ``round(demo_share * batch_size)`` of its
+transitions from the demonstrations (with a fourth generator of the run's SeedSequence, branch 3) and the rest from
+the replay buffer.  On the demonstration rows of a batch the loss adds the supervised large-margin loss::
+
+    J_E = mean over demonstration rows of  max_a [Q(s, a) + l(a_E, a)] - Q(s, a_E),   l = demo_margin if a != a_E else 0
+
+    loss = mean Huber_delta(Q(s, a) - y)  (all rows)  +  demo_lambda * J_E
+
+so that the demonstrated action's value stays ``demo_margin`` above the others where the demonstrator acted.  Left
+out from the paper: its n-step return term, its L2 penalty and its prioritised replay (the share of demonstrations
+per batch is fixed instead, as the brief of this variant asks).  Pre-training steps are gradient steps (the
+learning-rate schedule and the soft target updates count them); the training checkpoint keeps their number and the
+demonstration generator, and a resumed run rebuilds the transitions from the file (which must replay as stored).
+With ``snapshot_every``, the network after pre-training is kept as ``OUT/snapshots/ep-00000.pt``.
 """
 
 from __future__ import annotations
@@ -69,10 +89,12 @@ nn = torch.nn
 
 from .checkpoint import KIND_POLICY, KIND_TRAINING, CheckpointError, header, load_checkpoint, save_checkpoint
 from .config import CONFIGS, SHIPPED_POLICIES, DQNConfig, get_config
+from .demonstrations import DemonstrationError, overlapping_seeds, rebuild
+from .demonstrations import load as load_demonstrations
 from .network import NumpyMirror, QNetwork, input_scale_for
 from .replay import ReplayBuffer
 
-TRAIN_BRANCH, EXPLORE_BRANCH, REPLAY_BRANCH = 0, 1, 2
+TRAIN_BRANCH, EXPLORE_BRANCH, REPLAY_BRANCH, DEMO_BRANCH = 0, 1, 2, 3
 EVAL_SEED_BASE = 1_000_000
 """Held-out evaluation seeds are ``EVAL_SEED_BASE + i``; training seeds are all >= 2**62."""
 TRAINING_CHECKPOINT = "last.pt"
@@ -103,6 +125,15 @@ def snapshot_schedule_error(snapshot_every, config: DQNConfig) -> str | None:
         return (f"snapshot_every must be a positive multiple of config {config.name!r}'s sync_every "
                 f"({config.sync_every}), got {snapshot_every!r}")
     return None
+
+
+def large_margin_loss(q: "torch.Tensor", expert_action: "torch.Tensor", margin: float) -> "torch.Tensor":
+    """DQfD's supervised loss J_E (Hester et al. 2018, eq. 2) averaged over rows: max_a [Q(s, a) + l(a_E, a)] -
+    Q(s, a_E), with l(a_E, a) = ``margin`` for a != a_E and 0 for a_E.  Zero exactly when the demonstrated action's
+    value exceeds every other by at least the margin."""
+    a = expert_action.unsqueeze(1)
+    margins = torch.full_like(q, float(margin)).scatter_(1, a, 0.0)
+    return ((q + margins).max(dim=1).values - q.gather(1, a).squeeze(1)).mean()
 
 
 def _generator(run_seed: int, branch: int) -> np.random.Generator:
@@ -194,6 +225,18 @@ class Trainer:
         self.replay = ReplayBuffer(config.buffer_size, self.obs_size)
         self.explore_rng = _generator(self.seed, EXPLORE_BRANCH)
         self.replay_rng = _generator(self.seed, REPLAY_BRANCH)
+        # DQfD (module docstring): None without a demonstrations file, and then nothing below touches them.
+        self.demos = None
+        self.demo_rng = None
+        self.demo_batch = 0
+        self.pretrain_steps = 0
+        if config.demonstrations is not None:
+            self.demos = self._demonstrations()
+            self.demo_rng = _generator(self.seed, DEMO_BRANCH)
+            self.demo_batch = int(round(config.demo_share * config.batch_size))
+            if self.demo_batch >= config.batch_size:
+                raise ValueError(f"demo_share {config.demo_share} leaves no replay transitions in a batch of "
+                                 f"{config.batch_size}")
         self.episode = 0  # finished episodes
         self.stop_requested = False  # request_stop(): Ctrl-C
         self.env_steps = 0
@@ -212,6 +255,21 @@ class Trainer:
         if resume:
             self._resume()
 
+    def _demonstrations(self):
+        """The config's demonstrations rebuilt as transitions in the training scenario (refused, with the reason,
+        when the file does not replay as stored or shares a seed with this run's episodes)."""
+        cfg = self.config
+        demos = load_demonstrations(cfg.demonstrations)
+        shared = overlapping_seeds(demos, (episode_seed(self.seed, e) for e in range(cfg.episodes)))
+        if shared:
+            raise DemonstrationError(demos.path, f"{len(shared)} demonstration seed(s) are also episode seeds of "
+                                                 f"run seed {self.seed} (first {shared[0]})")
+        transitions = rebuild(demos, cfg.resolved_scenario(), observation=cfg.observation, action=cfg.action,
+                              max_steps=cfg.max_episode_steps)
+        if transitions.obs.shape[1] != self.obs_size:
+            raise DemonstrationError(demos.path, "its rebuilt observations do not fit the network")
+        return transitions
+
     def _make_env(self):
         import marinetraffic
 
@@ -220,12 +278,22 @@ class Trainer:
 
     # ---- the loop -------------------------------------------------------------------------------------------------
 
-    def run(self, on_episode: Callable[[dict], None] | None = None) -> list[dict]:
+    def run(self, on_episode: Callable[[dict], None] | None = None,
+            on_pretrain: Callable[[int, float], None] | None = None) -> list[dict]:
         """Train until ``config.episodes`` episodes are done; ``on_episode(row)`` after each (the log row plus
-        ``success_rate``, the success fraction over the last 100 episodes, and ``steps_per_s``)."""
+        ``success_rate``, the success fraction over the last 100 episodes, and ``steps_per_s``);
+        ``on_pretrain(step, loss)`` after each demonstration pre-training step (DQfD only)."""
         cfg = self.config
         self._open_log()
         try:
+            if self.demos is not None and self.pretrain_steps < cfg.demo_pretrain_steps:
+                self._pretrain(on_pretrain)
+                if self.stop_requested:
+                    if self.out is not None:
+                        self.save_training_checkpoint()
+                    return self.history
+                if self.out is not None and self.snapshot_every:
+                    self.save_policy_checkpoint(snapshot_path(self.out, 0))
             while self.episode < cfg.episodes and not self.stop_requested:
                 block_end = min(cfg.episodes, (self.episode // cfg.sync_every + 1) * cfg.sync_every)
                 self._run_block(self.episode, block_end, on_episode)
@@ -241,6 +309,19 @@ class Trainer:
         finally:
             self._close_log()
         return self.history
+
+    def _pretrain(self, on_pretrain) -> None:
+        """DQfD's pre-training: gradient steps on demonstration batches alone, up to ``demo_pretrain_steps``."""
+        cfg = self.config
+        t0 = time.perf_counter()
+        while self.pretrain_steps < cfg.demo_pretrain_steps and not self.stop_requested:
+            loss = self.train_step(None, self.demos.sample(self.demo_rng, cfg.batch_size))
+            self.pretrain_steps += 1
+            if on_pretrain is not None:
+                on_pretrain(self.pretrain_steps, loss)
+        elapsed = time.perf_counter() - t0
+        self.wall_s += elapsed
+        self.timing.learn += elapsed
 
     def request_stop(self) -> None:
         """Finish the running episodes, write a training checkpoint and return from :meth:`run` (a Ctrl-C).
@@ -302,7 +383,12 @@ class Trainer:
                 # 4. ... and learn on schedule.
                 if self.env_steps % cfg.train_every == 0 and len(replay) >= cfg.learning_starts:
                     tl = time.perf_counter()
-                    slot.losses.append(self.train_step(replay.sample(self.replay_rng, cfg.batch_size)))
+                    if self.demo_batch:
+                        slot.losses.append(self.train_step(
+                            replay.sample(self.replay_rng, cfg.batch_size - self.demo_batch),
+                            self.demos.sample(self.demo_rng, self.demo_batch)))
+                    else:
+                        slot.losses.append(self.train_step(replay.sample(self.replay_rng, cfg.batch_size)))
                     learn += time.perf_counter() - tl
                 if terminated or truncations[ag]:
                     finished[slot.episode] = self._row(slot, infos[ag].get("end"))
@@ -333,9 +419,14 @@ class Trainer:
                     on_episode({**row, **extra})
         self.wall_s += time.perf_counter() - t_block
 
-    def train_step(self, batch) -> float:
-        """One gradient step on ``(obs, action, reward, next_obs, done)`` numpy arrays; returns the TD loss."""
+    def train_step(self, batch, demo_batch=None) -> float:
+        """One gradient step on ``(obs, action, reward, next_obs, done)`` numpy arrays; returns the TD loss.  With
+        ``demo_batch`` (DQfD: demonstration transitions, the same five arrays; ``batch`` may then be None) the
+        step is on both, and the loss adds ``demo_lambda`` times the large-margin loss on the demonstration rows."""
         cfg = self.config
+        if demo_batch is not None:
+            parts = [demo_batch] if batch is None else [batch, demo_batch]
+            batch = [np.concatenate(arrays) for arrays in zip(*parts)]  # demonstration rows last
         obs, action, reward, next_obs, done = (torch.from_numpy(np.ascontiguousarray(b)) for b in batch)
         with torch.no_grad():
             next_q = self.target_network(next_obs)
@@ -345,8 +436,15 @@ class Trainer:
             else:
                 next_value = next_q.max(dim=1).values
             td_target = reward + cfg.gamma * (1.0 - done) * next_value
-        q = self.q_network(obs).gather(1, action.unsqueeze(1)).squeeze(1)
-        loss = F.huber_loss(q, td_target, delta=cfg.huber_delta)
+        if demo_batch is None:
+            q = self.q_network(obs).gather(1, action.unsqueeze(1)).squeeze(1)
+            loss = F.huber_loss(q, td_target, delta=cfg.huber_delta)
+        else:
+            n_demo = len(demo_batch[1])
+            q_all = self.q_network(obs)
+            q = q_all.gather(1, action.unsqueeze(1)).squeeze(1)
+            loss = F.huber_loss(q, td_target, delta=cfg.huber_delta) + cfg.demo_lambda * large_margin_loss(
+                q_all[-n_demo:], action[-n_demo:], cfg.demo_margin)
 
         self.optimizer.param_groups[0]["lr"] = cfg.learning_rate(self.gradient_steps)
         self.optimizer.zero_grad()
@@ -410,12 +508,18 @@ class Trainer:
                      "counters": {"env_steps": self.env_steps, "gradient_steps": self.gradient_steps,
                                   "wall_s": self.wall_s},
                      "history": [dict(r) for r in self.history]})
+        if self.demos is not None:
+            data["rng"]["demo"] = self.demo_rng.bit_generator.state
+            data["counters"]["pretrain_steps"] = self.pretrain_steps
         return save_checkpoint(data, path or self.out / TRAINING_CHECKPOINT)
 
     def save_policy_checkpoint(self, path, extra: dict | None = None) -> Path:
         data = self._header(KIND_POLICY)
         data["training"] = {"env_steps": self.env_steps, "gradient_steps": self.gradient_steps,
                             "wall_s": self.wall_s}
+        if self.demos is not None:
+            data["training"]["pretrain_steps"] = self.pretrain_steps
+            data["training"]["demonstration_transitions"] = len(self.demos)
         data.update(extra or {})
         return save_checkpoint(data, path)
 
@@ -446,8 +550,14 @@ class Trainer:
             counters = data["counters"]
             env_steps, gradient_steps = counters["env_steps"], counters["gradient_steps"]
             wall_s = float(counters["wall_s"])
-            if not (type(env_steps) is int and type(gradient_steps) is int and 0 <= gradient_steps <= env_steps
-                    and wall_s >= 0.0 and math.isfinite(wall_s)):
+            pretrain_steps = 0
+            if self.demos is not None:
+                pretrain_steps = counters["pretrain_steps"]
+                if not (type(pretrain_steps) is int and 0 <= pretrain_steps <= self.config.demo_pretrain_steps):
+                    raise ValueError("invalid pretrain_steps")
+                self.demo_rng.bit_generator.state = data["rng"]["demo"]
+            if not (type(env_steps) is int and type(gradient_steps) is int
+                    and 0 <= gradient_steps <= env_steps + pretrain_steps and wall_s >= 0.0 and math.isfinite(wall_s)):
                 raise ValueError("invalid counters")
             history = data["history"]
             if not isinstance(history, list):
@@ -458,6 +568,7 @@ class Trainer:
                                         f"({type(exc).__name__}: {str(exc)[:200]})") from None
         self.episode = ckpt.episode
         self.env_steps, self.gradient_steps, self.wall_s = env_steps, gradient_steps, wall_s
+        self.pretrain_steps = pretrain_steps
         self.history = history
         self._rewrite_log()
 
@@ -612,7 +723,7 @@ def cli_main(argv: list[str] | None = None) -> int:
     try:
         trainer = Trainer(config, seed=args.seed, out=out, episodes=args.episodes, resume=args.resume,
                           tensorboard=tensorboard_dir(args.tensorboard, out), snapshot_every=args.snapshot_every)
-    except (CheckpointError, FileNotFoundError, MissingExtra) as exc:  # a bad or missing last.pt: the reason, not a traceback
+    except (CheckpointError, DemonstrationError, FileNotFoundError, MissingExtra) as exc:  # a bad or missing last.pt: the reason, not a traceback
         print(f"error: {exc}", file=sys.stderr)
         return 2
     total = trainer.config.episodes
@@ -630,6 +741,20 @@ def cli_main(argv: list[str] | None = None) -> int:
 
     resume = _resume_command(args, out)
     previous = signal.getsignal(signal.SIGINT)
+    pre_bar = None
+    if not args.no_progress and trainer.demos is not None and trainer.pretrain_steps < trainer.config.demo_pretrain_steps:
+        from tqdm import tqdm
+
+        pre_bar = tqdm(total=trainer.config.demo_pretrain_steps, initial=trainer.pretrain_steps, unit="step",
+                       desc=f"pre-training on {len(trainer.demos)} demonstration transitions", dynamic_ncols=True)
+
+    def on_pretrain(step, loss):
+        if pre_bar is not None:
+            pre_bar.update(1)
+            if step % 100 == 0:
+                pre_bar.set_postfix(loss=f"{loss:.3f}", refresh=False)
+            if step == trainer.config.demo_pretrain_steps:
+                pre_bar.close()
 
     def stop(signum, frame):
         trainer.request_stop()
@@ -641,7 +766,7 @@ def cli_main(argv: list[str] | None = None) -> int:
     if in_main_thread:
         signal.signal(signal.SIGINT, stop)
     try:
-        trainer.run(on_episode)
+        trainer.run(on_episode, on_pretrain)
     except KeyboardInterrupt:
         if bar is not None:
             bar.close()
