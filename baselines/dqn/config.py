@@ -419,6 +419,22 @@ DYNAMIC_PLUS_4_9500 = DYNAMIC_PLUS_4.replace(
         "a 9 500-episode run is that run's first 9 500 episodes)",))
 """``DYNAMIC_PLUS_4`` stopped after 9 500 episodes: what shipped as ``dqn-dynamic-plus`` (session 8)."""
 
+DYNAMIC_PLUS_DQFD = DYNAMIC_PLUS_4.replace(
+    demonstrations="encounter-dynamic-plus-v3.json", demo_pretrain_steps=30_000, demo_share=0.25,
+    demo_margin=0.8, demo_lambda=1.0, episodes=8_000, epsilon_start=0.1, epsilon_end=0.01, epsilon_episodes=2_000,
+    deviations=DYNAMIC_PLUS_4.deviations[:-1] + (
+        "DQN from demonstrations (DQfD, Hester et al. 2018): 1 500 seeds of encounter-dynamic-plus-v3.yaml searched "
+        "by the plan search (marinetraffic.baselines.plan_search, the most hull clearance up to 1 L, then the "
+        "highest return, among each seed's winning plans), the winners' action sequences replayed into "
+        "demonstration transitions (demos/encounter-dynamic-plus-v3.json, seeds 2**62 + 2**61 + i) kept apart "
+        "from the replay buffer; 30 000 gradient steps on them alone before the first episode, then a quarter of "
+        "every batch from them; on those rows the large-margin loss max_a [Q(s, a) + 0.8 [a != a_E]] - Q(s, a_E) "
+        "(weight 1) beside the TD loss (the paper's n-step and L2 terms and its prioritised replay left out)",
+        "8 000 episodes (paper: 8 000), epsilon 0.1 -> 0.01 over the first 2 000 (the pre-trained network "
+        "already steers; paper: 1 -> 0 over all episodes)"))
+"""``dqn-dynamic-plus`` trained from demonstrations (session 10): ``DYNAMIC_PLUS_4`` (the neighbours observation,
+``encounter-dynamic-plus-v3.yaml``) with DQfD's pre-training, demonstration share and large-margin loss."""
+
 CONFIGS: dict[str, DQNConfig] = {
     "static": PAPER_STATIC,
     "dynamic": PAPER_DYNAMIC,
@@ -441,6 +457,7 @@ CONFIGS: dict[str, DQNConfig] = {
     "dynamic-plus-4": DYNAMIC_PLUS_4,
     "dynamic-plus-5": DYNAMIC_PLUS_5,
     "dynamic-plus-4-9500": DYNAMIC_PLUS_4_9500,
+    "dynamic-plus-dqfd": DYNAMIC_PLUS_DQFD,
 }
 """Configurations by the name given to ``marinetraffic train dqn --config``."""
 
