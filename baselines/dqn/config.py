@@ -435,6 +435,16 @@ DYNAMIC_PLUS_DQFD = DYNAMIC_PLUS_4.replace(
 """``dqn-dynamic-plus`` trained from demonstrations (session 10): ``DYNAMIC_PLUS_4`` (the neighbours observation,
 ``encounter-dynamic-plus-v3.yaml``) with DQfD's pre-training, demonstration share and large-margin loss."""
 
+DYNAMIC_PLUS_DQFD_2 = DYNAMIC_PLUS_DQFD.replace(
+    demo_pretrain_steps=50_000, demo_share=0.5,
+    deviations=DYNAMIC_PLUS_DQFD.deviations[:-2] + (
+        DYNAMIC_PLUS_DQFD.deviations[-2].replace("30 000 gradient steps", "50 000 gradient steps").replace(
+            "a quarter of every batch", "half of every batch"),
+        DYNAMIC_PLUS_DQFD.deviations[-1]))
+"""Second DQfD attempt (session 10): ``DYNAMIC_PLUS_DQFD`` with half of every batch from the demonstrations and
+50 000 pre-training steps (the first run's pre-trained network agreed with 82 % of the demonstrated actions but
+won 12 % of the validation episodes, and its collisions stayed at about 30 % after 8 000 episodes)."""
+
 CONFIGS: dict[str, DQNConfig] = {
     "static": PAPER_STATIC,
     "dynamic": PAPER_DYNAMIC,
@@ -458,6 +468,7 @@ CONFIGS: dict[str, DQNConfig] = {
     "dynamic-plus-5": DYNAMIC_PLUS_5,
     "dynamic-plus-4-9500": DYNAMIC_PLUS_4_9500,
     "dynamic-plus-dqfd": DYNAMIC_PLUS_DQFD,
+    "dynamic-plus-dqfd-2": DYNAMIC_PLUS_DQFD_2,
 }
 """Configurations by the name given to ``marinetraffic train dqn --config``."""
 
