@@ -1,22 +1,23 @@
 """Choosing a run's checkpoint on validation seeds and the fixed cases, by a rule fixed before the run ends.
 
-    python -m marinetraffic.baselines.dqn.select RUN_DIR [--top 3] [--json FILE]
+    python -m marinetraffic.baselines.dqn.select RUN_DIR [RUN_DIR ...] [--top 3] [--json FILE]
 
-Candidates: the run's snapshots (``RUN_DIR/snapshots/ep-*.pt``, written by ``--snapshot-every``; with
+Candidates: the snapshots of every run given, pooled (``RUN_DIR/snapshots/ep-*.pt``, written by ``--snapshot-every``; with
 demonstrations ``ep-00000.pt`` is the network after pre-training).  The held-out target seeds (1 000 000 + i) are
 never used here; they are measured once, on the chosen network, by ``benchmarks/dqn_targets.py``.
 
-The rule (session 10, written down before the ``dynamic-plus-dqfd`` run finished):
+The rule (session 10, written down before the ``dynamic-plus-dqfd`` run finished; the pooling of several runs'
+snapshots added before the ``dynamic-plus-dqfd-2`` run finished):
 
 1. every candidate, greedy, on the first 200 validation seeds ``VALIDATION_BASE`` + 0 .. 199 (3 000 000 ..) of
    its config's evaluation scenario, and on the fixed cases: the paper's four dynamic encounters (dynamic networks)
    or six static cases (static networks), reached with a minimum hull clearance >= 0.5 L, and the cross-track RMS
    on the free 30 L route;
-2. the ``top`` (3) best by that success (ties: the later checkpoint) again on 400 further validation seeds
-   (200 .. 599);
+2. the ``top`` (3) best by that success (ties: the later checkpoint, then the run given first) again on 400
+   further validation seeds (200 .. 599);
 3. chosen: among those, the highest success on all 600 validation seeds; a candidate within ``TIE_SEEDS`` (6, 1 %
    of 600) of it that reaches more fixed cases with >= 0.5 L is preferred; then the higher success on the 600, then
-   the earlier checkpoint.
+   the earlier checkpoint, then the run given first.
 """
 
 from __future__ import annotations
@@ -40,6 +41,7 @@ FREE_ROUTE = str(Path(__file__).resolve().parent / "scenarios" / "free-route-30l
 
 
 def snapshots(run_dir) -> list[Path]:
+    """A run's snapshots in episode order."""
     found = sorted(Path(run_dir, "snapshots").glob("ep-*.pt"))
     if not found:
         raise FileNotFoundError(f"no snapshots in {Path(run_dir, 'snapshots')} (train with --snapshot-every)")
@@ -76,7 +78,7 @@ def measure_first(path: Path) -> dict:
     dynamic = scenario in DYNAMIC_DISTRIBUTIONS
     ev = evaluate(policy, scenario, range(VALIDATION_BASE, VALIDATION_BASE + FIRST))
     cases = [_case(policy, s) for s in (DYNAMIC_CASES if dynamic else STATIC_CASES)]
-    return {"snapshot": str(path), "episode": episode_of(path), "scenario": scenario,
+    return {"snapshot": str(path), "run": str(path.parent.parent), "episode": episode_of(path), "scenario": scenario,
             "wins_first": ev.counts.get("goal", 0), "ends_first": ev.counts, "cases": cases,
             "cases_reached": _reached(cases), "free_route_rms_L": _case(policy, FREE_ROUTE)["cross_track_rms_L"]}
 
@@ -92,39 +94,41 @@ def measure_more(row: dict) -> dict:
 
 
 def choose(finalists: list[dict]) -> dict:
-    """Rule step 3 (module docstring)."""
+    """Rule step 3 (module docstring); ``order`` is a candidate's place in the pooled list (runs as given)."""
     best = max(r["wins_600"] for r in finalists)
     near = [r for r in finalists if r["wins_600"] >= best - TIE_SEEDS]
-    return sorted(near, key=lambda r: (-r["cases_reached"], -r["wins_600"], r["episode"]))[0]
+    return min(near, key=lambda r: (-r["cases_reached"], -r["wins_600"], r["episode"], r.get("order", 0)))
 
 
-def select(run_dir, *, top: int = 3, progress: bool = True) -> dict:
+def select(run_dirs, *, top: int = 3, progress: bool = True) -> dict:
     t0 = time.process_time()
-    paths = snapshots(run_dir)
+    if isinstance(run_dirs, (str, Path)):
+        run_dirs = [run_dirs]
+    paths = [p for d in run_dirs for p in snapshots(d)]
     first = []
-    for p in paths:
-        first.append(measure_first(p))
+    for order, p in enumerate(paths):
+        first.append({**measure_first(p), "order": order})
         if progress:
             r = first[-1]
-            print(f"{p.name}: {r['wins_first']}/{FIRST} validation, fixed cases {r['cases_reached']}, free route "
+            print(f"{p.parent.parent.name}/{p.name}: {r['wins_first']}/{FIRST} validation, fixed cases {r['cases_reached']}, free route "
                   f"RMS {r['free_route_rms_L']:.2f} L", file=sys.stderr, flush=True)
-    ranked = sorted(first, key=lambda r: (-r["wins_first"], -r["episode"]))[:top]
+    ranked = sorted(first, key=lambda r: (-r["wins_first"], -r["episode"], r["order"]))[:top]
     finalists = [measure_more(r) for r in ranked]
     chosen = choose(finalists)
     with open("/proc/loadavg") as fh:
         load = " ".join(fh.read().split()[:3])
-    return {"run": str(run_dir), "first": first, "finalists": finalists, "chosen": chosen["snapshot"],
+    return {"runs": [str(d) for d in run_dirs], "first": first, "finalists": finalists, "chosen": chosen["snapshot"],
             "cpu_s": time.process_time() - t0, "load": load}
 
 
 def table(result: dict) -> str:
     more = {r["snapshot"]: r for r in result["finalists"]}
-    lines = ["| checkpoint (episodes) | validation 200 | fixed cases >= 0.5 L | free-route RMS | validation 600 |",
-             "|---|---|---|---|---|"]
+    lines = ["| run | checkpoint (episodes) | validation 200 | fixed cases >= 0.5 L | free-route RMS | validation 600 |",
+             "|---|---|---|---|---|---|"]
     for r in result["first"]:
         f = more.get(r["snapshot"])
         mark = " **chosen**" if r["snapshot"] == result["chosen"] else ""
-        lines.append(f"| {r['episode']}{mark} | {r['wins_first'] / FIRST:.1%} | {r['cases_reached']} of "
+        lines.append(f"| {Path(r['run']).name} | {r['episode']}{mark} | {r['wins_first'] / FIRST:.1%} | {r['cases_reached']} of "
                      f"{len(r['cases'])} | {r['free_route_rms_L']:.2f} L | "
                      + (f"{f['wins_600'] / (FIRST + MORE):.1%}" if f else "-") + " |")
     return "\n".join(lines) + f"\n\n{result['cpu_s']:.0f} CPU s, load average {result['load']}."
@@ -133,14 +137,14 @@ def table(result: dict) -> str:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m marinetraffic.baselines.dqn.select",
                                      description=__doc__.splitlines()[0])
-    parser.add_argument("run_dir")
+    parser.add_argument("run_dirs", nargs="+", metavar="RUN_DIR")
     parser.add_argument("--top", type=int, default=3)
     parser.add_argument("--json", default=None)
     args = parser.parse_args(argv)
     import torch
 
     torch.set_num_threads(1)
-    result = select(args.run_dir, top=args.top)
+    result = select(args.run_dirs, top=args.top)
     print(table(result))
     print(f"chosen: {result['chosen']}")
     if args.json:

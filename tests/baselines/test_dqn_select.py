@@ -27,3 +27,8 @@ def test_snapshot_names_and_a_run_without_snapshots(tmp_path):
         select.episode_of(Path("policy.pt"))
     with pytest.raises(FileNotFoundError, match="train with --snapshot-every"):
         select.snapshots(tmp_path)
+
+
+def test_pooled_runs_tie_break_by_the_run_given_first():
+    a, b = {**row(1000, 420, 3), "order": 5}, {**row(1000, 420, 3), "order": 2}
+    assert select.choose([a, b])["order"] == 2
