@@ -6,7 +6,9 @@ ship's episode ends in exactly one of ``goal`` (success), ``collision``, ``wande
 ``time_limit``; the rates are fractions of agent episodes.
 
 Model cards are generated, never edited by hand: :func:`ship` writes one for a finished run, :func:`refresh_card`
-rewrites a shipped one when :func:`model_card` changes (``--refresh-card NAME``).
+rewrites a shipped one when :func:`model_card` changes (``--refresh-card NAME``).  :func:`stage_snapshot` turns a
+run's snapshot after E episodes into a run folder that :func:`ship` takes (``--ship RUN --snapshot E --config
+KEY``), for a checkpoint chosen among a run's snapshots.
 """
 
 from __future__ import annotations
@@ -215,6 +217,42 @@ def ship(run_dir: str | Path, name: str, *, n_seeds: int = 200, notes: str = "")
     return evaluation
 
 
+def stage_snapshot(run_dir: str | Path, episode: int, config_key: str, staging: str | Path) -> Path:
+    """A folder as a finished run of config ``config_key`` would leave it, from the snapshot ``run_dir`` kept after
+    ``episode`` episodes: its policy checkpoint with the stored configuration set to ``config_key``'s (which must be
+    the run's configuration but for the episode count and the deviation sentences: the run's first ``episode``
+    episodes are then that configuration's run, as long as its schedules do not depend on the episode count) and the
+    training curve of the log's first ``episode`` rows.  Weights, counters and dates stay as the run wrote them."""
+    import csv
+
+    from .checkpoint import load_checkpoint, save_checkpoint
+    from .config import get_config
+    from .train import LOG_FIELDS, LOG_NAME, PLOT_NAME, POLICY_CHECKPOINT, plot_history, snapshot_path
+
+    run_dir, staging = Path(run_dir), Path(staging)
+    target = get_config(config_key)
+    ckpt = load_checkpoint(snapshot_path(run_dir, episode), kind="policy")
+    ran = ckpt.config
+    if target.episodes != episode or ckpt.episode != episode:
+        raise ValueError(f"config {config_key!r} has {target.episodes} episodes, the snapshot {ckpt.episode}")
+    if target.replace(episodes=ran.episodes, deviations=ran.deviations) != ran:
+        raise ValueError(f"config {config_key!r} differs from the run's {ran.name!r} beyond the episode count")
+    eps_fixed = ran.epsilon_episodes is not None and ran.epsilon_episodes <= episode
+    if not eps_fixed:
+        raise ValueError("the run's epsilon schedule depends on its episode count: its prefix is not that config's run")
+    data = dict(ckpt.data)
+    data["config"] = target.to_dict()
+    staging.mkdir(parents=True, exist_ok=True)
+    save_checkpoint(data, staging / POLICY_CHECKPOINT)
+    with open(run_dir / LOG_NAME, newline="") as fh:
+        rows = list(csv.DictReader(fh))[:episode]
+    history = [{k: (float(r[k]) if k not in ("end",) else r[k]) for k in LOG_FIELDS} for r in rows]
+    for r in history:
+        r["episode"], r["success"] = int(r["episode"]), int(r["success"])
+    plot_history(history, staging / PLOT_NAME, title=target.name)
+    return staging
+
+
 def refresh_card(name: str) -> Evaluation:
     """Rewrite the model card of shipped checkpoint ``name`` with the current :func:`model_card`, keeping its notes
     (the text after the generated part, which ends with the sentence "... collisions on them: N.").
@@ -261,6 +299,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--ship", metavar="RUN_DIR", help="ship a finished run as checkpoints/NAME.pt + card")
     parser.add_argument("--name", help="shipped name (with --ship)")
     parser.add_argument("--notes", default="", help="extra markdown for the model card (with --ship)")
+    parser.add_argument("--notes-file", default=None, help="the model card's extra markdown from a file (with --ship)")
+    parser.add_argument("--snapshot", type=int, default=None, metavar="E",
+                        help="with --ship: ship RUN_DIR's snapshot after E episodes as --config KEY")
+    parser.add_argument("--config", default=None, metavar="KEY", help="with --snapshot: the config it ships as")
     parser.add_argument("--refresh-card", metavar="NAME", help="rewrite shipped NAME's model card with the current "
                         "generator (its notes kept), after checking that it reproduces its stored evaluation")
     args = parser.parse_args(argv)
@@ -271,7 +313,14 @@ def main(argv: list[str] | None = None) -> int:
     if args.ship:
         if not args.name:
             parser.error("--ship needs --name")
-        ev = ship(args.ship, args.name, n_seeds=args.seeds, notes=args.notes)
+        notes = Path(args.notes_file).read_text() if args.notes_file else args.notes
+        run_dir = args.ship
+        if args.snapshot is not None:
+            if not args.config:
+                parser.error("--snapshot needs --config")
+            run_dir = stage_snapshot(args.ship, args.snapshot, args.config,
+                                     Path(args.ship) / f"ship-ep-{args.snapshot:05d}")
+        ev = ship(run_dir, args.name, n_seeds=args.seeds, notes=notes)
         print(f"{args.name}: {ev.summary()} on {ev.episodes} episodes")
         return 0
     if not args.checkpoint:
