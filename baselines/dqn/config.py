@@ -445,6 +445,14 @@ DYNAMIC_PLUS_DQFD_2 = DYNAMIC_PLUS_DQFD.replace(
 50 000 pre-training steps (the first run's pre-trained network agreed with 82 % of the demonstrated actions but
 won 12 % of the validation episodes, and its collisions stayed at about 30 % after 8 000 episodes)."""
 
+DYNAMIC_PLUS_DQFD_3 = DYNAMIC_PLUS_DQFD.replace(
+    demo_share=0.1,
+    deviations=DYNAMIC_PLUS_DQFD.deviations[:-2] + (
+        DYNAMIC_PLUS_DQFD.deviations[-2].replace("a quarter of every batch", "a tenth of every batch"),
+        DYNAMIC_PLUS_DQFD.deviations[-1]))
+"""Third DQfD attempt (session 10): ``DYNAMIC_PLUS_DQFD`` with a tenth of every batch from the demonstrations (half,
+in ``DYNAMIC_PLUS_DQFD_2``, did worse on validation than a quarter)."""
+
 CONFIGS: dict[str, DQNConfig] = {
     "static": PAPER_STATIC,
     "dynamic": PAPER_DYNAMIC,
@@ -469,6 +477,7 @@ CONFIGS: dict[str, DQNConfig] = {
     "dynamic-plus-4-9500": DYNAMIC_PLUS_4_9500,
     "dynamic-plus-dqfd": DYNAMIC_PLUS_DQFD,
     "dynamic-plus-dqfd-2": DYNAMIC_PLUS_DQFD_2,
+    "dynamic-plus-dqfd-3": DYNAMIC_PLUS_DQFD_3,
 }
 """Configurations by the name given to ``marinetraffic train dqn --config``."""
 
