@@ -417,12 +417,13 @@ DYNAMIC_PLUS_4_9500 = DYNAMIC_PLUS_4.replace(
         "encounter-dynamic-v1 (3 000 000 .. 3 000 599, disjoint from the held-out seeds) and on the fixed cases "
         "among the checkpoints written every 500 episodes (the schedules do not depend on the episode count, so "
         "a 9 500-episode run is that run's first 9 500 episodes)",))
-"""``DYNAMIC_PLUS_4`` stopped after 9 500 episodes: what shipped as ``dqn-dynamic-plus`` (session 8)."""
+"""``DYNAMIC_PLUS_4`` stopped after 9 500 episodes: what shipped as ``dqn-dynamic-plus`` from session 8 until session
+10 (replaced by ``DYNAMIC_PLUS_DQFD_5500``)."""
 
 DYNAMIC_PLUS_DQFD = DYNAMIC_PLUS_4.replace(
     demonstrations="encounter-dynamic-plus-v3.json", demo_pretrain_steps=30_000, demo_share=0.25,
     demo_margin=0.8, demo_lambda=1.0, episodes=8_000, epsilon_start=0.1, epsilon_end=0.01, epsilon_episodes=2_000,
-    deviations=DYNAMIC_PLUS_4.deviations[:-1] + (
+    deviations=tuple(d for d in DYNAMIC_PLUS_4.deviations[:-1] if d != _IMPROVEMENTS[1]) + (  # epsilon: the last
         "DQN from demonstrations (DQfD, Hester et al. 2018): 1 500 seeds of encounter-dynamic-plus-v3.yaml searched "
         "by the plan search (marinetraffic.baselines.plan_search, the most hull clearance up to 1 L, then the "
         "highest return, among each seed's winning plans), the winners' action sequences replayed into "
@@ -453,6 +454,15 @@ DYNAMIC_PLUS_DQFD_3 = DYNAMIC_PLUS_DQFD.replace(
 """Third DQfD attempt (session 10): ``DYNAMIC_PLUS_DQFD`` with a tenth of every batch from the demonstrations (half,
 in ``DYNAMIC_PLUS_DQFD_2``, did worse on validation than a quarter)."""
 
+DYNAMIC_PLUS_DQFD_5500 = DYNAMIC_PLUS_DQFD.replace(
+    episodes=5_500, deviations=DYNAMIC_PLUS_DQFD.deviations[:-1] + (
+        "5 500 episodes (paper: 8 000), epsilon 0.1 -> 0.01 over the first 2 000: the checkpoint after 5 500 of the "
+        "8 000-episode run of DYNAMIC_PLUS_DQFD (seed 0), chosen by the rule of marinetraffic.baselines.dqn.select "
+        "(success on validation seeds 3 000 000 .. 3 000 599 of encounter-dynamic-v1 and the four dynamic "
+        "encounters) among the snapshots written every 500 episodes of three runs (the schedules do not depend on "
+        "the episode count, so a 5 500-episode run is that run's first 5 500 episodes)",))
+"""``DYNAMIC_PLUS_DQFD`` stopped after 5 500 episodes: what ships as ``dqn-dynamic-plus`` (session 10)."""
+
 CONFIGS: dict[str, DQNConfig] = {
     "static": PAPER_STATIC,
     "dynamic": PAPER_DYNAMIC,
@@ -478,6 +488,7 @@ CONFIGS: dict[str, DQNConfig] = {
     "dynamic-plus-dqfd": DYNAMIC_PLUS_DQFD,
     "dynamic-plus-dqfd-2": DYNAMIC_PLUS_DQFD_2,
     "dynamic-plus-dqfd-3": DYNAMIC_PLUS_DQFD_3,
+    "dynamic-plus-dqfd-5500": DYNAMIC_PLUS_DQFD_5500,
 }
 """Configurations by the name given to ``marinetraffic train dqn --config``."""
 
@@ -486,7 +497,7 @@ SHIPPED_POLICIES: dict[str, str] = {
     "static-improved": "dqn-static",
     "dynamic": "dqn-dynamic",
     "static-plus-8k": "dqn-static-plus",
-    "dynamic-plus-4-9500": "dqn-dynamic-plus",
+    "dynamic-plus-dqfd-5500": "dqn-dynamic-plus",
 }
 """``--config`` -> the shipped policy (``--policy``) whose checkpoint that configuration trained; a test checks
 each against the checkpoint's own configuration.  (``dqn-dynamic`` is Table 1 as written, which met the dynamic

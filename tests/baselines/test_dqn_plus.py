@@ -172,16 +172,27 @@ def test_session8_dynamic_variants_train_on_the_encounter_draws_without_a_safety
     assert all(getattr(train.instance.rewards, n) == getattr(test.instance.rewards, n) for n in rest)
 
 
-def test_shipped_dynamic_plus_is_the_9500_episode_prefix_of_dynamic_plus_4():
-    from marinetraffic.baselines.dqn.checkpoint import load_checkpoint
-
+def test_session8_dynamic_plus_config_is_the_9500_episode_prefix_of_dynamic_plus_4():
     c, run = cfgmod.DYNAMIC_PLUS_4_9500, cfgmod.DYNAMIC_PLUS_4
     # Only the episode count and its sentence differ; epsilon is scheduled over a fixed 6 000 episodes, so a
     # 9 500-episode run is the 12 000-episode run's first 9 500 episodes.
     assert c.replace(episodes=run.episodes, deviations=run.deviations) == run
     assert c.deviations[:-1] == run.deviations[:-1] and "9 500" in c.deviations[-1]
     assert c.epsilon_episodes == run.epsilon_episodes == 6_000 and c.episodes % c.sync_every == 0
+    assert "dynamic-plus-4-9500" not in cfgmod.SHIPPED_POLICIES  # shipped from session 8 to session 10
+
+
+def test_shipped_dynamic_plus_is_the_5500_episode_prefix_of_dynamic_plus_dqfd():
+    from marinetraffic.baselines.dqn.checkpoint import load_checkpoint
+
+    c, run = cfgmod.DYNAMIC_PLUS_DQFD_5500, cfgmod.DYNAMIC_PLUS_DQFD
+    # Only the episode count and its sentence differ; epsilon is scheduled over a fixed 2 000 episodes.
+    assert c.replace(episodes=run.episodes, deviations=run.deviations) == run
+    assert c.deviations[:-1] == run.deviations[:-1] and "5 500" in c.deviations[-1]
+    assert c.epsilon_episodes == run.epsilon_episodes == 2_000 and c.episodes % c.sync_every == 0
+    assert c.demonstrations == "encounter-dynamic-plus-v3.json" and c.demo_share == 0.25
     ckpt = load_checkpoint("dqn-dynamic-plus", kind="policy")
     assert ckpt.config == c and ckpt.episode == c.episodes and ckpt.seed == 0
-    assert cfgmod.SHIPPED_POLICIES["dynamic-plus-4-9500"] == "dqn-dynamic-plus"
+    assert ckpt.data["training"]["pretrain_steps"] == c.demo_pretrain_steps
+    assert cfgmod.SHIPPED_POLICIES["dynamic-plus-dqfd-5500"] == "dqn-dynamic-plus"
     assert "dynamic-plus" not in cfgmod.SHIPPED_POLICIES and cfgmod.CONFIGS["dynamic-plus"] is cfgmod.DYNAMIC_PLUS

@@ -32,7 +32,7 @@ SHIPPED = {
     # Issue 13's networks: held to what their 200-seed evaluations recorded on these ten seeds (the seed-by-seed
     # check below is the stronger one); their cards say which of issue 13's targets they meet.
     "dqn-static-plus": (7, 9, 1),
-    "dqn-dynamic-plus": (63, 7, 1),  # neighbours observation, on encounter-dynamic-v1: short of its target (card)
+    "dqn-dynamic-plus": (63, 7, 2),  # neighbours observation, on encounter-dynamic-v1: short of its target (card)
 }
 
 
