@@ -431,8 +431,8 @@ DYNAMIC_PLUS_DQFD = DYNAMIC_PLUS_4.replace(
         "from the replay buffer; 30 000 gradient steps on them alone before the first episode, then a quarter of "
         "every batch from them; on those rows the large-margin loss max_a [Q(s, a) + 0.8 [a != a_E]] - Q(s, a_E) "
         "(weight 1) beside the TD loss (the paper's n-step and L2 terms and its prioritised replay left out)",
-        "8 000 episodes (paper: 8 000), epsilon 0.1 -> 0.01 over the first 2 000 (the pre-trained network "
-        "already steers; paper: 1 -> 0 over all episodes)"))
+        "8 000 episodes (paper: 8 000), epsilon 0.1 -> 0.01 over the first 2 000 (little random exploration, as "
+        "in DQfD, with demonstrations in every batch; paper: 1 -> 0 over all episodes)"))
 """``dqn-dynamic-plus`` trained from demonstrations (session 10): ``DYNAMIC_PLUS_4`` (the neighbours observation,
 ``encounter-dynamic-plus-v3.yaml``) with DQfD's pre-training, demonstration share and large-margin loss."""
 
@@ -463,6 +463,17 @@ DYNAMIC_PLUS_DQFD_5500 = DYNAMIC_PLUS_DQFD.replace(
         "the episode count, so a 5 500-episode run is that run's first 5 500 episodes)",))
 """``DYNAMIC_PLUS_DQFD`` stopped after 5 500 episodes: what ships as ``dqn-dynamic-plus`` (session 10)."""
 
+STATIC_PLUS_DQFD = STATIC_PLUS_8K.replace(
+    demonstrations="paper-static-plus-v1.json", demo_pretrain_steps=30_000, demo_share=0.25, demo_margin=0.8,
+    demo_lambda=1.0, episodes=8_000, epsilon_start=0.1, epsilon_end=0.01, epsilon_episodes=2_000,
+    deviations=tuple(d for d in STATIC_PLUS_8K.deviations[:-1] if d != _IMPROVEMENTS[1]) + (
+        DYNAMIC_PLUS_DQFD.deviations[-2].replace("1 500 seeds of encounter-dynamic-plus-v3.yaml",
+                                                 "1 000 seeds of paper-static-plus-v1.yaml").replace(
+            "demos/encounter-dynamic-plus-v3.json", "demos/paper-static-plus-v1.json"),
+        DYNAMIC_PLUS_DQFD.deviations[-1].replace("(paper: 8 000)", "(paper: 9 000)")))
+"""``dqn-static-plus`` trained from demonstrations (session 10, the stretch): ``STATIC_PLUS_8K``'s set-up
+(``paper-static-plus-v1.yaml``, the paper's observation) with ``DYNAMIC_PLUS_DQFD``'s DQfD settings."""
+
 CONFIGS: dict[str, DQNConfig] = {
     "static": PAPER_STATIC,
     "dynamic": PAPER_DYNAMIC,
@@ -489,6 +500,7 @@ CONFIGS: dict[str, DQNConfig] = {
     "dynamic-plus-dqfd-2": DYNAMIC_PLUS_DQFD_2,
     "dynamic-plus-dqfd-3": DYNAMIC_PLUS_DQFD_3,
     "dynamic-plus-dqfd-5500": DYNAMIC_PLUS_DQFD_5500,
+    "static-plus-dqfd": STATIC_PLUS_DQFD,
 }
 """Configurations by the name given to ``marinetraffic train dqn --config``."""
 
