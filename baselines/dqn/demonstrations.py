@@ -271,7 +271,12 @@ def generate(scenario: str, out: str | Path, *, seeds: int, first_seed: int = DE
             "action": search.action_mode, "search": search_settings, "first_seed": int(first_seed),
             "seeds_searched": 0, "cpu_s": 0.0, "cut": [], "unverified": [], "episodes": [], "lost": []}
     if resume and out.exists():
-        old = json.loads(out.read_text())
+        try:
+            old = json.loads(out.read_text())
+        except json.JSONDecodeError as exc:
+            raise DemonstrationError(out, f"line {exc.lineno}: not JSON ({exc.msg}); cannot resume it") from None
+        if not isinstance(old, dict):
+            raise DemonstrationError(out, "the top level is not an object; cannot resume it")
         for key in ("format", "format_version", "scenario", "action", "search", "first_seed"):
             if old.get(key) != data[key]:
                 raise DemonstrationError(out, f"field {key!r} differs from this command's; cannot resume it")
