@@ -62,6 +62,12 @@ class DQNConfig:
     action: str = "paper"
     eval_scenario: str | None = None  # None: evaluate on the training scenario
     deviations: tuple[str, ...] = ()
+    # Ours: DQN from demonstrations (Hester et al. 2018; train.py's docstring), off unless ``demonstrations`` is set
+    demonstrations: str | None = None  # a demonstration file (bare *.json: baselines/dqn/demos/)
+    demo_pretrain_steps: int = 0  # gradient steps on demonstrations alone before the first episode
+    demo_share: float = 0.0  # fraction of every batch drawn from the demonstrations once episodes run
+    demo_margin: float = 0.8  # l(a_E, a) for a != a_E in the large-margin loss (Hester et al.: 0.8)
+    demo_lambda: float = 1.0  # weight of the large-margin loss J_E beside the TD loss
 
     def __post_init__(self):
         _check_types(self)
@@ -84,6 +90,16 @@ class DQNConfig:
             raise ValueError(f"gamma must be in [0, 1], got {self.gamma}")
         if self.learning_starts < self.batch_size:
             raise ValueError("learning_starts must be at least one batch")
+        if self.demo_pretrain_steps < 0:
+            raise ValueError(f"demo_pretrain_steps must be >= 0, got {self.demo_pretrain_steps}")
+        if not 0.0 <= self.demo_share < 1.0:
+            raise ValueError(f"demo_share must be in [0, 1), got {self.demo_share}")
+        if self.demo_margin < 0.0 or self.demo_lambda < 0.0:
+            raise ValueError("demo_margin and demo_lambda must be >= 0")
+        if self.demonstrations is None and any(getattr(self, k) != v for k, v in DEMO_DEFAULTS.items()):
+            raise ValueError("the demo_* fields need a demonstrations file")
+        if self.demonstrations is not None and not (self.demo_share > 0.0 or self.demo_pretrain_steps > 0):
+            raise ValueError("a demonstrations file needs demo_share > 0 or demo_pretrain_steps > 0")
 
     @property
     def evaluation_scenario(self) -> str:
@@ -113,9 +129,13 @@ class DQNConfig:
     # ---- (de)serialisation ----------------------------------------------------------------------------------------
 
     def to_dict(self) -> dict:
-        """Plain types only (lists for tuples), so that a checkpoint loads with ``weights_only=True``."""
+        """Plain types only (lists for tuples), so that a checkpoint loads with ``weights_only=True``.  Without
+        demonstrations the demonstration fields are left out, so that such a config (every one before them)
+        serialises, and its checkpoints and model cards read, exactly as before."""
         out = {}
         for f in dataclasses.fields(self):
+            if self.demonstrations is None and f.name in DEMO_FIELDS:
+                continue
             value = getattr(self, f.name)
             out[f.name] = list(value) if isinstance(value, tuple) else value
         return out
@@ -135,11 +155,15 @@ class DQNConfig:
         return dataclasses.replace(self, **changes)
 
 
+DEMO_FIELDS = ("demonstrations", "demo_pretrain_steps", "demo_share", "demo_margin", "demo_lambda")
+DEMO_DEFAULTS = {f.name: f.default for f in dataclasses.fields(DQNConfig) if f.name in DEMO_FIELDS[1:]}
+"""The demonstration fields and the values that switch DQfD off (a config without demonstrations keeps them)."""
+
 MAX_LAYERS = 8
 MAX_WIDTH = 4096  # 8 layers of 4096: 134 M parameters at most; a checkpoint's own size bounds it far lower
 
 
-_NULLABLE = {"epsilon_episodes": int, "grad_clip": float, "eval_scenario": str}
+_NULLABLE = {"epsilon_episodes": int, "grad_clip": float, "eval_scenario": str, "demonstrations": str}
 
 
 def _check_types(config: "DQNConfig") -> None:
@@ -395,6 +419,61 @@ DYNAMIC_PLUS_4_9500 = DYNAMIC_PLUS_4.replace(
         "a 9 500-episode run is that run's first 9 500 episodes)",))
 """``DYNAMIC_PLUS_4`` stopped after 9 500 episodes: what shipped as ``dqn-dynamic-plus`` (session 8)."""
 
+DYNAMIC_PLUS_DQFD = DYNAMIC_PLUS_4.replace(
+    demonstrations="encounter-dynamic-plus-v3.json", demo_pretrain_steps=30_000, demo_share=0.25,
+    demo_margin=0.8, demo_lambda=1.0, episodes=8_000, epsilon_start=0.1, epsilon_end=0.01, epsilon_episodes=2_000,
+    deviations=tuple(d for d in DYNAMIC_PLUS_4.deviations[:-1] if d != _IMPROVEMENTS[1]) + (  # epsilon: the last
+        "DQN from demonstrations (DQfD, Hester et al. 2018): 1 500 seeds of encounter-dynamic-plus-v3.yaml searched "
+        "by the plan search (marinetraffic.baselines.plan_search, the most hull clearance up to 1 L, then the "
+        "highest return, among each seed's winning plans), the winners' action sequences replayed into "
+        "demonstration transitions (demos/encounter-dynamic-plus-v3.json, seeds 2**62 + 2**61 + i) kept apart "
+        "from the replay buffer; 30 000 gradient steps on them alone before the first episode, then a quarter of "
+        "every batch from them; on those rows the large-margin loss max_a [Q(s, a) + 0.8 [a != a_E]] - Q(s, a_E) "
+        "(weight 1) beside the TD loss (the paper's n-step and L2 terms and its prioritised replay left out)",
+        "8 000 episodes (paper: 8 000), epsilon 0.1 -> 0.01 over the first 2 000 (little random exploration, as "
+        "in DQfD, with demonstrations in every batch; paper: 1 -> 0 over all episodes)"))
+"""``dqn-dynamic-plus`` trained from demonstrations (session 10): ``DYNAMIC_PLUS_4`` (the neighbours observation,
+``encounter-dynamic-plus-v3.yaml``) with DQfD's pre-training, demonstration share and large-margin loss."""
+
+DYNAMIC_PLUS_DQFD_2 = DYNAMIC_PLUS_DQFD.replace(
+    demo_pretrain_steps=50_000, demo_share=0.5,
+    deviations=DYNAMIC_PLUS_DQFD.deviations[:-2] + (
+        DYNAMIC_PLUS_DQFD.deviations[-2].replace("30 000 gradient steps", "50 000 gradient steps").replace(
+            "a quarter of every batch", "half of every batch"),
+        DYNAMIC_PLUS_DQFD.deviations[-1]))
+"""Second DQfD attempt (session 10): ``DYNAMIC_PLUS_DQFD`` with half of every batch from the demonstrations and
+50 000 pre-training steps (the first run's pre-trained network agreed with 82 % of the demonstrated actions but
+won 12 % of the validation episodes, and its collisions stayed at about 30 % after 8 000 episodes)."""
+
+DYNAMIC_PLUS_DQFD_3 = DYNAMIC_PLUS_DQFD.replace(
+    demo_share=0.1,
+    deviations=DYNAMIC_PLUS_DQFD.deviations[:-2] + (
+        DYNAMIC_PLUS_DQFD.deviations[-2].replace("a quarter of every batch", "a tenth of every batch"),
+        DYNAMIC_PLUS_DQFD.deviations[-1]))
+"""Third DQfD attempt (session 10): ``DYNAMIC_PLUS_DQFD`` with a tenth of every batch from the demonstrations (half,
+in ``DYNAMIC_PLUS_DQFD_2``, did worse on validation than a quarter)."""
+
+DYNAMIC_PLUS_DQFD_5500 = DYNAMIC_PLUS_DQFD.replace(
+    episodes=5_500, deviations=DYNAMIC_PLUS_DQFD.deviations[:-1] + (
+        "5 500 episodes (paper: 8 000), epsilon 0.1 -> 0.01 over the first 2 000: the checkpoint after 5 500 of the "
+        "8 000-episode run of DYNAMIC_PLUS_DQFD (seed 0), chosen by the rule of marinetraffic.baselines.dqn.select "
+        "(success on validation seeds 3 000 000 .. 3 000 599 of encounter-dynamic-v1 and the four dynamic "
+        "encounters) among the snapshots written every 500 episodes of three runs (the schedules do not depend on "
+        "the episode count, so a 5 500-episode run is that run's first 5 500 episodes)",))
+"""``DYNAMIC_PLUS_DQFD`` stopped after 5 500 episodes: the network the session-10 rule chose, measured and not shipped
+(the model card of ``dqn-dynamic-plus`` says why)."""
+
+STATIC_PLUS_DQFD = STATIC_PLUS_8K.replace(
+    demonstrations="paper-static-plus-v1.json", demo_pretrain_steps=30_000, demo_share=0.25, demo_margin=0.8,
+    demo_lambda=1.0, episodes=8_000, epsilon_start=0.1, epsilon_end=0.01, epsilon_episodes=2_000,
+    deviations=tuple(d for d in STATIC_PLUS_8K.deviations[:-1] if d != _IMPROVEMENTS[1]) + (
+        DYNAMIC_PLUS_DQFD.deviations[-2].replace("1 500 seeds of encounter-dynamic-plus-v3.yaml",
+                                                 "1 000 seeds of paper-static-plus-v1.yaml").replace(
+            "demos/encounter-dynamic-plus-v3.json", "demos/paper-static-plus-v1.json"),
+        DYNAMIC_PLUS_DQFD.deviations[-1].replace("(paper: 8 000)", "(paper: 9 000)")))
+"""``dqn-static-plus`` trained from demonstrations (session 10, the stretch): ``STATIC_PLUS_8K``'s set-up
+(``paper-static-plus-v1.yaml``, the paper's observation) with ``DYNAMIC_PLUS_DQFD``'s DQfD settings."""
+
 CONFIGS: dict[str, DQNConfig] = {
     "static": PAPER_STATIC,
     "dynamic": PAPER_DYNAMIC,
@@ -417,6 +496,11 @@ CONFIGS: dict[str, DQNConfig] = {
     "dynamic-plus-4": DYNAMIC_PLUS_4,
     "dynamic-plus-5": DYNAMIC_PLUS_5,
     "dynamic-plus-4-9500": DYNAMIC_PLUS_4_9500,
+    "dynamic-plus-dqfd": DYNAMIC_PLUS_DQFD,
+    "dynamic-plus-dqfd-2": DYNAMIC_PLUS_DQFD_2,
+    "dynamic-plus-dqfd-3": DYNAMIC_PLUS_DQFD_3,
+    "dynamic-plus-dqfd-5500": DYNAMIC_PLUS_DQFD_5500,
+    "static-plus-dqfd": STATIC_PLUS_DQFD,
 }
 """Configurations by the name given to ``marinetraffic train dqn --config``."""
 

@@ -185,3 +185,14 @@ def test_shipped_dynamic_plus_is_the_9500_episode_prefix_of_dynamic_plus_4():
     assert ckpt.config == c and ckpt.episode == c.episodes and ckpt.seed == 0
     assert cfgmod.SHIPPED_POLICIES["dynamic-plus-4-9500"] == "dqn-dynamic-plus"
     assert "dynamic-plus" not in cfgmod.SHIPPED_POLICIES and cfgmod.CONFIGS["dynamic-plus"] is cfgmod.DYNAMIC_PLUS
+
+
+def test_session10_dqfd_candidate_is_the_5500_episode_prefix_of_dynamic_plus_dqfd_and_not_shipped():
+    c, run = cfgmod.DYNAMIC_PLUS_DQFD_5500, cfgmod.DYNAMIC_PLUS_DQFD
+    # Only the episode count and its sentence differ; epsilon is scheduled over a fixed 2 000 episodes.
+    assert c.replace(episodes=run.episodes, deviations=run.deviations) == run
+    assert c.deviations[:-1] == run.deviations[:-1] and "5 500" in c.deviations[-1]
+    assert c.epsilon_episodes == run.epsilon_episodes == 2_000 and c.episodes % c.sync_every == 0
+    assert c.demonstrations == "encounter-dynamic-plus-v3.json" and c.demo_share == 0.25
+    # measured and kept off the board (the card of dqn-dynamic-plus says why)
+    assert "dynamic-plus-dqfd-5500" not in cfgmod.SHIPPED_POLICIES
