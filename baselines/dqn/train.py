@@ -58,7 +58,7 @@ the replay buffer.  On the demonstration rows of a batch the loss adds the super
 
 so that the demonstrated action's value stays ``demo_margin`` above the others where the demonstrator acted.  Left
 out from the paper: its n-step return term, its L2 penalty and its prioritised replay (the share of demonstrations
-per batch is fixed instead, as the brief of this variant asks).  Pre-training steps are gradient steps (the
+per batch is fixed instead: one knob in place of a priority schedule).  Pre-training steps are gradient steps (the
 learning-rate schedule and the soft target updates count them); the training checkpoint keeps their number and the
 demonstration generator, and a resumed run rebuilds the transitions from the file (which must replay as stored).
 With ``snapshot_every``, the network after pre-training is kept as ``OUT/snapshots/ep-00000.pt``.
