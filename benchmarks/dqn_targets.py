@@ -31,13 +31,10 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-STATIC_CASES = ("static-line-1-v1", "static-line-2-v1", "static-line-3-v1", "static-path-1-v1", "static-path-2-v1",
-                "square-v1")
-DYNAMIC_CASES = ("dynamic-1-v1", "dynamic-2-v1", "dynamic-3-v1", "dynamic-4-v1")
+# the fixed cases and the free route: one list, the checkpoint selection's (which measures them on validation)
+from marinetraffic.baselines.dqn.select import DYNAMIC_CASES, DYNAMIC_DISTRIBUTIONS, FREE_ROUTE, STATIC_CASES
+
 CIRCLING_CASES = ("head-on-v1", "overtaking-v1", "overtaking-v2")
-DYNAMIC_DISTRIBUTIONS = ("encounter-dynamic-v1", "paper-dynamic-v1")
-FREE_ROUTE = str(ROOT / "baselines" / "dqn" / "scenarios" / "free-route-30l-v1.yaml")
 TARGETS = {"static_success": 0.95, "dynamic_success": 0.90, "clearance_L": 0.5, "cross_track_rms_L": 0.3,
            "full_turn_deg": 360.0}
 

@@ -8,6 +8,9 @@
 - :mod:`.checkpoint`: the checkpoint format (state dicts, ``torch.load(weights_only=True)``) and its validation.
 - :mod:`.evaluate`: greedy evaluation on held-out seeds and the model card.
 - :mod:`.policy`: :class:`DQNPolicy`, the Policy protocol over a checkpoint.
+- :mod:`.demonstrations`: demonstration sets for DQN from demonstrations (the plan search's winning plans as
+  action sequences, rebuilt into transitions by replay).
+- :mod:`.select`: the checkpoint-selection rule on validation seeds and the fixed cases.
 
 torch is imported by the submodules that need it, not here.
 """

@@ -70,7 +70,7 @@ MIXTURE_V4: tuple[Family, ...] = MIXTURE + (
     # land: two near-round islands on or beside the route (baselines/ppo/scenarios/islands-v1.yaml)
     Family("islands", "islands-v1", 16),
 )
-"""The mixture of config ``ppo-v4``: :data:`MIXTURE` and three families for what the board tests and it lacked
+"""The mixture of config ``ppo-v4``: :data:`MIXTURE` and four families for what the board tests and it lacked
 (all served by the compiled kernel: targets hold course and speed, land is a polygon)."""
 
 
