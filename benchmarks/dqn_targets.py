@@ -27,33 +27,14 @@ import argparse
 import json
 import sys
 import time
-from pathlib import Path
 
-import numpy as np
-
-# the fixed cases and the free route: one list, the checkpoint selection's (which measures them on validation)
+# the fixed cases, the free route and how one is measured: the checkpoint selection's (which flies them on validation)
 from marinetraffic.baselines.dqn.select import DYNAMIC_CASES, DYNAMIC_DISTRIBUTIONS, FREE_ROUTE, STATIC_CASES
+from marinetraffic.baselines.dqn.select import fixed_case as case
 
 CIRCLING_CASES = ("head-on-v1", "overtaking-v1", "overtaking-v2")
 TARGETS = {"static_success": 0.95, "dynamic_success": 0.90, "clearance_L": 0.5, "cross_track_rms_L": 0.3,
            "full_turn_deg": 360.0}
-
-
-def heading_swing_deg(record, agent: str) -> float:
-    """The largest swing of the agent's unwrapped heading over its episode (deg): >= 360 is a full turn."""
-    i = record.vessel_index(agent)
-    psi = np.unwrap(np.asarray(record.heading_rad)[:, i][np.asarray(record.active)[:, i]])
-    return float(np.degrees(psi.max() - psi.min())) if psi.size else 0.0
-
-
-def case(policy, scenario_id: str, seed: int = 0) -> dict:
-    from marinetraffic.evaluation import metrics
-    from marinetraffic.evaluation.record import run_episode
-
-    record = run_episode(scenario_id, policy, seed)
-    row = metrics.evaluate_record(record)[0]
-    return {"scenario": Path(scenario_id).stem, "end": row.end, "min_clearance_L": row.min_clearance_L,
-            "cross_track_rms_L": row.cross_track_rms_L, "heading_swing_deg": heading_swing_deg(record, row.agent)}
 
 
 def measure(name: str, n_seeds: int) -> dict:

@@ -29,6 +29,8 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
+
 VALIDATION_BASE = 3_000_000
 FIRST, MORE = 200, 400
 TIE_SEEDS = 6
@@ -55,13 +57,24 @@ def episode_of(path: Path) -> int:
     return int(m.group(1))
 
 
-def _case(policy, scenario: str) -> dict:
+def heading_swing_deg(record, agent: str) -> float:
+    """The largest swing of the agent's unwrapped heading over its episode (deg): >= 360 is a full turn."""
+    i = record.vessel_index(agent)
+    psi = np.unwrap(np.asarray(record.heading_rad)[:, i][np.asarray(record.active)[:, i]])
+    return float(np.degrees(psi.max() - psi.min())) if psi.size else 0.0
+
+
+def fixed_case(policy, scenario: str, seed: int = 0) -> dict:
+    """One fixed case flown by ``policy``, measured as the leaderboard measures it (``metrics.evaluate_record`` on
+    a ``run_episode`` record): its ending, minimum hull clearance, cross-track RMS and heading swing (also what
+    ``benchmarks/dqn_targets.py`` reports)."""
     from marinetraffic.evaluation import metrics
     from marinetraffic.evaluation.record import run_episode
 
-    row = metrics.evaluate_record(run_episode(scenario, policy, 0))[0]
+    record = run_episode(scenario, policy, seed)
+    row = metrics.evaluate_record(record)[0]
     return {"scenario": Path(scenario).stem, "end": row.end, "min_clearance_L": row.min_clearance_L,
-            "cross_track_rms_L": row.cross_track_rms_L}
+            "cross_track_rms_L": row.cross_track_rms_L, "heading_swing_deg": heading_swing_deg(record, row.agent)}
 
 
 def _reached(cases: list[dict]) -> int:
@@ -77,10 +90,10 @@ def measure_first(path: Path) -> dict:
     scenario = policy.checkpoint.config.evaluation_scenario
     dynamic = scenario in DYNAMIC_DISTRIBUTIONS
     ev = evaluate(policy, scenario, range(VALIDATION_BASE, VALIDATION_BASE + FIRST))
-    cases = [_case(policy, s) for s in (DYNAMIC_CASES if dynamic else STATIC_CASES)]
+    cases = [fixed_case(policy, s) for s in (DYNAMIC_CASES if dynamic else STATIC_CASES)]
     return {"snapshot": str(path), "run": str(path.parent.parent), "episode": episode_of(path), "scenario": scenario,
             "wins_first": ev.counts.get("goal", 0), "ends_first": ev.counts, "cases": cases,
-            "cases_reached": _reached(cases), "free_route_rms_L": _case(policy, FREE_ROUTE)["cross_track_rms_L"]}
+            "cases_reached": _reached(cases), "free_route_rms_L": fixed_case(policy, FREE_ROUTE)["cross_track_rms_L"]}
 
 
 def measure_more(row: dict) -> dict:
