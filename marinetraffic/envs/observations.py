@@ -33,7 +33,8 @@ Option ``apparent_wind`` (off by default, so that every mode above is unchanged)
 any mode, [wind_speed, wind_angle], the wind an anemometer on the observing ship reads: the speed of the air
 relative to the ship's velocity over ground (in U) and the angle it comes *from*, relative to the bow (rad, in
 [-pi, pi), positive from starboard).  In calm air it is the ship's own headwind (speed over ground, angle ~ 0);
-gusts are read at the time of the observation (:func:`apparent_wind`).
+gusts are read at the time of the observation (:func:`apparent_wind`).  Option ``rays=K`` (off by default) puts K
+range rays to the static world (land, static polygons and circles, the boundary) before them: :mod:`.rays`.
 
 When nothing is in view the obstacle part reads d_obs = :data:`NO_OBSTACLE_DISTANCE_L`, psi_obs = 0, S_obs = 0,
 v_x = v_y = 0: an obstacle of no size far away dead ahead.  Sensing noise (off by default) perturbs the critical

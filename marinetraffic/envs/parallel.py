@@ -32,6 +32,7 @@ from ..sim import telegraph
 from ..sim.dynamics import C_N
 from ..sim.world import KIND_SHIP, World
 from . import observations as obs
+from . import rays as rays_module
 from . import rewards as rw
 from .rewards import END_COLLISION, END_GOAL, END_TIME, END_WANDERING, ENDINGS  # noqa: F401  (public names)
 
@@ -127,9 +128,13 @@ class MarineTrafficEnv(ParallelEnv):
       water), delta / delta_max; then the k nearest visible bodies, nearest first, each x_rel, y_rel, vx_rel,
       vy_rel (body frame), size, CR, present (1, or 0 for padding rows of zeros).
 
-    With ``apparent_wind=True`` every mode gets two more values at the end: wind_speed (the air's speed relative to
-    the ship's velocity over ground, in U) and wind_angle (where it comes from, relative to the bow, + starboard);
-    off by default, so that observations are unchanged (:func:`marinetraffic.envs.observations.apparent_wind`).
+    With ``rays=K`` (0, off, by default) every mode gets K more values: ``ray0`` .. ``ray{K-1}``, the distance
+    from the ship's centre to the first static surface (land, static polygons and circles, the area boundary) along
+    the bearings 2 pi i / K from the bow (ray 0 ahead, then to starboard), at most ``ray_range_L`` (10 L), in L; 0
+    inside a body or outside the boundary (:mod:`marinetraffic.envs.rays`).  With ``apparent_wind=True`` every mode
+    gets two more values at the end (after the rays): wind_speed (the air's speed relative to the ship's velocity
+    over ground, in U) and wind_angle (where it comes from, relative to the bow, + starboard); off by default, so
+    that observations are unchanged (:func:`marinetraffic.envs.observations.apparent_wind`).
 
     The critical obstacle is the visible body of highest collision risk CR (paper eqs. 4-5,
     :mod:`marinetraffic.gnc.risk`), or the nearest visible body when no CR is positive; with nothing in view
@@ -178,6 +183,7 @@ class MarineTrafficEnv(ParallelEnv):
     ``observation``: one of :data:`~marinetraffic.envs.observations.OBSERVATION_MODES`; ``action``: one of
     :data:`ACTION_MODES`; ``render_mode``: None, ``"rgb_array"`` or ``"human"``; ``neighbours``: k of the
     ``"neighbours"`` observation (8); ``risk_form``: ``"paper"`` (eq. 5) or ``"scaled"`` (unit-safe form);
+    ``rays``, ``ray_range_L``: range rays to the static world appended to the observation (0: none; 10 L);
     ``apparent_wind``: append the apparent wind to the observation (False); ``trail_length``: wake points kept per
     ship when rendering (400); ``infos``: ``"full"`` (default) or ``"light"`` (see **Infos**).
 
@@ -187,7 +193,7 @@ class MarineTrafficEnv(ParallelEnv):
     :meth:`snapshot`, :meth:`rudder_command_rad`) with no change of behaviour.  Issue 12 added the
     ``apparent_wind`` option (off by default: observations unchanged).  Issue 11 added the action modes
     ``continuous-normalised``, ``rudder+speed`` and ``rudder+speed-discrete`` (``paper`` and ``continuous``
-    unchanged).
+    unchanged).  Issue 13 added the ``rays`` option (off by default: observations unchanged).
     """
 
     metadata = {"name": "marinetraffic_v0", "render_modes": ["rgb_array", "human"], "render_fps": 8,
@@ -195,8 +201,8 @@ class MarineTrafficEnv(ParallelEnv):
 
     def __init__(self, scenario, *, observation: str = obs.OBS_PAPER, action: str = ACTION_PAPER,
                  render_mode: str | None = None, neighbours: int = 8, risk_form: str = risk.FORM_PAPER,
-                 apparent_wind: bool = False, trail_length: int = 400,
-                 infos: str = INFO_FULL):
+                 rays: int = 0, ray_range_L: float = rays_module.DEFAULT_RANGE_L, apparent_wind: bool = False,
+                 trail_length: int = 400, infos: str = INFO_FULL):
         if observation not in obs.OBSERVATION_MODES:
             raise ValueError(f"observation must be one of {obs.OBSERVATION_MODES}, got {observation!r}")
         if action not in ACTION_MODES:
@@ -211,6 +217,7 @@ class MarineTrafficEnv(ParallelEnv):
         if not isinstance(apparent_wind, (bool, np.bool_)):
             raise ValueError(f"apparent_wind must be True or False, got {apparent_wind!r}")
         self.apparent_wind = bool(apparent_wind)
+        self.rays, self.ray_range_L = rays_module.check_ray_options(rays, ray_range_L)
         self.risk_params = risk.RiskParams(form=risk_form)
         self.trail_length = int(trail_length)
         if infos not in INFO_MODES:
@@ -253,6 +260,7 @@ class MarineTrafficEnv(ParallelEnv):
         else:
             names = obs.OWN_NAMES + tuple(f"n{i}_{name}" for i in range(self.neighbours)
                                           for name in obs.NEIGHBOUR_NAMES)
+        names = names + rays_module.ray_names(self.rays)
         return names + obs.APPARENT_WIND_NAMES if self.apparent_wind else names
 
     def _make_observation_space(self) -> spaces.Box:
@@ -264,6 +272,7 @@ class MarineTrafficEnv(ParallelEnv):
                   "x_rel": (-inf, inf), "y_rel": (-inf, inf), "vx_rel": (-inf, inf), "vy_rel": (-inf, inf),
                   "size": (0.0, inf), "cr": (0.0, 1.0), "present": (0.0, 1.0), "wind_speed": (0.0, inf),
                   "wind_angle": (-pi, pi)}
+        bounds.update({name: (0.0, self.ray_range_L) for name in rays_module.ray_names(self.rays)})
         names = [n.split("_", 1)[1] if n.startswith("n") and n[1].isdigit() else n for n in self.observation_names]
         low = np.array([bounds[n][0] for n in names], dtype=np.float32)
         high = np.array([bounds[n][1] for n in names], dtype=np.float32)
@@ -597,14 +606,26 @@ class MarineTrafficEnv(ParallelEnv):
                                   self._static_size, self._range, self._cr, self._visible, self.neighbours, table)
             rows = np.hstack([self._own, table.reshape(len(self._alive), -1)]).astype(np.float32)
         else:  # written by the sensing kernel; a fresh copy, since callers may keep observations
-            if len(agents) >= _MANY_AGENTS and not self.apparent_wind:
+            if len(agents) >= _MANY_AGENTS and not self.apparent_wind and not self.rays:
                 # The live rows (a copy), handed out row by row: one C-level loop instead of one lookup per agent.
                 return dict(zip(agents, self._obs_rows[self._live_rows]))
             rows = self._obs_rows.copy()
+        if self.rays:
+            rows = np.hstack([rows, self._ray_rows()]).astype(np.float32)
         if self.apparent_wind:
             rows = np.hstack([rows, self._apparent_wind_rows()]).astype(np.float32)
         index = self._index
         return {a: rows[index[a]] for a in agents}
+
+    def _ray_rows(self) -> np.ndarray:
+        """(A, K) range rays of every live agent ship now (rows of retired agents are zeros)."""
+        w = self.world
+        c = w.collider
+        out = np.zeros((len(self._alive), self.rays))
+        rays_module.ray_rows(self._alive, self._agent_ship, self._agent_length, w.position_m, w.heading_rad,
+                             self.ray_range_L, c.circles, c.polygon_vertices, c.polygon_offsets, c.polygon_boxes,
+                             c.land_vertices, c.land_offsets, c.land_boxes, c.boundary, out)
+        return out
 
     def _apparent_wind_rows(self) -> np.ndarray:
         """(A, 2) apparent wind of every agent ship now (rows of retired agents are not read)."""

@@ -42,7 +42,7 @@ the reward).  Envelope events are counted per episode (``final_info["envelope_ev
 **Served**: every single-agent scenario whose traffic the kernel moves: static circles, polygons and land, the
 boundary, constant-velocity and LOS-PID autopilot traffic that holds its course (avoid model ``none``), current, wind
 (gusting or not) and waves; either waypoint acceptance rule (``paper``, ``along-track``: the world's own route
-kernel); observations ``paper`` (static or dynamic) and ``neighbours``; every action mode of the standard env,
+kernel); observations ``paper`` (static or dynamic) and ``neighbours``, with the ``rays`` option or without; every action mode of the standard env,
 decoded by :data:`ACTION_DECODERS` (the speed modes command the agent's propeller through its hull's telegraph,
 :mod:`marinetraffic.sim.telegraph`).  Scenarios with avoiding traffic (``sbmpc``, ``sbmpc-v1``, ``port-turn``: the
 planners run in Python), replayed traffic, sensing noise or the ``apparent_wind`` option are served by
@@ -323,7 +323,7 @@ class MarineTrafficVectorEnv(_Batch, VectorEnv):
             numba.set_num_threads(self.threads)
         diverged, ended = self._step_kernel(
             slots, self._param_array, self._rudder, self._rpm, dec.kind in _SPEED_KINDS, self._chunks, self._obs_kind,
-            self._width, self._neighbours, self._obs, self._reward, self._code, self._status, self._moving,
+            self._width, self._neighbours, self._sampler.rays, self._sampler.ray_range_L, self._obs, self._reward, self._code, self._status, self._moving,
             self._terms, self._terminated, self._truncated, self._final_obs, self._final_int, self._final_return)
         if diverged >= 0:
             c = diverged

@@ -15,7 +15,8 @@ and runs the standard env's own compiled phases on them, in the standard env's o
   :meth:`World.contacts <marinetraffic.sim.world.World.contacts>` builds, each hull's own safety radius
   included: the agent's rows of the world's check); in the speed action modes the agent's rpm command first, as ``World.step`` sets it;
 * observe and score: :func:`marinetraffic.envs.parallel._sense_and_score` (sensing, the paper observation, the
-  reward terms and the wandering test) and :func:`marinetraffic.envs.observations.neighbours_kernel`;
+  reward terms and the wandering test), :func:`marinetraffic.envs.observations.neighbours_kernel` and, with the
+  ``rays`` option, :func:`marinetraffic.envs.rays.ray_row`;
 * end and reward: :data:`marinetraffic.envs.rewards.ending_kernel` and :data:`~marinetraffic.envs.rewards.reward_kernel`
   (the rule :func:`marinetraffic.envs.rewards.reward` runs in Python).
 
@@ -45,6 +46,7 @@ from ..sim import collision
 from ..sim import world as W
 from ..sim.dynamics import C_N, weather
 from . import observations as obs
+from . import rays
 from . import rewards as rw
 from .parallel import _OUT_SIZE, _OUT_TERMS, _OUT_WANDER, _sense_and_score
 from .vector_layout import (FIELD_GROUPS, FIELDS, N_AGENT_HULL, N_B, N_C, N_ENVELOPE, N_G1, N_GUSTS, N_H, N_HAS_ENV, N_I, N_K,
@@ -118,8 +120,8 @@ def _keep(*owners):
     return len(owners)
 
 
-def _step_copies(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, width, k_neigh, out_obs, out_reward,
-                 out_code, status, out_moving, out_terms):
+def _step_copies(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, width, k_neigh, n_rays, ray_range_L,
+                 out_obs, out_reward, out_code, status, out_moving, out_terms):
     """Step every copy once (no reset), copy c's agent on rudder command ``rudder[c]`` (rad) and, when ``has_rpm``,
     propeller command ``rpm[c]`` (rev/min, held from this step on, as ``World.step``'s ``agent_rpm``); per copy its
     observation row, reward, ending code (rewards.NO_END or an index into rewards.ENDINGS), ``status`` (ERR_NONE or a diverged MMG row), whether a collision's other party
@@ -364,7 +366,7 @@ def _step_copies(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, wi
                          bodies_a[c, :nt], consts_a[c], out,
                          pv_t, vis_t, paper_row, nearest)
             if obs_kind == OBS_KIND_PAPER:
-                for col in range(width):
+                for col in range(width - n_rays):
                     out_obs[c, col] = paper_row[0, col]
             else:
                 nst = n[N_ST]
@@ -377,6 +379,10 @@ def _step_copies(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, wi
                 for slot in range(k_neigh):
                     for col in range(7):
                         out_obs[c, 7 + 7 * slot + col] = table[0, slot, col]
+            if n_rays > 0:
+                s_ag = agent_int[0, obs.AI_SHIP]
+                rays.ray_row(pos[s_ag, 0], pos[s_ag, 1], heading[s_ag], agent_float[0, obs.AF_LENGTH], ray_range_L,
+                             args_c, pv, poff, pbox, lv, loff, lbox, bv, out_obs[c, width - n_rays:width])
 
             # End, then reward (the terminal reward depends on how the episode ended).
             wander = n[N_WANDER] != 0 and out[0, _OUT_WANDER] != 0.0
@@ -531,22 +537,24 @@ def reset_ended(groups, queue_obs, head, queue_len, out_code, out_obs, new_seed)
 
 
 @_jit
-def step_serial(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, width, k_neigh, out_obs, out_reward,
-                out_code, status, out_moving, out_terms, out_term, out_trunc, final_obs, final_int, final_return):
+def step_serial(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, width, k_neigh, n_rays, ray_range_L,
+                out_obs, out_reward, out_code, status, out_moving, out_terms, out_term, out_trunc, final_obs, final_int,
+                final_return):
     """One step of every copy in one call: :func:`_step_copies`, then :func:`_finish` (endings, final infos).
     Returns :func:`_finish`'s pair; when some copy ended, :func:`reset_ended` starts the next episodes."""
-    _step_serial(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, width, k_neigh, out_obs, out_reward,
-                 out_code, status, out_moving, out_terms)
+    _step_serial(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, width, k_neigh, n_rays, ray_range_L,
+                 out_obs, out_reward, out_code, status, out_moving, out_terms)
     return _finish(fields[F_N], fields[F_CLOCK], out_obs, out_code, status, out_term, out_trunc, final_obs,
                    final_int, final_return)
 
 
 @_jit
-def step_parallel(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, width, k_neigh, out_obs, out_reward,
-                  out_code, status, out_moving, out_terms, out_term, out_trunc, final_obs, final_int, final_return):
+def step_parallel(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, width, k_neigh, n_rays, ray_range_L,
+                  out_obs, out_reward, out_code, status, out_moving, out_terms, out_term, out_trunc, final_obs,
+                  final_int, final_return):
     """:func:`step_serial` with the copies stepped in ``chunks`` blocks by numba's ``prange`` (the rest serial)."""
-    _step_parallel(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, width, k_neigh, out_obs, out_reward,
-                   out_code, status, out_moving, out_terms)
+    _step_parallel(fields, param_table, rudder, rpm, has_rpm, chunks, obs_kind, width, k_neigh, n_rays,
+                   ray_range_L, out_obs, out_reward, out_code, status, out_moving, out_terms)
     return _finish(fields[F_N], fields[F_CLOCK], out_obs, out_code, status, out_term, out_trunc, final_obs,
                    final_int, final_return)
 

@@ -446,6 +446,12 @@ class World:
     # ---- stepping -------------------------------------------------------------------------------------------------
 
     @property
+    def collider(self) -> collision.CollisionWorld:
+        """The static world the contact check meets (circles, polygons, land, boundary), packed once per episode;
+        read-only by convention (the ``rays`` observation casts against it)."""
+        return self._collider
+
+    @property
     def params(self) -> np.ndarray:
         """The MMG ships' parameter rows (``dynamics.pack``, :attr:`mmg_ids` order), built when asked for: the step
         kernel reads the distinct hulls' rows through an index instead (:func:`packed_hull_params`), and a fleet of

@@ -144,6 +144,9 @@ CASES = [
     ("crossing-random-v2", {"action": "rudder+speed"}, {}, 180),
     ("paper-dynamic-v1", {"action": "rudder+speed-discrete"}, {"pool_size": 4}, 200),
     ("paper-static-v1", {"action": "continuous-normalised"}, {}, 200),
+    # The range rays (issue 13) against land, on both observation layouts.
+    ("island-crossing-v1", {"observation": "neighbours", "neighbours": 3, "rays": 12}, {}, 200),
+    ("paper-static-v1", {"rays": 8, "ray_range_L": 6.0}, {}, 200),
 ]
 
 
@@ -188,14 +191,15 @@ def test_every_action_mode_has_a_decoder_and_the_telegraph_arrays_match_the_scal
         assert arrays.tolist() == [tel.rps(f) for f in fractions.tolist()], name
 
 
-def test_channel_with_land_polygon_current_and_traffic(channel):
+@pytest.mark.parametrize("env_kwargs", [{}, {"rays": 16, "ray_range_L": 8.0}], ids=["plain", "rays"])
+def test_channel_with_land_polygon_current_and_traffic(channel, env_kwargs):
     n = 4
-    venv = MarineTrafficVectorEnv(channel, n)
+    venv = MarineTrafficVectorEnv(channel, n, **env_kwargs)
     actions = _actions("paper", 200, n, seed=3)
     log = _run(venv, actions, seed=0)
     endings = []
     for c in range(n):
-        endings += _replay(channel, log, actions, c, {})["endings"]
+        endings += _replay(channel, log, actions, c, env_kwargs)["endings"]
     assert "collision" in endings  # land, the polygon or traffic: the kernel's contacts were exercised
 
 
