@@ -42,8 +42,8 @@ the reward).  Envelope events are counted per episode (``final_info["envelope_ev
 **Served**: every single-agent scenario whose traffic the kernel moves: static circles, polygons and land, the
 boundary, constant-velocity and LOS-PID autopilot traffic that holds its course (avoid model ``none``), current, wind
 (gusting or not) and waves; either waypoint acceptance rule (``paper``, ``along-track``: the world's own route
-kernel); observations ``paper`` (static or dynamic) and ``neighbours``, with the ``rays`` option or without; every action mode of the standard env,
-decoded by :data:`ACTION_DECODERS` (the speed modes command the agent's propeller through its hull's telegraph,
+kernel); observations ``paper`` (static or dynamic) and ``neighbours``, with the ``rays`` option or without;
+every action mode of the standard env, decoded by :data:`ACTION_DECODERS` (the speed modes command the agent's propeller through its hull's telegraph,
 :mod:`marinetraffic.sim.telegraph`).  Scenarios with avoiding traffic (``sbmpc``, ``sbmpc-v1``, ``port-turn``: the
 planners run in Python), replayed traffic, sensing noise or the ``apparent_wind`` option are served by
 :class:`SteppedVectorEnv`, the same API stepping one standard env per copy (what :func:`make_vector_env` returns
