@@ -40,15 +40,15 @@ buffers allocated once; ``step`` returns copies of them (a returned array is nev
 the reward).  Envelope events are counted per episode (``final_info["envelope_events"]``) rather than described.
 
 **Served**: every single-agent scenario whose traffic the kernel moves: static circles, polygons and land, the
-boundary, constant-velocity and LOS-PID autopilot traffic that holds its course (avoid model ``none``), current, wind
-(gusting or not) and waves; either waypoint acceptance rule (``paper``, ``along-track``: the world's own route
-kernel); observations ``paper`` (static or dynamic) and ``neighbours``, with the ``rays`` option or without;
-every action mode of the standard env, decoded by :data:`ACTION_DECODERS` (the speed modes command the agent's propeller through its hull's telegraph,
-:mod:`marinetraffic.sim.telegraph`).  Scenarios with avoiding traffic (``sbmpc``, ``sbmpc-v1``, ``port-turn``: the
-planners run in Python), replayed traffic, sensing noise or the ``apparent_wind`` option are served by
-:class:`SteppedVectorEnv`, the same API stepping one standard env per copy (what :func:`make_vector_env` returns
-for them).  Traffic contacts (two scripted ships touching, the standard env's ``traffic-contact`` events) are not
-reported: they change no observation, reward or ending.
+boundary, constant-velocity and LOS-PID autopilot traffic that holds its course (avoid model ``none``), current,
+wind (gusting or not) and waves; either waypoint acceptance rule (``paper``, ``along-track``: the world's own route
+kernel); observations ``paper`` (static or dynamic) and ``neighbours``, with the ``rays`` option or without; every
+action mode of the standard env, decoded by :data:`ACTION_DECODERS` (the speed modes command the agent's propeller
+through its hull's telegraph, :mod:`marinetraffic.sim.telegraph`).  Scenarios with avoiding traffic (``sbmpc``,
+``sbmpc-v1``, ``port-turn``: the planners run in Python), replayed traffic, sensing noise or the ``apparent_wind``
+option are served by :class:`SteppedVectorEnv`, the same API stepping one standard env per copy (what
+:func:`make_vector_env` returns for them).  Traffic contacts (two scripted ships touching, the standard env's
+``traffic-contact`` events) are not reported: they change no observation, reward or ending.
 
 **Threads**: ``threads=k`` splits the copies into k blocks stepped by numba's ``prange`` (results identical to
 one thread: each copy is stepped alone, and queue entries are assigned in copy order).
