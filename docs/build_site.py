@@ -235,7 +235,8 @@ def env_page(reference: Path) -> None:
     lines += ["", "## Observations, actions, rewards, endings", ""]
     if modes:
         lines += [f"Observation modes: {', '.join(f'`{m}`' for m in modes)}.", ""]
-    lines += [_doc_block("marinetraffic.envs.observations"), "", _doc_block("marinetraffic.envs.rewards"), "",
+    lines += [_doc_block("marinetraffic.envs.observations"), "", _doc_block("marinetraffic.envs.rays"), "",
+              _doc_block("marinetraffic.envs.rewards"), "",
               _doc_block("marinetraffic.envs.parallel")]
     lines += ["", "## The batched env", "", BATCHED_ENV_SECTION, "", _doc_block("marinetraffic.envs.vector"), "",
               _doc_block("marinetraffic.envs.sb3")]
