@@ -14,32 +14,32 @@ from marinetraffic.envs import rays
 from marinetraffic.envs.parallel import MarineTrafficEnv
 from marinetraffic.sim.collision import CollisionWorld
 
-# A channel with land on both sides, a static triangle and a circle in it, and a boundary (the batched env's test
-# scenario in tests/envs/test_vector.py, without its traffic).
-CHANNEL = """\
+# A bay: an irregular coast to the east, a headland to the west, a square island and a circle in the fairway, and a
+# boundary.
+BAY = """\
 format_version: 1
 id: rays-test-v1
 description: "test: land, polygon, circle and boundary for the range rays"
 units: {length: L, speed: U, angle: deg}
 environment:
-  boundary: [[-8, -7], [40, -7], [40, 7], [-8, 7]]
+  boundary: [[-10, -10], [30, -10], [30, 10], [-10, 10]]
   land:
-    - {name: west, polygon: [[-8, -7], [40, -7], [40, -3], [-8, -3]]}
-    - {name: east, polygon: [[-8, 3], [40, 3], [40, 7], [-8, 7]]}
+    - {name: east, polygon: [[-10, 3], [8, 3], [12, 5], [30, 4], [30, 10], [-10, 10]]}
+    - {name: west, polygon: [[-10, -10], [30, -10], [30, -6], [15, -4], [5, -3], [-10, -3]]}
 obstacles:
-  - polygon: [[12, -1.5], [13, -1.5], [13, -0.5]]
-  - circle: {centre: [20, 1.2], radius: 0.4}
+  - polygon: [[14, -1], [16, -1], [16, 1], [14, 1]]
+  - circle: {centre: [22, -2], radius: 0.6}
 vessels:
-  - {name: own, type: kcs, control: agent, position: [0, 0], heading: 0, speed: 1, route: [[18, 0], [34, 0.5]]}
+  - {name: own, type: kcs, control: agent, position: [0, 0], heading: 0, speed: 1, route: [[10, -1.5], [26, 1]]}
 termination:
   max_steps: 120
 """
 
 
 @pytest.fixture(scope="module")
-def channel(tmp_path_factory):
+def bay(tmp_path_factory):
     path = tmp_path_factory.mktemp("rays") / "rays-test-v1.yaml"
-    path.write_text(CHANNEL, encoding="utf-8")
+    path.write_text(BAY, encoding="utf-8")
     return str(path)
 
 
@@ -64,9 +64,9 @@ def _shapely_rays(c: CollisionWorld, p, psi: float, length_m: float, k: int, ran
 
 
 @pytest.mark.parametrize("scenario, k, range_l", [("island-crossing-v1", 16, 15.0), ("paper-static-v1", 24, 8.0),
-                                                   ("channel", 32, 12.0)])
-def test_rays_equal_shapely_intersections_along_an_episode(scenario, k, range_l, channel):
-    scenario = channel if scenario == "channel" else scenario
+                                                   ("bay", 32, 12.0)])
+def test_rays_equal_shapely_intersections_along_an_episode(scenario, k, range_l, bay):
+    scenario = bay if scenario == "bay" else scenario
     env = MarineTrafficEnv(scenario, rays=k, ray_range_L=range_l)
     agent = env.possible_agents[0]
     rudders = np.random.default_rng(5).choice(5, size=200, p=[0.15, 0.15, 0.4, 0.15, 0.15])
@@ -87,22 +87,18 @@ def test_rays_equal_shapely_intersections_along_an_episode(scenario, k, range_l,
     assert short > 20, "hardly any ray met a surface: the test would not see the intersections"
 
 
-def test_ray_zero_is_ahead_and_the_next_ones_turn_to_starboard(channel):
-    # Own ship at (0, 0) heading north in the channel: land 3 L to starboard (east) and 3 L to port (west), the
-    # boundary 8 L astern.
-    env = MarineTrafficEnv(channel, rays=4, ray_range_L=20.0)
+def test_ray_zero_is_ahead_and_the_next_ones_turn_to_starboard(bay):
+    # Own ship at (0, 0) heading north in the bay: the east coast 3 L to starboard, the headland 3 L to port, the
+    # island's south side 14 L ahead, the boundary 10 L astern; the diagonals meet the coasts at 3 sqrt(2) L.
+    env = MarineTrafficEnv(bay, rays=8, ray_range_L=20.0)
     observations, _ = env.reset(seed=0)
-    ahead, starboard, astern, port = observations["own"][-4:]
-    w = env.world
-    length = float(w.length_m[int(w.agent_ids[0])])
-    assert starboard == pytest.approx(3.0, abs=1e-5) and port == pytest.approx(3.0, abs=1e-5)
-    assert astern == pytest.approx(8.0, abs=1e-5)
-    # Ahead: the triangle (y -1.5 .. -0.5) and the circle (y 0.8 .. 1.6) are beside the ray, the boundary 40 L away.
-    assert ahead == pytest.approx(20.0)
-    assert length > 0.0
+    got = observations["own"][-8:]
+    want = [14.0, 3.0 * math.sqrt(2.0), 3.0, 3.0 * math.sqrt(2.0), 10.0, 3.0 * math.sqrt(2.0), 3.0,
+            3.0 * math.sqrt(2.0)]
+    np.testing.assert_allclose(got, want, rtol=1e-6)
 
 
-def test_a_point_inside_a_body_or_outside_the_boundary_reads_zero(channel):
+def test_a_point_inside_a_body_or_outside_the_boundary_reads_zero():
     c = CollisionWorld(circles=[(0.0, 0.0, 10.0)], land=[[(100.0, -5.0), (120.0, -5.0), (120.0, 5.0), (100.0, 5.0)]],
                        boundary=[(-50.0, -50.0), (200.0, -50.0), (200.0, 50.0), (-50.0, 50.0)])
     out = np.full(6, -1.0)
