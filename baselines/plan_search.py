@@ -34,6 +34,13 @@ track, late) teaches worse than a pass at 1 L that holds the track; the return r
 arriving sooner.  The clearance per candidate is a lower bound read from the ``neighbours`` observation (the env
 must be built with it): min over steps and present bodies of centre distance - body size - L/2 (every point of the
 hull lies within L/2 of its centre), clipped at 0.
+
+**From a state along an episode** (``prefix``, for DAgger-style labels, :mod:`marinetraffic.baselines.dqn.dagger`):
+``Search.run(seed, prefix=actions)`` first flies the given env actions in every copy (the state another policy
+reached after them; the episode is deterministic, so replaying them restores it), then searches the continuation:
+the plans, their horizon (the time limit minus the prefix), the score, the clearance bound and the step counts are
+those of the continuation alone; the return is the whole episode's.  The random draws then come from
+``default_rng((search_seed, episode_seed, len(prefix)))``.  Without a prefix nothing differs from the above.
 """
 
 from __future__ import annotations
@@ -155,6 +162,7 @@ def refined_plans(rng: np.random.Generator, elites: Plans, n: int, width: float)
         e = i % len(elites)
         k, v = elites.kind[e], elites.value[e]
         shift = int(rng.integers(-6, 7))
+        shift = max(1 - horizon, min(horizon - 1, shift))  # a no-op unless a prefix left fewer than 7 steps
         if shift > 0:  # later: the first steps steer for the destination
             k = np.concatenate([np.full(shift, STEER, dtype=np.int8), k[:-shift]])
             v = np.concatenate([np.zeros(shift), v[:-shift]])
@@ -231,13 +239,16 @@ def clearance_bound_L(obs: np.ndarray, columns) -> np.ndarray:
     return np.clip(np.where(present > 0.5, gap, np.inf).min(axis=1), 0.0, None)
 
 
-def fly(env, seed: int, plans: Plans, action_mode: str, *, stop_on_goal: bool = True) -> Outcome:
+def fly(env, seed: int, plans: Plans, action_mode: str, *, stop_on_goal: bool = True, prefix=None) -> Outcome:
     """Every plan on the episode of ``seed``, one per copy of ``env`` (num_envs == len(plans)).  Copies that ended
-    auto-reset onto other episodes; what they do after is ignored."""
+    auto-reset onto other episodes; what they do after is ignored.  ``prefix``: env actions every copy flies first
+    (module docstring, "From a state along an episode"); an episode that ends within them is refused."""
     n, horizon = plans.kind.shape
     if env.num_envs != n:
         raise ValueError(f"env has {env.num_envs} copies for {n} plans")
     obs, _ = env.reset(seed=[int(seed)] * n)
+    if prefix is not None:
+        obs = _fly_prefix(env, obs, prefix, action_mode)
     columns = neighbour_columns(observation_names(env))
     end = np.full(n, rw.NO_END, dtype=np.int64)
     steps = np.zeros(n, dtype=np.int64)
@@ -270,11 +281,26 @@ def fly(env, seed: int, plans: Plans, action_mode: str, *, stop_on_goal: bool = 
     return Outcome(end, steps, closest, ret, clear)
 
 
+def _fly_prefix(env, obs: np.ndarray, prefix, action_mode: str) -> np.ndarray:
+    """Every copy flies the same env actions ``prefix``; the observations after them."""
+    n = env.num_envs
+    for t, a in enumerate(prefix):
+        if action_mode == "paper":
+            actions = np.full(n, int(a), dtype=np.int64)
+        else:
+            actions = np.tile(np.asarray(a, dtype=np.float32).reshape(1, -1), (n, 1))
+        obs, _, terminated, truncated, _ = env.step(actions)
+        if (terminated | truncated).any():
+            raise ValueError(f"the prefix ends the episode at its action {t} of {len(prefix)}")
+    return obs
+
+
 def replay(scenario, seed: int, kind: np.ndarray, value: np.ndarray, action_mode: str, *,
-           observation: str | None = None) -> dict:
+           observation: str | None = None, prefix=None) -> dict:
     """One plan flown in the standard env (full infos): its ending, steps, what it collided with, the actions it
     took and its return (``observation``: the env's observation mode, default the scenario's; the plans read only
-    the own-ship columns, the same in every mode)."""
+    the own-ship columns, the same in every mode).  ``prefix``: env actions flown before the plan (module
+    docstring, "From a state along an episode"); ``actions`` and ``steps`` then include them."""
     env = marinetraffic.parallel_env(scenario, action=action_mode,
                                      **({} if observation is None else {"observation": observation}))
     observations, _ = env.reset(seed=int(seed))
@@ -282,10 +308,14 @@ def replay(scenario, seed: int, kind: np.ndarray, value: np.ndarray, action_mode
     t = 0
     actions = []
     ret = 0.0
+    first = 0 if prefix is None else len(prefix)
     while env.agents:
         o = np.asarray(observations[agent], dtype=np.float32)[None, :]
-        col = min(t, kind.size - 1)
-        a = actions_for(rudder_fractions(o, kind[col:col + 1], value[col:col + 1]), action_mode)[0]
+        if t < first:
+            a = prefix[t]
+        else:
+            col = min(t - first, kind.size - 1)
+            a = actions_for(rudder_fractions(o, kind[col:col + 1], value[col:col + 1]), action_mode)[0]
         a = int(a) if action_mode == "paper" else a
         actions.append(a)
         observations, rewards, term, trunc, infos = env.step({agent: a})
@@ -356,9 +386,21 @@ class Search:
         if len(self.structured) > self.batch:
             raise ValueError(f"batch {self.batch} is smaller than the {len(self.structured)} structured plans")
 
-    def run(self, seed: int) -> SeedResult:
+    def run(self, seed: int, prefix=None) -> SeedResult:
+        """Search the episode of ``seed`` (from the state after the env actions ``prefix``, when given: module
+        docstring, "From a state along an episode")."""
         t0 = time.process_time()
-        rng = np.random.default_rng((self.search_seed, int(seed)))
+        if prefix is None:
+            rng = np.random.default_rng((self.search_seed, int(seed)))
+            horizon, structured = self.horizon, self.structured
+        else:
+            prefix = list(prefix)
+            rng = np.random.default_rng((self.search_seed, int(seed), len(prefix)))
+            horizon = self.horizon - len(prefix)
+            if horizon < 1:
+                raise ValueError(f"a prefix of {len(prefix)} actions leaves nothing of the {self.horizon}-step "
+                                 "episode to search")
+            structured = structured_plans(horizon)
         tried: list[Plans] = []
         outcomes: list[Outcome] = []
         won_at = None
@@ -366,8 +408,7 @@ class Search:
         r = 0
         for r in range(self.rounds):
             if r == 0:
-                plans = Plans.concat([self.structured,
-                                      random_plans(rng, self.batch - len(self.structured), self.horizon)])
+                plans = Plans.concat([structured, random_plans(rng, self.batch - len(structured), horizon)])
             else:
                 if time.process_time() - t0 > self.cpu_budget_s:
                     cut = True
@@ -378,8 +419,8 @@ class Search:
                 n_random = self.batch // 4
                 width = 0.5 * 0.7 ** (r - 1)
                 plans = Plans.concat([refined_plans(rng, elites, self.batch - n_random, width),
-                                      random_plans(rng, n_random, self.horizon)])
-            out = fly(self.env, seed, plans, self.action_mode, stop_on_goal=False)
+                                      random_plans(rng, n_random, horizon)])
+            out = fly(self.env, seed, plans, self.action_mode, stop_on_goal=False, prefix=prefix)
             tried.append(plans)
             outcomes.append(out)
             goal = np.flatnonzero(out.end == rw.CODE_GOAL)
