@@ -68,6 +68,12 @@ class DQNConfig:
     demo_share: float = 0.0  # fraction of every batch drawn from the demonstrations once episodes run
     demo_margin: float = 0.8  # l(a_E, a) for a != a_E in the large-margin loss (Hester et al.: 0.8)
     demo_lambda: float = 1.0  # weight of the large-margin loss J_E beside the TD loss
+    # Ours: DAgger-style labels (dagger.py; train.py's docstring), off unless ``dagger_labels`` names files
+    dagger_labels: tuple[str, ...] = ()  # label files (bare *.json: baselines/dqn/demos/), rows with the demos'
+    dagger_share: float = 0.0  # fraction of a batch's demonstration rows drawn from the labels (1 without demos)
+    # Ours: start from a trained policy instead of a fresh initialisation, off unless ``init_policy`` is set
+    init_policy: str | None = None  # a shipped name or a policy checkpoint path
+    init_version: str | None = None  # the policy version it must have (DQNPolicy.version), checked at the start
 
     def __post_init__(self):
         _check_types(self)
@@ -96,10 +102,19 @@ class DQNConfig:
             raise ValueError(f"demo_share must be in [0, 1), got {self.demo_share}")
         if self.demo_margin < 0.0 or self.demo_lambda < 0.0:
             raise ValueError("demo_margin and demo_lambda must be >= 0")
-        if self.demonstrations is None and any(getattr(self, k) != v for k, v in DEMO_DEFAULTS.items()):
-            raise ValueError("the demo_* fields need a demonstrations file")
-        if self.demonstrations is not None and not (self.demo_share > 0.0 or self.demo_pretrain_steps > 0):
+        learns_from_demos = self.demonstrations is not None or bool(self.dagger_labels)
+        if not learns_from_demos and any(getattr(self, k) != v for k, v in DEMO_DEFAULTS.items()):
+            raise ValueError("the demo_* fields need a demonstrations file (or DAgger labels)")
+        if learns_from_demos and not (self.demo_share > 0.0 or self.demo_pretrain_steps > 0):
             raise ValueError("a demonstrations file needs demo_share > 0 or demo_pretrain_steps > 0")
+        if not self.dagger_labels and self.dagger_share != 0.0:
+            raise ValueError("dagger_share needs dagger_labels")
+        if self.dagger_labels and not (0.0 < self.dagger_share <= 1.0):
+            raise ValueError(f"dagger_share must be in (0, 1] with dagger_labels, got {self.dagger_share}")
+        if self.dagger_labels and self.demonstrations is None and self.dagger_share != 1.0:
+            raise ValueError("without a demonstrations file every demonstration row is a label: dagger_share 1")
+        if (self.init_policy is None) != (self.init_version is None):
+            raise ValueError("init_policy and init_version go together (the version pins the starting network)")
 
     @property
     def evaluation_scenario(self) -> str:
@@ -130,11 +145,14 @@ class DQNConfig:
 
     def to_dict(self) -> dict:
         """Plain types only (lists for tuples), so that a checkpoint loads with ``weights_only=True``.  Without
-        demonstrations the demonstration fields are left out, so that such a config (every one before them)
-        serialises, and its checkpoints and model cards read, exactly as before."""
+        demonstrations the demonstration fields are left out, and so are the DAgger and initial-policy fields at
+        their defaults, so that such a config (every one before them) serialises, and its checkpoints and model cards
+        read, exactly as before."""
         out = {}
         for f in dataclasses.fields(self):
-            if self.demonstrations is None and f.name in DEMO_FIELDS:
+            if self.demonstrations is None and not self.dagger_labels and f.name in DEMO_FIELDS:
+                continue
+            if f.name in OPTIONAL_DEFAULTS and getattr(self, f.name) == OPTIONAL_DEFAULTS[f.name]:
                 continue
             value = getattr(self, f.name)
             out[f.name] = list(value) if isinstance(value, tuple) else value
@@ -158,12 +176,16 @@ class DQNConfig:
 DEMO_FIELDS = ("demonstrations", "demo_pretrain_steps", "demo_share", "demo_margin", "demo_lambda")
 DEMO_DEFAULTS = {f.name: f.default for f in dataclasses.fields(DQNConfig) if f.name in DEMO_FIELDS[1:]}
 """The demonstration fields and the values that switch DQfD off (a config without demonstrations keeps them)."""
+OPTIONAL_DEFAULTS = {f.name: f.default for f in dataclasses.fields(DQNConfig)
+                     if f.name in ("dagger_labels", "dagger_share", "init_policy", "init_version")}
+"""Fields left out of :meth:`DQNConfig.to_dict` at these values (their features off)."""
 
 MAX_LAYERS = 8
 MAX_WIDTH = 4096  # 8 layers of 4096: 134 M parameters at most; a checkpoint's own size bounds it far lower
 
 
-_NULLABLE = {"epsilon_episodes": int, "grad_clip": float, "eval_scenario": str, "demonstrations": str}
+_NULLABLE = {"epsilon_episodes": int, "grad_clip": float, "eval_scenario": str, "demonstrations": str,
+             "init_policy": str, "init_version": str}
 
 
 def _check_types(config: "DQNConfig") -> None:
@@ -180,7 +202,8 @@ def _check_types(config: "DQNConfig") -> None:
         if wanted is float:
             ok = type(value) in (int, float) and value == value and abs(value) < 1e300
         elif wanted is tuple:
-            ok = type(value) is tuple and all(type(v) is (str if f.name == "deviations" else int) for v in value)
+            ok = type(value) is tuple and all(type(v) is (str if f.name in ("deviations", "dagger_labels") else int)
+                                              for v in value)
         else:
             ok = type(value) is wanted
         if not ok:
@@ -474,6 +497,74 @@ STATIC_PLUS_DQFD = STATIC_PLUS_8K.replace(
 """``dqn-static-plus`` trained from demonstrations (session 10, the stretch): ``STATIC_PLUS_8K``'s set-up
 (``paper-static-plus-v1.yaml``, the paper's observation) with ``DYNAMIC_PLUS_DQFD``'s DQfD settings."""
 
+SHIPPED_DYNAMIC_PLUS_VERSION = "2+3b305ab2b9"
+"""The policy version of the ``dqn-dynamic-plus`` network of session 8 (config ``dynamic-plus-4-9500``, seed 0), where
+the DAgger rounds start; its checkpoint is ``baselines/dqn/checkpoints/dqn-dynamic-plus.pt`` as of commit 7579b2a."""
+
+_DAGGER_COMMON = (
+    "started from the shipped dqn-dynamic-plus network of session 8 (config dynamic-plus-4-9500, seed 0, policy "
+    "version 2+3b305ab2b9) instead of a fresh initialisation (paper: trained from scratch)",
+    "learning rate 0.0001 decaying by half every 50 000 gradient steps (paper: 0.00075; a fine-tuning rate near the "
+    "starting network's final 0.00007), epsilon 0.02 throughout (paper: 1 -> 0 over all episodes)",
+)
+
+DYNAMIC_PLUS_DAGGER_1 = DYNAMIC_PLUS_4.replace(
+    demonstrations="encounter-dynamic-plus-v3.json", dagger_labels=("dagger-1.json",), dagger_share=0.5,
+    demo_pretrain_steps=5_000, demo_share=0.25, demo_margin=0.8, demo_lambda=1.0,
+    init_policy="dqn-dynamic-plus", init_version=SHIPPED_DYNAMIC_PLUS_VERSION,
+    lr0=0.0001, episodes=2_000, epsilon_start=0.02, epsilon_end=0.02, epsilon_episodes=1,
+    deviations=tuple(d for d in DYNAMIC_PLUS_4.deviations[:-1] if d != _IMPROVEMENTS[1]) + _DAGGER_COMMON + (
+        "DAgger-style labels (Ross et al. 2011) beside DQfD's demonstrations: the starting network rolled out "
+        "greedily on 300 label seeds of encounter-dynamic-plus-v3.yaml (2**62 + 2**61 + 2**60 + i), the plan search "
+        "run from the states of its failed episodes (every 8 decisions and 4-24 decisions before the failure), the "
+        "expert's first 4 actions from each such state kept as label transitions (demos/dagger-1.json); "
+        "demonstrations as in DYNAMIC_PLUS_DQFD (demos/encounter-dynamic-plus-v3.json), 5 000 gradient steps on "
+        "demonstrations and labels alone before the first episode, then a quarter of every batch from them, half "
+        "of those rows labels; the large-margin loss (0.8, weight 1) on all of them",
+        "2 000 episodes (paper: 8 000)"))
+"""First DAgger round (session 11): the session-8 ``dqn-dynamic-plus`` network fine-tuned with DQfD on the
+demonstrations and the labels of its own failed states (``demos/dagger-1.json``)."""
+
+DYNAMIC_PLUS_DAGGER_1B = DYNAMIC_PLUS_DAGGER_1.replace(
+    demonstrations=None, dagger_share=1.0, demo_pretrain_steps=0, lr0=0.00003, episodes=1_000,
+    deviations=DYNAMIC_PLUS_DAGGER_1.deviations[:-4] + (
+        DYNAMIC_PLUS_DAGGER_1.deviations[-4],
+        "learning rate 0.00003 decaying by half every 50 000 gradient steps (paper: 0.00075; below the starting "
+        "network's final 0.00007, since 0.0001 with pre-training took it from 58.5 % to 15 % on validation), "
+        "epsilon 0.02 throughout (paper: 1 -> 0 over all episodes)",
+        "DAgger-style labels (Ross et al. 2011) in place of demonstrations: the starting network rolled out "
+        "greedily on 300 label seeds of encounter-dynamic-plus-v3.yaml (2**62 + 2**61 + 2**60 + i), the plan search "
+        "run from the states of its failed episodes (every 8 decisions and 4-24 decisions before the failure), the "
+        "expert's first 4 actions from each such state kept as label transitions (demos/dagger-1.json); no "
+        "pre-training, a quarter of every batch from the labels with the large-margin loss (0.8, weight 1) on them",
+        "1 000 episodes (paper: 8 000)"))
+"""First DAgger round, second attempt (session 11): labels only, no pre-training, a lower rate (the first attempt's
+pre-training undid most of what the starting network could do)."""
+
+DYNAMIC_PLUS_DAGGER_1C = DYNAMIC_PLUS_DAGGER_1B.replace(
+    learning_starts=20_000, demo_share=0.1,
+    deviations=DYNAMIC_PLUS_DAGGER_1B.deviations[:-2] + (
+        DYNAMIC_PLUS_DAGGER_1B.deviations[-2].replace("a quarter of every batch", "a tenth of every batch"),
+        "the first gradient step after 20 000 transitions (paper: after one batch), so that the fresh replay buffer "
+        "holds the starting network's own experience before it learns (the second attempt, learning from the "
+        "first batch, fell from 58.5 % to 43 % on validation in 1 000 episodes)",
+        DYNAMIC_PLUS_DAGGER_1B.deviations[-1]))
+"""First DAgger round, third attempt (session 11): ``DYNAMIC_PLUS_DAGGER_1B`` with a tenth of every batch from the
+labels and a replay buffer filled before the first gradient step."""
+
+DYNAMIC_PLUS_DAGGER_2 = DYNAMIC_PLUS_DAGGER_1C.replace(
+    dagger_labels=("dagger-1.json", "dagger-2.json"),
+    deviations=DYNAMIC_PLUS_DAGGER_1C.deviations[:-3] + (
+        "DAgger-style labels (Ross et al. 2011) in place of demonstrations, two rounds: the starting network rolled "
+        "out greedily on 300 label seeds of encounter-dynamic-plus-v3.yaml (2**62 + 2**61 + 2**60 + 0 .. 299; "
+        "demos/dagger-1.json) and the network of the first round (config dynamic-plus-dagger-1c, seed 0, after "
+        "1 000 episodes) on 50 more (2**62 + 2**61 + 2**60 + 300 .. 349; demos/dagger-2.json); the plan search run "
+        "from the states of their failed episodes (every 8 decisions and 4-24 decisions before the failure), the "
+        "expert's first 4 actions from each such state kept as label transitions; no pre-training, a tenth of "
+        "every batch from the labels with the large-margin loss (0.8, weight 1) on them",) + DYNAMIC_PLUS_DAGGER_1C.deviations[-2:])
+"""Second DAgger round (session 11): ``DYNAMIC_PLUS_DAGGER_1C`` from the same starting network on both rounds'
+labels (DAgger's aggregate; the second round's made in the states of the first round's network)."""
+
 CONFIGS: dict[str, DQNConfig] = {
     "static": PAPER_STATIC,
     "dynamic": PAPER_DYNAMIC,
@@ -501,6 +592,10 @@ CONFIGS: dict[str, DQNConfig] = {
     "dynamic-plus-dqfd-3": DYNAMIC_PLUS_DQFD_3,
     "dynamic-plus-dqfd-5500": DYNAMIC_PLUS_DQFD_5500,
     "static-plus-dqfd": STATIC_PLUS_DQFD,
+    "dynamic-plus-dagger-1": DYNAMIC_PLUS_DAGGER_1,
+    "dynamic-plus-dagger-1b": DYNAMIC_PLUS_DAGGER_1B,
+    "dynamic-plus-dagger-1c": DYNAMIC_PLUS_DAGGER_1C,
+    "dynamic-plus-dagger-2": DYNAMIC_PLUS_DAGGER_2,
 }
 """Configurations by the name given to ``marinetraffic train dqn --config``."""
 

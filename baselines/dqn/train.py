@@ -62,6 +62,18 @@ per batch is fixed instead: one knob in place of a priority schedule).  Pre-trai
 learning-rate schedule and the soft target updates count them); the training checkpoint keeps their number and the
 demonstration generator, and a resumed run rebuilds the transitions from the file (which must replay as stored).
 With ``snapshot_every``, the network after pre-training is kept as ``OUT/snapshots/ep-00000.pt``.
+
+**DAgger-style labels** (Ross et al. 2011; on only when the config names ``dagger_labels`` files).  Label files
+(:mod:`.dagger`: the plan search's actions from states a network visited) are verified and replayed when the
+trainer is built, like demonstrations, and refused when a label seed is one of the run's episode seeds, a
+demonstration seed or another label file's seed.  Their transitions join the demonstration rows: of the
+``round(demo_share * batch_size)`` demonstration rows of a batch (and of every pre-training batch),
+``round(dagger_share * rows)`` are drawn from the labels and the rest from the demonstrations, with the same
+generator (all from the labels when the config has no demonstrations); the large-margin loss applies to all of
+them.  **Initial policy** (on only with ``init_policy``): the online and target networks start from that policy
+checkpoint's weights instead of a fresh initialisation, refused unless its policy version is ``init_version`` (so
+that a replaced shipped checkpoint cannot silently change a run) and its observation, actions and layers are the
+run's; the optimiser, schedules and replay buffer start fresh.
 """
 
 from __future__ import annotations
@@ -89,6 +101,7 @@ nn = torch.nn
 
 from .checkpoint import KIND_POLICY, KIND_TRAINING, CheckpointError, header, load_checkpoint, save_checkpoint
 from .config import CONFIGS, SHIPPED_POLICIES, DQNConfig, get_config
+from . import dagger
 from .demonstrations import DemonstrationError, overlapping_seeds, rebuild
 from .demonstrations import load as load_demonstrations
 from .network import NumpyMirror, QNetwork, input_scale_for
@@ -212,6 +225,8 @@ class Trainer:
         self.q_network = QNetwork(self.obs_size, self.n_actions, config.hidden, config.activation, config.init, scale)
         self.target_network = QNetwork(self.obs_size, self.n_actions, config.hidden, config.activation, config.init,
                                        scale)
+        if config.init_policy is not None:
+            self._initial_policy()
         self.target_network.load_state_dict(self.q_network.state_dict())
         self.target_network.requires_grad_(False)
         # foreach=False: the one-tensor-at-a-time update, torch's CPU default and, bit for bit, the arithmetic the
@@ -230,7 +245,7 @@ class Trainer:
         self.demo_rng = None
         self.demo_batch = 0
         self.pretrain_steps = 0
-        if config.demonstrations is not None:
+        if config.demonstrations is not None or config.dagger_labels:
             self.demos = self._demonstrations()
             self.demo_rng = _generator(self.seed, DEMO_BRANCH)
             self.demo_batch = int(round(config.demo_share * config.batch_size))
@@ -259,16 +274,66 @@ class Trainer:
         """The config's demonstrations rebuilt as transitions in the training scenario (refused, with the reason,
         when the file does not replay as stored or shares a seed with this run's episodes)."""
         cfg = self.config
-        demos = load_demonstrations(cfg.demonstrations)
-        shared = overlapping_seeds(demos, (episode_seed(self.seed, e) for e in range(cfg.episodes)))
-        if shared:
-            raise DemonstrationError(demos.path, f"{len(shared)} demonstration seed(s) are also episode seeds of "
-                                                 f"run seed {self.seed} (first {shared[0]})")
-        transitions = rebuild(demos, cfg.resolved_scenario(), observation=cfg.observation, action=cfg.action,
-                              max_steps=cfg.max_episode_steps)
-        if transitions.obs.shape[1] != self.obs_size:
-            raise DemonstrationError(demos.path, "its rebuilt observations do not fit the network")
-        return transitions
+        transitions = None
+        demo_seeds = set()
+        if cfg.demonstrations is not None:
+            demos = load_demonstrations(cfg.demonstrations)
+            shared = overlapping_seeds(demos, (episode_seed(self.seed, e) for e in range(cfg.episodes)))
+            if shared:
+                raise DemonstrationError(demos.path, f"{len(shared)} demonstration seed(s) are also episode seeds "
+                                                     f"of run seed {self.seed} (first {shared[0]})")
+            transitions = rebuild(demos, cfg.resolved_scenario(), observation=cfg.observation, action=cfg.action,
+                                  max_steps=cfg.max_episode_steps)
+            if transitions.obs.shape[1] != self.obs_size:
+                raise DemonstrationError(demos.path, "its rebuilt observations do not fit the network")
+            demo_seeds = {d.seed for d in demos.episodes}
+        if not cfg.dagger_labels:
+            return transitions
+        labels = self._labels(demo_seeds)
+        return labels if transitions is None else dagger.Mixture(transitions, labels, cfg.dagger_share)
+
+    def _labels(self, demo_seeds: set) -> "dagger.Transitions":
+        """The config's DAgger label files verified and rebuilt (:mod:`.dagger`), refused when a label seed is one
+        of this run's episode seeds, a demonstration seed or another label file's seed."""
+        cfg = self.config
+        episode_seeds = {episode_seed(self.seed, e) for e in range(cfg.episodes)}
+        seen: set = set()
+        sets = []
+        for name in cfg.dagger_labels:
+            labels = dagger.load(name)
+            for what, seeds in (("episode seeds of run seed " + str(self.seed), episode_seeds),
+                                ("demonstration seeds", demo_seeds), ("seeds of another label file", seen)):
+                shared = dagger.overlapping_seeds(labels, seeds)
+                if shared:
+                    raise dagger.LabelError(labels.path, f"{len(shared)} label seed(s) are also {what} "
+                                                         f"(first {shared[0]})")
+            seen.update(labels.rollouts)
+            transitions = dagger.rebuild(labels, cfg.resolved_scenario(), observation=cfg.observation,
+                                         action=cfg.action, max_steps=cfg.max_episode_steps)
+            if transitions.obs.shape[1] != self.obs_size:
+                raise dagger.LabelError(labels.path, "its rebuilt observations do not fit the network")
+            sets.append(transitions)
+        return dagger.concatenate(sets)
+
+    def _initial_policy(self) -> None:
+        """Start from the config's ``init_policy`` (its weights into the online network; the target copies them),
+        refused unless it is a policy of this network's shape and observation with the pinned version."""
+        from .checkpoint import resolve as resolve_checkpoint
+        from .policy import DQNPolicy
+
+        cfg = self.config
+        policy = DQNPolicy(cfg.init_policy)
+        path = resolve_checkpoint(cfg.init_policy)
+        if policy.version != cfg.init_version:
+            raise CheckpointError(path, f"its policy version is {policy.version}, the config pins "
+                                        f"{cfg.init_version}; the starting network changed")
+        ckpt = policy.checkpoint
+        if tuple(ckpt.data["observation_names"]) != self.observation_names or ckpt.action_size != self.n_actions:
+            raise CheckpointError(path, "its observation or actions differ from this run's")
+        if (tuple(ckpt.config.hidden), ckpt.config.activation, ckpt.config.scale_observations) != (
+                cfg.hidden, cfg.activation, cfg.scale_observations):
+            raise CheckpointError(path, "its layers differ from this config's")
+        self.q_network.load_state_dict(ckpt.data["model"])
 
     def _make_env(self):
         import marinetraffic

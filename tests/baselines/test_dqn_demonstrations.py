@@ -62,7 +62,7 @@ def test_large_margin_loss_by_hand():
 
 def test_configs_without_demonstrations_serialise_as_before():
     for name, config in cfgmod.CONFIGS.items():
-        if config.demonstrations is None:
+        if config.demonstrations is None and not config.dagger_labels:  # (labels use the demo_* fields too)
             d = config.to_dict()
             assert not set(cfgmod.DEMO_FIELDS) & set(d), name
             assert cfgmod.DQNConfig.from_dict(d) == config
