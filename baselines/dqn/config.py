@@ -563,7 +563,9 @@ DYNAMIC_PLUS_DAGGER_2 = DYNAMIC_PLUS_DAGGER_1C.replace(
         "expert's first 4 actions from each such state kept as label transitions; no pre-training, a tenth of "
         "every batch from the labels with the large-margin loss (0.8, weight 1) on them",) + DYNAMIC_PLUS_DAGGER_1C.deviations[-2:])
 """Second DAgger round (session 11): ``DYNAMIC_PLUS_DAGGER_1C`` from the same starting network on both rounds'
-labels (DAgger's aggregate; the second round's made in the states of the first round's network)."""
+labels (DAgger's aggregate; the second round's made in the states of the first round's network).  Its network after
+1 000 episodes was the one the selection rule chose among the session's DAgger runs, measured and not shipped (the
+model card of ``dqn-dynamic-plus`` says why)."""
 
 CONFIGS: dict[str, DQNConfig] = {
     "static": PAPER_STATIC,
