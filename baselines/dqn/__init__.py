@@ -10,6 +10,8 @@
 - :mod:`.policy`: :class:`DQNPolicy`, the Policy protocol over a checkpoint.
 - :mod:`.demonstrations`: demonstration sets for DQN from demonstrations (the plan search's winning plans as
   action sequences, rebuilt into transitions by replay).
+- :mod:`.dagger`: DAgger-style label sets (the plan search's actions from states a network itself visits,
+  verified and rebuilt into transitions by replay).
 - :mod:`.select`: the checkpoint-selection rule on validation seeds and the fixed cases.
 
 torch is imported by the submodules that need it, not here.
