@@ -7,19 +7,20 @@ never show (its own mistakes), and fails there.  A *label set* fixes that where 
    scenario in the standard env, recording its actions and its ending;
 2. at chosen decisions t of a trajectory that failed (every ``every`` decisions from 0, and the decisions
    ``before_end`` steps before its end, where the mistake usually was; a trajectory that reached the goal is
-   labelled only with ``successes``, since from each of its states the network's own actions already win) **search** the continuation with
-   :class:`marinetraffic.baselines.plan_search.Search` from the state the network reached (``run(seed,
-   prefix=its first t actions)``, ``pick="safest"`` as for demonstrations); a winning continuation is replayed in
-   the standard env (prefix, then the plan) and kept as a **label**: the network's first t actions followed by the
-   expert's, and the decision t where the expert takes over;
+   labelled only with ``successes``, since from each of its states the network's own actions already win) **search**
+   the continuation with :class:`marinetraffic.baselines.plan_search.Search` from the state the network reached
+   (``run(seed, prefix=its first t actions)``, ``pick="safest"`` as for demonstrations); a winning continuation is
+   replayed in the standard env (prefix, then the plan) and kept as a **label**: the network's first t actions
+   followed by the expert's, and the decision t where the expert takes over;
 3. in training, each label gives ``label_steps`` transitions: the expert's first ``label_steps`` actions from the
    state the network reached (the first is exactly the network's state; the later ones stay near its trajectory).
 
 **The file** (JSON, ``baselines/dqn/demos/NAME.json`` by bare name, like demonstrations): the scenario, action and
-observation modes, the network (path and policy version), the search's and the labelling's settings, per seed the
-network's rollout (its action string and ending) and per label its seed, ``start`` (t), the whole action string
-(prefix + expert), step count, return, the network's own action at t and the search's clearance bound.  States
-searched without a winning continuation are listed in ``lost`` as ``[seed, t]``.
+observation modes, the network (its name, or its checkpoint file's last three path parts, and its policy version),
+the search's and the labelling's settings, per seed the network's rollout (its action string and ending) and per
+label its seed, ``start`` (t), the whole action string (prefix + expert), step count, return, the network's own
+action at t and the search's clearance bound.  States searched without a winning continuation are listed in ``lost``
+as ``[seed, t]``.
 
 **Verification** (:func:`rebuild`, when the trainer is built): every rollout is replayed and must end as stored;
 every label's prefix must be its rollout's first ``start`` actions, and its actions replayed must reach the goal on
@@ -321,6 +322,15 @@ def concatenate(sets: list[Transitions]) -> Transitions:
 # ---- making a set ---------------------------------------------------------------------------------------------
 
 
+def _policy_label(policy_name) -> str:
+    """How the file names the network: a registered name as it is; a checkpoint file by its last three path parts
+    (run, folder, file), never this machine's absolute path (the policy version identifies the weights)."""
+    path = Path(str(policy_name))
+    if path.suffix == ".pt" or len(path.parts) > 1:
+        return "/".join(path.parts[-3:])
+    return str(policy_name)
+
+
 def generate(policy_name: str, scenario: str, out: str | Path, *, seeds: int, first_seed: int = LABEL_SEED_BASE,
              every: int = 8, before_end: tuple[int, ...] = (4, 8, 12, 16, 24), successes: bool = False,
              label_steps: int = 4, epsilon: float = 0.0, batch: int = 192, rounds: int = 5, cpu_budget_s: float = 8.0,
@@ -337,7 +347,7 @@ def generate(policy_name: str, scenario: str, out: str | Path, *, seeds: int, fi
     search = Search(resolved, batch=batch, rounds=rounds, cpu_budget_s=cpu_budget_s, pick="safest",
                     observation=SEARCH_OBSERVATION, action_mode=policy.action)
     data = {"format": FORMAT, "format_version": FORMAT_VERSION, "scenario": scenario, "action": search.action_mode,
-            "observation": policy.observation, "policy": str(policy_name), "policy_version": policy.version,
+            "observation": policy.observation, "policy": _policy_label(policy_name), "policy_version": policy.version,
             "search": {"batch": int(batch), "rounds": int(rounds), "cpu_budget_s": float(cpu_budget_s),
                        "search_seed": SEARCH_SEED, "pick": "safest", "observation": SEARCH_OBSERVATION},
             "first_seed": int(first_seed), "every": int(every), "before_end": [int(d) for d in before_end],
