@@ -79,10 +79,12 @@ def observed_situations(obs: np.ndarray, *, persisting_only: bool = False) -> np
     return codes
 
 
-def give_way_duty(obs: np.ndarray) -> np.ndarray:
+def give_way_duty(obs: np.ndarray, codes: np.ndarray | None = None) -> np.ndarray:
     """(n,) bool: some neighbour puts the own ship in ``head-on`` or ``crossing-give-way`` while the risk
-    persists (``observed_situations(..., persisting_only=True)``)."""
-    return np.isin(observed_situations(obs, persisting_only=True), GIVE_WAY_CODES).any(axis=1)
+    persists (``observed_situations(..., persisting_only=True)``; pass ``codes`` if already computed)."""
+    if codes is None:
+        codes = observed_situations(obs, persisting_only=True)
+    return np.isin(codes, GIVE_WAY_CODES).any(axis=1)
 
 
 def port_turn_charge(obs: np.ndarray, weight: float, duty: np.ndarray | None = None) -> np.ndarray:
@@ -92,3 +94,98 @@ def port_turn_charge(obs: np.ndarray, weight: float, duty: np.ndarray | None = N
     if duty is None:
         duty = give_way_duty(obs)
     return np.where(duty, float(weight) * np.maximum(0.0, -obs[:, _R]), 0.0)
+
+
+# ---- the port alteration held from an encounter's onset (``PPOConfig.port_alteration_weight``) ---------------------
+#
+# Why a second term.  The judge fails Rules 14, 15 and 17(c) on the course *alteration* to port, measured from the
+# own heading when the encounter began (compliance v2: dpsi <= -5 deg at a sample where the risk persists, or
+# persisted when that swing began), not on the yaw rate.  The rate charge above stops as soon as a port turn has
+# opened the predicted passing beyond 4 L (its gate is "risk persists", which the turn itself ends), so a port swing
+# made early costs a few steps' charge and is then free to hold; and a slow drift (r' about -0.05) costs almost
+# nothing.  Measured on the shipped ppo-v4 network (model card): in head-on-v2 the gate was on for 7 % of the steps
+# while the judge's 12 deg port alteration began at t = 28 s, and over crossing-give-way-v1 the whole charge was
+# 19.8 against an episode return of -643.
+#
+# This term charges each step ``weight * max(0, a - 5 deg)`` (a in rad), a the own course alteration to port since
+# the onset of the copy's encounter: the onset is the first step at which some neighbour puts the own ship in
+# head-on, crossing give-way or crossing stand-on while the risk persists (Rules 14 and 15 forbid a port turn to
+# the give-way ship, 17(c) to the stand-on ship acting for a vessel on its port side, which a crossing stand-on
+# ship always has); the encounter is held (latched) while any moving neighbour is still closing (TCPA > 0), and
+# ends when none is, when the leg changes or when the episode ends.  Holding course or any alteration to starboard
+# costs nothing, and so does coming back to the onset course after a starboard pass.
+#
+# The course is read from the observation: the course over ground relative to the current leg is
+# chi_e - asin(d_c / d_wp) (chi_e is measured against the bearing to the waypoint, which lies asin(d_c / d_wp) off
+# the leg's direction for a ship d_c beside the leg; d_c > 0 to starboard).  It differs from the heading the judge
+# unwraps by the drift angle, a few degrees at most for these hulls.
+
+from marinetraffic.gnc import rule_thresholds  # noqa: E402
+
+ALTERATION_CODES = (colregs.HEAD_ON, colregs.CROSSING_GIVE_WAY, colregs.CROSSING_STAND_ON)
+"""Own-ship situations in which a course alteration to port is a violation (Rules 14, 15, 17(c))."""
+FREE_ALTERATION_RAD = float(np.radians(rule_thresholds.TURN_DETECT_DEG))
+"""A port alteration up to the judge's detection threshold (5 deg) is free."""
+LEG_SWITCH_JUMP_L = 1.0
+"""A rise of d_wp by more than this in one step is a new leg (the next waypoint), which ends a held encounter."""
+
+_D_C, _CHI_E, _D_WP = (OWN_NAMES.index(c) for c in ("d_c", "chi_e", "d_wp"))
+
+
+def course_to_leg(obs: np.ndarray) -> np.ndarray:
+    """(n,) rad: the own course over ground relative to the current leg's direction, + to starboard, read from
+    (n, 7 + 7 k) ``neighbours`` observations (the comment above)."""
+    obs = np.asarray(obs, dtype=np.float64)
+    ratio = np.clip(obs[:, _D_C] / np.maximum(obs[:, _D_WP], 1e-9), -1.0, 1.0)
+    return obs[:, _CHI_E] - np.arcsin(ratio)
+
+
+def closing_neighbour(obs: np.ndarray) -> np.ndarray:
+    """(n,) bool: some present neighbour moving over ground (``MOVING_SPEED_U``) is closing (TCPA > 0)."""
+    rows = neighbour_rows(obs)
+    obs = np.asarray(obs, dtype=np.float64)
+    own = np.stack([obs[:, _U], obs[:, _V]], axis=1)
+    moving = np.hypot(own[:, None, 0] + rows[:, :, _VX], own[:, None, 1] + rows[:, :, _VY]) >= MOVING_SPEED_U
+    closing = rows[:, :, _X] * rows[:, :, _VX] + rows[:, :, _Y] * rows[:, :, _VY] < 0.0
+    return ((rows[:, :, _PRESENT] > 0.5) & moving & closing).any(axis=1)
+
+
+def _wrap(a: np.ndarray) -> np.ndarray:
+    return (a + np.pi) % (2.0 * np.pi) - np.pi
+
+
+class PortAlterationCharge:
+    """The per-copy state of the term (the course at each held encounter's onset) and its charge.
+
+    ``step(obs, ended, codes=None)`` takes the observation each copy's step produced (an ended copy's final
+    observation), the copies whose episode ended on it and, if already computed, ``observed_situations(obs,
+    persisting_only=True)``; returns the (n,) charge to subtract from the step's reward."""
+
+    def __init__(self, n_copies: int, weight: float):
+        if not (np.isfinite(weight) and weight >= 0.0):
+            raise ValueError(f"the port alteration weight must be a finite number >= 0, got {weight}")
+        self.weight = float(weight)
+        self.onset_course = np.full(int(n_copies), np.nan)
+        self._last_d_wp = np.full(int(n_copies), np.nan)
+
+    @property
+    def held(self) -> np.ndarray:
+        """(n,) bool: the copies with an encounter held."""
+        return np.isfinite(self.onset_course)
+
+    def step(self, obs: np.ndarray, ended: np.ndarray, codes: np.ndarray | None = None) -> np.ndarray:
+        obs = np.asarray(obs, dtype=np.float64)
+        ended = np.asarray(ended, dtype=bool)
+        d_wp = obs[:, _D_WP]
+        new_leg = d_wp > self._last_d_wp + LEG_SWITCH_JUMP_L  # False where the last is nan
+        self.onset_course[new_leg | ~closing_neighbour(obs)] = np.nan
+        course = course_to_leg(obs)
+        if codes is None:
+            codes = observed_situations(obs, persisting_only=True)
+        onset = np.isin(codes, ALTERATION_CODES).any(axis=1) & ~self.held
+        self.onset_course[onset] = course[onset]
+        to_port = _wrap(self.onset_course - course)  # nan where nothing is held
+        charge = np.where(self.held, self.weight * np.maximum(0.0, np.nan_to_num(to_port) - FREE_ALTERATION_RAD), 0.0)
+        self._last_d_wp = np.where(ended, np.nan, d_wp)
+        self.onset_course[ended] = np.nan
+        return charge

@@ -1,5 +1,5 @@
 """The PPO model card's held-out check: the deterministic policy on seeds ``EVAL_SEED_BASE + i`` of every training
-family of any config (:data:`.families.MIXTURE_V4`; disjoint from training and suite seeds, :mod:`.families`), and
+family of any config (:data:`.families.MIXTURE_V4` and ppo-v5's mirrored islands; disjoint from training and suite seeds, :mod:`.families`), and
 on library scenarios at their first evaluation seed.
 
     python -m marinetraffic.baselines.ppo.evaluate [--checkpoint ppo] [--episodes 50]
@@ -18,7 +18,7 @@ import numpy as np
 
 from marinetraffic.envs.rewards import ENDINGS
 
-from .families import EVAL_SEED_BASE, MIXTURE_V4
+from .families import EVAL_SEED_BASE, MIXTURE_V4, MIXTURE_V5
 from .policy import PPOPolicy
 
 LIBRARY_CHECK = ("static-line-1-v1", "static-path-2-v1", "square-v1", "dynamic-1-v1", "dynamic-2-v1",
@@ -73,7 +73,7 @@ def main(argv=None) -> int:
     print(f"policy ppo {policy.version} ({policy.path}); seeds {EVAL_SEED_BASE} + i")
     print(f"{'family / scenario':<30} {'n':>4} {'goal':>6} {'coll':>6} {'wand':>6} {'time':>6}")
     every = []
-    for fam in MIXTURE_V4:  # every family any config trains on (ppo-v4's is the widest)
+    for fam in MIXTURE_V4 + MIXTURE_V5[-1:]:  # every family any config trains on (v4's, v5's mirrored islands)
         t = time.perf_counter()
         endings = family_endings(policy, fam.resolved(), args.episodes)
         every += endings

@@ -74,6 +74,17 @@ MIXTURE_V4: tuple[Family, ...] = MIXTURE + (
 (all served by the compiled kernel: targets hold course and speed, land is a polygon)."""
 
 
+MIXTURE_V5: tuple[Family, ...] = MIXTURE_V4[:-1] + (
+    # islands-v1 drawn beside its mirror image (y -> -y), 8 copies each: islands-v1 alone is won by a drift to
+    # port from the start (its southern island lies west of the axis, the northern one east), and the ppo-v4
+    # network learnt that drift for every long, on-course start (model card)
+    Family("islands", "islands-v1", 8),
+    Family("islands-mirrored", "islands-mirrored-v1", 8),
+)
+"""The mixture of config ``ppo-v5``: :data:`MIXTURE_V4` with the islands family split between islands-v1 and its
+mirror image (the same 188 copies)."""
+
+
 def pilot_families(families: tuple[Family, ...]) -> tuple[Family, ...]:
     """A quarter of each family's copies (at least one): the trainer's ``--pilot``."""
     return tuple(Family(f.name, f.scenario, max(1, f.num_envs // 4)) for f in families)

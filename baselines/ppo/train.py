@@ -20,7 +20,11 @@ Per iteration:
    the observation showed over the episode, on the steps that lower that minimum (:mod:`.shaping`).  Optionally
    (``port_turn_weight`` > 0, on in ``ppo-colregs`` and ``ppo-v4``) each step is charged
    ``port_turn_weight * max(0, -r')`` while a head-on or crossing give-way risk persists (:mod:`.colreg_shaping`,
-   the judge's classifier on the observation).  Optionally (``progress_weight`` > 0, off in every named config:
+   the judge's classifier on the observation).  Optionally (``port_alteration_weight`` > 0, on in ``ppo-v5``)
+   each step is charged ``port_alteration_weight * max(0, a - 5 deg)``, a the course alteration to port since the
+   onset of a head-on, crossing give-way or crossing stand-on encounter, held while a neighbour closes
+   (:class:`.colreg_shaping.PortAlterationCharge`: what the judge measures for Rules 14, 15 and 17(c)).
+   Optionally (``progress_weight`` > 0, off in every named config:
    tried in pilots, model card) the potential-based term gamma Phi(s') - Phi(s), Phi = -weight d_wp
    (:mod:`.progress_shaping`).  Logged returns are the env's.  With ``reward_norm_per_family`` (``ppo-v4``) each
    family's copies have their own running return std, so that the long routes of the Imazu-like families
@@ -68,9 +72,9 @@ from marinetraffic.trainlog import (CURVE_NAME, TensorBoardLog, add_tensorboard_
 torch = require("torch", "the PPO trainer")
 
 from .checkpoint import (KIND_POLICY, KIND_TRAINING, CheckpointError, load_checkpoint, save_checkpoint, stamp)
-from .families import MIXTURE, MIXTURE_V4, Family, family_seed_base, pilot_families
+from .families import MIXTURE, MIXTURE_V4, MIXTURE_V5, Family, family_seed_base, pilot_families
 from .network import ActorCritic, RunningMeanStd, mean_bound_loss
-from .colreg_shaping import give_way_duty, port_turn_charge
+from .colreg_shaping import PortAlterationCharge, give_way_duty, observed_situations, port_turn_charge
 from .progress_shaping import progress_term
 from .shaping import clearance_charge, observed_clearance_L
 
@@ -83,6 +87,7 @@ WINDOW = 200  # episodes in the success-rate window (over all families)
 CLEARANCE_WEIGHT = 200.0  # ppo-clearance: a pass at the near-miss edge costs 100, as wandering does (model card)
 PORT_TURN_WEIGHT = 20.0  # ppo-colregs: a hard port turn (r' about -0.4) while a give-way risk persists costs ~8 a step
 MAX_LOG_STD_V4 = -1.0    # ppo-v4: exploration noise at most 0.37 of the rudder range (the colregs run's grew to 1.31)
+PORT_ALTERATION_WEIGHT = 20.0  # ppo-v5: a 15 deg port alteration held under a duty costs 3.5 a step (model card)
 
 
 @dataclass(frozen=True)
@@ -112,6 +117,8 @@ class PPOConfig:
     wandering_penalty: float = 100.0    # ours: the paper's wandering ending costs nothing
     clearance_weight: float = 0.0       # ours: weight of the episode clearance term (.shaping); 0 = off
     port_turn_weight: float = 0.0       # ours: weight of the give-way port-turn charge (.colreg_shaping); 0 = off
+    port_alteration_weight: float = 0.0  # ours: weight of the charge on a port alteration held from an encounter's
+                                         # onset (.colreg_shaping.PortAlterationCharge); 0 = off
     progress_weight: float = 0.0        # ours: weight of the potential-based progress term (.progress_shaping); 0 = off
     max_log_std: float | None = None    # ours: ceiling on the Gaussian's log std (None = none; see the model card)
     mean_bound_coef: float = 0.0        # ours: weight of the loss on the mean outside [-1, 1] (network.mean_bound_loss)
@@ -152,6 +159,9 @@ CONFIGS: dict[str, PPOConfig] = {
     "ppo-v4": PPOConfig(name="ppo-v4", families=MIXTURE_V4, clearance_weight=CLEARANCE_WEIGHT,
                         port_turn_weight=PORT_TURN_WEIGHT, max_log_std=MAX_LOG_STD_V4, mean_bound_coef=0.5,
                         reward_norm_per_family=True),
+    "ppo-v5": PPOConfig(name="ppo-v5", families=MIXTURE_V5, clearance_weight=CLEARANCE_WEIGHT,
+                        port_turn_weight=PORT_TURN_WEIGHT, port_alteration_weight=PORT_ALTERATION_WEIGHT,
+                        max_log_std=MAX_LOG_STD_V4, mean_bound_coef=0.5, reward_norm_per_family=True),
 }
 """Named configs of ``marinetraffic train ppo --config``: ``ppo`` (the default) trained the card's first run; the
 model card names the config of the shipped checkpoint."""
@@ -166,6 +176,7 @@ class _Stats:
     duty_steps: int = 0       # copy-steps under a give-way duty (.colreg_shaping), this iteration
     port_duty_steps: int = 0  # ... of which turning to port (r' < 0)
     mean_outside: int = 0     # copy-steps whose Gaussian mean lay outside the action range [-1, 1], this iteration
+    alteration_steps: int = 0  # copy-steps charged for a port alteration (.colreg_shaping.PortAlterationCharge)
 
 
 class Trainer:
@@ -199,6 +210,9 @@ class Trainer:
         self.ret_rms = [RunningMeanStd(1) for _ in (config.families if config.reward_norm_per_family else (None,))]
         self._disc_return = np.zeros(self.n_copies)
         self._penalty = {END_COLLISION: config.collision_penalty, END_WANDERING: config.wandering_penalty}
+        # one port-alteration state per family (each family's copies are stepped and reset by their own env)
+        self._alteration = ([PortAlterationCharge(f.num_envs, config.port_alteration_weight) for f in config.families]
+                            if config.port_alteration_weight > 0.0 else None)
         self._slices = np.cumsum([0] + [f.num_envs for f in config.families])
         self.iteration = 0
         self.env_steps = 0
@@ -245,13 +259,20 @@ class Trainer:
                 r -= clearance_charge(before, mine, self.config.clearance_weight)
             if self.config.progress_weight > 0.0:
                 r += progress_term(self._obs[lo:hi], after, te, self.config.gamma, self.config.progress_weight)
+            codes = None  # the observed situations, classified once for the log and both COLREG terms
+            if self.config.logs_give_way or self._alteration is not None:
+                codes = observed_situations(after, persisting_only=True)
             if self.config.logs_give_way:  # the log's port-turn rate under a duty (and the port-turn term's gate)
-                duty = give_way_duty(after)
+                duty = give_way_duty(after, codes)
                 port = duty & (after[:, OWN_NAMES.index("r")] < 0.0)
                 self.stats.duty_steps += int(duty.sum())
                 self.stats.port_duty_steps += int(port.sum())
                 if self.config.port_turn_weight > 0.0:
                     r -= port_turn_charge(after, self.config.port_turn_weight, duty)
+            if self._alteration is not None:
+                charge = self._alteration[f].step(after, te | tr, codes)
+                self.stats.alteration_steps += int(np.count_nonzero(charge))
+                r -= charge
             if "final_info" in info:
                 fin = info["final_info"]
                 for i in np.flatnonzero(info["_final_info"]):
@@ -326,6 +347,7 @@ class Trainer:
                 self.cpu_s = time.process_time() - cpu0
                 row = self._row(losses, t_learn - t_roll, time.perf_counter() - t_learn, T * n)
                 self.stats.duty_steps = self.stats.port_duty_steps = self.stats.mean_outside = 0
+                self.stats.alteration_steps = 0
                 self.history.append(row)
                 self._log(row)
                 if tb is not None:
@@ -431,8 +453,9 @@ class Trainer:
     # ---- log ------------------------------------------------------------------------------------------------------
 
     def _row(self, losses: dict, rollout_s: float, learn_s: float, rollout_steps: int = 0) -> dict:
-        """The log row; ``give_way_share``, ``port_turn_in_give_way`` and ``mean_outside_range`` cover this
-        iteration's rollout only."""
+        """The log row; ``give_way_share``, ``port_turn_in_give_way``, ``mean_outside_range`` and
+        ``port_alteration_share`` (copy-steps charged by the port-alteration term) cover this iteration's rollout
+        only."""
         recent = self.stats.recent[-WINDOW:]
         rate = lambda end: sum(e == end for _, e, _, _ in recent) / len(recent) if recent else math.nan  # noqa: E731
         seen = [c for _, _, _, c in recent if math.isfinite(c)]  # episodes that had anything in view
@@ -448,6 +471,8 @@ class Trainer:
                "port_turn_in_give_way": (self.stats.port_duty_steps / self.stats.duty_steps
                                          if self.stats.duty_steps else math.nan),
                "mean_outside_range": self.stats.mean_outside / max(1, rollout_steps),
+               "port_alteration_share": (self.stats.alteration_steps / max(1, rollout_steps)
+                                         if self.config.port_alteration_weight > 0.0 else math.nan),
                "lr": self.optimizer.param_groups[0]["lr"],
                "log_std": self._effective_log_std(), "rollout_s": round(rollout_s, 3),
                "learn_s": round(learn_s, 3)}
@@ -595,6 +620,9 @@ def build_parser(prog: str = "marinetraffic train ppo") -> argparse.ArgumentPars
                         help="override the config's clearance term weight (0 = off; see shaping.py)")
     parser.add_argument("--port-turn-weight", type=float, default=None, metavar="W",
                         help="override the config's give-way port-turn charge (0 = off; see colreg_shaping.py)")
+    parser.add_argument("--port-alteration-weight", type=float, default=None, metavar="W",
+                        help="override the config's charge on a port alteration held from an encounter's onset "
+                             "(0 = off; see colreg_shaping.PortAlterationCharge)")
     parser.add_argument("--progress-weight", type=float, default=None, metavar="W",
                         help="override the config's potential-based progress term (0 = off; see progress_shaping.py)")
     parser.add_argument("--max-log-std", type=float, default=None, metavar="X",
@@ -627,7 +655,8 @@ def cli_main(argv: list[str] | None = None) -> int:
         changes["time_limit_s"] = args.time_limit
     if args.pilot:
         changes["families"] = pilot_families(CONFIGS[args.config].families)
-    for weight in ("clearance_weight", "port_turn_weight", "progress_weight", "mean_bound_coef"):  # weights >= 0
+    for weight in ("clearance_weight", "port_turn_weight", "port_alteration_weight", "progress_weight",
+                   "mean_bound_coef"):  # weights >= 0
         value = getattr(args, weight)
         if value is None:
             continue
