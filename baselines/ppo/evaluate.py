@@ -2,11 +2,13 @@
 family of any config (:data:`.families.MIXTURE_V4` and ppo-v5's mirrored islands; disjoint from training and suite seeds, :mod:`.families`), and
 on library scenarios at their first evaluation seed.
 
-    python -m marinetraffic.baselines.ppo.evaluate [--checkpoint ppo] [--episodes 50]
+    python -m marinetraffic.baselines.ppo.evaluate [--checkpoint ppo] [--episodes 50] [--opening]
 
 Each family is run in its batched env (copy i starts on seed ``EVAL_SEED_BASE + i``; only that first episode of
 each copy counts); library scenarios in the standard env.  Prints one line per family and scenario: episodes,
-success, collision, wandering and time-limit rates.
+success, collision, wandering and time-limit rates.  ``--opening`` prints instead, per family, the opening turn
+(:func:`opening_turns`): how the first steps of each episode turn the ship, to port or to starboard, which is how the
+model card found that the ppo-v4 network turns to port at the start of every long, on-course route.
 """
 
 from __future__ import annotations
@@ -42,6 +44,32 @@ def family_endings(policy: PPOPolicy, scenario: str, episodes: int) -> list[str]
     return endings
 
 
+OPENING_STEPS = 10
+OPENING_TURN_RAD = float(np.radians(5.0))  # the judge's course-alteration threshold (rule_thresholds.TURN_DETECT_DEG)
+
+
+def opening_turns(policy: PPOPolicy, scenario: str, episodes: int, steps: int = OPENING_STEPS) -> np.ndarray:
+    """(episodes,) rad: the course change over ground (+ to starboard) of copy i's first episode on seed
+    EVAL_SEED_BASE + i over its first ``steps`` steps (up to its ending if sooner), read from the observation
+    (:func:`.colreg_shaping.course_to_leg`, against the first leg)."""
+    from marinetraffic.envs.vector import make_vector_env
+
+    from .colreg_shaping import course_to_leg
+
+    env = make_vector_env(episodes, scenario, observation=policy.observation, action=policy.action)
+    obs, _ = env.reset(seed=[EVAL_SEED_BASE + i for i in range(episodes)])
+    start = course_to_leg(obs)
+    turn = np.zeros(episodes)
+    live = np.ones(episodes, dtype=bool)
+    for _ in range(steps):
+        obs, _, term, trunc, info = env.step(policy.actions(obs).astype(np.float64))
+        final = np.where(info["_final_obs"][:, None], info["final_obs"], obs) if "final_obs" in info else obs
+        now = (course_to_leg(final) - start + np.pi) % (2.0 * np.pi) - np.pi
+        turn = np.where(live, now, turn)
+        live &= ~(term | trunc)
+    return turn
+
+
 def scenario_ending(policy: PPOPolicy, scenario: str) -> str:
     """The ending of the (first) agent in one episode of a library scenario at its first eval seed."""
     import marinetraffic
@@ -68,9 +96,18 @@ def main(argv=None) -> int:
     parser.add_argument("--checkpoint", default="ppo")
     parser.add_argument("--episodes", type=int, default=50, help="held-out episodes per family")
     parser.add_argument("--no-library", action="store_true")
+    parser.add_argument("--opening", action="store_true", help=f"the opening turn per family instead: the course "
+                        f"change over the first {OPENING_STEPS} steps, port / starboard beyond 5 deg")
     args = parser.parse_args(argv)
     policy = PPOPolicy(args.checkpoint)
     print(f"policy ppo {policy.version} ({policy.path}); seeds {EVAL_SEED_BASE} + i")
+    if args.opening:
+        print(f"{'family':<30} {'n':>4} {'port':>6} {'stbd':>6} {'median deg':>11}")
+        for fam in MIXTURE_V4 + MIXTURE_V5[-1:]:
+            turn = opening_turns(policy, fam.resolved(), args.episodes)
+            print(f"{fam.name:<30} {turn.size:>4} {np.mean(turn < -OPENING_TURN_RAD):>6.0%} "
+                  f"{np.mean(turn > OPENING_TURN_RAD):>6.0%} {np.degrees(np.median(turn)):>+11.1f}", flush=True)
+        return 0
     print(f"{'family / scenario':<30} {'n':>4} {'goal':>6} {'coll':>6} {'wand':>6} {'time':>6}")
     every = []
     for fam in MIXTURE_V4 + MIXTURE_V5[-1:]:  # every family any config trains on (v4's, v5's mirrored islands)

@@ -181,3 +181,24 @@ def test_the_compliance_summary_counts_judged_encounters_and_failed_checks():
     assert (s["agents"], s["goal"], s["collision"], s["judged"], s["compliant"]) == (2, 0.5, 0.5, 2, 1)
     assert s["by_situation"] == {"crossing-give-way": (0, 1), "head-on": (1, 1)}
     assert s["failed"] == {"15 no turn to port": 1}
+
+
+class _Constant:
+    """A batched stand-in for PPOPolicy: one constant rudder for every copy."""
+    observation, action = "neighbours", "continuous-normalised"
+
+    def __init__(self, value):
+        self.value = value
+
+    def actions(self, obs):
+        return np.full((obs.shape[0], 1), self.value, dtype=np.float32)
+
+
+def test_the_opening_turn_reads_the_side_the_ship_turns_to():
+    from marinetraffic.baselines.ppo.evaluate import OPENING_TURN_RAD, opening_turns
+
+    port = opening_turns(_Constant(-0.6), "crossing-give-way-random-v1", 4)
+    starboard = opening_turns(_Constant(0.6), "crossing-give-way-random-v1", 4)
+    ahead = opening_turns(_Constant(0.0), "crossing-give-way-random-v1", 4)
+    assert np.all(port < -OPENING_TURN_RAD) and np.all(starboard > OPENING_TURN_RAD)
+    assert np.all(np.abs(ahead) < np.radians(1.0))
