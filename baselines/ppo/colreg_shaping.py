@@ -1,5 +1,7 @@
-"""A training-reward term for COLREG Rules 14 and 15 (``PPOConfig.port_turn_weight``, off by default): a charge on
-turning to port while the own ship has a give-way duty.
+"""Training-reward terms for COLREG Rules 14, 15 and 17(c), both off by default: a charge on turning to port while
+the own ship has a give-way duty (``PPOConfig.port_turn_weight``, :func:`port_turn_charge`), and a charge on the
+course alteration to port held since a head-on or crossing encounter's onset (``PPOConfig.port_alteration_weight``,
+:class:`PortAlterationCharge`: why a second term, in the comment above it).
 
 Compliance v2 (:mod:`marinetraffic.evaluation.compliance`) fails a head-on (Rule 14) or crossing give-way (Rule 15)
 encounter in which the own ship turns to port while the risk persists; the shipped ``ppo`` complies in 18 % of its
@@ -33,7 +35,7 @@ import numpy as np
 
 from marinetraffic.envs.observations import NEIGHBOUR_NAMES, OWN_NAMES
 from marinetraffic.evaluation.clearance import DEFAULT_BANDS
-from marinetraffic.gnc import colregs
+from marinetraffic.gnc import colregs, rule_thresholds
 
 from .shaping import OWN_HALF_LENGTH_L, neighbour_rows
 
@@ -119,8 +121,6 @@ def port_turn_charge(obs: np.ndarray, weight: float, duty: np.ndarray | None = N
 # chi_e - asin(d_c / d_wp) (chi_e is measured against the bearing to the waypoint, which lies asin(d_c / d_wp) off
 # the leg's direction for a ship d_c beside the leg; d_c > 0 to starboard).  It differs from the heading the judge
 # unwraps by the drift angle, a few degrees at most for these hulls.
-
-from marinetraffic.gnc import rule_thresholds  # noqa: E402
 
 ALTERATION_CODES = (colregs.HEAD_ON, colregs.CROSSING_GIVE_WAY, colregs.CROSSING_STAND_ON)
 """Own-ship situations in which a course alteration to port is a violation (Rules 14, 15, 17(c))."""
