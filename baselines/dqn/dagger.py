@@ -56,7 +56,7 @@ import numpy as np
 from marinetraffic.files import atomic_write_text
 
 from .demonstrations import (RETURN_TOLERANCE, SEARCH_OBSERVATION, DemonstrationError, Transitions, _seed_ok,
-                             resolve)
+                             read_object, resolve)
 
 FORMAT = "marinetraffic-dqn-dagger-labels"
 FORMAT_VERSION = 1
@@ -146,23 +146,7 @@ def label_points(steps: int, end: str, *, every: int, before_end: tuple[int, ...
 def load(name_or_path: str) -> LabelSet:
     """Read and validate a label file's structure (:func:`rebuild` replays it)."""
     path = resolve(name_or_path)
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise LabelError(path, f"cannot be read ({type(exc).__name__})") from None
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise LabelError(path, f"line {exc.lineno}: not JSON ({exc.msg})") from None
-    if not isinstance(data, dict):
-        raise LabelError(path, "the top level is not an object")
-    if data.get("format") != FORMAT:
-        raise LabelError(path, f"field 'format': expected {FORMAT!r}")
-    if data.get("format_version") != FORMAT_VERSION:
-        raise LabelError(path, f"field 'format_version': expected {FORMAT_VERSION}")
-    for key in ("scenario", "action"):
-        if not isinstance(data.get(key), str) or not data[key]:
-            raise LabelError(path, f"field {key!r}: expected a non-empty string")
+    data = read_object(path, FORMAT, FORMAT_VERSION, LabelError)
     label_steps = data.get("label_steps")
     if type(label_steps) is not int or not 1 <= label_steps <= MAX_STEPS:
         raise LabelError(path, "field 'label_steps': expected a whole number >= 1")

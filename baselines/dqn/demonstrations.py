@@ -110,26 +110,34 @@ def resolve(name_or_path: str) -> Path:
 # ---- reading --------------------------------------------------------------------------------------------------
 
 
-def load(name_or_path: str) -> DemoSet:
-    """Read and validate a demonstration file (structure and types; :func:`rebuild` checks the episodes)."""
-    path = resolve(name_or_path)
+def read_object(path: Path, fmt: str, fmt_version: int, error) -> dict:
+    """The JSON object of a demonstration or label file, with its ``format``, ``format_version`` and its
+    ``scenario`` and ``action`` strings checked; otherwise ``error(path, reason)`` is raised (the reason names the
+    line or field, never the file's contents)."""
     try:
         text = path.read_text()
     except OSError as exc:
-        raise DemonstrationError(path, f"cannot be read ({type(exc).__name__})") from None
+        raise error(path, f"cannot be read ({type(exc).__name__})") from None
     try:
         data = json.loads(text)
     except json.JSONDecodeError as exc:
-        raise DemonstrationError(path, f"line {exc.lineno}: not JSON ({exc.msg})") from None
+        raise error(path, f"line {exc.lineno}: not JSON ({exc.msg})") from None
     if not isinstance(data, dict):
-        raise DemonstrationError(path, "the top level is not an object")
-    if data.get("format") != FORMAT:
-        raise DemonstrationError(path, f"field 'format': expected {FORMAT!r}")
-    if data.get("format_version") != FORMAT_VERSION:
-        raise DemonstrationError(path, f"field 'format_version': expected {FORMAT_VERSION}")
+        raise error(path, "the top level is not an object")
+    if data.get("format") != fmt:
+        raise error(path, f"field 'format': expected {fmt!r}")
+    if data.get("format_version") != fmt_version:
+        raise error(path, f"field 'format_version': expected {fmt_version}")
     for key in ("scenario", "action"):
         if not isinstance(data.get(key), str) or not data[key]:
-            raise DemonstrationError(path, f"field {key!r}: expected a non-empty string")
+            raise error(path, f"field {key!r}: expected a non-empty string")
+    return data
+
+
+def load(name_or_path: str) -> DemoSet:
+    """Read and validate a demonstration file (structure and types; :func:`rebuild` checks the episodes)."""
+    path = resolve(name_or_path)
+    data = read_object(path, FORMAT, FORMAT_VERSION, DemonstrationError)
     episodes = data.get("episodes")
     if not isinstance(episodes, list) or not 0 < len(episodes) <= MAX_EPISODES:
         raise DemonstrationError(path, f"field 'episodes': expected a list of 1 to {MAX_EPISODES} episodes")
