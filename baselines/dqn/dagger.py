@@ -53,10 +53,8 @@ from pathlib import Path
 
 import numpy as np
 
-from marinetraffic.files import atomic_write_text
-
 from .demonstrations import (RETURN_TOLERANCE, SEARCH_OBSERVATION, DemonstrationError, Transitions, _seed_ok,
-                             read_object, resolve)
+                             clearance_field, read_object, resolve, write_by_line)
 
 FORMAT = "marinetraffic-dqn-dagger-labels"
 FORMAT_VERSION = 1
@@ -379,8 +377,7 @@ def generate(policy_name: str, scenario: str, out: str | Path, *, seeds: int, fi
                 continue
             data["labels"].append({"seed": int(seed), "start": t, "actions": "".join(map(str, rep["actions"])),
                                    "steps": rep["steps"], "return": rep["return"], "network_action": actions[t],
-                                   "clearance_L": None if res.best_clearance_L is None
-                                   or not math.isfinite(res.best_clearance_L) else round(res.best_clearance_L, 4)})
+                                   "clearance_L": clearance_field(res)})
         data["seeds_done"] = done + j + 1
         data["cpu_s"] = round(cpu0 + time.process_time() - t_cpu, 3)
         if bar is not None:
@@ -396,16 +393,7 @@ def generate(policy_name: str, scenario: str, out: str | Path, *, seeds: int, fi
 
 
 def _write(out: Path, data: dict) -> None:
-    out.parent.mkdir(parents=True, exist_ok=True)
-    # One rollout or label per line: the file stays readable and diffs by line.
-    head = {k: v for k, v in data.items() if k not in ("rollouts", "labels", "lost", "unverified")}
-    lines = json.dumps(head, indent=1)[:-2]
-    rollouts = ",\n".join(json.dumps(r) for r in data["rollouts"])
-    labels = ",\n".join(json.dumps(e) for e in data["labels"])
-    text = (f'{lines},\n "unverified": {json.dumps(data["unverified"])},\n "lost": {json.dumps(data["lost"])},\n'
-            f' "rollouts": [\n{rollouts}\n ],\n "labels": [\n{labels}\n ]\n}}\n')
-    json.loads(text)  # what is written must read back
-    atomic_write_text(out, text)
+    write_by_line(out, data, inline=("unverified", "lost"), per_line=("rollouts", "labels"))
 
 
 def agreement(labels: LabelSet) -> float:

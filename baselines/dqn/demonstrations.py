@@ -310,9 +310,7 @@ def generate(scenario: str, out: str | Path, *, seeds: int, first_seed: int = DE
             if rep["end"] == "goal":
                 data["episodes"].append({"seed": int(seed), "actions": "".join(map(str, rep["actions"])),
                                          "steps": rep["steps"], "return": rep["return"], "plan": res.plan,
-                                         "clearance_L": None if res.best_clearance_L is None
-                                         or not math.isfinite(res.best_clearance_L)
-                                         else round(res.best_clearance_L, 4)})
+                                         "clearance_L": clearance_field(res)})
             else:
                 data["unverified"].append(int(seed))
         else:
@@ -332,14 +330,26 @@ def generate(scenario: str, out: str | Path, *, seeds: int, first_seed: int = DE
 
 
 def _write(out: Path, data: dict) -> None:
+    write_by_line(out, data, inline=("lost",), per_line=("episodes",))
+
+
+def write_by_line(out: Path, data: dict, *, inline: tuple[str, ...], per_line: tuple[str, ...]) -> None:
+    """Write a demonstration or label file atomically: the header indented, then each ``inline`` list on one line
+    and each ``per_line`` list with one entry per line, so that the file stays readable and diffs by entry."""
     out.parent.mkdir(parents=True, exist_ok=True)
-    # One episode per line: the file stays readable and diffs by episode.
-    head = {k: v for k, v in data.items() if k not in ("episodes", "lost")}
-    lines = json.dumps(head, indent=1)[:-2]
-    body = ",\n".join(json.dumps(e) for e in data["episodes"])
-    text = f'{lines},\n "lost": {json.dumps(data["lost"])},\n "episodes": [\n{body}\n ]\n}}\n'
+    head = {k: v for k, v in data.items() if k not in inline + per_line}
+    parts = [json.dumps(head, indent=1)[:-2]]
+    parts += [f' "{k}": {json.dumps(data[k])}' for k in inline]
+    parts += [f' "{k}": [\n' + ",\n".join(json.dumps(e) for e in data[k]) + "\n ]" for k in per_line]
+    text = ",\n".join(parts) + "\n}\n"
     json.loads(text)  # what is written must read back
     atomic_write_text(out, text)
+
+
+def clearance_field(res) -> float | None:
+    """A search result's clearance bound as stored (L, 4 decimals; None when the search has none)."""
+    bound = res.best_clearance_L
+    return None if bound is None or not math.isfinite(bound) else round(bound, 4)
 
 
 def main(argv=None) -> int:
