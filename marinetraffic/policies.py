@@ -8,7 +8,11 @@ A policy steers the live agent ships of a :class:`~marinetraffic.envs.parallel.M
 
 It declares its ``name`` and ``version``, the ``observation`` and ``action`` modes it needs (the env is built with
 them), and whether it is ``privileged``: reads ``infos[agent]["nav"]`` (ground truth the paper's agent does not
-see) rather than only its observation.  Leaderboard results carry all four.
+see) rather than only its observation.  Leaderboard results carry all four.  A policy that senses more than its
+observation mode's defaults also declares ``observation_options`` (optional; absent or empty: none), a dict of env
+options from :data:`OBSERVATION_OPTIONS`, which change only what the agents observe, never the physics, rewards or
+endings: e.g. ``{"rays": 16}`` for range rays to land.  :func:`env_modes` is what every runner builds the env with,
+and results carry the options beside the modes.
 
 Policies are found by name through the ``marinetraffic.policies`` entry-point group (so the package never imports
 the top-level ``baselines/`` folder by path), or given as ``module:factory`` for a user's own; a factory is called
@@ -42,6 +46,32 @@ class Policy(Protocol):
 
 class PolicyError(ValueError):
     """A policy could not be found, loaded or does not follow the protocol."""
+
+
+OBSERVATION_OPTIONS = ("neighbours", "risk_form", "rays", "ray_range_L", "apparent_wind")
+"""The env options (:class:`~marinetraffic.envs.parallel.MarineTrafficEnv`) a policy may declare in
+``observation_options``: they change only the observations (how many neighbours, the CR form, range rays, the
+apparent wind), so an episode's commands replay the same whatever they are."""
+
+
+def observation_options(policy) -> dict:
+    """The policy's declared ``observation_options`` (a new dict; empty when it declares none), refused with a
+    :class:`PolicyError` when they name an option that is not an observation option."""
+    options = getattr(policy, "observation_options", None) or {}
+    if not isinstance(options, dict):
+        raise PolicyError(f"policy {getattr(policy, 'name', '?')!r}: observation_options must be a dict, got "
+                          f"{type(options).__name__}")
+    unknown = sorted(str(k) for k in options if k not in OBSERVATION_OPTIONS)
+    if unknown:
+        raise PolicyError(f"policy {getattr(policy, 'name', '?')!r} declares observation options {unknown}, which "
+                          f"are not observation options (those are {', '.join(OBSERVATION_OPTIONS)})")
+    return dict(options)
+
+
+def env_modes(policy) -> dict:
+    """The env keyword options a policy is played with: its observation and action modes and its observation
+    options."""
+    return {"observation": policy.observation, "action": policy.action, **observation_options(policy)}
 
 
 class PerShip:
@@ -160,6 +190,7 @@ def load_policy(spec: str, **options) -> Policy:
                if not hasattr(policy, a)]
     if missing:
         raise PolicyError(f"{spec!r} returned {type(policy).__name__}, which lacks {missing} of the Policy protocol")
+    observation_options(policy)  # refused here, before any episode, when it names an option that is not one
     return policy
 
 

@@ -11,13 +11,16 @@ Every checkpoint holds::
     obs_rms         the observation normaliser {mean, var, count}
     package_version, created
 
-and a ``training`` checkpoint adds ``optimizer`` (Adam's state), ``reward_rms`` (the return normaliser), ``counters``
+A network trained with observation options (``--rays K``) also holds ``observation_options`` (``{"rays": K}``: the
+env options its policy declares, :data:`marinetraffic.policies.OBSERVATION_OPTIONS`); one without holds no such key.
+A ``training`` checkpoint adds ``optimizer`` (Adam's state), ``reward_rms`` (the return normaliser), ``counters``
 (wall and CPU seconds, restarts) and ``history`` (the per-iteration log rows), what ``--resume`` needs.
 
 :func:`load_checkpoint` refuses, with the reason, anything else: a missing, empty, oversized or non-regular file,
 something that is not a ``torch.save`` zip archive (JSON, a bare pickle, a truncated zip), a file ``weights_only``
 will not read, another format (a DQN checkpoint names itself), a newer version, missing fields, or weights whose
-shapes do not fit the stored configuration.
+shapes do not fit the stored configuration, or observation options that are not ones (or rays the observation
+names do not hold).
 """
 
 from __future__ import annotations
@@ -76,6 +79,11 @@ class Checkpoint:
     def action_size(self) -> int:
         return int(self.data["action_size"])
 
+    @property
+    def observation_options(self) -> dict:
+        """The env's observation options the network was trained with (empty: none)."""
+        return dict(self.data.get("observation_options", {}))
+
     def network(self) -> ActorCritic:
         net = ActorCritic(self.observation_size, self.action_size, self.hidden)
         net.load_state_dict(self.data["model"])
@@ -132,6 +140,7 @@ def _check_header(path: Path, data, kind: str | None) -> None:
     names = data["observation_names"]
     if not isinstance(names, list) or len(names) != obs_size or not all(isinstance(n, str) for n in names):
         raise CheckpointError(path, "observation_names must list one name per observation value")
+    _check_observation_options(path, data.get("observation_options", {}), names)
     config = data["config"]
     hidden = config.get("hidden") if isinstance(config, dict) else None
     if (not isinstance(hidden, list) or not 1 <= len(hidden) <= MAX_LAYERS
@@ -156,6 +165,27 @@ def _check_header(path: Path, data, kind: str | None) -> None:
             or not torch.isfinite(rms["mean"]).all() or not torch.isfinite(rms["var"]).all()
             or bool((rms["var"] < 0).any())):
         raise CheckpointError(path, f"obs_rms must hold finite mean and var of shape ({obs_size},) and a count > 0")
+
+
+def _check_observation_options(path: Path, options, names: list) -> None:
+    from marinetraffic.policies import OBSERVATION_OPTIONS
+
+    if not isinstance(options, dict):
+        raise CheckpointError(path, "observation_options must be a dict of env options")
+    for key, value in options.items():
+        if key not in OBSERVATION_OPTIONS:
+            shown = key if isinstance(key, str) and len(key) <= 40 else type(key).__name__
+            raise CheckpointError(path, f"observation_options names {shown!r}, which is not an observation option "
+                                        f"({', '.join(OBSERVATION_OPTIONS)})")
+        if type(value) not in (int, float, bool, str) or isinstance(value, str) and len(value) > 40:
+            raise CheckpointError(path, f"observation_options.{key} must be a number, a flag or a short name")
+    rays = options.get("rays", 0)
+    if type(rays) is not int or rays < 0:
+        raise CheckpointError(path, "observation_options.rays must be a whole number >= 0")
+    if [n for n in names if n.startswith("ray")] != [f"ray{i}" for i in range(rays)]:
+        raise CheckpointError(path, f"observation_options.rays is {rays}, but the observation names' rays are not "
+                                    f"ray0..ray{rays - 1}" if rays else "the observation names hold rays, but "
+                                    "observation_options declares none")
 
 
 def load_checkpoint(path: str | os.PathLike, *, kind: str | None = None) -> Checkpoint:

@@ -1,5 +1,5 @@
 """The PPO model card's held-out check: the deterministic policy on seeds ``EVAL_SEED_BASE + i`` of every training
-family of any config (:data:`.families.MIXTURE_V4` and ppo-v5's mirrored islands; disjoint from training and suite seeds, :mod:`.families`), and
+family of any config (:data:`.families.EVALUATED`; disjoint from training and suite seeds, :mod:`.families`), and
 on library scenarios at their first evaluation seed.
 
     python -m marinetraffic.baselines.ppo.evaluate [--checkpoint ppo] [--episodes 50] [--opening]
@@ -19,8 +19,9 @@ import time
 import numpy as np
 
 from marinetraffic.envs.rewards import ENDINGS
+from marinetraffic.policies import env_modes
 
-from .families import EVAL_SEED_BASE, MIXTURE_V4, MIXTURE_V5
+from .families import EVAL_SEED_BASE, EVALUATED
 from .policy import PPOPolicy
 
 LIBRARY_CHECK = ("static-line-1-v1", "static-path-2-v1", "square-v1", "dynamic-1-v1", "dynamic-2-v1",
@@ -32,7 +33,7 @@ def family_endings(policy: PPOPolicy, scenario: str, episodes: int) -> list[str]
     """The ending of the first episode of each of ``episodes`` copies, copy i on seed EVAL_SEED_BASE + i."""
     from marinetraffic.envs.vector import make_vector_env
 
-    env = make_vector_env(episodes, scenario, observation=policy.observation, action=policy.action)
+    env = make_vector_env(episodes, scenario, **env_modes(policy))
     obs, _ = env.reset(seed=[EVAL_SEED_BASE + i for i in range(episodes)])
     endings: list[str | None] = [None] * episodes
     while any(e is None for e in endings):
@@ -56,7 +57,7 @@ def opening_turns(policy: PPOPolicy, scenario: str, episodes: int, steps: int = 
 
     from .colreg_shaping import course_to_leg
 
-    env = make_vector_env(episodes, scenario, observation=policy.observation, action=policy.action)
+    env = make_vector_env(episodes, scenario, **env_modes(policy))
     obs, _ = env.reset(seed=[EVAL_SEED_BASE + i for i in range(episodes)])
     start = course_to_leg(obs)
     turn = np.zeros(episodes)
@@ -74,7 +75,7 @@ def scenario_ending(policy: PPOPolicy, scenario: str) -> str:
     """The ending of the (first) agent in one episode of a library scenario at its first eval seed."""
     import marinetraffic
 
-    env = marinetraffic.parallel_env(scenario, observation=policy.observation, action=policy.action)
+    env = marinetraffic.parallel_env(scenario, **env_modes(policy))
     seeds = getattr(env.scenario, "eval_seeds", ()) or (0,)
     observations, infos = env.reset(seed=int(seeds[0]))
     first = env.possible_agents[0]
@@ -103,14 +104,14 @@ def main(argv=None) -> int:
     print(f"policy ppo {policy.version} ({policy.path}); seeds {EVAL_SEED_BASE} + i")
     if args.opening:
         print(f"{'family':<30} {'n':>4} {'port':>6} {'stbd':>6} {'median deg':>11}")
-        for fam in MIXTURE_V4 + MIXTURE_V5[-1:]:
+        for fam in EVALUATED:
             turn = opening_turns(policy, fam.resolved(), args.episodes)
             print(f"{fam.name:<30} {turn.size:>4} {np.mean(turn < -OPENING_TURN_RAD):>6.0%} "
                   f"{np.mean(turn > OPENING_TURN_RAD):>6.0%} {np.degrees(np.median(turn)):>+11.1f}", flush=True)
         return 0
     print(f"{'family / scenario':<30} {'n':>4} {'goal':>6} {'coll':>6} {'wand':>6} {'time':>6}")
     every = []
-    for fam in MIXTURE_V4 + MIXTURE_V5[-1:]:  # every family any config trains on (v4's, v5's mirrored islands)
+    for fam in EVALUATED:  # every family any config trains on
         t = time.perf_counter()
         endings = family_endings(policy, fam.resolved(), args.episodes)
         every += endings

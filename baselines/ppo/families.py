@@ -85,6 +85,20 @@ MIXTURE_V5: tuple[Family, ...] = MIXTURE_V4[:-1] + (
 mirror image (the same 188 copies)."""
 
 
+MIXTURE_V6: tuple[Family, ...] = MIXTURE_V4 + (
+    # two-way channels about 6 L wide that bend 40 deg to starboard or to port, a course-holding ship coming the
+    # other way (baselines/ppo/scenarios/channel-*.yaml; generated, never the suite's channel-bend-v1): land that
+    # only the range rays show (the neighbours observation sees a bank as its bounding circle)
+    Family("channel-starboard", "channel-starboard-v1", 8),
+    Family("channel-port", "channel-port-v1", 8),
+)
+"""The mixture of config ``ppo-v6``: :data:`MIXTURE_V4` and two channel families (204 copies; the earlier families
+keep their indices, and so their seeds)."""
+
+EVALUATED: tuple[Family, ...] = MIXTURE_V4 + MIXTURE_V5[-1:] + MIXTURE_V6[-2:]
+"""Every family some config trains on (the model card's held-out check runs them all)."""
+
+
 def pilot_families(families: tuple[Family, ...]) -> tuple[Family, ...]:
     """A quarter of each family's copies (at least one): the trainer's ``--pilot``."""
     return tuple(Family(f.name, f.scenario, max(1, f.num_envs // 4)) for f in families)

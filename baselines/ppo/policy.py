@@ -1,5 +1,6 @@
 """The trained PPO network as a marinetraffic Policy: the deterministic rudder (the Gaussian's mean, clipped to
-[-1, 1]) on the normalised ``neighbours`` observation.
+[-1, 1]) on the normalised ``neighbours`` observation (and the range rays, for a network trained with ``--rays``:
+it declares them as ``observation_options``, so every runner builds its env with them).
 
 >>> from marinetraffic.policies import load_policy
 >>> policy = load_policy("ppo")                              # the shipped checkpoint
@@ -35,10 +36,13 @@ class PPOPolicy:
         for key in ("mean", "var"):
             digest.update(ckpt.data["obs_rms"][key].numpy().tobytes())
         digest.update(repr((ckpt.data["observation"], ckpt.data["action"], ckpt.hidden)).encode())
+        if ckpt.observation_options:  # only then: the versions of networks without any stay as they were
+            digest.update(repr(sorted(ckpt.observation_options.items())).encode())
         self.behaviour_sha256 = digest.hexdigest()
         self.version = f"{ckpt.data['format_version']}+{self.behaviour_sha256[:10]}"
         self.observation = ckpt.data["observation"]
         self.action = ckpt.data["action"]
+        self.observation_options = ckpt.observation_options  # the env options it was trained with (rays)
         self.observation_size = ckpt.observation_size
         self._rms = ckpt.normaliser()
         self._actor = NumpyActor(ckpt.network())

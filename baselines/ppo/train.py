@@ -72,7 +72,7 @@ from marinetraffic.trainlog import (CURVE_NAME, TensorBoardLog, add_tensorboard_
 torch = require("torch", "the PPO trainer")
 
 from .checkpoint import (KIND_POLICY, KIND_TRAINING, CheckpointError, load_checkpoint, save_checkpoint, stamp)
-from .families import MIXTURE, MIXTURE_V4, MIXTURE_V5, Family, family_seed_base, pilot_families
+from .families import MIXTURE, MIXTURE_V4, MIXTURE_V5, MIXTURE_V6, Family, family_seed_base, pilot_families
 from .network import ActorCritic, RunningMeanStd, mean_bound_loss
 from .colreg_shaping import PortAlterationCharge, give_way_duty, observed_situations, port_turn_charge
 from .progress_shaping import progress_term
@@ -83,10 +83,12 @@ ACTION = "continuous-normalised"
 TRAINING_CHECKPOINT = "last.pt"
 POLICY_CHECKPOINT = "policy.pt"
 LOG_NAME = "iterations.csv"
+MAX_RAYS = 64  # --rays: the checkpoint format holds observations of at most 512 values (checkpoint.py)
 WINDOW = 200  # episodes in the success-rate window (over all families)
 CLEARANCE_WEIGHT = 200.0  # ppo-clearance: a pass at the near-miss edge costs 100, as wandering does (model card)
 PORT_TURN_WEIGHT = 20.0  # ppo-colregs: a hard port turn (r' about -0.4) while a give-way risk persists costs ~8 a step
 MAX_LOG_STD_V4 = -1.0    # ppo-v4: exploration noise at most 0.37 of the rudder range (the colregs run's grew to 1.31)
+RAYS_V6 = 16  # ppo-v6: a ray every 22.5 deg, to 10 L (the env's default range)
 PORT_ALTERATION_WEIGHT = 20.0  # ppo-v5: a 15 deg port alteration held under a duty costs 3.5 a step (model card)
 
 
@@ -123,6 +125,8 @@ class PPOConfig:
     max_log_std: float | None = None    # ours: ceiling on the Gaussian's log std (None = none; see the model card)
     mean_bound_coef: float = 0.0        # ours: weight of the loss on the mean outside [-1, 1] (network.mean_bound_loss)
     reward_norm_per_family: bool = False  # ours: one running return std per family instead of one for all copies
+    rays: int = 0                       # ours: range rays to land appended to the observation (env option rays=K,
+                                        # marinetraffic.envs.rays; the policy declares it); 0 = off
     log_give_way: bool | None = None    # classify the neighbours for the log's give-way columns; None = when the
                                         # port-turn term is on (it needs the classification anyway)
     checkpoint_every: int = 20
@@ -148,6 +152,11 @@ class PPOConfig:
         return self.port_turn_weight > 0.0 if self.log_give_way is None else bool(self.log_give_way)
 
     @property
+    def observation_options(self) -> dict:
+        """The env's observation options this config trains with (and its policy declares): the rays, if any."""
+        return {"rays": self.rays} if self.rays else {}
+
+    @property
     def batch_size(self) -> int:
         return self.num_steps * sum(f.num_envs for f in self.families)
 
@@ -162,6 +171,9 @@ CONFIGS: dict[str, PPOConfig] = {
     "ppo-v5": PPOConfig(name="ppo-v5", families=MIXTURE_V5, clearance_weight=CLEARANCE_WEIGHT,
                         port_turn_weight=PORT_TURN_WEIGHT, port_alteration_weight=PORT_ALTERATION_WEIGHT,
                         max_log_std=MAX_LOG_STD_V4, mean_bound_coef=0.5, reward_norm_per_family=True),
+    "ppo-v6": PPOConfig(name="ppo-v6", families=MIXTURE_V6, clearance_weight=CLEARANCE_WEIGHT,
+                        port_turn_weight=PORT_TURN_WEIGHT, port_alteration_weight=PORT_ALTERATION_WEIGHT,
+                        max_log_std=MAX_LOG_STD_V4, mean_bound_coef=0.5, reward_norm_per_family=True, rays=RAYS_V6),
 }
 """Named configs of ``marinetraffic train ppo --config``: ``ppo`` (the default) trained the card's first run; the
 model card names the config of the shipped checkpoint."""
@@ -190,14 +202,16 @@ class Trainer:
         torch.set_num_threads(int(torch_threads))
         torch.manual_seed(self.seed)
         self.rng = np.random.default_rng(self.seed)
-        self.envs = [make_vector_env(f.num_envs, f.resolved(), observation=OBSERVATION, action=ACTION)
-                     for f in config.families]
+        self.envs = [make_vector_env(f.num_envs, f.resolved(), observation=OBSERVATION, action=ACTION,
+                                     **config.observation_options) for f in config.families]
         sizes = {e.single_observation_space.shape for e in self.envs}
         if len(sizes) != 1:
             raise ValueError(f"the families' observations differ in shape: {sorted(sizes)}")
         self.obs_size = int(self.envs[0].single_observation_space.shape[0])
         self.action_size = int(self.envs[0].single_action_space.shape[0])
         self.observation_names = list(self.envs[0]._sampler.observation_names)
+        # the shaping terms read the neighbours observation's own columns, which come before the rays
+        self._neighbours_columns = self.obs_size - config.rays
         if config.port_turn_weight > 0.0 and config.log_give_way is False:
             raise ValueError("the port-turn term classifies the neighbours anyway: log_give_way cannot be off with it")
         self.net = ActorCritic(self.obs_size, self.action_size, config.hidden, config.initial_log_std,
@@ -252,13 +266,14 @@ class Trainer:
             after = o  # what each copy's own episode looks like after the step (an ended one: its final obs)
             if "final_obs" in info:
                 after = np.where(info["_final_obs"][:, None], info["final_obs"], o)
+            after = after[:, :self._neighbours_columns]
             mine = self._ep_min_clearance[lo:hi]
             before = mine.copy()
             np.minimum(mine, observed_clearance_L(after), out=mine)
             if self.config.clearance_weight > 0.0:
                 r -= clearance_charge(before, mine, self.config.clearance_weight)
             if self.config.progress_weight > 0.0:
-                r += progress_term(self._obs[lo:hi], after, te, self.config.gamma, self.config.progress_weight)
+                r += progress_term(self._obs[lo:hi, :self._neighbours_columns], after, te, self.config.gamma, self.config.progress_weight)
             codes = None  # the observed situations, classified once for the log and both COLREG terms
             if self.config.logs_give_way or self._alteration is not None:
                 codes = observed_situations(after, persisting_only=True)
@@ -525,6 +540,8 @@ class Trainer:
                      "iteration": self.iteration, "env_steps": self.env_steps,
                      "model": {k: v.detach().clone() for k, v in self.net.state_dict().items()},
                      "obs_rms": self.obs_rms.state_dict()})
+        if self.config.observation_options:  # only when there are any: earlier checkpoints' bytes stay as they were
+            data["observation_options"] = dict(self.config.observation_options)
         return data
 
     def save_policy_checkpoint(self, path) -> Path:
@@ -609,8 +626,9 @@ def build_parser(prog: str = "marinetraffic train ppo") -> argparse.ArgumentPars
                                "last.pt, policy.pt and training.png.  Ctrl-C finishes the iteration and writes a "
                                "checkpoint.",
         formatter_class=argparse.RawDescriptionHelpFormatter,
-        epilog="examples:\n  marinetraffic train ppo --config ppo-clearance --seed 0 --time-limit 3000 --out runs/ppo"
+        epilog="examples:\n  marinetraffic train ppo --config ppo-v4 --seed 0 --time-limit 2640 --out runs/ppo"
                "    (the shipped network)\n"
+               "  marinetraffic train ppo --config ppo-v4 --rays 16 --seed 0 --time-limit 2640 --out runs/ppo-rays\n"
                "  marinetraffic train ppo --seed 0 --time-limit 2400 --out runs/ppo\n"
                "  marinetraffic train ppo --seed 0 --time-limit 2400 --out runs/ppo --resume\n"
                "  marinetraffic train ppo --pilot --total-steps 200000 --out runs/ppo-pilot")
@@ -629,6 +647,9 @@ def build_parser(prog: str = "marinetraffic train ppo") -> argparse.ArgumentPars
                         help="override the config's ceiling on the exploration noise's log std")
     parser.add_argument("--mean-bound-coef", type=float, default=None, metavar="C",
                         help="override the config's weight of the loss on the Gaussian's mean outside [-1, 1]")
+    parser.add_argument("--rays", type=int, default=None, metavar="K",
+                        help="override the config's range rays to land appended to the observation (0 = none; the "
+                             "policy declares them, so evaluation builds its env with them)")
     parser.add_argument("--log-give-way", action=argparse.BooleanOptionalAction, default=None,
                         help="classify every copy's neighbours for the log's give-way columns (default: only when "
                              "the port-turn term is on, which needs it; about 3.4 ms of CPU a step at 148 copies)")
@@ -669,6 +690,11 @@ def cli_main(argv: list[str] | None = None) -> int:
             print(f"error: --max-log-std must be a finite number, got {args.max_log_std}", file=sys.stderr)
             return 2
         changes["max_log_std"] = args.max_log_std
+    if args.rays is not None:
+        if not 0 <= args.rays <= MAX_RAYS:
+            print(f"error: --rays must be 0 to {MAX_RAYS}, got {args.rays}", file=sys.stderr)
+            return 2
+        changes["rays"] = args.rays
     if args.log_give_way is not None:
         changes["log_give_way"] = args.log_give_way
     config = dataclasses.replace(CONFIGS[args.config], **changes)

@@ -93,7 +93,7 @@ def _run(args) -> int:
     from ..extras import require
     from ..files import atomic_path
     from ..names import unknown_name
-    from ..policies import PolicyError
+    from ..policies import PolicyError, env_modes
     from ..scenario import ScenarioError, load
 
     out = Path(args.out) if args.out is not None else None
@@ -141,8 +141,8 @@ def _run(args) -> int:
         probe = scenario.sample(seed)
         limit = probe.max_steps if args.max_steps is None else min(args.max_steps, probe.max_steps)
         # rgb_array so that the env keeps the wakes; frames are drawn by our own Renderer (env.render is not used).
-        env = MarineTrafficEnv(scenario, observation=observation, action=action, render_mode="rgb_array",
-                               trail_length=probe.max_steps + 1)
+        env = MarineTrafficEnv(scenario, **{**env_modes(policy), "observation": observation, "action": action},
+                               render_mode="rgb_array", trail_length=probe.max_steps + 1)
     except (ScenarioError, ValueError) as exc:
         return _error(str(exc))
 

@@ -8,7 +8,7 @@
   itself when it is one of the package's (:func:`policy_replay_problems`: its commands, rudder and rpm, must be the
   recorded ones).
 - :func:`identity_problems`: the package's own policies (registered by marinetraffic itself) are built from the
-  registry and their declared name, version, privilege and modes must be theirs; a result computed with another
+  registry and their declared name, version, privilege, modes and observation options must be theirs; a result computed with another
   policy may not take the name of one of them; two files may not give one policy name two spellings (case,
   punctuation, look-alike characters) or two versions.  A submitted policy's privilege is declared, not verified
   (said in a note).
@@ -46,6 +46,8 @@ def _shown(value) -> str:
     """A value for a message: numbers as they are, text quoted and cut (:func:`~marinetraffic.confined.shown_cell`)."""
     if value is None or isinstance(value, (bool, int, float)):
         return repr(value)
+    if isinstance(value, dict):  # observation options: a few short keys (the result schema's names)
+        return "{" + ", ".join(f"{shown_cell(str(k))}: {_shown(v)}" for k, v in list(value.items())[:8]) + "}"
     return shown_cell(value if isinstance(value, str) else repr(value))
 
 
@@ -300,9 +302,12 @@ def identity_problems(loaded, notes: list | None = None) -> list[str]:
                     notes.append(f"{where}: the package's policy {p.spec} could not be built to verify its flags "
                                  f"({built})")
                 continue
+            from ..policies import observation_options
+
+            declared = observation_options(built) or None  # load_policy has refused bad ones (_built's reason)
             for field, theirs in (("name", built.name), ("version", str(built.version)),
                                   ("privileged", bool(built.privileged)), ("observation", built.observation),
-                                  ("action", built.action)):
+                                  ("action", built.action), ("observation_options", declared)):
                 if getattr(p, field) != theirs:
                     problems.append(f"{where}: policy.{field} is {_shown(getattr(p, field))}, but the package's "
                                     f"policy {p.spec} has {_shown(theirs)}")

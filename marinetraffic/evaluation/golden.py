@@ -50,7 +50,7 @@ from typing import Any
 import numpy as np
 
 from .. import parallel_env
-from ..policies import load_policy
+from ..policies import env_modes, load_policy
 
 FORMAT = "marinetraffic-golden-rollouts"
 FORMAT_VERSION = 1
@@ -240,7 +240,7 @@ def _outcome(info: dict) -> dict:
 def rollout(c: Case) -> Episode:
     """Play one golden case through the public API and record it."""
     policy = load_policy(c.policy, **dict(c.options))
-    env_options = {"observation": policy.observation, "action": policy.action, **dict(c.env_options)}
+    env_options = {**env_modes(policy), **dict(c.env_options)}
     env = parallel_env(_scenario(c), **env_options)
     try:
         observations, infos = env.reset(seed=c.seed)

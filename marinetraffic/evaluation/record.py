@@ -309,10 +309,13 @@ class _Recorder:
 
 def run_episode(scenario, policy, seed: int, *, env_options: dict | None = None) -> EpisodeRecord:
     """Play one episode of ``policy`` (a :class:`~marinetraffic.policies.Policy`) on ``scenario`` (id, path or
-    loaded scenario) from ``seed`` and return its record.  The env is built with the policy's declared modes."""
+    loaded scenario) from ``seed`` and return its record.  The env is built with the policy's declared modes and
+    observation options (:func:`marinetraffic.policies.env_modes`)."""
     from ..envs.parallel import MarineTrafficEnv
 
-    options = {"observation": policy.observation, "action": policy.action}
+    from ..policies import env_modes
+
+    options = env_modes(policy)
     options.update(env_options or {})
     env = MarineTrafficEnv(scenario, **options)
     observations, infos = env.reset(seed=int(seed))
@@ -330,6 +333,8 @@ def run_episode(scenario, policy, seed: int, *, env_options: dict | None = None)
 def _record_of(recorder: "_Recorder", policy, seed: int) -> EpisodeRecord:
     """The record of the episode ``recorder`` followed (played by ``policy`` from ``seed``): its arrays and
     metadata.  Shared by :func:`run_episode` and ``marinetraffic run``, which plays its own loop for the frames."""
+    from ..policies import observation_options
+
     env = recorder.env
     inst = env.instance
     w = env.world
@@ -339,7 +344,9 @@ def _record_of(recorder: "_Recorder", policy, seed: int) -> EpisodeRecord:
                      "reference_length_m": inst.reference_length_m, "reference_speed_mps": inst.reference_speed_mps,
                      "success_radius_m": inst.termination.success_radius_m},
         "policy": {"name": policy.name, "version": str(policy.version), "privileged": bool(policy.privileged),
-                   "observation": policy.observation, "action": policy.action},
+                   "observation": policy.observation, "action": policy.action,
+                   # only when declared, so that the records of every other policy stay as they were
+                   **({"observation_options": options} if (options := observation_options(policy)) else {})},
         "vessels": {"names": list(w.names), "controls": list(w.controls),
                     "types": [v.type for v in inst.vessels], "length_m": w.length_m.tolist(),
                     "beam_m": w.beam_m.tolist(), "size_m": w.size_m.tolist(),

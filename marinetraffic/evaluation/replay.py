@@ -4,7 +4,8 @@
 the recorded commands at every step in place of a policy's action (the rudder command, and in an action mode that
 commands the propeller the rpm command, through ``World.step(agent_rudder_rad, agent_rpm)`` as the env does), and
 returns the full :class:`.record.EpisodeRecord` (the same recorder as :func:`.record.run_episode`), from which the
-metrics, verdicts, score and thumbnail follow.  The env is built with the result's observation and action modes;
+metrics, verdicts, score and thumbnail follow.  The env is built with the result's observation and action modes and
+observation options (which change only what a policy would have seen);
 the commands must be ones that action mode can give: in ``paper`` one of its five rudder angles exactly, otherwise a
 finite angle within the rudder limit; rpm commands exactly for the speed modes (:data:`SPEED_ACTION_MODES`), within
 the range the hull's telegraph maps the speed fractions [-1, 1] to, and in ``rudder+speed-discrete`` one of the
@@ -54,7 +55,8 @@ class _CommandEnv(MarineTrafficEnv):
 def _policy_info(policy: dict) -> SimpleNamespace:
     """What a record's metadata needs of the policy that played it (the result's declaration)."""
     return SimpleNamespace(name=policy["name"], version=str(policy["version"]), privileged=bool(policy["privileged"]),
-                           observation=policy["observation"], action=policy["action"])
+                           observation=policy["observation"], action=policy["action"],
+                           observation_options=dict(policy.get("observation_options") or {}))
 
 
 def _speed_problem(env, episode: CompactEpisode) -> str | None:
@@ -99,8 +101,9 @@ def replay(scenario, episode: CompactEpisode, policy: dict):
         if not all(float(c) in _PAPER_RUDDER_RAD for c in np.unique(live)):
             raise ReplayError(f"a rudder command that is none of the {policy['action']} action mode's five angles")
     try:
-        env = _CommandEnv(scenario, observation=policy["observation"], action=policy["action"])
-    except ValueError as exc:
+        env = _CommandEnv(scenario, observation=policy["observation"], action=policy["action"],
+                          **dict(policy.get("observation_options") or {}))
+    except (ValueError, TypeError) as exc:
         raise ReplayError(f"the env cannot be built with the result's modes ({exc})") from None
     env.reset(seed=int(episode.seed))
     if list(env.possible_agents) != list(episode.agents):

@@ -5,7 +5,7 @@ commit that computed it, the behaviour fingerprint of that code (:func:`marinetr
 the golden-rollout digest: ``leaderboard check`` recomputes it and refuses a result whose simulation has changed
 since), the score and metrics versions, the suite (name, version, split, its hash, and for a
 held-out suite only sha256 of the salt), every scenario's content hash and family, the episodes (scenario, seed),
-the policy (name, version, whether it is privileged), one row per agent ship and episode
+the policy (name, version, whether it is privileged, its modes and any observation options), one row per agent ship and episode
 (:meth:`marinetraffic.evaluation.metrics.AgentResult.to_dict`), the aggregate
 (:func:`marinetraffic.evaluation.metrics.aggregate`) and small downsampled trajectories of a few scenarios, so that
 the page builder needs JSON only and never runs anything.
@@ -38,6 +38,9 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from ..files import atomic_write_text
+from ..policies import OBSERVATION_OPTIONS
+
+ObservationOption = Literal[OBSERVATION_OPTIONS]  # type: ignore[valid-type]
 
 RESULT_FORMAT = "marinetraffic-result"
 RESULT_FORMAT_VERSION = 2
@@ -81,6 +84,17 @@ class PolicyInfo(_Closed):
     action: str
     options: dict[str, str | int | float | bool | None] = Field(
         default_factory=dict, description="keyword options given to the policy factory (--policy-option KEY=VALUE)")
+    # left out when absent, so that the results of policies that declare none keep their bytes
+    observation_options: dict[ObservationOption, str | int | float | bool] | None = Field(
+        default=None, exclude_if=lambda v: v is None,
+        description="env options the policy declares that change only its observations (e.g. rays); the env "
+                    "was built with them, and replays build it so")
+
+    @model_validator(mode="after")
+    def _declared_options_not_empty(self):
+        if self.observation_options == {}:
+            raise ValueError("observation_options is empty: leave it out when the policy declares none")
+        return self
 
 
 class ScenarioInfo(_Closed):

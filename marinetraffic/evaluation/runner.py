@@ -375,6 +375,7 @@ def _evaluate_locked(policy, suite, episodes, scenarios, options, policy_object,
                      resume, progress, workers, backend, salt, episode_timeout_s, notice):
     """:func:`evaluate` once its input is checked and its outputs are locked."""
     from .. import __version__
+    from ..policies import observation_options
     from . import adhoc, metrics
     from .golden import behaviour_fingerprint
     from .resume import done_digest
@@ -456,7 +457,8 @@ def _evaluate_locked(policy, suite, episodes, scenarios, options, policy_object,
                "content_hash": suite.content_hash, "salt_sha256": salt_digest(salt) if salt else None},
         policy={"spec": policy, "name": policy_object.name, "version": str(policy_object.version),
                 "privileged": bool(policy_object.privileged), "observation": policy_object.observation,
-                "action": policy_object.action, "options": options},
+                "action": policy_object.action, "options": options,
+                "observation_options": observation_options(policy_object) or None},
         scenarios={sid: {"family": s.family, "content_hash": s.content_hash,
                          **({"file": files[sid]} if sid in files else {})} for sid, s in sorted(scenarios.items())},
         # held-out: aggregates only (the rows and seeds stay in memory, or in the records outside the checkout)

@@ -187,7 +187,9 @@ def render_card(policy: str, version: str, results: list, description: Descripti
     first = results[0] if results else None
     if first is not None:
         p = first.policy
-        facts = [("Evaluated as", f"<code>{_e(p.spec)}</code>"), ("Observation", f"<code>{_e(p.observation)}</code>"),
+        sensed = "".join(f", <code>{_e(k)}={_e(v)}</code>" for k, v in (p.observation_options or {}).items())
+        facts = [("Evaluated as", f"<code>{_e(p.spec)}</code>"),
+                 ("Observation", f"<code>{_e(p.observation)}</code>{sensed}"),
                  ("Action", f"<code>{_e(p.action)}</code>"),
                  ("Privileged", "yes: reads ground truth beyond its observation" if p.privileged else "no")]
     for r in results:
