@@ -158,6 +158,14 @@ def test_the_channels_bend_both_ways_and_keep_the_own_ship_in_the_starboard_lane
             assert 0.7 < own.y_m / inst.reference_length_m < 1.7  # ~1.2 L to starboard of the centre line
             assert np.sign(route[-1][1]) == sign  # the leg after the bend runs to that side
             assert len(inst.land) == 2
+        from marinetraffic.envs.vector import MarineTrafficVectorEnv, make_vector_env
+
+        env = make_vector_env(2, fam.Family(name, name, 1).resolved(), observation="neighbours",
+                              action="continuous-normalised", rays=16)
+        assert isinstance(env, MarineTrafficVectorEnv)  # the compiled kernel, not one standard env per copy
+        obs, _ = env.reset(seed=[fam.TRAINING_SEED_FLOOR + i for i in range(2)])
+        beam = obs[:, NEIGHBOURS_SIZE + 4], obs[:, NEIGHBOURS_SIZE + 12]  # rays 4 and 12: to starboard, to port
+        assert np.all(beam[0] < beam[1]) and np.all(beam[0] < 3.0)  # the starboard bank is the nearer, ~1.8 L off
 
 
 def test_bad_ray_counts_are_usage_errors(capsys):
