@@ -312,7 +312,6 @@ def run_episode(scenario, policy, seed: int, *, env_options: dict | None = None)
     loaded scenario) from ``seed`` and return its record.  The env is built with the policy's declared modes and
     observation options (:func:`marinetraffic.policies.env_modes`)."""
     from ..envs.parallel import MarineTrafficEnv
-
     from ..policies import env_modes
 
     options = env_modes(policy)

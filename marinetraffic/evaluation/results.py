@@ -5,8 +5,8 @@ commit that computed it, the behaviour fingerprint of that code (:func:`marinetr
 the golden-rollout digest: ``leaderboard check`` recomputes it and refuses a result whose simulation has changed
 since), the score and metrics versions, the suite (name, version, split, its hash, and for a
 held-out suite only sha256 of the salt), every scenario's content hash and family, the episodes (scenario, seed),
-the policy (name, version, whether it is privileged, its modes and any observation options), one row per agent ship and episode
-(:meth:`marinetraffic.evaluation.metrics.AgentResult.to_dict`), the aggregate
+the policy (name, version, whether it is privileged, its modes and any observation options), one row per agent
+ship and episode (:meth:`marinetraffic.evaluation.metrics.AgentResult.to_dict`), the aggregate
 (:func:`marinetraffic.evaluation.metrics.aggregate`) and small downsampled trajectories of a few scenarios, so that
 the page builder needs JSON only and never runs anything.
 
