@@ -10,8 +10,8 @@
 - :func:`identity_problems`: the package's own policies (registered by marinetraffic itself) are built from the
   registry and their declared name, version, privilege, modes and observation options must be theirs; a result
   computed with another policy may not take the name of one of them; two files may not give one policy name two
-  spellings (case, punctuation, look-alike characters) or two versions.  A submitted policy's privilege is declared, not verified
-  (said in a note).
+  spellings (case, punctuation, look-alike characters) or two versions.  A submitted policy's privilege is
+  declared, not verified (said in a note).
 - :func:`commit_problems`: when the board lies in a git checkout, a result's commit must be a commit of it, an
   ancestor of HEAD, with a clean tree, and carry the package version the result states.
 
