@@ -183,9 +183,10 @@ def _check_observation_options(path: Path, options, names: list) -> None:
     if type(rays) is not int or rays < 0:
         raise CheckpointError(path, "observation_options.rays must be a whole number >= 0")
     if [n for n in names if n.startswith("ray")] != [f"ray{i}" for i in range(rays)]:
+        if not rays:
+            raise CheckpointError(path, "the observation names hold rays, but observation_options declares none")
         raise CheckpointError(path, f"observation_options.rays is {rays}, but the observation names' rays are not "
-                                    f"ray0..ray{rays - 1}" if rays else "the observation names hold rays, but "
-                                    "observation_options declares none")
+                                    f"ray0..ray{rays - 1}")
 
 
 def load_checkpoint(path: str | os.PathLike, *, kind: str | None = None) -> Checkpoint:
