@@ -54,6 +54,11 @@ OBSERVATION_OPTIONS = ("neighbours", "risk_form", "rays", "ray_range_L", "appare
 apparent wind), so an episode's commands replay the same whatever they are."""
 
 
+def unknown_observation_options(options) -> list[str]:
+    """The names in ``options`` (a dict's keys) that are not :data:`OBSERVATION_OPTIONS`, sorted."""
+    return sorted(str(k) for k in options if k not in OBSERVATION_OPTIONS)
+
+
 def observation_options(policy) -> dict:
     """The policy's declared ``observation_options`` (a new dict; empty when it declares none), refused with a
     :class:`PolicyError` when they name an option that is not an observation option."""
@@ -61,7 +66,7 @@ def observation_options(policy) -> dict:
     if not isinstance(options, dict):
         raise PolicyError(f"policy {getattr(policy, 'name', '?')!r}: observation_options must be a dict, got "
                           f"{type(options).__name__}")
-    unknown = sorted(str(k) for k in options if k not in OBSERVATION_OPTIONS)
+    unknown = unknown_observation_options(options)
     if unknown:
         raise PolicyError(f"policy {getattr(policy, 'name', '?')!r} declares observation options {unknown}, which "
                           f"are not observation options (those are {', '.join(OBSERVATION_OPTIONS)})")

@@ -168,15 +168,16 @@ def _check_header(path: Path, data, kind: str | None) -> None:
 
 
 def _check_observation_options(path: Path, options, names: list) -> None:
-    from marinetraffic.policies import OBSERVATION_OPTIONS
+    from marinetraffic.policies import OBSERVATION_OPTIONS, unknown_observation_options
 
     if not isinstance(options, dict):
         raise CheckpointError(path, "observation_options must be a dict of env options")
+    unknown = unknown_observation_options(options)
+    if unknown:
+        shown = unknown[0] if len(unknown[0]) <= 40 else "a long name"
+        raise CheckpointError(path, f"observation_options names {shown!r}, which is not an observation option "
+                                    f"({', '.join(OBSERVATION_OPTIONS)})")
     for key, value in options.items():
-        if key not in OBSERVATION_OPTIONS:
-            shown = key if isinstance(key, str) and len(key) <= 40 else type(key).__name__
-            raise CheckpointError(path, f"observation_options names {shown!r}, which is not an observation option "
-                                        f"({', '.join(OBSERVATION_OPTIONS)})")
         if type(value) not in (int, float, bool, str) or isinstance(value, str) and len(value) > 40:
             raise CheckpointError(path, f"observation_options.{key} must be a number, a flag or a short name")
     rays = options.get("rays", 0)

@@ -273,7 +273,8 @@ class Trainer:
             if self.config.clearance_weight > 0.0:
                 r -= clearance_charge(before, mine, self.config.clearance_weight)
             if self.config.progress_weight > 0.0:
-                r += progress_term(self._obs[lo:hi, :self._neighbours_columns], after, te, self.config.gamma, self.config.progress_weight)
+                r += progress_term(self._obs[lo:hi, :self._neighbours_columns], after, te, self.config.gamma,
+                                   self.config.progress_weight)
             codes = None  # the observed situations, classified once for the log and both COLREG terms
             if self.config.logs_give_way or self._alteration is not None:
                 codes = observed_situations(after, persisting_only=True)

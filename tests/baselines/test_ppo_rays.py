@@ -20,9 +20,11 @@ from marinetraffic.baselines.ppo.policy import PPOPolicy  # noqa: E402
 from marinetraffic.baselines.ppo.train import POLICY_CHECKPOINT, PPOConfig, Trainer, cli_main  # noqa: E402
 from marinetraffic.cli import main  # noqa: E402
 from marinetraffic.envs.observations import NEIGHBOUR_NAMES, OWN_NAMES  # noqa: E402
+from marinetraffic.envs.vector import MarineTrafficVectorEnv, make_vector_env  # noqa: E402
 from marinetraffic.evaluation import leaderboard  # noqa: E402
 from marinetraffic.evaluation.results import ResultError, parse_result  # noqa: E402
 from marinetraffic.policies import PolicyError, env_modes, observation_options  # noqa: E402
+from marinetraffic.scenario import load  # noqa: E402
 
 RAYS = 8
 NEIGHBOURS_SIZE = len(OWN_NAMES) + 8 * len(NEIGHBOUR_NAMES)
@@ -147,8 +149,6 @@ def test_ppo_v6_is_ppo_v4_with_the_alteration_term_the_rays_and_two_channel_fami
 
 
 def test_the_channels_bend_both_ways_and_keep_the_own_ship_in_the_starboard_lane():
-    from marinetraffic.scenario import load
-
     for name, sign in (("channel-starboard-v1", 1.0), ("channel-port-v1", -1.0)):
         scenario = load(fam.Family(name, name, 1).resolved())
         for seed in (0, 11, 12345):
@@ -158,8 +158,6 @@ def test_the_channels_bend_both_ways_and_keep_the_own_ship_in_the_starboard_lane
             assert 0.7 < own.y_m / inst.reference_length_m < 1.7  # ~1.2 L to starboard of the centre line
             assert np.sign(route[-1][1]) == sign  # the leg after the bend runs to that side
             assert len(inst.land) == 2
-        from marinetraffic.envs.vector import MarineTrafficVectorEnv, make_vector_env
-
         env = make_vector_env(2, fam.Family(name, name, 1).resolved(), observation="neighbours",
                               action="continuous-normalised", rays=16)
         assert isinstance(env, MarineTrafficVectorEnv)  # the compiled kernel, not one standard env per copy
