@@ -24,8 +24,9 @@ import sys
 import time
 
 
-def act_costs(obs_size: int = 7, n: int = 20_000, repeats: int = 3) -> tuple[float, float]:
-    """CPU seconds per greedy action at batch 1: (numpy mirror, torch forward under no_grad), best of ``repeats``."""
+def act_costs(obs_size: int = 7, n: int = 20_000, repeats: int = 3) -> tuple[float, float, float]:
+    """CPU seconds per greedy action at batch 1: (numpy mirror in float32 as training acts, in float64 as the
+    shipped policies act, torch forward under no_grad), best of ``repeats``."""
     import numpy as np
     import torch
 
@@ -33,6 +34,7 @@ def act_costs(obs_size: int = 7, n: int = 20_000, repeats: int = 3) -> tuple[flo
 
     net = QNetwork(obs_size, 5)
     mirror = NumpyMirror(net)
+    mirror64 = NumpyMirror(net, dtype=np.float64)
     x = np.zeros((1, obs_size), dtype=np.float32)
     xt = torch.from_numpy(x)
 
@@ -49,7 +51,7 @@ def act_costs(obs_size: int = 7, n: int = 20_000, repeats: int = 3) -> tuple[flo
             best = min(best, (time.process_time() - t) / n)
         return best
 
-    return cost(lambda: mirror.greedy(x)), cost(torch_greedy)
+    return cost(lambda: mirror.greedy(x)), cost(lambda: mirror64.greedy(x)), cost(torch_greedy)
 
 
 def main(argv=None) -> int:
@@ -79,8 +81,9 @@ def main(argv=None) -> int:
           f"{steps / cpu:.0f} steps per CPU second; the ratio shows how much other jobs took the cores; load average "
           f"{os.getloadavg()[0]:.2f})")
     print("  profile: " + ", ".join(f"{k} {v / steps * 1e6:.0f} us/step ({v / wall:.0%})" for k, v in tm.items()))
-    t_np, t_torch = act_costs(trainer.obs_size)
-    print(f"  one greedy action (CPU time, batch 1): numpy mirror {t_np * 1e6:.1f} us, torch forward "
+    t_np, t_np64, t_torch = act_costs(trainer.obs_size)
+    print(f"  one greedy action (CPU time, batch 1): numpy mirror {t_np * 1e6:.1f} us (float64, the policy's: "
+          f"{t_np64 * 1e6:.1f} us), torch forward "
           f"{t_torch * 1e6:.1f} us; load average {os.getloadavg()[0]:.2f}")
 
     upper = config.episodes * config.max_episode_steps

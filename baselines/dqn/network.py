@@ -13,9 +13,11 @@ Acting needs one forward pass of a 7-128-128-5 MLP for one row.  That is the one
 it pays: :class:`NumpyMirror` computes a greedy action in 8.5 us of CPU time against 31 us for a torch forward pass
 (under ``torch.no_grad`` or ``inference_mode`` alike), batch 1, tanh, torch 2.13 on one thread, best of three runs
 on this 2-core machine at load average 2.7 (``python benchmarks/train_dqn.py`` prints the comparison again).
+The shipped policies use the mirror in float64 (see :class:`NumpyMirror`): 23.1 us against 13.7 us in float32
+and 60.4 us for torch, measured by that script at load average 0.9.
 Greedy evaluation of ``dqn-paper-static`` on 20 held-out seeds of paper-static-v1 runs 18 700 env steps per CPU
-second with the mirror and 11 000 with torch acting (same outcomes; one process, load average 2.9).  The mirror
-holds numpy *views* of the torch parameters (``Tensor.numpy()`` shares memory, and ``torch.optim.Adam`` updates
+second with the mirror and 11 000 with torch acting (same outcomes; one process, load average 2.9).  The float32
+mirror holds numpy *views* of the torch parameters (``Tensor.numpy()`` shares memory, and ``torch.optim.Adam`` updates
 parameters in place), so it always computes with the current weights: no copy and no resync after a gradient step.
 """
 
@@ -91,16 +93,24 @@ class QNetwork(nn.Module):
 
 
 class NumpyMirror:
-    """Greedy Q-values from a :class:`QNetwork`'s parameters with numpy (float32), sharing the torch storage."""
+    """Greedy Q-values from a :class:`QNetwork`'s parameters with numpy.
 
-    def __init__(self, net: QNetwork):
-        self._weights = [layer.weight.detach().numpy().T for layer in net.layers]  # (in, out) views
-        self._biases = [layer.bias.detach().numpy() for layer in net.layers]
+    ``float32`` (training's acting) shares the torch storage.  ``float64`` (the shipped policies) copies the
+    parameters once: float32 sums are exact only to about 1e-7 of the Q-values, and two actions' values do come that
+    close (0.95e-6 apart in one board episode), so the order in which a BLAS build adds them picks the action.  A
+    library upgrade then changed a recorded episode; in float64 such a tie needs values 1e-15 apart.
+    """
+
+    def __init__(self, net: QNetwork, dtype=np.float32):
+        self._dtype = np.dtype(dtype)
+        self._weights = [layer.weight.detach().numpy().T.astype(self._dtype, copy=False)  # (in, out) views in float32
+                         for layer in net.layers]
+        self._biases = [layer.bias.detach().numpy().astype(self._dtype, copy=False) for layer in net.layers]
         self._tanh = net.activation == "tanh"
-        self._scale = None if net.input_scale is None else net.input_scale.numpy()
+        self._scale = None if net.input_scale is None else net.input_scale.numpy().astype(self._dtype, copy=False)
 
     def q_values(self, obs: np.ndarray) -> np.ndarray:
-        x = np.asarray(obs, dtype=np.float32)
+        x = np.asarray(obs, dtype=self._dtype)
         if self._scale is not None:
             x = x * self._scale
         last = len(self._weights) - 1

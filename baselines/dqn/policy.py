@@ -53,7 +53,7 @@ class DQNPolicy:
             if trained == "paper" else trained
         self.observation_names = tuple(ckpt.data["observation_names"])
         self._net = ckpt.network()  # kept alive: the mirror views its parameter storage
-        self._mirror = NumpyMirror(self._net)
+        self._mirror = NumpyMirror(self._net, dtype=np.float64)  # float64: see NumpyMirror
 
     def reset(self, seed: int | None = None) -> None:
         """Greedy and memoryless: nothing to reset."""

@@ -65,6 +65,25 @@ def test_scaled_static_adds_only_observation_scaling():
     assert len(cfgmod.SCALED_STATIC.deviations) == 4
 
 
+def test_the_policy_mirror_adds_in_float64_so_that_float32_rounding_never_picks_the_action():
+    """Two actions 0.01 apart on values near 2^20, where float32 rounds the gap away (one unit in the last place is
+    0.125): the float32 mirror sees a tie and takes the lower index, the policy's float64 mirror the larger value."""
+    net = QNetwork(7, 5)
+    with torch.no_grad():
+        for layer in net.layers[:-1]:
+            layer.weight.zero_()
+            layer.bias.fill_(10.0)  # every hidden unit at tanh(10)
+        out = net.layers[-1]
+        out.weight.zero_()
+        out.weight[1:3] = 8192.0  # 128 units x 8192 = 2^20
+        out.bias.zero_()
+        out.bias[2] = 0.01
+    x = np.zeros((1, 7), dtype=np.float32)
+    assert NumpyMirror(net).greedy(x).tolist() == [1]
+    assert NumpyMirror(net, dtype=np.float64).greedy(x).tolist() == [2]
+    assert NumpyMirror(net, dtype=np.float64).q_values(x).dtype == np.float64
+
+
 def test_input_scaling_is_part_of_the_network_and_its_mirror(tmp_path):
     from marinetraffic.baselines.dqn.network import OBSERVATION_SCALES, input_scale_for
     from marinetraffic.envs.observations import PAPER_DYNAMIC_NAMES
@@ -463,6 +482,7 @@ def test_policy_is_greedy_over_the_network_and_steers_every_agent(trained):
     with torch.no_grad():
         q = trainer.q_network(torch.from_numpy(np.stack([obs[a] for a in sorted(obs)])))
     assert actions == {a: int(q[i].argmax()) for i, a in enumerate(sorted(obs))}
+    assert policy.q_values(np.stack(list(obs.values()))).dtype == np.float64  # the float64 mirror decides
     assert policy.act({}, {}) == {}
     with pytest.raises(ValueError, match="7 observation values"):
         policy.act({"own": np.zeros(9, dtype=np.float32)}, {})
