@@ -13,6 +13,8 @@ Every checkpoint holds::
 
 A network trained with observation options (``--rays K``) also holds ``observation_options`` (``{"rays": K}``: the
 env options its policy declares, :data:`marinetraffic.policies.OBSERVATION_OPTIONS`); one without holds no such key.
+A network trained with the course-keeping prior (``--steering-prior``) holds ``steering_prior`` (``{limit, kp,
+kd_nd}``, :mod:`.steering_prior`), which its policy adds to the rudder; one without holds no such key.
 A ``training`` checkpoint adds ``optimizer`` (Adam's state), ``reward_rms`` (the return normaliser), ``counters``
 (wall and CPU seconds, restarts) and ``history`` (the per-iteration log rows), what ``--resume`` needs.
 
@@ -37,6 +39,7 @@ torch = require("torch", "the PPO baseline")
 
 from .. import torch_archive
 from .network import ActorCritic, RunningMeanStd, expected_shapes
+from .steering_prior import SteeringPrior
 
 FORMAT = "marinetraffic-ppo"
 FORMAT_VERSION = 1
@@ -83,6 +86,12 @@ class Checkpoint:
     def observation_options(self) -> dict:
         """The env's observation options the network was trained with (empty: none)."""
         return dict(self.data.get("observation_options", {}))
+
+    @property
+    def steering_prior(self) -> SteeringPrior | None:
+        """The course-keeping prior the network was trained over (None: none)."""
+        stored = self.data.get("steering_prior")
+        return None if stored is None else SteeringPrior.from_dict(stored)
 
     def network(self) -> ActorCritic:
         net = ActorCritic(self.observation_size, self.action_size, self.hidden)
@@ -142,6 +151,7 @@ def _check_header(path: Path, data, kind: str | None) -> None:
         raise CheckpointError(path, "observation_names must list one name per observation value")
     _check_observation_options(path, data.get("observation_options", {}), names)
     config = data["config"]
+    _check_steering_prior(path, data.get("steering_prior"), config)
     hidden = config.get("hidden") if isinstance(config, dict) else None
     if (not isinstance(hidden, list) or not 1 <= len(hidden) <= MAX_LAYERS
             or not all(type(h) is int and 1 <= h <= MAX_WIDTH for h in hidden)):
@@ -188,6 +198,20 @@ def _check_observation_options(path: Path, options, names: list) -> None:
             raise CheckpointError(path, "the observation names hold rays, but observation_options declares none")
         raise CheckpointError(path, f"observation_options.rays is {rays}, but the observation names' rays are not "
                                     f"ray0..ray{rays - 1}")
+
+
+def _check_steering_prior(path: Path, stored, config) -> None:
+    """The stored prior must be one, and the one the stored config trained with (its ``prior_limit``)."""
+    limit = 0.0
+    if stored is not None:
+        try:
+            limit = SteeringPrior.from_dict(stored).limit
+        except (ValueError, TypeError) as exc:
+            raise CheckpointError(path, f"its steering_prior is not one: {str(exc)[:120]}") from None
+    trained = config.get("prior_limit", 0.0) if isinstance(config, dict) else 0.0
+    if trained != limit:
+        raise CheckpointError(path, f"its steering_prior (limit {limit}) is not the one its config trained with "
+                                    f"(prior_limit {trained!r:.20})")
 
 
 def load_checkpoint(path: str | os.PathLike, *, kind: str | None = None) -> Checkpoint:

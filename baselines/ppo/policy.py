@@ -1,6 +1,7 @@
 """The trained PPO network as a marinetraffic Policy: the deterministic rudder (the Gaussian's mean, clipped to
 [-1, 1]) on the normalised ``neighbours`` observation (and the range rays, for a network trained with ``--rays``:
-it declares them as ``observation_options``, so every runner builds its env with them).
+it declares them as ``observation_options``, so every runner builds its env with them), plus the course-keeping
+prior for a network trained over it (``--steering-prior``, :mod:`.steering_prior`), clipped to [-1, 1].
 
 >>> from marinetraffic.policies import load_policy
 >>> policy = load_policy("ppo")                              # the shipped checkpoint
@@ -38,6 +39,9 @@ class PPOPolicy:
         digest.update(repr((ckpt.data["observation"], ckpt.data["action"], ckpt.hidden)).encode())
         if ckpt.observation_options:  # only then: the versions of networks without any stay as they were
             digest.update(repr(sorted(ckpt.observation_options.items())).encode())
+        self._prior = ckpt.steering_prior
+        if self._prior is not None:  # likewise
+            digest.update(repr(sorted(self._prior.to_dict().items())).encode())
         self.behaviour_sha256 = digest.hexdigest()
         self.version = f"{ckpt.data['format_version']}+{self.behaviour_sha256[:10]}"
         self.observation = ckpt.data["observation"]
@@ -56,7 +60,10 @@ class PPOPolicy:
         if obs.ndim != 2 or obs.shape[1] != self.observation_size:
             raise ValueError(f"{self.name} was trained on {self.observation_size} observation values (the "
                              f"{self.observation} observation), got an observation of shape {obs.shape[1:]}")
-        return np.clip(self._actor.mean(self._rms.normalise(obs)), -1.0, 1.0).astype(np.float32)
+        mean = self._actor.mean(self._rms.normalise(obs))
+        if self._prior is not None:
+            return self._prior.apply(mean, obs).astype(np.float32)
+        return np.clip(mean, -1.0, 1.0).astype(np.float32)
 
     def act(self, observations: dict, infos: dict | None = None) -> dict:
         agents = sorted(observations)

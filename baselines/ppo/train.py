@@ -9,7 +9,9 @@ Per iteration:
    observation normaliser (:class:`.network.RunningMeanStd`) is updated with each step's raw observations; rewards
    are scaled by the running standard deviation of each copy's discounted return (Gymnasium's ``NormalizeReward``).
    The batched envs auto-reset on the same step (``infos["final_obs"]``): a time-limit truncation bootstraps its
-   reward with gamma * V(final observation), a termination does not.
+   reward with gamma * V(final observation), a termination does not.  With ``prior_limit`` > 0 (``ppo-v7``) the
+   env's rudder is the sampled action plus a course-keeping PD law on the observation (:mod:`.steering_prior`);
+   the log-probabilities stay those of the sampled action.
    **Training reward** (a deviation from the env's, stated in the model card): the env's reward minus
    ``collision_penalty`` (1 000) on a collision and ``wandering_penalty`` (100) on wandering.  The paper's step
    reward holds r3 = -d_wp / 4, so far from the destination (15 L: -3.75 a step, about -375 over the 100-step
@@ -76,6 +78,7 @@ from .families import MIXTURE, MIXTURE_V4, MIXTURE_V5, MIXTURE_V6, Family, famil
 from .network import ActorCritic, RunningMeanStd, mean_bound_loss
 from .colreg_shaping import PortAlterationCharge, give_way_duty, observed_situations, port_turn_charge
 from .progress_shaping import progress_term
+from .steering_prior import SteeringPrior
 from .shaping import clearance_charge, observed_clearance_L
 
 OBSERVATION = "neighbours"
@@ -89,6 +92,7 @@ CLEARANCE_WEIGHT = 200.0  # ppo-clearance: a pass at the near-miss edge costs 10
 PORT_TURN_WEIGHT = 20.0  # ppo-colregs: a hard port turn (r' about -0.4) while a give-way risk persists costs ~8 a step
 MAX_LOG_STD_V4 = -1.0    # ppo-v4: exploration noise at most 0.37 of the rudder range (the colregs run's grew to 1.31)
 RAYS_V6 = 16  # ppo-v6: a ray every 22.5 deg, to 10 L (the env's default range)
+PRIOR_LIMIT_V7 = 0.5  # ppo-v7: the course-keeping prior up to half rudder (17.5 deg), the network's [-1.5, 1.5] over it
 PORT_ALTERATION_WEIGHT = 20.0  # ppo-v5: a 15 deg port alteration held under a duty costs 3.5 a step (model card)
 
 
@@ -127,6 +131,9 @@ class PPOConfig:
     reward_norm_per_family: bool = False  # ours: one running return std per family instead of one for all copies
     rays: int = 0                       # ours: range rays to land appended to the observation (env option rays=K,
                                         # marinetraffic.envs.rays; the policy declares it); 0 = off
+    prior_limit: float = 0.0            # ours: the course-keeping prior's largest rudder (.steering_prior); 0 = off
+    prior_kp: float = 2.0               # ours: its gain on the course error to the waypoint
+    prior_kd: float = 2.0               # ours: its gain on the yaw rate r'
     log_give_way: bool | None = None    # classify the neighbours for the log's give-way columns; None = when the
                                         # port-turn term is on (it needs the classification anyway)
     checkpoint_every: int = 20
@@ -157,6 +164,13 @@ class PPOConfig:
         return {"rays": self.rays} if self.rays else {}
 
     @property
+    def steering_prior(self) -> SteeringPrior | None:
+        """The course-keeping prior added to the network's rudder (None: off)."""
+        if self.prior_limit == 0.0:
+            return None
+        return SteeringPrior(self.prior_limit, self.prior_kp, self.prior_kd)
+
+    @property
     def batch_size(self) -> int:
         return self.num_steps * sum(f.num_envs for f in self.families)
 
@@ -174,6 +188,10 @@ CONFIGS: dict[str, PPOConfig] = {
     "ppo-v6": PPOConfig(name="ppo-v6", families=MIXTURE_V6, clearance_weight=CLEARANCE_WEIGHT,
                         port_turn_weight=PORT_TURN_WEIGHT, port_alteration_weight=PORT_ALTERATION_WEIGHT,
                         max_log_std=MAX_LOG_STD_V4, mean_bound_coef=0.5, reward_norm_per_family=True, rays=RAYS_V6),
+    "ppo-v7": PPOConfig(name="ppo-v7", families=MIXTURE_V4, clearance_weight=CLEARANCE_WEIGHT,
+                        port_turn_weight=PORT_TURN_WEIGHT, port_alteration_weight=PORT_ALTERATION_WEIGHT,
+                        max_log_std=MAX_LOG_STD_V4, mean_bound_coef=0.5, reward_norm_per_family=True,
+                        prior_limit=PRIOR_LIMIT_V7),
 }
 """Named configs of ``marinetraffic train ppo --config``: ``ppo`` (the default) trained the card's first run; the
 model card names the config of the shipped checkpoint."""
@@ -212,6 +230,8 @@ class Trainer:
         self.observation_names = list(self.envs[0]._sampler.observation_names)
         # the shaping terms read the neighbours observation's own columns, which come before the rays
         self._neighbours_columns = self.obs_size - config.rays
+        self._prior = config.steering_prior  # the course-keeping prior added to the network's rudder, or None
+        self._mean_bound = 1.0 if self._prior is None else self._prior.mean_bound
         if config.port_turn_weight > 0.0 and config.log_give_way is False:
             raise ValueError("the port-turn term classifies the neighbours anyway: log_give_way cannot be off with it")
         self.net = ActorCritic(self.obs_size, self.action_size, config.hidden, config.initial_log_std,
@@ -333,7 +353,7 @@ class Trainer:
                     x = torch.from_numpy(self.obs_rms.normalise(self._obs))
                     with torch.no_grad():
                         dist = self.net.distribution(x)
-                        self.stats.mean_outside += int((dist.mean.abs() > 1.0).sum())
+                        self.stats.mean_outside += int((dist.mean.abs() > self._mean_bound).sum())
                         action = dist.sample()
                         logp = dist.log_prob(action).sum(-1)
                         value = self.net.value(x)
@@ -341,8 +361,10 @@ class Trainer:
                     act_buf[t] = action.numpy()
                     logp_buf[t] = logp.numpy()
                     val_buf[t] = value.numpy()
-                    next_obs, reward, term, trunc, truncated_final, ended = self._step_envs(
-                        action.numpy().astype(np.float64))
+                    env_action = action.numpy().astype(np.float64)
+                    if self._prior is not None:
+                        env_action = self._prior.apply(env_action, self._obs)
+                    next_obs, reward, term, trunc, truncated_final, ended = self._step_envs(env_action)
                     self._ep_return += reward
                     reward = self._scale_rewards(reward, term | trunc)
                     if truncated_final:
@@ -454,7 +476,7 @@ class Trainer:
                 ent = entropy.mean()
                 loss = pg_loss - cfg.ent_coef * ent + cfg.vf_coef * v_loss
                 if cfg.mean_bound_coef > 0.0:
-                    loss = loss + cfg.mean_bound_coef * mean_bound_loss(new_mean)
+                    loss = loss + cfg.mean_bound_coef * mean_bound_loss(new_mean, self._mean_bound)
                 self.optimizer.zero_grad()
                 loss.backward()
                 torch.nn.utils.clip_grad_norm_(self.net.parameters(), cfg.max_grad_norm)
@@ -543,6 +565,8 @@ class Trainer:
                      "obs_rms": self.obs_rms.state_dict()})
         if self.config.observation_options:  # only when there are any: earlier checkpoints' bytes stay as they were
             data["observation_options"] = dict(self.config.observation_options)
+        if self._prior is not None:  # likewise
+            data["steering_prior"] = self._prior.to_dict()
         return data
 
     def save_policy_checkpoint(self, path) -> Path:
@@ -651,6 +675,9 @@ def build_parser(prog: str = "marinetraffic train ppo") -> argparse.ArgumentPars
     parser.add_argument("--rays", type=int, default=None, metavar="K",
                         help="override the config's range rays to land appended to the observation (0 = none; the "
                              "policy declares them, so evaluation builds its env with them)")
+    parser.add_argument("--steering-prior", type=float, default=None, metavar="LIMIT", dest="prior_limit",
+                        help="override the config's course-keeping prior added to the rudder, capped at LIMIT of full "
+                             "rudder (0 = off; see steering_prior.py)")
     parser.add_argument("--log-give-way", action=argparse.BooleanOptionalAction, default=None,
                         help="classify every copy's neighbours for the log's give-way columns (default: only when "
                              "the port-turn term is on, which needs it; about 3.4 ms of CPU a step at 148 copies)")
@@ -696,6 +723,11 @@ def cli_main(argv: list[str] | None = None) -> int:
             print(f"error: --rays must be 0 to {MAX_RAYS}, got {args.rays}", file=sys.stderr)
             return 2
         changes["rays"] = args.rays
+    if args.prior_limit is not None:
+        if not (math.isfinite(args.prior_limit) and 0.0 <= args.prior_limit <= 1.0):
+            print(f"error: --steering-prior must be 0 to 1, got {args.prior_limit}", file=sys.stderr)
+            return 2
+        changes["prior_limit"] = args.prior_limit
     if args.log_give_way is not None:
         changes["log_give_way"] = args.log_give_way
     config = dataclasses.replace(CONFIGS[args.config], **changes)
