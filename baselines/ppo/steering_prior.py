@@ -1,12 +1,12 @@
 """A course-keeping prior added to the network's rudder (``PPOConfig.prior_limit``; off unless a config sets it).
 
 Why.  The PPO networks miss the destination: they pass beside its 0.5 L circle and the episode ends "wandering".
-Run A of session 12 (``ppo-v4 --port-alteration-weight 20``) ended 45 of its 208 public-v3 agents that way. In 43
-of them the closest approach had a median of 1.4 L, and half were within 1.5 L (Imazu cases: 0.52-0.68 L). The
-network's rudder barely answers the course error to the waypoint near the end. In ``imazu-13-v1`` it held 0.008 of
-full rudder with the waypoint 9 deg off the course at 4.6 L, and reached 0.34 only when the waypoint lay 77 deg off
-at 0.52 L. The PD law below, alone on the same observation, reaches the goal on 15 of 20 paper-static-v1 seeds
-and collides on the other 5 (it avoids nothing); none ends wandering.
+The 12 M-step run of ``ppo-v4 --port-alteration-weight 20`` (docs/training.md) ended 45 of its 208 public-v3
+agents that way. Of the 43 own-ship endings, half passed within 1.5 L of the destination (median 1.4 L), five Imazu
+cases within 0.52-0.78 L. The network's rudder barely answers the course error to the waypoint near the end. In
+``imazu-13-v1`` it held 0.008 of full rudder with the waypoint 9 deg off the course at 4.6 L, and reached 0.34 only
+when the waypoint lay 77 deg off at 0.52 L. The PD law below, alone on the same observation, reaches the goal on
+15 of 20 paper-static-v1 seeds and collides on the other 5 (it avoids nothing); none ends wandering.
 
 What.  The rudder command the env receives is ``clip(a + p, -1, 1)``. Here ``a`` is the network's action and
 ``p = clip(-(kp chi_e + kd r') / 35 deg, -limit, limit)``, LOS-PID's PD law (``kp`` = ``kd`` = 2, rudder in rad

@@ -1,6 +1,6 @@
-"""The course-keeping prior of the PPO baseline (``--steering-prior``, :mod:`marinetraffic.baselines.ppo.steering_prior`):
-its law, the trainer's env actions (the sampled action plus the law), the checkpoint that stores it and the
-policy that adds it, and the refusals of bad priors."""
+"""The course-keeping prior of the PPO baseline (``--steering-prior``,
+:mod:`marinetraffic.baselines.ppo.steering_prior`): its law, the trainer's env actions (the sampled action plus the
+law), the checkpoint that stores it and the policy that adds it, and the refusals of bad priors."""
 
 from __future__ import annotations
 
