@@ -4,6 +4,7 @@ law), the checkpoint that stores it and the policy that adds it, and the refusal
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -113,6 +114,9 @@ def test_networks_without_the_prior_keep_their_checkpoints_and_versions():
     assert "steering_prior" not in shipped.data and shipped.steering_prior is None
     assert PPOConfig().steering_prior is None and CONFIGS["ppo-v4"].steering_prior is None
     assert CONFIGS["ppo-v7"].steering_prior == SteeringPrior(0.5)
+    # ppo-v7 is ppo-v4 with the port-alteration term and the prior, nothing else
+    assert CONFIGS["ppo-v7"] == dataclasses.replace(CONFIGS["ppo-v4"], name="ppo-v7", port_alteration_weight=20.0,
+                                                    prior_limit=0.5)
 
 
 @pytest.mark.parametrize("prior, config_limit, reason", [
