@@ -132,8 +132,8 @@ class PPOConfig:
     rays: int = 0                       # ours: range rays to land appended to the observation (env option rays=K,
                                         # marinetraffic.envs.rays; the policy declares it); 0 = off
     prior_limit: float = 0.0            # ours: the course-keeping prior's largest rudder (.steering_prior); 0 = off
-    prior_kp: float = 2.0               # ours: its gain on the course error to the waypoint
-    prior_kd: float = 2.0               # ours: its gain on the yaw rate r'
+    prior_kp: float = SteeringPrior.kp  # ours: its gain on the course error to the waypoint (LOS-PID's)
+    prior_kd: float = SteeringPrior.kd_nd  # ours: its gain on the yaw rate r' (LOS-PID's)
     log_give_way: bool | None = None    # classify the neighbours for the log's give-way columns; None = when the
                                         # port-turn term is on (it needs the classification anyway)
     checkpoint_every: int = 20
