@@ -14,7 +14,8 @@ Every checkpoint holds::
 A network trained with observation options (``--rays K``) also holds ``observation_options`` (``{"rays": K}``: the
 env options its policy declares, :data:`marinetraffic.policies.OBSERVATION_OPTIONS`); one without holds no such key.
 A network trained with the course-keeping prior (``--steering-prior``) holds ``steering_prior`` (``{limit, kp,
-kd_nd}``, :mod:`.steering_prior`), which its policy adds to the rudder; one without holds no such key.
+kd_nd}``, and ``gate_near`` and ``gate_far`` when gated; :mod:`.steering_prior`), which its policy adds to the rudder;
+one without holds no such key.
 A ``training`` checkpoint adds ``optimizer`` (Adam's state), ``reward_rms`` (the return normaliser), ``counters``
 (wall and CPU seconds, restarts) and ``history`` (the per-iteration log rows), what ``--resume`` needs.
 
@@ -201,17 +202,27 @@ def _check_observation_options(path: Path, options, names: list) -> None:
 
 
 def _check_steering_prior(path: Path, stored, config) -> None:
-    """The stored prior must be one, and the one the stored config trained with (its ``prior_limit``)."""
-    limit = 0.0
+    """The stored prior must be one, and the one the stored config trained with (its ``prior_*`` fields)."""
+    prior = None
     if stored is not None:
         try:
-            limit = SteeringPrior.from_dict(stored).limit
+            prior = SteeringPrior.from_dict(stored)
         except (ValueError, TypeError) as exc:
             raise CheckpointError(path, f"its steering_prior is not one: {str(exc)[:120]}") from None
-    trained = config.get("prior_limit", 0.0) if isinstance(config, dict) else 0.0
-    if trained != limit:
-        raise CheckpointError(path, f"its steering_prior (limit {limit}) is not the one its config trained with "
-                                    f"(prior_limit {trained!r:.20})")
+    config = config if isinstance(config, dict) else {}
+    fields = {"limit": "prior_limit", "kp": "prior_kp", "kd_nd": "prior_kd", "gate_near": "prior_gate_near",
+              "gate_far": "prior_gate_far"}
+    defaults = {"limit": 0.0, "kp": SteeringPrior.kp, "kd_nd": SteeringPrior.kd_nd, "gate_near": 0.0, "gate_far": 0.0}
+    trained = {key: config.get(field, defaults[key]) for key, field in fields.items()}
+    if prior is None:
+        if trained["limit"] != 0.0:
+            raise CheckpointError(path, f"it stores no steering_prior, but its config trained with one "
+                                        f"(prior_limit {trained['limit']!r:.20})")
+        return
+    for key, field in fields.items():
+        if trained[key] != getattr(prior, key):
+            raise CheckpointError(path, f"its steering_prior ({key} {getattr(prior, key)}) is not the one its "
+                                        f"config trained with ({field} {trained[key]!r:.20})")
 
 
 def load_checkpoint(path: str | os.PathLike, *, kind: str | None = None) -> Checkpoint:

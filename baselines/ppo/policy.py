@@ -40,6 +40,7 @@ class PPOPolicy:
         if ckpt.observation_options:  # only then: the versions of networks without any stay as they were
             digest.update(repr(sorted(ckpt.observation_options.items())).encode())
         self._prior = ckpt.steering_prior
+        self._neighbours_columns = ckpt.observation_size - int(ckpt.observation_options.get("rays", 0))
         if self._prior is not None:  # likewise
             digest.update(repr(sorted(self._prior.to_dict().items())).encode())
         self.behaviour_sha256 = digest.hexdigest()
@@ -62,7 +63,7 @@ class PPOPolicy:
                              f"{self.observation} observation), got an observation of shape {obs.shape[1:]}")
         mean = self._actor.mean(self._rms.normalise(obs))
         if self._prior is not None:
-            return self._prior.apply(mean, obs).astype(np.float32)
+            return self._prior.apply(mean, obs, self._neighbours_columns).astype(np.float32)
         return np.clip(mean, -1.0, 1.0).astype(np.float32)
 
     def act(self, observations: dict, infos: dict | None = None) -> dict:

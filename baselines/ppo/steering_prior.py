@@ -16,6 +16,17 @@ know, which is avoidance. The Gaussian's log-probabilities are those of the netw
 is part of the environment. The loss on the Gaussian's mean widens its bound to 1 + ``limit``, so that the network
 can cancel a saturated prior.
 
+The gate (``gate_near`` < ``gate_far``, in L; off when both are 0, as in ``ppo-v7``).  Why.  The prior pulls
+for the waypoint whatever lies between: in the two session-13 runs collisions rose (Imazu 1 -> 6 and 9; 10 of 11
+land agents grounded), because the network had to cancel the pull while it avoided.  What.  The prior is scaled by
+``g`` in [0, 1], read from the ``neighbours`` rows alone: for each present row, the hull clearance it will leave
+``c = dcpa - size - 0.5`` (DCPA and TCPA of the row's relative position and velocity; the current range once TCPA
+<= 0, so a body being passed still counts), and ``g = min over rows of clip((c - gate_near) / (gate_far -
+gate_near), 0, 1)``; 1 with nothing in view.  So the prior is off while any body would pass within ``gate_near``
+(the score's 1 L near-miss edge in ``ppo-v8``), whole from ``gate_far`` (its 4 L preferred passing distance): the
+network steers alone through an encounter, and the prior brings the ship home once the encounter is resolved.
+Land is seen only as the bounding circles the rows hold (never the rays), which errs towards gating off.
+
 The policy (:class:`..policy.PPOPolicy`) adds the same law, from the checkpoint's ``steering_prior`` entry, to its
 mean. A checkpoint without that entry acts as before.
 """
@@ -27,11 +38,16 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from marinetraffic.envs.observations import OWN_NAMES
+from marinetraffic.envs.observations import NEIGHBOUR_NAMES, OWN_NAMES
 
 FULL_RUDDER_RAD = math.radians(35.0)
 """The rudder angle of action 1: KCS's maximum, the scale of the continuous-normalised action."""
 _CHI_E, _R = OWN_NAMES.index("chi_e"), OWN_NAMES.index("r")
+_X, _Y, _VX, _VY, _SIZE, _PRESENT = (NEIGHBOUR_NAMES.index(c)
+                                     for c in ("x_rel", "y_rel", "vx_rel", "vy_rel", "size", "present"))
+_OWN_HALF_LENGTH_L = 0.5
+_KEYS = {"limit", "kp", "kd_nd"}
+_GATE_KEYS = {"gate_near", "gate_far"}
 
 
 @dataclass(frozen=True)
@@ -39,26 +55,59 @@ class SteeringPrior:
     limit: float          # the prior's largest command, in units of full rudder (0 < limit <= 1)
     kp: float = 2.0       # rudder rad per rad of course error (LOS-PID's Kp)
     kd_nd: float = 2.0    # rudder rad per unit of the nondimensional yaw rate r' = r L / U (LOS-PID's Kd')
+    gate_near: float = 0.0  # hull clearance (L) at or below which a body's pass turns the prior off (module docstring)
+    gate_far: float = 0.0   # clearance (L) from which the prior is whole; 0 and 0: no gate
 
     def __post_init__(self):
-        values = (self.limit, self.kp, self.kd_nd)
+        values = (self.limit, self.kp, self.kd_nd, self.gate_near, self.gate_far)
         if not all(type(v) in (int, float) and math.isfinite(v) for v in values):
-            raise ValueError("the steering prior's limit, kp and kd_nd must be finite numbers")
+            raise ValueError("the steering prior's limit, kp, kd_nd, gate_near and gate_far must be finite numbers")
         if not 0.0 < self.limit <= 1.0 or self.kp < 0.0 or self.kd_nd < 0.0:
             raise ValueError(f"the steering prior needs 0 < limit <= 1 and gains >= 0, got limit {self.limit}, "
                              f"kp {self.kp}, kd_nd {self.kd_nd}")
+        if self.gated and not 0.0 <= self.gate_near < self.gate_far:
+            raise ValueError(f"the steering prior's gate needs 0 <= gate_near < gate_far, got {self.gate_near} "
+                             f"and {self.gate_far}")
 
-    def rudder(self, obs: np.ndarray) -> np.ndarray:
-        """(n,) the prior's rudder command for (n, >= 7) observations (own columns first, raw, not normalised)."""
+    @property
+    def gated(self) -> bool:
+        return (self.gate_near, self.gate_far) != (0.0, 0.0)
+
+    def gate(self, obs: np.ndarray, columns: int | None = None) -> np.ndarray:
+        """(n,) the prior's share g in [0, 1] (module docstring) for (n, 7 + 7 k + extra) ``neighbours``
+        observations whose first ``columns`` values (default: all) are the own and neighbour columns; 1 without
+        a gate."""
+        obs = np.asarray(obs, dtype=np.float64)
+        if not self.gated:
+            return np.ones(obs.shape[0])
+        width = len(NEIGHBOUR_NAMES)
+        rows_width = (obs.shape[1] if columns is None else columns) - len(OWN_NAMES)
+        if rows_width < 0 or rows_width % width:
+            raise ValueError(f"the steering prior's gate reads neighbours rows: {rows_width} columns after the own "
+                             f"ones are not rows of {width}")
+        rows = obs[:, len(OWN_NAMES):len(OWN_NAMES) + rows_width].reshape(obs.shape[0], -1, width)
+        x, y, vx, vy = rows[:, :, _X], rows[:, :, _Y], rows[:, :, _VX], rows[:, :, _VY]
+        speed2 = vx * vx + vy * vy
+        tcpa = np.where(speed2 > 1e-12, -(x * vx + y * vy) / np.maximum(speed2, 1e-12), 0.0)
+        tcpa = np.maximum(tcpa, 0.0)  # passed (or still): the current range
+        dcpa = np.hypot(x + vx * tcpa, y + vy * tcpa)
+        clearance = dcpa - rows[:, :, _SIZE] - _OWN_HALF_LENGTH_L
+        share = np.clip((clearance - self.gate_near) / (self.gate_far - self.gate_near), 0.0, 1.0)
+        share = np.where(rows[:, :, _PRESENT] > 0.5, share, 1.0)
+        return share.min(axis=1, initial=1.0)
+
+    def rudder(self, obs: np.ndarray, columns: int | None = None) -> np.ndarray:
+        """(n,) the prior's rudder command for (n, >= 7) observations (own columns first, raw, not normalised);
+        ``columns``: how many of them are own and neighbour columns (the gate's; default all)."""
         obs = np.asarray(obs, dtype=np.float64)
         law = -(self.kp * obs[:, _CHI_E] + self.kd_nd * obs[:, _R]) / FULL_RUDDER_RAD
-        return np.clip(law, -self.limit, self.limit)
+        return np.clip(law, -self.limit, self.limit) * self.gate(obs, columns)
 
-    def apply(self, actions: np.ndarray, obs: np.ndarray) -> np.ndarray:
+    def apply(self, actions: np.ndarray, obs: np.ndarray, columns: int | None = None) -> np.ndarray:
         """(n, action_size) float64 env actions: ``actions`` with the prior added to the rudder (column 0), all
         clipped to [-1, 1]."""
         out = np.array(actions, dtype=np.float64)
-        out[:, 0] += self.rudder(obs)
+        out[:, 0] += self.rudder(obs, columns)
         return np.clip(out, -1.0, 1.0)
 
     @property
@@ -67,11 +116,16 @@ class SteeringPrior:
         return 1.0 + self.limit
 
     def to_dict(self) -> dict:
-        return {k: float(v) for k, v in asdict(self).items()}
+        """The checkpoint's entry; the gate's two keys only when gated (so ungated checkpoints and their versions
+        stay as they were)."""
+        return {k: float(v) for k, v in asdict(self).items() if self.gated or k not in _GATE_KEYS}
 
     @classmethod
     def from_dict(cls, data) -> "SteeringPrior":
         """The prior a checkpoint stores; ValueError (with the reason) for anything else."""
-        if not isinstance(data, dict) or set(data) != {"limit", "kp", "kd_nd"}:
-            raise ValueError("steering_prior must be a dict of limit, kp and kd_nd")
-        return cls(**data)
+        if not isinstance(data, dict) or set(data) not in (_KEYS, _KEYS | _GATE_KEYS):
+            raise ValueError("steering_prior must be a dict of limit, kp and kd_nd (and gate_near and gate_far)")
+        prior = cls(**data)
+        if set(data) == _KEYS | _GATE_KEYS and not prior.gated:
+            raise ValueError("steering_prior stores a gate of 0 and 0: an ungated prior stores no gate")
+        return prior

@@ -93,6 +93,8 @@ PORT_TURN_WEIGHT = 20.0  # ppo-colregs: a hard port turn (r' about -0.4) while a
 MAX_LOG_STD_V4 = -1.0    # ppo-v4: exploration noise at most 0.37 of the rudder range (the colregs run's grew to 1.31)
 RAYS_V6 = 16  # ppo-v6: a ray every 22.5 deg, to 10 L (the env's default range)
 PRIOR_LIMIT_V7 = 0.5  # ppo-v7: the course-keeping prior up to half rudder (17.5 deg), the network's [-1.5, 1.5] over it
+PRIOR_GATE_V8 = (1.0, 4.0)  # ppo-v8: the prior off while a body would pass within 1 L, whole from 4 L (the score's
+                            # near-miss edge and preferred passing distance; steering_prior.py)
 PORT_ALTERATION_WEIGHT = 20.0  # ppo-v5: a 15 deg port alteration held under a duty costs 3.5 a step (model card)
 
 
@@ -134,6 +136,9 @@ class PPOConfig:
     prior_limit: float = 0.0            # ours: the course-keeping prior's largest rudder (.steering_prior); 0 = off
     prior_kp: float = SteeringPrior.kp  # ours: its gain on the course error to the waypoint (LOS-PID's)
     prior_kd: float = SteeringPrior.kd_nd  # ours: its gain on the yaw rate r' (LOS-PID's)
+    prior_gate_near: float = SteeringPrior.gate_near  # ours: the prior is off while a body would pass within this
+                                                      # clearance (L; .steering_prior) ...
+    prior_gate_far: float = SteeringPrior.gate_far    # ... and whole from this one; 0 and 0 = no gate
     log_give_way: bool | None = None    # classify the neighbours for the log's give-way columns; None = when the
                                         # port-turn term is on (it needs the classification anyway)
     checkpoint_every: int = 20
@@ -168,7 +173,8 @@ class PPOConfig:
         """The course-keeping prior added to the network's rudder (None: off)."""
         if self.prior_limit == 0.0:
             return None
-        return SteeringPrior(self.prior_limit, self.prior_kp, self.prior_kd)
+        return SteeringPrior(self.prior_limit, self.prior_kp, self.prior_kd, self.prior_gate_near,
+                             self.prior_gate_far)
 
     @property
     def batch_size(self) -> int:
@@ -192,6 +198,10 @@ CONFIGS: dict[str, PPOConfig] = {
                         port_turn_weight=PORT_TURN_WEIGHT, port_alteration_weight=PORT_ALTERATION_WEIGHT,
                         max_log_std=MAX_LOG_STD_V4, mean_bound_coef=0.5, reward_norm_per_family=True,
                         prior_limit=PRIOR_LIMIT_V7),
+    "ppo-v8": PPOConfig(name="ppo-v8", families=MIXTURE_V4, clearance_weight=CLEARANCE_WEIGHT,
+                        port_turn_weight=PORT_TURN_WEIGHT, port_alteration_weight=PORT_ALTERATION_WEIGHT,
+                        max_log_std=MAX_LOG_STD_V4, mean_bound_coef=0.5, reward_norm_per_family=True,
+                        prior_limit=PRIOR_LIMIT_V7, prior_gate_near=PRIOR_GATE_V8[0], prior_gate_far=PRIOR_GATE_V8[1]),
 }
 """Named configs of ``marinetraffic train ppo --config``: ``ppo`` (the default) trained the card's first run; the
 model card names the config of the shipped checkpoint."""
@@ -363,7 +373,7 @@ class Trainer:
                     val_buf[t] = value.numpy()
                     env_action = action.numpy().astype(np.float64)
                     if self._prior is not None:
-                        env_action = self._prior.apply(env_action, self._obs)
+                        env_action = self._prior.apply(env_action, self._obs, self._neighbours_columns)
                     next_obs, reward, term, trunc, truncated_final, ended = self._step_envs(env_action)
                     self._ep_return += reward
                     reward = self._scale_rewards(reward, term | trunc)
@@ -678,6 +688,9 @@ def build_parser(prog: str = "marinetraffic train ppo") -> argparse.ArgumentPars
     parser.add_argument("--steering-prior", type=float, default=None, metavar="LIMIT", dest="prior_limit",
                         help="override the config's course-keeping prior added to the rudder, capped at LIMIT of full "
                              "rudder (0 = off; see steering_prior.py)")
+    parser.add_argument("--steering-prior-gate", type=float, nargs=2, default=None, metavar=("NEAR", "FAR"),
+                        dest="prior_gate", help="override the config's gate on the prior: off while a body would "
+                                                "pass within NEAR L, whole from FAR L (0 0 = no gate)")
     parser.add_argument("--log-give-way", action=argparse.BooleanOptionalAction, default=None,
                         help="classify every copy's neighbours for the log's give-way columns (default: only when "
                              "the port-turn term is on, which needs it; about 3.4 ms of CPU a step at 148 copies)")
@@ -728,9 +741,20 @@ def cli_main(argv: list[str] | None = None) -> int:
             print(f"error: --steering-prior must be 0 to 1, got {args.prior_limit}", file=sys.stderr)
             return 2
         changes["prior_limit"] = args.prior_limit
+    if args.prior_gate is not None:
+        near, far = args.prior_gate
+        if not (math.isfinite(near) and math.isfinite(far) and ((near, far) == (0.0, 0.0) or 0.0 <= near < far)):
+            print(f"error: --steering-prior-gate needs 0 <= NEAR < FAR (or 0 0), got {near:g} {far:g}",
+                  file=sys.stderr)
+            return 2
+        changes["prior_gate_near"], changes["prior_gate_far"] = near, far
     if args.log_give_way is not None:
         changes["log_give_way"] = args.log_give_way
     config = dataclasses.replace(CONFIGS[args.config], **changes)
+    if config.prior_limit == 0.0 and (config.prior_gate_near, config.prior_gate_far) != (0.0, 0.0):
+        print("error: a gate on the steering prior needs the prior: pass --steering-prior LIMIT (or a config with "
+              "one)", file=sys.stderr)
+        return 2
     if config.port_turn_weight > 0.0 and config.log_give_way is False:
         print("error: --no-log-give-way with the port-turn term on: the term classifies the neighbours anyway",
               file=sys.stderr)

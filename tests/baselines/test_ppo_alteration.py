@@ -147,7 +147,8 @@ def test_the_trainer_subtracts_the_term_and_logs_its_share():
 
 def test_ppo_v5_is_ppo_v4_with_the_mirrored_islands_and_the_term_which_is_off_by_default():
     assert PPOConfig().port_alteration_weight == 0.0
-    assert all(c.port_alteration_weight == 0.0 for k, c in CONFIGS.items() if k not in ("ppo-v5", "ppo-v6", "ppo-v7"))
+    assert all(c.port_alteration_weight == 0.0 for k, c in CONFIGS.items() if k not in ("ppo-v5", "ppo-v6", "ppo-v7",
+                                                                                  "ppo-v8"))
     v5 = CONFIGS["ppo-v5"]
     assert v5.port_alteration_weight > 0.0
     assert dataclasses.replace(v5, name="ppo-v4", families=fam.MIXTURE_V4, port_alteration_weight=0.0) == \

@@ -17,9 +17,10 @@ from marinetraffic.baselines.ppo.checkpoint import CheckpointError, load_checkpo
 from marinetraffic.baselines.ppo.policy import PPOPolicy  # noqa: E402
 from marinetraffic.baselines.ppo.steering_prior import FULL_RUDDER_RAD, SteeringPrior  # noqa: E402
 from marinetraffic.baselines.ppo.train import CONFIGS, POLICY_CHECKPOINT, PPOConfig, Trainer, cli_main  # noqa: E402
-from marinetraffic.envs.observations import OWN_NAMES  # noqa: E402
+from marinetraffic.envs.observations import NEIGHBOUR_NAMES, OWN_NAMES  # noqa: E402
 
 CHI_E, R = OWN_NAMES.index("chi_e"), OWN_NAMES.index("r")
+GATE = {"gate_near": 1.0, "gate_far": 4.0}
 TINY_PRIOR = PPOConfig(name="ppo-prior-test", families=(fam.Family("paper-static", "paper-static-v1", 3),),
                        hidden=(8,), num_steps=16, total_steps=96, num_minibatches=2, update_epochs=1,
                        checkpoint_every=2, mean_bound_coef=0.5, prior_limit=0.5)
@@ -124,7 +125,11 @@ def test_networks_without_the_prior_keep_their_checkpoints_and_versions():
     ({"limit": 2.0, "kp": 2.0, "kd_nd": 2.0}, 2.0, "steering_prior is not one: the steering prior needs"),
     ("half rudder", 0.5, "steering_prior is not one"),
     ({"limit": 0.25, "kp": 2.0, "kd_nd": 2.0}, 0.5, r"not the one its config trained with \(prior_limit 0.5\)"),
-    (None, 0.5, r"steering_prior \(limit 0.0\) is not the one its config trained with"),
+    (None, 0.5, r"stores no steering_prior, but its config trained with one \(prior_limit 0.5\)"),
+    ({"limit": 0.5, "kp": 2.0, "kd_nd": 2.0, "gate_near": 1.0, "gate_far": 4.0}, 0.5,
+     r"\(gate_near 1.0\) is not the one its config trained with \(prior_gate_near 0.0\)"),
+    ({"limit": 0.5, "kp": 2.0, "kd_nd": 2.0, "gate_near": 0.0, "gate_far": 0.0}, 0.5, "an ungated prior stores no gate"),
+    ({"limit": 0.5, "kp": 2.0, "kd_nd": 2.0, "gate_near": 3.0, "gate_far": 1.0}, 0.5, "gate needs 0 <= gate_near"),
 ])
 def test_a_checkpoint_with_a_bad_prior_is_refused_with_the_reason(prior_run, tmp_path, prior, config_limit, reason):
     _, out, _, _ = prior_run
@@ -143,3 +148,120 @@ def test_a_checkpoint_with_a_bad_prior_is_refused_with_the_reason(prior_run, tmp
 def test_the_cli_refuses_a_prior_limit_outside_0_to_1(value, tmp_path, capsys):
     assert cli_main(["--steering-prior", value, "--pilot", "--total-steps", "64", "--out", str(tmp_path)]) == 2
     assert "--steering-prior must be 0 to 1" in capsys.readouterr().err
+
+
+def _with_rows(obs: np.ndarray, rows: list[dict]) -> np.ndarray:
+    """``obs`` (one own row, 7 neighbour rows) with neighbour rows set from dicts of NEIGHBOUR_NAMES values."""
+    out = obs.copy()
+    for i, values in enumerate(rows):
+        for name, value in values.items():
+            out[len(OWN_NAMES) + i * len(NEIGHBOUR_NAMES) + NEIGHBOUR_NAMES.index(name)] = value
+    return out
+
+
+def test_the_gate_turns_the_prior_off_while_a_body_would_pass_close_and_on_once_it_is_clear():
+    prior, ungated = SteeringPrior(0.5, **GATE), SteeringPrior(0.5)
+    base = _obs(-0.3, 0.0, width=56)  # the waypoint to starboard: the law asks for +0.5 (its limit)
+    ship = {"size": 0.5, "present": 1.0}
+    head_on = _with_rows(base, [dict(ship, x_rel=40.0, y_rel=0.0, vx_rel=-2.0)])            # CPA 0 L, far ahead
+    wide = _with_rows(base, [dict(ship, x_rel=40.0, y_rel=3.5, vx_rel=-2.0)])              # passes 2.5 L clear
+    passed = _with_rows(base, [dict(ship, x_rel=-1.5, y_rel=2.0, vx_rel=-2.0)])            # astern, 1.5 L clear
+    clear = _with_rows(base, [dict(ship, x_rel=40.0, y_rel=6.0, vx_rel=-2.0)])             # 5 L clear
+    absent = _with_rows(base, [dict(x_rel=1.0, y_rel=0.0, size=5.0, present=0.0)])          # padding, not a body
+    circle = _with_rows(base, [dict(x_rel=20.0, y_rel=0.5, vx_rel=-1.0, size=2.0, present=1.0)])  # a circle ahead
+    obs = np.stack([base, head_on, wide, passed, clear, absent, circle])
+    gate = prior.gate(obs)
+    np.testing.assert_allclose(gate, [1.0, 0.0, 0.5, (2.5 - 0.5 - 0.5 - 1.0) / 3.0, 1.0, 1.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(prior.rudder(obs), ungated.rudder(obs) * gate)
+    assert ungated.gate(obs).tolist() == [1.0] * 7
+    # the nearest row decides only if it is the worst: the gate is the minimum over the rows
+    both = _with_rows(base, [dict(ship, x_rel=40.0, y_rel=6.0, vx_rel=-2.0), dict(ship, x_rel=40.0, y_rel=3.5,
+                                                                                  vx_rel=-2.0)])
+    assert prior.gate(both[None]) == pytest.approx([0.5])
+    # columns after the rows (the rays) are not rows: the gate reads only the first ``columns``
+    with_rays = np.concatenate([obs, np.full((7, 4), 0.1)], axis=1)
+    np.testing.assert_array_equal(prior.gate(with_rays, columns=56), gate)
+    with pytest.raises(ValueError, match="not rows of 7"):
+        prior.gate(with_rays)
+
+
+@pytest.mark.parametrize("kwargs", [{"gate_near": 4.0, "gate_far": 1.0}, {"gate_near": -1.0, "gate_far": 1.0},
+                                    {"gate_near": 1.0, "gate_far": 1.0}, {"gate_near": 0.0, "gate_far": math.nan}])
+def test_a_gate_outside_its_ranges_is_refused(kwargs):
+    with pytest.raises(ValueError, match="steering prior"):
+        SteeringPrior(0.5, **kwargs)
+
+
+def test_ppo_v8_is_ppo_v7_with_the_gate_and_its_checkpoint_entry_round_trips():
+    assert CONFIGS["ppo-v8"] == dataclasses.replace(CONFIGS["ppo-v7"], name="ppo-v8", prior_gate_near=1.0,
+                                                    prior_gate_far=4.0)
+    prior = CONFIGS["ppo-v8"].steering_prior
+    assert prior == SteeringPrior(0.5, **GATE) and prior.gated
+    assert prior.to_dict() == {"limit": 0.5, "kp": 2.0, "kd_nd": 2.0, **GATE}
+    assert SteeringPrior.from_dict(prior.to_dict()) == prior
+    assert SteeringPrior(0.5).to_dict() == {"limit": 0.5, "kp": 2.0, "kd_nd": 2.0}  # ungated: the v7 entry
+
+
+GATED_PRIOR = dataclasses.replace(TINY_PRIOR, name="ppo-gate-test", rays=4, prior_gate_near=1.0, prior_gate_far=4.0,
+                                  families=(fam.Family("encounter-dynamic", "encounter-dynamic-v1", 3),))
+
+
+@pytest.fixture(scope="module")
+def gated_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("ppo-gate")
+    trainer = Trainer(GATED_PRIOR, seed=5, out=out)
+    sampled, sent = [], []
+    distribution, step_envs = trainer.net.distribution, trainer._step_envs
+
+    def recording_distribution(x):
+        dist = distribution(x)
+        sample = dist.sample
+
+        def recorded_sample():
+            action = sample()
+            sampled.append((action.numpy().copy(), trainer._obs.copy()))
+            return action
+        dist.sample = recorded_sample
+        return dist
+
+    def recording_step(actions):
+        sent.append(np.array(actions))
+        return step_envs(actions)
+
+    trainer.net.distribution, trainer._step_envs = recording_distribution, recording_step
+    trainer.run()
+    return trainer, out, sampled, sent
+
+
+def test_the_trainer_gates_the_prior_on_the_neighbour_columns_before_the_rays(gated_run):
+    trainer, out, sampled, sent = gated_run
+    prior = SteeringPrior(0.5, **GATE)
+    columns = trainer.obs_size - 4
+    gates = []
+    for (action, obs), env_action in zip(sampled, sent):
+        np.testing.assert_array_equal(env_action, prior.apply(action.astype(np.float64), obs, columns))
+        gates.append(prior.gate(obs, columns))
+    gates = np.concatenate(gates)
+    assert gates.min() == 0.0 and gates.max() > 0.5  # the encounters' targets closed the gate, and it opened again
+    ckpt = load_checkpoint(out / POLICY_CHECKPOINT)
+    assert ckpt.data["steering_prior"] == {"limit": 0.5, "kp": 2.0, "kd_nd": 2.0, **GATE}
+    policy = PPOPolicy(out / POLICY_CHECKPOINT)
+    obs = np.stack([o for _, o in sampled])[:, 0].astype(np.float32)
+    mean = policy._actor.mean(policy._rms.normalise(obs))
+    np.testing.assert_array_equal(policy.actions(obs), np.clip(mean[:, 0] + prior.rudder(obs, columns), -1, 1)
+                                  .astype(np.float32)[:, None])
+
+
+@pytest.mark.parametrize("gate, message", [(["4", "1"], "--steering-prior-gate needs 0 <= NEAR < FAR"),
+                                           (["1", "nan"], "--steering-prior-gate needs 0 <= NEAR < FAR")])
+def test_the_cli_refuses_a_bad_gate(gate, message, tmp_path, capsys):
+    argv = ["--config", "ppo-v7", "--steering-prior-gate", *gate, "--pilot", "--total-steps", "64", "--out",
+            str(tmp_path)]
+    assert cli_main(argv) == 2
+    assert message in capsys.readouterr().err
+
+
+def test_the_cli_refuses_a_gate_without_the_prior(tmp_path, capsys):
+    assert cli_main(["--steering-prior-gate", "1", "4", "--pilot", "--total-steps", "64", "--out",
+                     str(tmp_path)]) == 2
+    assert "a gate on the steering prior needs the prior" in capsys.readouterr().err
