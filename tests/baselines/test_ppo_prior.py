@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -110,9 +111,14 @@ def test_the_checkpoint_stores_the_prior_and_the_policy_adds_it(prior_run, tmp_p
     np.testing.assert_array_equal(bare.actions(obs), np.clip(mean, -1, 1).astype(np.float32))
 
 
+OLD_NETWORK = Path(__file__).parent / "data" / "ppo-v4-fd52b25d50.pt"
+"""The ``ppo`` shipped until session 14 (``ppo-v4``, no prior, no rays), kept so that old checkpoints stay tested."""
+
+
 def test_networks_without_the_prior_keep_their_checkpoints_and_versions():
-    shipped = load_checkpoint("ppo")
-    assert "steering_prior" not in shipped.data and shipped.steering_prior is None
+    old = load_checkpoint(OLD_NETWORK)
+    assert "steering_prior" not in old.data and old.steering_prior is None
+    assert PPOPolicy(OLD_NETWORK).version == "1+fd52b25d50"  # its version on the board since session 10
     assert PPOConfig().steering_prior is None and CONFIGS["ppo-v4"].steering_prior is None
     assert CONFIGS["ppo-v7"].steering_prior == SteeringPrior(0.5)
     # ppo-v7 is ppo-v4 with the port-alteration term and the prior, nothing else
@@ -265,3 +271,9 @@ def test_the_cli_refuses_a_gate_without_the_prior(tmp_path, capsys):
     assert cli_main(["--steering-prior-gate", "1", "4", "--pilot", "--total-steps", "64", "--out",
                      str(tmp_path)]) == 2
     assert "a gate on the steering prior needs the prior" in capsys.readouterr().err
+
+
+def test_the_shipped_network_is_a_ppo_v8_run_with_its_gated_prior():
+    shipped = load_checkpoint("ppo")
+    assert shipped.data["config"]["name"] == "ppo-v8" and shipped.data["config"]["port_alteration_weight"] == 0.0
+    assert shipped.steering_prior == CONFIGS["ppo-v8"].steering_prior and shipped.observation_options == {}

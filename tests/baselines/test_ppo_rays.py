@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
@@ -67,9 +68,10 @@ def test_the_checkpoint_and_the_policy_declare_the_rays(ray_run):
 
 
 def test_networks_without_rays_keep_their_checkpoints_and_versions():
-    shipped = load_checkpoint("ppo")
-    assert "observation_options" not in shipped.data and shipped.observation_options == {}
-    assert observation_options(PPOPolicy("ppo")) == {}
+    for network in ("ppo", Path(__file__).parent / "data" / "ppo-v4-fd52b25d50.pt"):  # shipped now and before
+        ckpt = load_checkpoint(network)
+        assert "observation_options" not in ckpt.data and ckpt.observation_options == {}
+        assert observation_options(PPOPolicy(network)) == {}
     assert PPOConfig().observation_options == {} and "rays" in PPOConfig().to_dict()
 
 
