@@ -202,6 +202,10 @@ CONFIGS: dict[str, PPOConfig] = {
                         port_turn_weight=PORT_TURN_WEIGHT, port_alteration_weight=PORT_ALTERATION_WEIGHT,
                         max_log_std=MAX_LOG_STD_V4, mean_bound_coef=0.5, reward_norm_per_family=True,
                         prior_limit=PRIOR_LIMIT_V7, prior_gate_near=PRIOR_GATE_V8[0], prior_gate_far=PRIOR_GATE_V8[1]),
+    "ppo-v9": PPOConfig(name="ppo-v9", families=MIXTURE_V6, clearance_weight=CLEARANCE_WEIGHT,
+                        port_turn_weight=PORT_TURN_WEIGHT, max_log_std=MAX_LOG_STD_V4, mean_bound_coef=0.5,
+                        reward_norm_per_family=True, rays=RAYS_V6, prior_limit=PRIOR_LIMIT_V7,
+                        prior_gate_near=PRIOR_GATE_V8[0], prior_gate_far=PRIOR_GATE_V8[1]),
 }
 """Named configs of ``marinetraffic train ppo --config``: ``ppo`` (the default) trained the card's first run; the
 model card names the config of the shipped checkpoint."""

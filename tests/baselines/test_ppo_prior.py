@@ -198,9 +198,12 @@ def test_a_gate_outside_its_ranges_is_refused(kwargs):
         SteeringPrior(0.5, **kwargs)
 
 
-def test_ppo_v8_is_ppo_v7_with_the_gate_and_its_checkpoint_entry_round_trips():
+def test_ppo_v8_is_ppo_v7_with_the_gate_ppo_v9_adds_rays_and_the_entry_round_trips():
     assert CONFIGS["ppo-v8"] == dataclasses.replace(CONFIGS["ppo-v7"], name="ppo-v8", prior_gate_near=1.0,
                                                     prior_gate_far=4.0)
+    # ppo-v9: the shipped configuration (ppo-v8 without the port-alteration term) with ppo-v6's rays and channels
+    assert CONFIGS["ppo-v9"] == dataclasses.replace(CONFIGS["ppo-v8"], name="ppo-v9", port_alteration_weight=0.0,
+                                                    rays=16, families=fam.MIXTURE_V6)
     prior = CONFIGS["ppo-v8"].steering_prior
     assert prior == SteeringPrior(0.5, **GATE) and prior.gated
     assert prior.to_dict() == {"limit": 0.5, "kp": 2.0, "kd_nd": 2.0, **GATE}
