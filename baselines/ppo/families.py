@@ -88,7 +88,7 @@ mirror image (the same 188 copies)."""
 MIXTURE_V6: tuple[Family, ...] = MIXTURE_V4 + (
     # two-way channels about 6 L wide that bend 40 deg to starboard or to port, a course-holding ship coming the
     # other way (baselines/ppo/scenarios/channel-*.yaml; generated, never the suite's channel-bend-v1): land that
-    # only the range rays show (the neighbours observation sees a bank as its bounding circle)
+    # only the range rays show (the neighbours rows show no land)
     Family("channel-starboard", "channel-starboard-v1", 8),
     Family("channel-port", "channel-port-v1", 8),
 )

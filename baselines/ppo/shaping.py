@@ -17,8 +17,8 @@ same 0.2 M env steps (model card).  A charge on the minimum is owed once it is i
 d is read from the observation alone (what the policy sees; no privileged state): for each present neighbour row,
 centre range minus its size (a ship's half length, a circle's radius) minus the own half length (0.5 L, lengths
 are in own L).  That is the judge's fallback measure "centre range minus the half lengths"; it is at most the exact
-outline clearance, so the term errs towards wider passing.  Land polygons are seen only through their bounding
-circles, for which it would be far too small; no training family has land.
+outline clearance, so the term errs towards wider passing.  The rows show no land at all (ships, static circles and
+static polygons' bounding circles only), so the term never charges a pass near land.
 """
 
 from __future__ import annotations

@@ -25,7 +25,8 @@ land agents grounded), because the network had to cancel the pull while it avoid
 gate_near), 0, 1)``; 1 with nothing in view.  So the prior is off while any body would pass within ``gate_near``
 (the score's 1 L near-miss edge in ``ppo-v8``), whole from ``gate_far`` (its 4 L preferred passing distance): the
 network steers alone through an encounter, and the prior brings the ship home once the encounter is resolved.
-Land is seen only as the bounding circles the rows hold (never the rays), which errs towards gating off.
+The rows show no land (ships, static circles and static polygons' bounding circles only; never the
+rays), so land never closes the gate.
 
 The policy (:class:`..policy.PPOPolicy`) adds the same law, from the checkpoint's ``steering_prior`` entry, to its
 mean. A checkpoint without that entry acts as before.

@@ -1,6 +1,6 @@
 """The PPO mixture's generated families for what the board tests (baselines/ppo/scenarios/imazu-like-*.yaml and
 islands-v1.yaml): served by the compiled kernel, the Imazu-like geometry (collision courses to one meeting point,
-one arrival time) and islands the observation's bounding circles fit."""
+one arrival time) and near-round islands."""
 
 from __future__ import annotations
 

@@ -11,6 +11,7 @@ import pytest
 from shapely.geometry import LineString, Point, Polygon
 
 from marinetraffic.envs import rays
+from marinetraffic.envs.observations import NEIGHBOUR_NAMES, OWN_NAMES
 from marinetraffic.envs.parallel import MarineTrafficEnv
 from marinetraffic.sim.collision import CollisionWorld
 
@@ -135,3 +136,18 @@ def test_rays_off_change_nothing_and_on_add_named_bounded_columns():
 def test_bad_ray_options_are_refused(rays_arg, range_arg):
     with pytest.raises(ValueError, match="rays must|ray_range_L must"):
         MarineTrafficEnv("paper-static-v1", rays=rays_arg, ray_range_L=range_arg)
+
+
+def test_the_neighbours_rows_show_the_static_obstacles_but_no_land_which_only_the_rays_see(bay):
+    env = MarineTrafficEnv(bay, observation="neighbours", rays=16)
+    obs, _ = env.reset(seed=0)
+    names = env.observation_names
+    row = len(OWN_NAMES)
+    width = len(NEIGHBOUR_NAMES)
+    rows = np.asarray(obs["own"][row:row + width * ((names.index("ray0") - row) // width)]).reshape(-1, width)
+    shown = rows[rows[:, NEIGHBOUR_NAMES.index("present")] > 0.5]
+    # the square's bounding circle (centre (15, 0), radius sqrt 2) and the circle; neither coast, 3 L abeam
+    np.testing.assert_allclose(np.hypot(shown[:, 0], shown[:, 1]), [15.0, math.hypot(22.0, 2.0)], rtol=1e-6)
+    np.testing.assert_allclose(shown[:, NEIGHBOUR_NAMES.index("size")], [math.sqrt(2.0), 0.6], rtol=1e-6)
+    ray = {i: obs["own"][names.index(f"ray{i}")] for i in (4, 12)}  # abeam to starboard (east) and to port (west)
+    assert ray[4] == pytest.approx(3.0, abs=1e-6) and ray[12] == pytest.approx(3.0, abs=1e-6)

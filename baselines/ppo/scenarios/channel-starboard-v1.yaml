@@ -2,7 +2,7 @@
 # to 0.5 L in each axis) that runs north for 30 L and bends 40 deg to starboard.  Own ship keeps 1.2 L to starboard of
 # the centre line (COLREG Rule 9) from x = -25 L and follows its lane through the bend; a ship that holds its
 # lane and speed (autopilot, no avoidance) comes the other way in the opposite lane, drawn about 13 L past the bend.
-# For the range rays (`--rays`): the `neighbours` observation sees a bank only as its bounding circle.  Never the
+# For the range rays (`--rays`): the `neighbours` rows show no land, so the banks are the rays' alone.  Never the
 # suite's land files or seeds; channel-bend-v1 (45 deg to starboard, four avoiding ships) is the suite's.
 format_version: 2
 id: channel-starboard-v1

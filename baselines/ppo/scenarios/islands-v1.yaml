@@ -2,10 +2,11 @@
 # suite's land files or seeds).  Own ship from (-25 L, y0) heading north at 1 U to (+25 L, y1), y0 and y1 drawn in
 # [-5 L, 5 L], past two islands drawn as land: roughly round octagons (circumradius 2.5 L and 2 L, every vertex
 # jittered by up to 0.5 L in each axis) centred at (-5 L, -1 L) and (9 L, 2.5 L).  So a route may run through
-# either island, graze it or clear it on either side.  The islands are near round because the `neighbours`
-# observation (and with it the trainer's clearance charge) sees a land polygon only through its bounding circle:
-# for these the circle's radius exceeds the island's nearest edge from its vertex mean by 0.82 L (median) and at
-# most 1.37 L over 2 000 draws (4 000 islands); a long coast's circle would cover the route.  Along-track waypoint
+# either island, graze it or clear it on either side.  The islands were drawn near round in the belief that the
+# `neighbours` observation sees a land polygon through its bounding circle (the circle's radius exceeds the
+# island's nearest edge from its vertex mean by 0.82 L median, at most 1.37 L over 2 000 draws).  It does not: its
+# rows show no land at all (session 14), so without the range rays a network learns these islands from the
+# collisions alone.  Along-track waypoint
 # acceptance (format 2), as the suite's land files.
 format_version: 2
 id: islands-v1
