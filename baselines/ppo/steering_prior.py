@@ -41,12 +41,13 @@ import numpy as np
 
 from marinetraffic.envs.observations import NEIGHBOUR_NAMES, OWN_NAMES
 
+from .shaping import OWN_HALF_LENGTH_L, neighbour_rows
+
 FULL_RUDDER_RAD = math.radians(35.0)
 """The rudder angle of action 1: KCS's maximum, the scale of the continuous-normalised action."""
 _CHI_E, _R = OWN_NAMES.index("chi_e"), OWN_NAMES.index("r")
 _X, _Y, _VX, _VY, _SIZE, _PRESENT = (NEIGHBOUR_NAMES.index(c)
                                      for c in ("x_rel", "y_rel", "vx_rel", "vy_rel", "size", "present"))
-_OWN_HALF_LENGTH_L = 0.5
 _KEYS = {"limit", "kp", "kd_nd"}
 _GATE_KEYS = {"gate_near", "gate_far"}
 
@@ -81,18 +82,13 @@ class SteeringPrior:
         obs = np.asarray(obs, dtype=np.float64)
         if not self.gated:
             return np.ones(obs.shape[0])
-        width = len(NEIGHBOUR_NAMES)
-        rows_width = (obs.shape[1] if columns is None else columns) - len(OWN_NAMES)
-        if rows_width < 0 or rows_width % width:
-            raise ValueError(f"the steering prior's gate reads neighbours rows: {rows_width} columns after the own "
-                             f"ones are not rows of {width}")
-        rows = obs[:, len(OWN_NAMES):len(OWN_NAMES) + rows_width].reshape(obs.shape[0], -1, width)
+        rows = neighbour_rows(obs if columns is None else obs[:, :columns])
         x, y, vx, vy = rows[:, :, _X], rows[:, :, _Y], rows[:, :, _VX], rows[:, :, _VY]
         speed2 = vx * vx + vy * vy
         tcpa = np.where(speed2 > 1e-12, -(x * vx + y * vy) / np.maximum(speed2, 1e-12), 0.0)
         tcpa = np.maximum(tcpa, 0.0)  # passed (or still): the current range
         dcpa = np.hypot(x + vx * tcpa, y + vy * tcpa)
-        clearance = dcpa - rows[:, :, _SIZE] - _OWN_HALF_LENGTH_L
+        clearance = dcpa - rows[:, :, _SIZE] - OWN_HALF_LENGTH_L
         share = np.clip((clearance - self.gate_near) / (self.gate_far - self.gate_near), 0.0, 1.0)
         share = np.where(rows[:, :, _PRESENT] > 0.5, share, 1.0)
         return share.min(axis=1, initial=1.0)

@@ -1,8 +1,8 @@
 """Range rays: how far the static world is along fixed bearings from the bow (the ``rays`` observation option).
 
 The ``neighbours`` rows show ships, static circles and static polygons (as bounding circles), never land, so a
-coast, a channel or the mouth of a bay is invisible to them.  ``rays=K`` appends K values to any observation mode: the distance
-from the ship's centre to the first static surface along the bearings ``2 pi i / K`` relative to the bow
+coast, a channel or the mouth of a bay is invisible to them.  ``rays=K`` appends K values to any observation mode:
+the distance from the ship's centre to the first static surface along the bearings ``2 pi i / K`` relative to the bow
 (i = 0 .. K-1: ray 0 dead ahead, then clockwise, i.e. to starboard first), capped at ``ray_range_L``, in the
 observing ship's L.  The surfaces are every edge of land, static polygons and the area boundary, and every static
 circle: exactly what :class:`marinetraffic.sim.collision.CollisionWorld` holds, so a ray ends where the hull check

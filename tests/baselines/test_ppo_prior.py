@@ -134,7 +134,8 @@ def test_networks_without_the_prior_keep_their_checkpoints_and_versions():
     (None, 0.5, r"stores no steering_prior, but its config trained with one \(prior_limit 0.5\)"),
     ({"limit": 0.5, "kp": 2.0, "kd_nd": 2.0, "gate_near": 1.0, "gate_far": 4.0}, 0.5,
      r"\(gate_near 1.0\) is not the one its config trained with \(prior_gate_near 0.0\)"),
-    ({"limit": 0.5, "kp": 2.0, "kd_nd": 2.0, "gate_near": 0.0, "gate_far": 0.0}, 0.5, "an ungated prior stores no gate"),
+    ({"limit": 0.5, "kp": 2.0, "kd_nd": 2.0, "gate_near": 0.0, "gate_far": 0.0}, 0.5,
+     "an ungated prior stores no gate"),
     ({"limit": 0.5, "kp": 2.0, "kd_nd": 2.0, "gate_near": 3.0, "gate_far": 1.0}, 0.5, "gate needs 0 <= gate_near"),
 ])
 def test_a_checkpoint_with_a_bad_prior_is_refused_with_the_reason(prior_run, tmp_path, prior, config_limit, reason):
@@ -187,7 +188,7 @@ def test_the_gate_turns_the_prior_off_while_a_body_would_pass_close_and_on_once_
     # columns after the rows (the rays) are not rows: the gate reads only the first ``columns``
     with_rays = np.concatenate([obs, np.full((7, 4), 0.1)], axis=1)
     np.testing.assert_array_equal(prior.gate(with_rays, columns=56), gate)
-    with pytest.raises(ValueError, match="not rows of 7"):
+    with pytest.raises(ValueError, match="not a neighbours observation"):
         prior.gate(with_rays)
 
 
