@@ -54,10 +54,9 @@ def test_a_prior_outside_its_ranges_is_refused(kwargs):
         SteeringPrior(**kwargs)
 
 
-@pytest.fixture(scope="module")
-def prior_run(tmp_path_factory):
-    out = tmp_path_factory.mktemp("ppo-prior")
-    trainer = Trainer(TINY_PRIOR, seed=3, out=out)
+def _recorded_run(config: PPOConfig, seed: int, out):
+    """Train ``config`` into ``out``, recording each sampled action with its raw observation and each env action."""
+    trainer = Trainer(config, seed=seed, out=out)
     sampled, sent = [], []
     distribution, step_envs = trainer.net.distribution, trainer._step_envs
 
@@ -79,6 +78,11 @@ def prior_run(tmp_path_factory):
     trainer.net.distribution, trainer._step_envs = recording_distribution, recording_step
     trainer.run()
     return trainer, out, sampled, sent
+
+
+@pytest.fixture(scope="module")
+def prior_run(tmp_path_factory):
+    return _recorded_run(TINY_PRIOR, 3, tmp_path_factory.mktemp("ppo-prior"))
 
 
 def test_the_env_steers_by_the_sampled_action_plus_the_law(prior_run):
@@ -218,29 +222,7 @@ GATED_PRIOR = dataclasses.replace(TINY_PRIOR, name="ppo-gate-test", rays=4, prio
 
 @pytest.fixture(scope="module")
 def gated_run(tmp_path_factory):
-    out = tmp_path_factory.mktemp("ppo-gate")
-    trainer = Trainer(GATED_PRIOR, seed=5, out=out)
-    sampled, sent = [], []
-    distribution, step_envs = trainer.net.distribution, trainer._step_envs
-
-    def recording_distribution(x):
-        dist = distribution(x)
-        sample = dist.sample
-
-        def recorded_sample():
-            action = sample()
-            sampled.append((action.numpy().copy(), trainer._obs.copy()))
-            return action
-        dist.sample = recorded_sample
-        return dist
-
-    def recording_step(actions):
-        sent.append(np.array(actions))
-        return step_envs(actions)
-
-    trainer.net.distribution, trainer._step_envs = recording_distribution, recording_step
-    trainer.run()
-    return trainer, out, sampled, sent
+    return _recorded_run(GATED_PRIOR, 5, tmp_path_factory.mktemp("ppo-gate"))
 
 
 def test_the_trainer_gates_the_prior_on_the_neighbour_columns_before_the_rays(gated_run):
