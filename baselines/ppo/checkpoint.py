@@ -31,7 +31,7 @@ from __future__ import annotations
 import datetime
 import math
 import os
-from dataclasses import dataclass
+from dataclasses import MISSING, dataclass, fields
 from pathlib import Path
 
 from marinetraffic.extras import require
@@ -40,7 +40,7 @@ torch = require("torch", "the PPO baseline")
 
 from .. import torch_archive
 from .network import ActorCritic, RunningMeanStd, expected_shapes
-from .steering_prior import SteeringPrior
+from .steering_prior import CONFIG_FIELDS as PRIOR_CONFIG_FIELDS, SteeringPrior
 
 FORMAT = "marinetraffic-ppo"
 FORMAT_VERSION = 1
@@ -210,16 +210,15 @@ def _check_steering_prior(path: Path, stored, config) -> None:
         except (ValueError, TypeError) as exc:
             raise CheckpointError(path, f"its steering_prior is not one: {str(exc)[:120]}") from None
     config = config if isinstance(config, dict) else {}
-    fields = {"limit": "prior_limit", "kp": "prior_kp", "kd_nd": "prior_kd", "gate_near": "prior_gate_near",
-              "gate_far": "prior_gate_far"}
-    defaults = {"limit": 0.0, "kp": SteeringPrior.kp, "kd_nd": SteeringPrior.kd_nd, "gate_near": 0.0, "gate_far": 0.0}
-    trained = {key: config.get(field, defaults[key]) for key, field in fields.items()}
+    # a config from before a field existed trained with its default (the prior's; no limit: no prior)
+    defaults = {f.name: 0.0 if f.default is MISSING else f.default for f in fields(SteeringPrior)}
+    trained = {key: config.get(field, defaults[key]) for key, field in PRIOR_CONFIG_FIELDS.items()}
     if prior is None:
         if trained["limit"] != 0.0:
             raise CheckpointError(path, f"it stores no steering_prior, but its config trained with one "
                                         f"(prior_limit {trained['limit']!r:.20})")
         return
-    for key, field in fields.items():
+    for key, field in PRIOR_CONFIG_FIELDS.items():
         if trained[key] != getattr(prior, key):
             raise CheckpointError(path, f"its steering_prior ({key} {getattr(prior, key)}) is not the one its "
                                         f"config trained with ({field} {trained[key]!r:.20})")

@@ -50,6 +50,9 @@ _X, _Y, _VX, _VY, _SIZE, _PRESENT = (NEIGHBOUR_NAMES.index(c)
                                      for c in ("x_rel", "y_rel", "vx_rel", "vy_rel", "size", "present"))
 _KEYS = {"limit", "kp", "kd_nd"}
 _GATE_KEYS = {"gate_near", "gate_far"}
+CONFIG_FIELDS = {"limit": "prior_limit", "kp": "prior_kp", "kd_nd": "prior_kd", "gate_near": "prior_gate_near",
+                 "gate_far": "prior_gate_far"}
+"""Each field of the prior and the ``PPOConfig`` field that sets it (``train.PPOConfig.steering_prior``)."""
 
 
 @dataclass(frozen=True)

@@ -78,7 +78,7 @@ from .families import MIXTURE, MIXTURE_V4, MIXTURE_V5, MIXTURE_V6, Family, famil
 from .network import ActorCritic, RunningMeanStd, mean_bound_loss
 from .colreg_shaping import PortAlterationCharge, give_way_duty, observed_situations, port_turn_charge
 from .progress_shaping import progress_term
-from .steering_prior import SteeringPrior
+from .steering_prior import CONFIG_FIELDS as PRIOR_CONFIG_FIELDS, SteeringPrior
 from .shaping import clearance_charge, observed_clearance_L
 
 OBSERVATION = "neighbours"
@@ -173,8 +173,7 @@ class PPOConfig:
         """The course-keeping prior added to the network's rudder (None: off)."""
         if self.prior_limit == 0.0:
             return None
-        return SteeringPrior(self.prior_limit, self.prior_kp, self.prior_kd, self.prior_gate_near,
-                             self.prior_gate_far)
+        return SteeringPrior(**{key: getattr(self, field) for key, field in PRIOR_CONFIG_FIELDS.items()})
 
     @property
     def batch_size(self) -> int:
