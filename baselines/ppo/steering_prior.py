@@ -40,6 +40,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from marinetraffic.envs.observations import NEIGHBOUR_NAMES, OWN_NAMES
+from marinetraffic.gnc.risk import cpa_relative
 
 from .shaping import OWN_HALF_LENGTH_L, neighbour_rows
 
@@ -86,12 +87,9 @@ class SteeringPrior:
         if not self.gated:
             return np.ones(obs.shape[0])
         rows = neighbour_rows(obs if columns is None else obs[:, :columns])
-        x, y, vx, vy = rows[:, :, _X], rows[:, :, _Y], rows[:, :, _VX], rows[:, :, _VY]
-        speed2 = vx * vx + vy * vy
-        tcpa = np.where(speed2 > 1e-12, -(x * vx + y * vy) / np.maximum(speed2, 1e-12), 0.0)
-        tcpa = np.maximum(tcpa, 0.0)  # passed (or still): the current range
-        dcpa = np.hypot(x + vx * tcpa, y + vy * tcpa)
-        clearance = dcpa - rows[:, :, _SIZE] - OWN_HALF_LENGTH_L
+        dcpa, tcpa = cpa_relative(rows[:, :, [_X, _Y]], rows[:, :, [_VX, _VY]])  # in L and L/U
+        closest = np.where(tcpa > 0.0, dcpa, np.hypot(rows[:, :, _X], rows[:, :, _Y]))  # passed: the current range
+        clearance = closest - rows[:, :, _SIZE] - OWN_HALF_LENGTH_L
         share = np.clip((clearance - self.gate_near) / (self.gate_far - self.gate_near), 0.0, 1.0)
         share = np.where(rows[:, :, _PRESENT] > 0.5, share, 1.0)
         return share.min(axis=1, initial=1.0)
