@@ -95,7 +95,16 @@ MIXTURE_V6: tuple[Family, ...] = MIXTURE_V4 + (
 """The mixture of config ``ppo-v6``: :data:`MIXTURE_V4` and two channel families (204 copies; the earlier families
 keep their indices, and so their seeds)."""
 
-EVALUATED: tuple[Family, ...] = MIXTURE_V4 + MIXTURE_V5[-1:] + MIXTURE_V6[-2:]
+MIXTURE_V7: tuple[Family, ...] = MIXTURE_V4 + (
+    # routes of 2-4 legs that turn 45-120 deg at each waypoint, a static circle on most legs
+    # (baselines/ppo/scenarios/static-legs-v1.yaml, the static-legs generator; never the suite's square-v1): every
+    # earlier family has a one-leg route, and the ppo-v8 network ran into the obstacle after square-v1's first turn
+    Family("static-legs", "static-legs-v1", 16),
+)
+"""The mixture of config ``ppo-v10``: :data:`MIXTURE_V4` and the multi-leg family (204 copies; the earlier families
+keep their indices, and so their seeds)."""
+
+EVALUATED: tuple[Family, ...] = MIXTURE_V4 + MIXTURE_V5[-1:] + MIXTURE_V6[-2:] + MIXTURE_V7[-1:]
 """Every family some config trains on (the model card's held-out check runs them all)."""
 
 

@@ -74,7 +74,7 @@ from marinetraffic.trainlog import (CURVE_NAME, TensorBoardLog, add_tensorboard_
 torch = require("torch", "the PPO trainer")
 
 from .checkpoint import (KIND_POLICY, KIND_TRAINING, CheckpointError, load_checkpoint, save_checkpoint, stamp)
-from .families import MIXTURE, MIXTURE_V4, MIXTURE_V5, MIXTURE_V6, Family, family_seed_base, pilot_families
+from .families import MIXTURE, MIXTURE_V4, MIXTURE_V5, MIXTURE_V6, MIXTURE_V7, Family, family_seed_base, pilot_families
 from .network import ActorCritic, RunningMeanStd, mean_bound_loss
 from .colreg_shaping import PortAlterationCharge, give_way_duty, observed_situations, port_turn_charge
 from .progress_shaping import progress_term
@@ -205,6 +205,10 @@ CONFIGS: dict[str, PPOConfig] = {
                         port_turn_weight=PORT_TURN_WEIGHT, max_log_std=MAX_LOG_STD_V4, mean_bound_coef=0.5,
                         reward_norm_per_family=True, rays=RAYS_V6, prior_limit=PRIOR_LIMIT_V7,
                         prior_gate_near=PRIOR_GATE_V8[0], prior_gate_far=PRIOR_GATE_V8[1]),
+    "ppo-v10": PPOConfig(name="ppo-v10", families=MIXTURE_V7, clearance_weight=CLEARANCE_WEIGHT,
+                         port_turn_weight=PORT_TURN_WEIGHT, max_log_std=MAX_LOG_STD_V4, mean_bound_coef=0.5,
+                         reward_norm_per_family=True, prior_limit=PRIOR_LIMIT_V7,
+                         prior_gate_near=PRIOR_GATE_V8[0], prior_gate_far=PRIOR_GATE_V8[1]),
 }
 """Named configs of ``marinetraffic train ppo --config``: ``ppo`` (the default) trained the card's first run; the
 model card names the config of the shipped checkpoint."""

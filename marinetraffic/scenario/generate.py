@@ -40,6 +40,16 @@ start a ship inside an obstacle.
     (weights ``target_avoid_weights``), so that a single-agent learner meets several ships at once.  The draw of
     the models comes after the geometry and only when some ship is scripted, so the all-agent episodes are
     unchanged.
+``static_legs`` (ours, for training on routes that turn)
+    Own ship at the origin heading north at 1 U, on a route of ``legs`` legs (a count uniform in the range, each leg
+    ``leg_length`` long); the first leg's course is drawn from ``first_course`` (deg from north), and at each later
+    waypoint the route turns by a magnitude drawn from ``turn``, to starboard or port with equal chance.  Each leg
+    holds one circular obstacle with probability ``obstacle_probability``, at a fraction of the leg drawn from
+    ``leg_fraction`` and off its line by a distance drawn from ``lateral_offset`` (either side), radius from
+    ``obstacle_radius``.  An obstacle is redrawn while its edge lies within ``clearance`` of the start, of any
+    waypoint (or within the success radius of one), of another leg's line or of another obstacle's edge: so each leg's
+    obstacle is met on its own leg, after a turn, as in the seed paper's square test (Fig. 7), which has one route
+    of this kind and a fixed geometry.
 """
 
 from __future__ import annotations
@@ -135,6 +145,24 @@ class EncounterDynamic:
     start_range_m: float = 3 * 230.0
     separation_m: float = 115.0
     obstacle_type: str = "kcs"
+
+
+@dataclass(frozen=True)
+class StaticLegs:
+    length_m: float
+    name: str = "own"
+    type: str = "kcs"
+    speed_mps: float = 12.35
+    legs: tuple[int, int] = (2, 4)
+    leg_length_m: tuple[float, float] = (8 * 230.0, 16 * 230.0)
+    first_course_rad: tuple[float, float] = (-math.pi / 4, math.pi / 4)
+    turn_rad: tuple[float, float] = (math.pi / 4, 2 * math.pi / 3)
+    obstacle_probability: float = 0.8
+    leg_fraction: tuple[float, float] = (0.3, 0.6)
+    lateral_offset_m: tuple[float, float] = (0.0, 230.0)
+    obstacle_radius_m: tuple[float, float] = (0.25 * 230.0, 230.0)
+    clearance_m: float = 230.0
+    success_radius_m: float = 115.0
 
 
 SITUATIONS = ("head-on", "crossing-give-way", "crossing-stand-on", "overtaking", "being-overtaken")
@@ -379,6 +407,59 @@ def colregs_encounter(rng: np.random.Generator, p: ColregsEncounter) -> Generate
     notes = {"situation": situation, "target_avoid": model, "meeting_point_m": (meet, 0.0), "time_s": t,
              "offset_m": offset}
     return Generated((own, target), (), notes)
+
+
+def _segment_distance(px: float, py: float, a: tuple[float, float], b: tuple[float, float]) -> float:
+    """Distance from point (px, py) to the segment a-b."""
+    dx, dy = b[0] - a[0], b[1] - a[1]
+    t = ((px - a[0]) * dx + (py - a[1]) * dy) / (dx * dx + dy * dy)
+    t = min(max(t, 0.0), 1.0)
+    return math.hypot(px - a[0] - t * dx, py - a[1] - t * dy)
+
+
+def static_legs(rng: np.random.Generator, p: StaticLegs) -> Generated:
+    """One episode of a multi-leg route with static obstacles on its legs (module docstring)."""
+    count = int(rng.integers(p.legs[0], p.legs[1] + 1))
+    course = rng.uniform(*p.first_course_rad)
+    points = [(0.0, 0.0)]
+    turns = []
+    for k in range(count):
+        if k > 0:
+            turn = rng.uniform(*p.turn_rad) * (1.0 if rng.uniform() < 0.5 else -1.0)
+            turns.append(turn)
+            course += turn
+        leg = rng.uniform(*p.leg_length_m)
+        x, y = points[-1]
+        points.append((x + leg * math.cos(course), y + leg * math.sin(course)))
+    circles: list[CircleObstacle] = []
+    legs_with_obstacle = []
+    for k in range(count):
+        if not rng.uniform() < p.obstacle_probability:
+            continue
+        (ax, ay), (bx, by) = points[k], points[k + 1]
+        leg = math.hypot(bx - ax, by - ay)
+        nx, ny = -(by - ay) / leg, (bx - ax) / leg  # the leg's left normal
+        for _ in range(MAX_TRIES):
+            fraction = rng.uniform(*p.leg_fraction)
+            offset = rng.uniform(*p.lateral_offset_m) * (1.0 if rng.uniform() < 0.5 else -1.0)
+            radius = rng.uniform(*p.obstacle_radius_m)
+            ox = ax + fraction * (bx - ax) + offset * nx
+            oy = ay + fraction * (by - ay) + offset * ny
+            edge = p.clearance_m + radius
+            fits = all(math.hypot(ox - wx, oy - wy) >= max(edge, p.success_radius_m + radius) for wx, wy in points)
+            fits = fits and all(_segment_distance(ox, oy, points[j], points[j + 1]) >= edge
+                                for j in range(count) if j != k)
+            fits = fits and all(math.hypot(ox - c.x_m, oy - c.y_m) >= edge + c.radius_m for c in circles)
+            if fits:
+                break
+        else:
+            raise GeneratorError(f"static-legs: no obstacle position on leg {k + 1} clears the start, the waypoints, "
+                                 "the other legs and obstacles; reduce obstacle_radius, lateral_offset or clearance")
+        circles.append(CircleObstacle(float(ox), float(oy), float(radius)))
+        legs_with_obstacle.append(k)
+    own = _ship(p.name, p.type, CONTROL_AGENT, 0.0, 0.0, 0.0, p.speed_mps, points[1:])
+    notes = {"legs": count, "turns_deg": [math.degrees(t) for t in turns], "obstacle_legs": legs_with_obstacle}
+    return Generated((own,), tuple(circles), notes)
 
 
 def agent_names(generator: str, params) -> tuple[str, ...]:

@@ -65,6 +65,8 @@ LengthRange = _range("length", "nonnegative")
 SpeedRange = _range("speed", "nonnegative")
 TimeRange = _range("time", "positive")
 NumberRange = _range("number", "nonnegative")
+AngleRange = _range("angle")
+NonNegativeAngleRange = _range("angle", "nonnegative")
 
 
 @dataclass(frozen=True)
@@ -313,6 +315,18 @@ class PaperStaticParams(_ShipParams):
     free_water_distance: LengthRange | None = None  # None: distance
 
 
+class StaticLegsParams(_ShipParams):
+    legs: Annotated[list[Annotated[int, Field(strict=True, ge=1, le=12)]], Field(min_length=2, max_length=2)] = [2, 4]
+    leg_length: LengthRange = (Fixed(8.0, "L", "length"), Fixed(16.0, "L", "length"))
+    first_course: AngleRange = (Fixed(-45.0, "deg", "angle"), Fixed(45.0, "deg", "angle"))
+    turn: NonNegativeAngleRange = (Fixed(45.0, "deg", "angle"), Fixed(120.0, "deg", "angle"))
+    obstacle_probability: Annotated[float, Field(strict=True, ge=0.0, le=1.0)] = 0.8
+    leg_fraction: NumberRange = (Fixed(0.3, None, "number"), Fixed(0.6, None, "number"))
+    lateral_offset: LengthRange = (Fixed(0.0, "L", "length"), Fixed(1.0, "L", "length"))
+    obstacle_radius: LengthRange = (Fixed(0.25, "L", "length"), Fixed(1.0, "L", "length"))
+    clearance: NonNegativeLength = Fixed(1.0, "L", "length")
+
+
 class PaperDynamicParams(_ShipParams):
     distance: LengthRange = (Fixed(8.0, "L", "length"), Fixed(18.0, "L", "length"))
     count: Annotated[list[Annotated[int, Field(strict=True, ge=0, le=32)]], Field(min_length=2, max_length=2)] = [1, 4]
@@ -426,17 +440,19 @@ class GeneratorSpec(Closed):
     multi_crossing: MultiCrossingParams | None = Field(default=None, alias="multi-crossing")
     encounter_dynamic: EncounterDynamicParams | None = Field(default=None, alias="encounter-dynamic")
     colregs_encounter: ColregsEncounterParams | None = Field(default=None, alias="colregs-encounter")
+    static_legs: StaticLegsParams | None = Field(default=None, alias="static-legs")
 
     def chosen(self) -> tuple[str, Closed] | None:
         for key, params in (("paper-static", self.paper_static), ("paper-dynamic", self.paper_dynamic),
                             ("multi-crossing", self.multi_crossing), ("encounter-dynamic", self.encounter_dynamic),
-                            ("colregs-encounter", self.colregs_encounter)):
+                            ("colregs-encounter", self.colregs_encounter), ("static-legs", self.static_legs)):
             if params is not None:
                 return key, params
         return None
 
 
-GENERATOR_NAMES = ("paper-static", "paper-dynamic", "multi-crossing", "encounter-dynamic", "colregs-encounter")
+GENERATOR_NAMES = ("paper-static", "paper-dynamic", "multi-crossing", "encounter-dynamic", "colregs-encounter",
+                   "static-legs")
 
 
 class ScenarioFile(Closed):
