@@ -19,6 +19,7 @@ from marinetraffic.baselines.ppo.policy import PPOPolicy  # noqa: E402
 from marinetraffic.baselines.ppo.steering_prior import FULL_RUDDER_RAD, SteeringPrior  # noqa: E402
 from marinetraffic.baselines.ppo.train import CONFIGS, POLICY_CHECKPOINT, PPOConfig, Trainer, cli_main  # noqa: E402
 from marinetraffic.envs.observations import NEIGHBOUR_NAMES, OWN_NAMES  # noqa: E402
+from marinetraffic.envs.vector import MarineTrafficVectorEnv, make_vector_env  # noqa: E402
 
 CHI_E, R = OWN_NAMES.index("chi_e"), OWN_NAMES.index("r")
 GATE = {"gate_near": 1.0, "gate_far": 4.0}
@@ -203,12 +204,18 @@ def test_a_gate_outside_its_ranges_is_refused(kwargs):
         SteeringPrior(0.5, **kwargs)
 
 
-def test_ppo_v8_is_ppo_v7_with_the_gate_ppo_v9_adds_rays_and_the_entry_round_trips():
+def test_ppo_v8_is_ppo_v7_with_the_gate_v9_adds_rays_v10_the_legs_and_the_entry_round_trips():
     assert CONFIGS["ppo-v8"] == dataclasses.replace(CONFIGS["ppo-v7"], name="ppo-v8", prior_gate_near=1.0,
                                                     prior_gate_far=4.0)
     # ppo-v9: the shipped configuration (ppo-v8 without the port-alteration term) with ppo-v6's rays and channels
     assert CONFIGS["ppo-v9"] == dataclasses.replace(CONFIGS["ppo-v8"], name="ppo-v9", port_alteration_weight=0.0,
                                                     rays=16, families=fam.MIXTURE_V6)
+    # ppo-v10: the shipped configuration with the multi-leg family, served by the compiled kernel
+    assert CONFIGS["ppo-v10"] == dataclasses.replace(CONFIGS["ppo-v8"], name="ppo-v10", port_alteration_weight=0.0,
+                                                     families=fam.MIXTURE_V7)
+    assert fam.MIXTURE_V7[:-1] == fam.MIXTURE_V4 and fam.MIXTURE_V7[-1].scenario == "static-legs-v1"
+    legs = make_vector_env(2, fam.MIXTURE_V7[-1].resolved(), observation="neighbours", action="continuous-normalised")
+    assert isinstance(legs, MarineTrafficVectorEnv)
     prior = CONFIGS["ppo-v8"].steering_prior
     assert prior == SteeringPrior(0.5, **GATE) and prior.gated
     assert prior.to_dict() == {"limit": 0.5, "kp": 2.0, "kd_nd": 2.0, **GATE}

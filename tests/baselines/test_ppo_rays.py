@@ -144,7 +144,8 @@ def test_ppo_v6_is_ppo_v4_with_the_alteration_term_the_rays_and_two_channel_fami
         CONFIGS["ppo-v4"]
     assert fam.MIXTURE_V6[:-2] == fam.MIXTURE_V4  # the earlier families keep their indices and so their seeds
     assert [f.scenario for f in fam.MIXTURE_V6[-2:]] == ["channel-starboard-v1", "channel-port-v1"]
-    trained = {f.scenario for mixture in (fam.MIXTURE_V4, fam.MIXTURE_V5, fam.MIXTURE_V6) for f in mixture}
+    trained = {f.scenario for mixture in (fam.MIXTURE_V4, fam.MIXTURE_V5, fam.MIXTURE_V6, fam.MIXTURE_V7)
+               for f in mixture}
     evaluated = [f.scenario for f in fam.EVALUATED]
     assert set(evaluated) == trained and len(evaluated) == len(trained)  # every trained family, once
     assert PPOConfig.from_dict(v6.to_dict()) == v6
