@@ -5,7 +5,8 @@ Every checkpoint holds::
 
     format "marinetraffic-ppo", format_version 1, kind "policy" | "training"
     config          PPOConfig.to_dict() (network widths, hyper-parameters, the mixture)
-    observation, observation_size, observation_names, action, action_size
+    observation, observation_size, observation_names, action, action_size (ACTION_SIZES: "continuous-normalised"
+                    1, the rudder fraction; "rudder+speed" 2, and the speed fraction)
     seed, iteration, env_steps
     model           the ActorCritic state dict
     obs_rms         the observation normaliser {mean, var, count}
@@ -54,6 +55,9 @@ MAX_FILE_BYTES = 64 * 1024 * 1024
 MAX_OBSERVATION_SIZE = 512
 MAX_LAYERS = 6
 MAX_WIDTH = 2048
+ACTION_SIZES = {"continuous-normalised": 1, "rudder+speed": 2}
+"""The env action modes a PPO network may command, with the size of its action (the rudder fraction; and the
+speed fraction)."""
 
 
 class CheckpointError(torch_archive.ArchiveError):
@@ -147,6 +151,11 @@ def _check_header(path: Path, data, kind: str | None) -> None:
         raise CheckpointError(path, f"observation_size must be an integer in 1..{MAX_OBSERVATION_SIZE}")
     if type(action_size) is not int or action_size not in (1, 2):
         raise CheckpointError(path, "action_size must be 1 or 2")
+    if data["action"] not in ACTION_SIZES:
+        raise CheckpointError(path, f"action must be one of {', '.join(ACTION_SIZES)}")
+    if ACTION_SIZES[data["action"]] != action_size:
+        raise CheckpointError(path, f"action_size {action_size} does not fit the action {data['action']!r} "
+                                    f"({ACTION_SIZES[data['action']]})")
     names = data["observation_names"]
     if not isinstance(names, list) or len(names) != obs_size or not all(isinstance(n, str) for n in names):
         raise CheckpointError(path, "observation_names must list one name per observation value")

@@ -1,5 +1,6 @@
 """The trained PPO network as a marinetraffic Policy: the deterministic rudder (the Gaussian's mean, clipped to
-[-1, 1]) on the normalised ``neighbours`` observation (and the range rays, for a network trained with ``--rays``:
+[-1, 1]; with the speed fraction beside it for a network trained with ``--action rudder+speed``, which it declares
+as its action mode) on the normalised ``neighbours`` observation (and the range rays, for a network trained with ``--rays``:
 it declares them as ``observation_options``, so every runner builds its env with them), plus the course-keeping
 prior for a network trained over it (``--steering-prior``, :mod:`.steering_prior`), clipped to [-1, 1].
 

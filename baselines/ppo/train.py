@@ -73,7 +73,8 @@ from marinetraffic.trainlog import (CURVE_NAME, TensorBoardLog, add_tensorboard_
 
 torch = require("torch", "the PPO trainer")
 
-from .checkpoint import (KIND_POLICY, KIND_TRAINING, CheckpointError, load_checkpoint, save_checkpoint, stamp)
+from .checkpoint import (ACTION_SIZES, KIND_POLICY, KIND_TRAINING, CheckpointError, load_checkpoint,
+                         save_checkpoint, stamp)
 from .families import MIXTURE, MIXTURE_V4, MIXTURE_V5, MIXTURE_V6, MIXTURE_V7, Family, family_seed_base, pilot_families
 from .network import ActorCritic, RunningMeanStd, mean_bound_loss
 from .colreg_shaping import PortAlterationCharge, give_way_duty, observed_situations, port_turn_charge
@@ -83,6 +84,10 @@ from .shaping import clearance_charge, observed_clearance_L
 
 OBSERVATION = "neighbours"
 ACTION = "continuous-normalised"
+ACTIONS = tuple(ACTION_SIZES)
+"""The env action modes the trainer serves: the rudder fraction alone (the default), or ``rudder+speed``: [rudder
+fraction, speed fraction] (the propeller through the hull's telegraph: -1 its lowest validated speed, 0 the design
+speed)."""
 TRAINING_CHECKPOINT = "last.pt"
 POLICY_CHECKPOINT = "policy.pt"
 LOG_NAME = "iterations.csv"
@@ -141,6 +146,7 @@ class PPOConfig:
     prior_gate_far: float = SteeringPrior.gate_far    # ... and whole from this one; 0 and 0 = no gate
     log_give_way: bool | None = None    # classify the neighbours for the log's give-way columns; None = when the
                                         # port-turn term is on (it needs the classification anyway)
+    action: str = ACTION                # ours: the env action mode (ACTIONS); the prior steers the rudder alone
     checkpoint_every: int = 20
 
     def to_dict(self) -> dict:
@@ -237,7 +243,9 @@ class Trainer:
         torch.set_num_threads(int(torch_threads))
         torch.manual_seed(self.seed)
         self.rng = np.random.default_rng(self.seed)
-        self.envs = [make_vector_env(f.num_envs, f.resolved(), observation=OBSERVATION, action=ACTION,
+        if config.action not in ACTIONS:
+            raise ValueError(f"the PPO trainer serves the action modes {', '.join(ACTIONS)}, not {config.action!r}")
+        self.envs = [make_vector_env(f.num_envs, f.resolved(), observation=OBSERVATION, action=config.action,
                                      **config.observation_options) for f in config.families]
         sizes = {e.single_observation_space.shape for e in self.envs}
         if len(sizes) != 1:
@@ -576,7 +584,7 @@ class Trainer:
         data = stamp()
         data.update({"kind": kind, "config": self.config.to_dict(), "observation": OBSERVATION,
                      "observation_size": self.obs_size, "observation_names": list(self.observation_names),
-                     "action": ACTION, "action_size": self.action_size, "seed": self.seed,
+                     "action": self.config.action, "action_size": self.action_size, "seed": self.seed,
                      "iteration": self.iteration, "env_steps": self.env_steps,
                      "model": {k: v.detach().clone() for k, v in self.net.state_dict().items()},
                      "obs_rms": self.obs_rms.state_dict()})
@@ -698,6 +706,9 @@ def build_parser(prog: str = "marinetraffic train ppo") -> argparse.ArgumentPars
     parser.add_argument("--steering-prior-gate", type=float, nargs=2, default=None, metavar=("NEAR", "FAR"),
                         dest="prior_gate", help="override the config's gate on the prior: off while a body would "
                                                 "pass within NEAR L, whole from FAR L (0 0 = no gate)")
+    parser.add_argument("--action", choices=ACTIONS, default=None,
+                        help="override the config's env action mode: the rudder alone, or rudder and speed (the "
+                             "propeller: -1 the hull's lowest validated speed, 0 design, +1 full ahead)")
     parser.add_argument("--log-give-way", action=argparse.BooleanOptionalAction, default=None,
                         help="classify every copy's neighbours for the log's give-way columns (default: only when "
                              "the port-turn term is on, which needs it; about 3.4 ms of CPU a step at 148 copies)")
@@ -757,6 +768,8 @@ def cli_main(argv: list[str] | None = None) -> int:
         changes["prior_gate_near"], changes["prior_gate_far"] = near, far
     if args.log_give_way is not None:
         changes["log_give_way"] = args.log_give_way
+    if args.action is not None:
+        changes["action"] = args.action
     config = dataclasses.replace(CONFIGS[args.config], **changes)
     if config.prior_limit == 0.0 and (config.prior_gate_near, config.prior_gate_far) != (0.0, 0.0):
         print("error: a gate on the steering prior needs the prior: pass --steering-prior LIMIT (or a config with "
