@@ -354,11 +354,13 @@ def _vessel(ctx: _Context, v, loc, track: RawTrack | None, spec_format: int) -> 
                         radius_m=radius)
 
 
-def _angle_pair(r, ref: Reference) -> tuple[float, float]:
-    """A generator's angle range (deg in YAML) in rad, low end first."""
+def _angle_pair(r, ref: Reference, what: str) -> tuple[float, float]:
+    """A generator's angle range (deg in YAML) in rad: low end first, both within half a turn either way."""
     low, high = r[0].resolve(ref, None), r[1].resolve(ref, None)
     if low > high:
-        raise generate.GeneratorError(f"range [{r[0]}, {r[1]}] has its low end above its high end")
+        raise generate.GeneratorError(f"{what} [{r[0]}, {r[1]}] has its low end above its high end")
+    if low < -math.pi or high > math.pi:
+        raise generate.GeneratorError(f"{what} [{r[0]}, {r[1]}] must lie within -180 deg and 180 deg")
     return (low, high)
 
 
@@ -448,14 +450,13 @@ def _run_generator(key: str, params, ref: Reference, success_m: float, rng) -> g
                                           f" x the {p.target_type} design speed; lower the own ship's speed")
         return generate.colregs_encounter(rng, p)
     if key == "static-legs":
-        for what, r in (("legs", params.legs),):
-            if r[0] > r[1]:
-                raise generate.GeneratorError(f"{what} {r} has its low end above its high end")
+        if params.legs[0] > params.legs[1]:
+            raise generate.GeneratorError(f"legs {params.legs} has its low end above its high end")
         p = generate.StaticLegs(
             length_m=L, name=params.name, type=params.type,
             speed_mps=si(params.speed, ship_speed(params.type), "speed", "m/s"), legs=tuple(params.legs),
-            leg_length_m=pair(params.leg_length), first_course_rad=_angle_pair(params.first_course, ref),
-            turn_rad=_angle_pair(params.turn, ref), obstacle_probability=params.obstacle_probability,
+            leg_length_m=pair(params.leg_length), first_course_rad=_angle_pair(params.first_course, ref, "first_course"),
+            turn_rad=_angle_pair(params.turn, ref, "turn"), obstacle_probability=params.obstacle_probability,
             leg_fraction=pair(params.leg_fraction, 1.0, "fraction", ""),
             lateral_offset_m=pair(params.lateral_offset), obstacle_radius_m=pair(params.obstacle_radius),
             clearance_m=si(params.clearance, D, "clearance", "m"), success_radius_m=success_m)

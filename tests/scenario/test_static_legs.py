@@ -112,6 +112,7 @@ def test_impossible_parameters_are_a_scenario_error(tmp_path):
     ("legs", "[4, 2]", "low end above"),
     ("turn", "[-10 deg, 45 deg]", "turn"),
     ("first_course", "[30 deg, 10 deg]", "low end above"),
+    ("turn", "[45 deg, 200 deg]", "within -180 deg and 180 deg"),
     ("legs_count", "3", "legs_count"),
 ])
 def test_bad_parameters_name_the_field(tmp_path, field, value, words):
