@@ -1,7 +1,8 @@
-"""Training-reward terms for COLREG Rules 14, 15 and 17(c), both off by default: a charge on turning to port while
-the own ship has a give-way duty (``PPOConfig.port_turn_weight``, :func:`port_turn_charge`), and a charge on the
+"""Training-reward terms for COLREG Rules 14, 15, 17(c) and 8(b), all off by default: a charge on turning to port
+while the own ship has a give-way duty (``PPOConfig.port_turn_weight``, :func:`port_turn_charge`), a charge on the
 course alteration to port held since a head-on or crossing encounter's onset (``PPOConfig.port_alteration_weight``,
-:class:`PortAlterationCharge`: why a second term, in the comment above it).
+:class:`PortAlterationCharge`: why a second term, in the comment above it), and a charge on a give-way alteration
+short of readily apparent (``PPOConfig.apparent_alteration_weight``, :class:`ApparentAlterationCharge`).
 
 Compliance v2 (:mod:`marinetraffic.evaluation.compliance`) fails a head-on (Rule 14) or crossing give-way (Rule 15)
 encounter in which the own ship turns to port while the risk persists; the shipped ``ppo`` complies in 18 % of its
@@ -189,3 +190,81 @@ class PortAlterationCharge:
         self._last_d_wp = np.where(ended, np.nan, d_wp)
         self.onset_course[ended] = np.nan
         return charge
+
+
+# ---- a readily apparent alteration in a give-way encounter (``PPOConfig.apparent_alteration_weight``) -------------
+#
+# Why.  Rule 8(b) asks that a give-way ship's action be readily apparent: compliance v2 fails an encounter whose
+# largest course alteration before the CPA stays below 30 deg (and whose speed stays above half), severity 0.2-0.5
+# by the shortfall.  It is the shipped network's most frequent violation on public-v3 (100 of its 378 violations,
+# in 290 encounters of 68 agents: alterations that stop at what clears the other ship), and the env's reward, which
+# charges every degree off the waypoint's bearing (r2), pulls the other way.
+#
+# The term is owed in full at an encounter's onset (the first step at which some neighbour puts the own ship in
+# head-on, crossing give-way or overtaking while the risk persists) and refunded as the alteration grows:
+# ``weight * (min(1, a / 30 deg) - the credit refunded so far)`` on each step that raises it, a the alteration
+# since the onset (to starboard in head-on and crossing give-way, where Rules 14 and 15 want it; either way when
+# overtaking), so that an encounter costs ``weight * max(0, 1 - a_max / 30 deg)`` over its course, a_max its
+# largest alteration, and the step that turns is the step paid.  Like the port-alteration term the encounter is
+# held while any moving neighbour still closes, and ends when none does, on a new leg or with the episode; a
+# refund is never taken back, as the judge takes the largest alteration, not the last.
+
+APPARENT_CODES = (colregs.HEAD_ON, colregs.CROSSING_GIVE_WAY, colregs.OVERTAKING)
+"""Own-ship situations with a duty to keep out of the way, whose action Rule 8(b) wants readily apparent."""
+STARBOARD_CODES = (colregs.HEAD_ON, colregs.CROSSING_GIVE_WAY)
+"""Of those, the ones whose alteration counts to starboard only (Rules 14 and 15)."""
+APPARENT_ALTERATION_RAD = float(np.radians(30.0))
+"""The judge's readily apparent course alteration (``rule_thresholds``' ``apparent_course_change_deg``)."""
+
+
+class ApparentAlterationCharge:
+    """The per-copy state of the term (each held encounter's onset course, side and credit) and its charge.
+
+    ``step(obs, ended, codes=None)`` as :meth:`PortAlterationCharge.step`; returns the (n,) charge to subtract from
+    the step's reward (negative: a refund).  ``closed_credits`` lists the final credit of every encounter that
+    ended since the last :meth:`take_closed` (for the log)."""
+
+    def __init__(self, n_copies: int, weight: float):
+        if not (np.isfinite(weight) and weight >= 0.0):
+            raise ValueError(f"the apparent alteration weight must be a finite number >= 0, got {weight}")
+        self.weight = float(weight)
+        n = int(n_copies)
+        self.onset_course = np.full(n, np.nan)
+        self.starboard_only = np.zeros(n, dtype=bool)
+        self.credit = np.zeros(n)
+        self._last_d_wp = np.full(n, np.nan)
+        self.closed_credits: list[float] = []
+
+    @property
+    def held(self) -> np.ndarray:
+        return np.isfinite(self.onset_course)
+
+    def _close(self, which: np.ndarray) -> None:
+        which = which & self.held
+        self.closed_credits.extend(self.credit[which].tolist())
+        self.onset_course[which] = np.nan
+        self.credit[which] = 0.0
+
+    def take_closed(self) -> list[float]:
+        closed, self.closed_credits = self.closed_credits, []
+        return closed
+
+    def step(self, obs: np.ndarray, ended: np.ndarray, codes: np.ndarray | None = None) -> np.ndarray:
+        obs = np.asarray(obs, dtype=np.float64)
+        ended = np.asarray(ended, dtype=bool)
+        d_wp = obs[:, _D_WP]
+        self._close((d_wp > self._last_d_wp + LEG_SWITCH_JUMP_L) | ~closing_neighbour(obs))
+        course = course_to_leg(obs)
+        if codes is None:
+            codes = observed_situations(obs, persisting_only=True)
+        onset = np.isin(codes, APPARENT_CODES).any(axis=1) & ~self.held
+        self.onset_course[onset] = course[onset]
+        self.starboard_only[onset] = np.isin(codes[onset], STARBOARD_CODES).any(axis=1)
+        alteration = _wrap(course - self.onset_course)  # + to starboard; nan where nothing is held
+        alteration = np.where(self.starboard_only, alteration, np.abs(alteration))
+        credit = np.where(self.held, np.clip(np.nan_to_num(alteration) / APPARENT_ALTERATION_RAD, 0.0, 1.0), 0.0)
+        refund = np.maximum(credit - self.credit, 0.0)
+        self.credit = np.maximum(self.credit, credit)
+        self._last_d_wp = np.where(ended, np.nan, d_wp)
+        self._close(ended)
+        return self.weight * (onset.astype(np.float64) - refund)

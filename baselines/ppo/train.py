@@ -26,6 +26,10 @@ Per iteration:
    each step is charged ``port_alteration_weight * max(0, a - 5 deg)``, a the course alteration to port since the
    onset of a head-on, crossing give-way or crossing stand-on encounter, held while a neighbour closes
    (:class:`.colreg_shaping.PortAlterationCharge`: what the judge measures for Rules 14, 15 and 17(c)).
+   Optionally (``apparent_alteration_weight`` > 0, on in ``ppo-v11``) a head-on, crossing give-way or overtaking
+   encounter costs ``apparent_alteration_weight * max(0, 1 - a / 30 deg)``, a its largest alteration (to starboard
+   in the first two), owed at its onset and refunded on the steps that turn
+   (:class:`.colreg_shaping.ApparentAlterationCharge`: the judge's Rule 8(b) readily apparent action).
    Optionally (``progress_weight`` > 0, off in every named config:
    tried in pilots, model card) the potential-based term gamma Phi(s') - Phi(s), Phi = -weight d_wp
    (:mod:`.progress_shaping`).  Logged returns are the env's.  With ``reward_norm_per_family`` (``ppo-v4``) each
@@ -77,7 +81,8 @@ from .checkpoint import (ACTION_SIZES, KIND_POLICY, KIND_TRAINING, CheckpointErr
                          save_checkpoint, stamp)
 from .families import MIXTURE, MIXTURE_V4, MIXTURE_V5, MIXTURE_V6, MIXTURE_V7, Family, family_seed_base, pilot_families
 from .network import ActorCritic, RunningMeanStd, mean_bound_loss
-from .colreg_shaping import PortAlterationCharge, give_way_duty, observed_situations, port_turn_charge
+from .colreg_shaping import (ApparentAlterationCharge, PortAlterationCharge, give_way_duty, observed_situations,
+                             port_turn_charge)
 from .progress_shaping import progress_term
 from .steering_prior import CONFIG_FIELDS as PRIOR_CONFIG_FIELDS, SteeringPrior
 from .shaping import clearance_charge, observed_clearance_L
@@ -101,6 +106,8 @@ PRIOR_LIMIT_V7 = 0.5  # ppo-v7: the course-keeping prior up to half rudder (17.5
 PRIOR_GATE_V8 = (1.0, 4.0)  # ppo-v8: the prior off while a body would pass within 1 L, whole from 4 L (the score's
                             # near-miss edge and preferred passing distance; steering_prior.py)
 PORT_ALTERATION_WEIGHT = 20.0  # ppo-v5: a 15 deg port alteration held under a duty costs 3.5 a step (model card)
+APPARENT_ALTERATION_WEIGHT = 50.0  # ppo-v11: a give-way encounter without a 30 deg alteration costs up to 50, about
+                                   # what 20 steps 30 deg off the waypoint's bearing cost in r2 (colreg_shaping)
 
 
 @dataclass(frozen=True)
@@ -133,6 +140,8 @@ class PPOConfig:
     port_alteration_weight: float = 0.0  # ours: weight of the charge on a port alteration held from an encounter's
                                          # onset (.colreg_shaping.PortAlterationCharge); 0 = off
     progress_weight: float = 0.0        # ours: weight of the potential-based progress term (.progress_shaping); 0 = off
+    apparent_alteration_weight: float = 0.0  # ours: the charge on a give-way encounter whose alteration stays short
+                                             # of 30 deg (.colreg_shaping.ApparentAlterationCharge); 0 = off
     max_log_std: float | None = None    # ours: ceiling on the Gaussian's log std (None = none; see the model card)
     mean_bound_coef: float = 0.0        # ours: weight of the loss on the mean outside [-1, 1] (network.mean_bound_loss)
     reward_norm_per_family: bool = False  # ours: one running return std per family instead of one for all copies
@@ -215,6 +224,11 @@ CONFIGS: dict[str, PPOConfig] = {
                          port_turn_weight=PORT_TURN_WEIGHT, max_log_std=MAX_LOG_STD_V4, mean_bound_coef=0.5,
                          reward_norm_per_family=True, prior_limit=PRIOR_LIMIT_V7,
                          prior_gate_near=PRIOR_GATE_V8[0], prior_gate_far=PRIOR_GATE_V8[1]),
+    "ppo-v11": PPOConfig(name="ppo-v11", families=MIXTURE_V7, clearance_weight=CLEARANCE_WEIGHT,
+                         port_turn_weight=PORT_TURN_WEIGHT, apparent_alteration_weight=APPARENT_ALTERATION_WEIGHT,
+                         max_log_std=MAX_LOG_STD_V4, mean_bound_coef=0.5, reward_norm_per_family=True,
+                         prior_limit=PRIOR_LIMIT_V7, prior_gate_near=PRIOR_GATE_V8[0],
+                         prior_gate_far=PRIOR_GATE_V8[1]),
 }
 """Named configs of ``marinetraffic train ppo --config``: ``ppo`` (the default) trained the card's first run; the
 model card names the config of the shipped checkpoint."""
@@ -230,6 +244,8 @@ class _Stats:
     port_duty_steps: int = 0  # ... of which turning to port (r' < 0)
     mean_outside: int = 0     # copy-steps whose Gaussian mean lay outside the action range [-1, 1], this iteration
     alteration_steps: int = 0  # copy-steps charged for a port alteration (.colreg_shaping.PortAlterationCharge)
+    apparent_credits: list = field(default_factory=list)  # final credits of the give-way encounters closed this
+                                                           # iteration (.colreg_shaping.ApparentAlterationCharge)
 
 
 class Trainer:
@@ -272,6 +288,8 @@ class Trainer:
         # one port-alteration state per family (each family's copies are stepped and reset by their own env)
         self._alteration = ([PortAlterationCharge(f.num_envs, config.port_alteration_weight) for f in config.families]
                             if config.port_alteration_weight > 0.0 else None)
+        self._apparent = ([ApparentAlterationCharge(f.num_envs, config.apparent_alteration_weight)
+                           for f in config.families] if config.apparent_alteration_weight > 0.0 else None)
         self._slices = np.cumsum([0] + [f.num_envs for f in config.families])
         self.iteration = 0
         self.env_steps = 0
@@ -321,7 +339,7 @@ class Trainer:
                 r += progress_term(self._obs[lo:hi, :self._neighbours_columns], after, te, self.config.gamma,
                                    self.config.progress_weight)
             codes = None  # the observed situations, classified once for the log and both COLREG terms
-            if self.config.logs_give_way or self._alteration is not None:
+            if self.config.logs_give_way or self._alteration is not None or self._apparent is not None:
                 codes = observed_situations(after, persisting_only=True)
             if self.config.logs_give_way:  # the log's port-turn rate under a duty (and the port-turn term's gate)
                 duty = give_way_duty(after, codes)
@@ -334,6 +352,9 @@ class Trainer:
                 charge = self._alteration[f].step(after, te | tr, codes)
                 self.stats.alteration_steps += int(np.count_nonzero(charge))
                 r -= charge
+            if self._apparent is not None:
+                r -= self._apparent[f].step(after, te | tr, codes)
+                self.stats.apparent_credits += self._apparent[f].take_closed()
             if "final_info" in info:
                 fin = info["final_info"]
                 for i in np.flatnonzero(info["_final_info"]):
@@ -411,6 +432,7 @@ class Trainer:
                 row = self._row(losses, t_learn - t_roll, time.perf_counter() - t_learn, T * n)
                 self.stats.duty_steps = self.stats.port_duty_steps = self.stats.mean_outside = 0
                 self.stats.alteration_steps = 0
+                self.stats.apparent_credits = []
                 self.history.append(row)
                 self._log(row)
                 if tb is not None:
@@ -536,6 +558,8 @@ class Trainer:
                "mean_outside_range": self.stats.mean_outside / max(1, rollout_steps),
                "port_alteration_share": (self.stats.alteration_steps / max(1, rollout_steps)
                                          if self.config.port_alteration_weight > 0.0 else math.nan),
+               "apparent_credit": (float(np.mean(self.stats.apparent_credits)) if self.stats.apparent_credits
+                                   else math.nan),
                "lr": self.optimizer.param_groups[0]["lr"],
                "log_std": self._effective_log_std(), "rollout_s": round(rollout_s, 3),
                "learn_s": round(learn_s, 3)}
@@ -691,6 +715,9 @@ def build_parser(prog: str = "marinetraffic train ppo") -> argparse.ArgumentPars
     parser.add_argument("--port-alteration-weight", type=float, default=None, metavar="W",
                         help="override the config's charge on a port alteration held from an encounter's onset "
                              "(0 = off; see colreg_shaping.PortAlterationCharge)")
+    parser.add_argument("--apparent-alteration-weight", type=float, default=None, metavar="W",
+                        help="override the config's charge on a give-way encounter whose course alteration stays "
+                             "short of 30 deg (0 = off; see colreg_shaping.ApparentAlterationCharge)")
     parser.add_argument("--progress-weight", type=float, default=None, metavar="W",
                         help="override the config's potential-based progress term (0 = off; see progress_shaping.py)")
     parser.add_argument("--max-log-std", type=float, default=None, metavar="X",
@@ -735,8 +762,8 @@ def cli_main(argv: list[str] | None = None) -> int:
         changes["time_limit_s"] = args.time_limit
     if args.pilot:
         changes["families"] = pilot_families(CONFIGS[args.config].families)
-    for weight in ("clearance_weight", "port_turn_weight", "port_alteration_weight", "progress_weight",
-                   "mean_bound_coef"):  # weights >= 0
+    for weight in ("clearance_weight", "port_turn_weight", "port_alteration_weight", "apparent_alteration_weight",
+                   "progress_weight", "mean_bound_coef"):  # weights >= 0
         value = getattr(args, weight)
         if value is None:
             continue
