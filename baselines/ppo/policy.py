@@ -1,8 +1,9 @@
 """The trained PPO network as a marinetraffic Policy: the deterministic rudder (the Gaussian's mean, clipped to
 [-1, 1]; with the speed fraction beside it for a network trained with ``--action rudder+speed``, which it declares
-as its action mode) on the normalised ``neighbours`` observation (and the range rays, for a network trained with ``--rays``:
-it declares them as ``observation_options``, so every runner builds its env with them), plus the course-keeping
-prior for a network trained over it (``--steering-prior``, :mod:`.steering_prior`), clipped to [-1, 1].
+as its action mode) on the normalised ``neighbours`` observation (and the range rays, for a network trained with
+``--rays``: it declares them as ``observation_options``, so every runner builds its env with them), plus the
+course-keeping prior for a network trained over it (``--steering-prior``, :mod:`.steering_prior`), clipped to
+[-1, 1].
 
 >>> from marinetraffic.policies import load_policy
 >>> policy = load_policy("ppo")                              # the shipped checkpoint

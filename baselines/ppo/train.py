@@ -338,7 +338,7 @@ class Trainer:
             if self.config.progress_weight > 0.0:
                 r += progress_term(self._obs[lo:hi, :self._neighbours_columns], after, te, self.config.gamma,
                                    self.config.progress_weight)
-            codes = None  # the observed situations, classified once for the log and both COLREG terms
+            codes = None  # the observed situations, classified once for the log and the COLREG terms
             if self.config.logs_give_way or self._alteration is not None or self._apparent is not None:
                 codes = observed_situations(after, persisting_only=True)
             if self.config.logs_give_way:  # the log's port-turn rate under a duty (and the port-turn term's gate)

@@ -455,7 +455,8 @@ def _run_generator(key: str, params, ref: Reference, success_m: float, rng) -> g
         p = generate.StaticLegs(
             length_m=L, name=params.name, type=params.type,
             speed_mps=si(params.speed, ship_speed(params.type), "speed", "m/s"), legs=tuple(params.legs),
-            leg_length_m=pair(params.leg_length), first_course_rad=_angle_pair(params.first_course, ref, "first_course"),
+            leg_length_m=pair(params.leg_length),
+            first_course_rad=_angle_pair(params.first_course, ref, "first_course"),
             turn_rad=_angle_pair(params.turn, ref, "turn"), obstacle_probability=params.obstacle_probability,
             leg_fraction=pair(params.leg_fraction, 1.0, "fraction", ""),
             lateral_offset_m=pair(params.lateral_offset), obstacle_radius_m=pair(params.obstacle_radius),
