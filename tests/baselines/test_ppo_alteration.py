@@ -1,7 +1,8 @@
-"""The PPO trainer's port-alteration term (baselines/ppo/colreg_shaping.py ``PortAlterationCharge``,
-``PPOConfig.port_alteration_weight``): the course read from the observation follows the ship's course in the world,
-only a port alteration beyond 5 deg from an encounter's onset course is charged, the encounter is held while a
-neighbour closes and ends with the episode or the leg; the ppo-v5 config and mixture; the compliance check."""
+"""The PPO trainer's course-alteration terms (baselines/ppo/colreg_shaping.py).  The port-alteration term
+(``PortAlterationCharge``, ``PPOConfig.port_alteration_weight``): the course read from the observation follows the
+ship's course in the world, only a port alteration beyond 5 deg from an encounter's onset course is charged, the
+encounter is held while a neighbour closes and ends with the episode or the leg; the ppo-v5 config and mixture; the
+compliance check.  The readily-apparent term (``ApparentAlterationCharge``): below, with config ppo-v11."""
 
 from __future__ import annotations
 
@@ -15,7 +16,8 @@ torch = pytest.importorskip("torch")
 
 import marinetraffic  # noqa: E402
 from marinetraffic.baselines.ppo import families as fam  # noqa: E402
-from marinetraffic.baselines.ppo.colreg_shaping import (FREE_ALTERATION_RAD, PortAlterationCharge,  # noqa: E402
+from marinetraffic.baselines.ppo.colreg_shaping import (APPARENT_ALTERATION_RAD, FREE_ALTERATION_RAD,  # noqa: E402
+                                                        ApparentAlterationCharge, PortAlterationCharge,
                                                         closing_neighbour, course_to_leg)
 from marinetraffic.baselines.ppo.compliance_check import summary  # noqa: E402
 from marinetraffic.baselines.ppo.train import CONFIGS, PPOConfig, Trainer, cli_main  # noqa: E402
@@ -125,21 +127,29 @@ TINY = PPOConfig(name="ppo-alteration-test",
                  hidden=(8,), num_steps=8, total_steps=48, num_minibatches=2, update_epochs=1, checkpoint_every=100)
 
 
-def test_the_trainer_subtracts_the_term_and_logs_its_share():
-    weight = 4.0
+def _paired_steps(field: str, reference, rudder: float, steps: int = 40):
+    """Step TINY's trainer without and with the term ``field`` (at ``reference``'s weight) on the same constant
+    rudder; each step, the difference of their rewards is ``reference``'s charge on the live copies and the
+    observations are the same.  Returns both trainers and the (steps, copies) charges."""
     plain = Trainer(TINY, seed=2)
-    shaped = Trainer(dataclasses.replace(TINY, port_alteration_weight=weight), seed=2)
-    reference = PortAlterationCharge(3, weight)
-    charged = 0
-    for t in range(40):
-        actions = np.full((3, 1), -0.6)  # a steady turn to port into the crossing
+    shaped = Trainer(dataclasses.replace(TINY, **{field: reference.weight}), seed=2)
+    charges = []
+    for _ in range(steps):
+        actions = np.full((3, 1), rudder)
         o0, r0, te0, tr0, _, _ = plain._step_envs(actions)
-        o1, r1, te1, tr1, _, _ = shaped._step_envs(actions)
+        o1, r1, _, _, _, _ = shaped._step_envs(actions)
         np.testing.assert_array_equal(o0, o1)  # the term changes rewards only
         expected = reference.step(o0, te0 | tr0)
         live = ~(te0 | tr0)
         np.testing.assert_allclose((r0 - r1)[live], expected[live], atol=1e-9)
-        charged += int((expected > 0).sum())
+        charges.append(expected)
+    return plain, shaped, np.array(charges)
+
+
+def test_the_trainer_subtracts_the_term_and_logs_its_share():
+    # a steady turn to port into the crossing
+    plain, shaped, charges = _paired_steps("port_alteration_weight", PortAlterationCharge(3, 4.0), -0.6)
+    charged = int((charges > 0).sum())
     assert charged > 0 and shaped.stats.alteration_steps == charged
     assert math.isnan(plain._row({}, 0, 0, 1)["port_alteration_share"])
     assert shaped._row({}, 0, 0, 120)["port_alteration_share"] == charged / 120
@@ -203,3 +213,80 @@ def test_the_opening_turn_reads_the_side_the_ship_turns_to():
     ahead = opening_turns(_Constant(0.0), "crossing-give-way-random-v1", 4)
     assert np.all(port < -OPENING_TURN_RAD) and np.all(starboard > OPENING_TURN_RAD)
     assert np.all(np.abs(ahead) < np.radians(1.0))
+
+
+# ---- the readily-apparent term (``ApparentAlterationCharge``, ``PPOConfig.apparent_alteration_weight``): a give-way
+# encounter is charged in full at its onset and refunded as the alteration grows to 30 deg (to starboard in head-on
+# and crossing give-way, either way when overtaking), never taken back, closed with the encounter, the leg or the
+# episode; config ppo-v11 -----------------------------------------------------------------------------------------
+
+SLOW_AHEAD = (10.0, 0.3, -0.6, 0.0, 0.5)  # a slower ship ahead on nearly the same course: own overtakes
+NO_END = np.zeros(1, bool)
+
+
+def _deg(d):
+    return math.radians(d)
+
+
+def test_the_onset_owes_the_weight_and_a_starboard_alteration_earns_it_back_up_to_30_deg():
+    term = ApparentAlterationCharge(1, 10.0)
+    assert term.step(_obs(rows=[FROM_STARBOARD]), NO_END)[0] == 10.0  # onset: owed in full
+    assert term.held[0] and term.starboard_only[0]
+    assert term.step(_obs(chi_e=_deg(-12.0), rows=[FROM_STARBOARD]), NO_END)[0] == 0.0  # to port: no refund
+    assert term.step(_obs(chi_e=_deg(12.0), rows=[FROM_STARBOARD]), NO_END)[0] == pytest.approx(-4.0)
+    assert term.step(_obs(chi_e=_deg(6.0), rows=[FROM_STARBOARD]), NO_END)[0] == 0.0  # back: nothing taken back
+    assert term.step(_obs(chi_e=_deg(45.0), rows=[FROM_STARBOARD]), NO_END)[0] == pytest.approx(-6.0)  # to 30 deg
+    assert term.step(_obs(chi_e=_deg(60.0), rows=[FROM_STARBOARD]), NO_END)[0] == 0.0  # beyond: nothing more
+    assert term.credit[0] == 1.0 and APPARENT_ALTERATION_RAD == pytest.approx(_deg(30.0))
+
+
+def test_an_encounter_costs_the_weight_times_its_shortfall_over_its_course():
+    term = ApparentAlterationCharge(1, 10.0)
+    total = sum(term.step(_obs(chi_e=_deg(a), rows=[FROM_STARBOARD]), NO_END)[0] for a in (0, 5, 15, 20, 9))
+    assert total == pytest.approx(10.0 * (1.0 - 20.0 / 30.0))
+    assert term.step(_obs(chi_e=_deg(9.0), rows=[OPENING]), NO_END)[0] == 0.0  # nothing closes: closed
+    assert not term.held[0] and term.take_closed() == [pytest.approx(20.0 / 30.0)] and term.take_closed() == []
+
+
+def test_overtaking_counts_an_alteration_either_way():
+    term = ApparentAlterationCharge(1, 3.0)
+    assert term.step(_obs(rows=[SLOW_AHEAD]), NO_END)[0] == 3.0
+    assert not term.starboard_only[0]
+    assert term.step(_obs(chi_e=_deg(-30.0), rows=[SLOW_AHEAD]), NO_END)[0] == pytest.approx(-3.0)
+
+
+def test_no_give_way_duty_no_charge_and_an_encounter_closes_with_the_episode_and_the_leg():
+    term = ApparentAlterationCharge(3, 1.0)
+    obs = np.concatenate([_obs(rows=[OPENING]), _obs(rows=[FROM_STARBOARD]), _obs(rows=[FROM_STARBOARD])])
+    c = term.step(obs, np.array([False, True, False]))
+    assert c.tolist() == [0.0, 1.0, 1.0] and term.held.tolist() == [False, False, True]  # copy 1's episode ended
+    # copy 2 reaches a waypoint: d_wp jumps to the next leg's length; the encounter closes, a new onset is owed
+    obs = np.concatenate([_obs(), _obs(), _obs(d_wp=40.0, rows=[FROM_STARBOARD])])
+    assert term.step(obs, np.zeros(3, bool)).tolist() == [0.0, 0.0, 1.0]
+    assert len(term.take_closed()) == 2
+
+
+def test_a_bad_apparent_weight_is_refused_by_the_term_and_the_cli(tmp_path, capsys):
+    with pytest.raises(ValueError, match="weight"):
+        ApparentAlterationCharge(1, math.nan)
+    assert cli_main(["--apparent-alteration-weight", "-1", "--out", str(tmp_path / "x")]) == 2
+    assert "--apparent-alteration-weight" in capsys.readouterr().err
+    assert not (tmp_path / "x").exists()
+
+
+def test_the_trainer_subtracts_the_apparent_term_and_logs_the_closed_credits():
+    reference = ApparentAlterationCharge(3, 4.0)
+    # a steady turn to starboard into the crossing: onsets owed, then refunds
+    plain, shaped, charges = _paired_steps("apparent_alteration_weight", reference, 0.6)
+    assert (charges > 0).any() and (charges < 0).any()
+    closed = reference.take_closed()
+    assert closed and shaped.stats.apparent_credits == closed  # the encounters closed, with their credits
+    assert math.isnan(plain._row({}, 0, 0, 1)["apparent_credit"])
+
+
+def test_ppo_v11_is_ppo_v10_with_the_term_which_is_off_by_default():
+    assert PPOConfig().apparent_alteration_weight == 0.0
+    assert [k for k, c in CONFIGS.items() if c.apparent_alteration_weight > 0.0] == ["ppo-v11"]
+    v11 = CONFIGS["ppo-v11"]
+    assert dataclasses.replace(v11, name="ppo-v10", apparent_alteration_weight=0.0) == CONFIGS["ppo-v10"]
+    assert PPOConfig.from_dict(v11.to_dict()) == v11
