@@ -2,10 +2,10 @@
 # built-in generator static-legs (marinetraffic/scenario/generate.py documents every parameter).  Own ship at the
 # origin heading north at 1 U; 2-4 legs of 8-16 L, the first within 45 deg of north, each later one turning 45-120 deg
 # to either side; each leg holds one circle (radius 0.25-1 L) with probability 0.8, 0.3-0.6 of the way along and up
-# to 1 L off its line, clear of the waypoints and of the other legs.  The shipped network was trained on single-leg
-# routes only and ran into the obstacle after the first turn of the paper's square test (square-v1).  Never the
-# suite's files or seeds: square-v1 is one fixed route of this kind (four 15 L legs, 90 deg turns, obstacles on the
-# lines); its held-out variants are drawn by the suite.
+# to 1 L off its line, clear of the waypoints and of the other legs.  The network shipped in session 14 trained on
+# one-leg routes only and ran into the obstacle after the first turn of the paper's square test (square-v1).  Never
+# the suite's files or seeds: square-v1 is one fixed route of this kind (four 15 L legs, 90 deg turns, obstacles on
+# the lines); its held-out variants are drawn by the suite.
 format_version: 2
 id: static-legs-v1
 description: "A 2-4 leg route turning 45-120 deg at each waypoint, with a static circle on most legs."
