@@ -155,16 +155,14 @@ def _wrap(a: np.ndarray) -> np.ndarray:
     return (a + np.pi) % (2.0 * np.pi) - np.pi
 
 
-class PortAlterationCharge:
-    """The per-copy state of the term (the course at each held encounter's onset) and its charge.
+class _HeldEncounter:
+    """The encounter both course-alteration terms hold per copy: the course at its onset (NaN: none held), held
+    while any moving neighbour still closes, ended when none does, on a new leg or with the episode; and the
+    term's weight."""
 
-    ``step(obs, ended, codes=None)`` takes the observation each copy's step produced (an ended copy's final
-    observation), the copies whose episode ended on it and, if already computed, ``observed_situations(obs,
-    persisting_only=True)``; returns the (n,) charge to subtract from the step's reward."""
-
-    def __init__(self, n_copies: int, weight: float):
+    def __init__(self, n_copies: int, weight: float, what: str):
         if not (np.isfinite(weight) and weight >= 0.0):
-            raise ValueError(f"the port alteration weight must be a finite number >= 0, got {weight}")
+            raise ValueError(f"the {what} weight must be a finite number >= 0, got {weight}")
         self.weight = float(weight)
         self.onset_course = np.full(int(n_copies), np.nan)
         self._last_d_wp = np.full(int(n_copies), np.nan)
@@ -174,12 +172,30 @@ class PortAlterationCharge:
         """(n,) bool: the copies with an encounter held."""
         return np.isfinite(self.onset_course)
 
+    def _over(self, obs: np.ndarray) -> np.ndarray:
+        """(n,) bool: where a held encounter is over before this step's onsets (a new leg, or nothing closes)."""
+        new_leg = obs[:, _D_WP] > self._last_d_wp + LEG_SWITCH_JUMP_L  # False where the last is nan
+        return new_leg | ~closing_neighbour(obs)
+
+    def _remember(self, obs: np.ndarray, ended: np.ndarray) -> None:
+        """After the step: its d_wp, to tell the next step's new leg (none across an episode's end)."""
+        self._last_d_wp = np.where(ended, np.nan, obs[:, _D_WP])
+
+
+class PortAlterationCharge(_HeldEncounter):
+    """The per-copy state of the term (the course at each held encounter's onset) and its charge.
+
+    ``step(obs, ended, codes=None)`` takes the observation each copy's step produced (an ended copy's final
+    observation), the copies whose episode ended on it and, if already computed, ``observed_situations(obs,
+    persisting_only=True)``; returns the (n,) charge to subtract from the step's reward."""
+
+    def __init__(self, n_copies: int, weight: float):
+        super().__init__(n_copies, weight, "port alteration")
+
     def step(self, obs: np.ndarray, ended: np.ndarray, codes: np.ndarray | None = None) -> np.ndarray:
         obs = np.asarray(obs, dtype=np.float64)
         ended = np.asarray(ended, dtype=bool)
-        d_wp = obs[:, _D_WP]
-        new_leg = d_wp > self._last_d_wp + LEG_SWITCH_JUMP_L  # False where the last is nan
-        self.onset_course[new_leg | ~closing_neighbour(obs)] = np.nan
+        self.onset_course[self._over(obs)] = np.nan
         course = course_to_leg(obs)
         if codes is None:
             codes = observed_situations(obs, persisting_only=True)
@@ -187,7 +203,7 @@ class PortAlterationCharge:
         self.onset_course[onset] = course[onset]
         to_port = _wrap(self.onset_course - course)  # nan where nothing is held
         charge = np.where(self.held, self.weight * np.maximum(0.0, np.nan_to_num(to_port) - FREE_ALTERATION_RAD), 0.0)
-        self._last_d_wp = np.where(ended, np.nan, d_wp)
+        self._remember(obs, ended)
         self.onset_course[ended] = np.nan
         return charge
 
@@ -217,7 +233,7 @@ APPARENT_ALTERATION_RAD = float(np.radians(30.0))
 """The judge's readily apparent course alteration (``rule_thresholds``' ``apparent_course_change_deg``)."""
 
 
-class ApparentAlterationCharge:
+class ApparentAlterationCharge(_HeldEncounter):
     """The per-copy state of the term (each held encounter's onset course, side and credit) and its charge.
 
     ``step(obs, ended, codes=None)`` as :meth:`PortAlterationCharge.step`; returns the (n,) charge to subtract from
@@ -225,19 +241,10 @@ class ApparentAlterationCharge:
     ended since the last :meth:`take_closed` (for the log)."""
 
     def __init__(self, n_copies: int, weight: float):
-        if not (np.isfinite(weight) and weight >= 0.0):
-            raise ValueError(f"the apparent alteration weight must be a finite number >= 0, got {weight}")
-        self.weight = float(weight)
-        n = int(n_copies)
-        self.onset_course = np.full(n, np.nan)
-        self.starboard_only = np.zeros(n, dtype=bool)
-        self.credit = np.zeros(n)
-        self._last_d_wp = np.full(n, np.nan)
+        super().__init__(n_copies, weight, "apparent alteration")
+        self.starboard_only = np.zeros(int(n_copies), dtype=bool)
+        self.credit = np.zeros(int(n_copies))
         self.closed_credits: list[float] = []
-
-    @property
-    def held(self) -> np.ndarray:
-        return np.isfinite(self.onset_course)
 
     def _close(self, which: np.ndarray) -> None:
         which = which & self.held
@@ -252,8 +259,7 @@ class ApparentAlterationCharge:
     def step(self, obs: np.ndarray, ended: np.ndarray, codes: np.ndarray | None = None) -> np.ndarray:
         obs = np.asarray(obs, dtype=np.float64)
         ended = np.asarray(ended, dtype=bool)
-        d_wp = obs[:, _D_WP]
-        self._close((d_wp > self._last_d_wp + LEG_SWITCH_JUMP_L) | ~closing_neighbour(obs))
+        self._close(self._over(obs))
         course = course_to_leg(obs)
         if codes is None:
             codes = observed_situations(obs, persisting_only=True)
@@ -265,6 +271,6 @@ class ApparentAlterationCharge:
         credit = np.where(self.held, np.clip(np.nan_to_num(alteration) / APPARENT_ALTERATION_RAD, 0.0, 1.0), 0.0)
         refund = np.maximum(credit - self.credit, 0.0)
         self.credit = np.maximum(self.credit, credit)
-        self._last_d_wp = np.where(ended, np.nan, d_wp)
+        self._remember(obs, ended)
         self._close(ended)
         return self.weight * (onset.astype(np.float64) - refund)
