@@ -224,13 +224,21 @@ class PortAlterationCharge(_HeldEncounter):
 # largest alteration, and the step that turns is the step paid.  Like the port-alteration term the encounter is
 # held while any moving neighbour still closes, and ends when none does, on a new leg or with the episode; a
 # refund is never taken back, as the judge takes the largest alteration, not the last.
+#
+# The alteration that earns the whole refund is ``alteration_deg`` (``PPOConfig.apparent_alteration_deg``), 30 deg
+# by default, the judge's own threshold.  With 30 deg the network's give-way alterations stopped short of it: the
+# 42 "not readily apparent" failures of the speed network (session 15, public-v3) had largest alterations of
+# 5-30 deg, 31 of them 20-30 deg, while the closed encounters' credit averaged 79-90 % in training; a linear refund
+# pays most of the weight for most of the turn, so the trade against r2 settles below the threshold.  A larger
+# ``alteration_deg`` moves the full refund past the judge's line.
 
 APPARENT_CODES = (colregs.HEAD_ON, colregs.CROSSING_GIVE_WAY, colregs.OVERTAKING)
 """Own-ship situations with a duty to keep out of the way, whose action Rule 8(b) wants readily apparent."""
 STARBOARD_CODES = (colregs.HEAD_ON, colregs.CROSSING_GIVE_WAY)
 """Of those, the ones whose alteration counts to starboard only (Rules 14 and 15)."""
-APPARENT_ALTERATION_RAD = float(np.radians(30.0))
-"""The judge's readily apparent course alteration (``rule_thresholds``' ``apparent_course_change_deg``)."""
+APPARENT_ALTERATION_DEG = 30.0
+"""The judge's readily apparent course alteration (``rule_thresholds``' ``apparent_course_change_deg``): the
+term's default full-refund alteration."""
 
 
 class ApparentAlterationCharge(_HeldEncounter):
@@ -240,8 +248,11 @@ class ApparentAlterationCharge(_HeldEncounter):
     the step's reward (negative: a refund).  ``closed_credits`` lists the final credit of every encounter that
     ended since the last :meth:`take_closed` (for the log)."""
 
-    def __init__(self, n_copies: int, weight: float):
+    def __init__(self, n_copies: int, weight: float, alteration_deg: float = APPARENT_ALTERATION_DEG):
         super().__init__(n_copies, weight, "apparent alteration")
+        if not (np.isfinite(alteration_deg) and 0.0 < alteration_deg <= 90.0):
+            raise ValueError(f"the apparent alteration must be more than 0 and at most 90 deg, got {alteration_deg}")
+        self.full_refund_rad = float(np.radians(alteration_deg))
         self.starboard_only = np.zeros(int(n_copies), dtype=bool)
         self.credit = np.zeros(int(n_copies))
         self.closed_credits: list[float] = []
@@ -268,7 +279,7 @@ class ApparentAlterationCharge(_HeldEncounter):
         self.starboard_only[onset] = np.isin(codes[onset], STARBOARD_CODES).any(axis=1)
         alteration = _wrap(course - self.onset_course)  # + to starboard; nan where nothing is held
         alteration = np.where(self.starboard_only, alteration, np.abs(alteration))
-        credit = np.where(self.held, np.clip(np.nan_to_num(alteration) / APPARENT_ALTERATION_RAD, 0.0, 1.0), 0.0)
+        credit = np.where(self.held, np.clip(np.nan_to_num(alteration) / self.full_refund_rad, 0.0, 1.0), 0.0)
         refund = np.maximum(credit - self.credit, 0.0)
         self.credit = np.maximum(self.credit, credit)
         self._remember(obs, ended)

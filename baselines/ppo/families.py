@@ -104,7 +104,20 @@ MIXTURE_V7: tuple[Family, ...] = MIXTURE_V4 + (
 """The mixture of config ``ppo-v10``: :data:`MIXTURE_V4` and the multi-leg family (204 copies; the earlier families
 keep their indices, and so their seeds)."""
 
-EVALUATED: tuple[Family, ...] = MIXTURE_V4 + MIXTURE_V5[-1:] + MIXTURE_V6[-2:] + MIXTURE_V7[-1:]
+MIXTURE_V8: tuple[Family, ...] = MIXTURE_V7 + (
+    # ppo-v6's two channels, and the same channels with a slower course-holding ship ahead in the own lane
+    # (baselines/ppo/scenarios/channel-leader-*.yaml; never the suite's channel-bend-v1, where the rudder-only
+    # networks ran into its leader): banks that only the range rays show, a ship to follow or overtake
+    Family("channel-starboard", "channel-starboard-v1", 6),
+    Family("channel-port", "channel-port-v1", 6),
+    Family("channel-leader-starboard", "channel-leader-starboard-v1", 6),
+    Family("channel-leader-port", "channel-leader-port-v1", 6),
+)
+"""The mixture of config ``ppo-v13``: :data:`MIXTURE_V7` and four channel families (228 copies; the earlier
+families keep their indices, and so their seeds)."""
+
+EVALUATED: tuple[Family, ...] = (MIXTURE_V4 + MIXTURE_V5[-1:] + MIXTURE_V6[-2:] + MIXTURE_V7[-1:]
+                                 + MIXTURE_V8[-2:])
 """Every family some config trains on (the model card's held-out check runs them all)."""
 
 

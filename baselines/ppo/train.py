@@ -27,8 +27,9 @@ Per iteration:
    onset of a head-on, crossing give-way or crossing stand-on encounter, held while a neighbour closes
    (:class:`.colreg_shaping.PortAlterationCharge`: what the judge measures for Rules 14, 15 and 17(c)).
    Optionally (``apparent_alteration_weight`` > 0, on in ``ppo-v11``) a head-on, crossing give-way or overtaking
-   encounter costs ``apparent_alteration_weight * max(0, 1 - a / 30 deg)``, a its largest alteration (to starboard
-   in the first two), owed at its onset and refunded on the steps that turn
+   encounter costs ``apparent_alteration_weight * max(0, 1 - a / A)``, a its largest alteration (to starboard in
+   the first two), A ``apparent_alteration_deg`` (30 deg, the judge's threshold, unless set), owed at its onset and
+   refunded on the steps that turn
    (:class:`.colreg_shaping.ApparentAlterationCharge`: the judge's Rule 8(b) readily apparent action).
    Optionally (``progress_weight`` > 0, off in every named config:
    tried in pilots, model card) the potential-based term gamma Phi(s') - Phi(s), Phi = -weight d_wp
@@ -79,10 +80,11 @@ torch = require("torch", "the PPO trainer")
 
 from .checkpoint import (ACTION_SIZES, KIND_POLICY, KIND_TRAINING, CheckpointError, load_checkpoint,
                          save_checkpoint, stamp)
-from .families import MIXTURE, MIXTURE_V4, MIXTURE_V5, MIXTURE_V6, MIXTURE_V7, Family, family_seed_base, pilot_families
+from .families import (MIXTURE, MIXTURE_V4, MIXTURE_V5, MIXTURE_V6, MIXTURE_V7, MIXTURE_V8, Family, family_seed_base,
+                       pilot_families)
 from .network import ActorCritic, RunningMeanStd, mean_bound_loss
-from .colreg_shaping import (ApparentAlterationCharge, PortAlterationCharge, give_way_duty, observed_situations,
-                             port_turn_charge)
+from .colreg_shaping import (APPARENT_ALTERATION_DEG, ApparentAlterationCharge, PortAlterationCharge, give_way_duty,
+                             observed_situations, port_turn_charge)
 from .progress_shaping import progress_term
 from .steering_prior import CONFIG_FIELDS as PRIOR_CONFIG_FIELDS, SteeringPrior
 from .shaping import clearance_charge, observed_clearance_L
@@ -142,6 +144,8 @@ class PPOConfig:
     progress_weight: float = 0.0        # ours: weight of the potential-based progress term (.progress_shaping); 0 = off
     apparent_alteration_weight: float = 0.0  # ours: the charge on a give-way encounter whose alteration stays short
                                              # of 30 deg (.colreg_shaping.ApparentAlterationCharge); 0 = off
+    apparent_alteration_deg: float = APPARENT_ALTERATION_DEG  # ours: the alteration that earns that term's whole
+                                                              # refund (the judge's 30 deg by default)
     max_log_std: float | None = None    # ours: ceiling on the Gaussian's log std (None = none; see the model card)
     mean_bound_coef: float = 0.0        # ours: weight of the loss on the mean outside [-1, 1] (network.mean_bound_loss)
     reward_norm_per_family: bool = False  # ours: one running return std per family instead of one for all copies
@@ -229,6 +233,18 @@ CONFIGS: dict[str, PPOConfig] = {
                          max_log_std=MAX_LOG_STD_V4, mean_bound_coef=0.5, reward_norm_per_family=True,
                          prior_limit=PRIOR_LIMIT_V7, prior_gate_near=PRIOR_GATE_V8[0],
                          prior_gate_far=PRIOR_GATE_V8[1]),
+    # ppo-v12: ppo-v11 with the clearance charge doubled and the speed action (session 15's best measured run);
+    # ppo-v13: ppo-v12 with the range rays and four channel families, two with a slower ship ahead
+    "ppo-v12": PPOConfig(name="ppo-v12", families=MIXTURE_V7, clearance_weight=2 * CLEARANCE_WEIGHT,
+                         port_turn_weight=PORT_TURN_WEIGHT, apparent_alteration_weight=APPARENT_ALTERATION_WEIGHT,
+                         max_log_std=MAX_LOG_STD_V4, mean_bound_coef=0.5, reward_norm_per_family=True,
+                         prior_limit=PRIOR_LIMIT_V7, prior_gate_near=PRIOR_GATE_V8[0],
+                         prior_gate_far=PRIOR_GATE_V8[1], action="rudder+speed"),
+    "ppo-v13": PPOConfig(name="ppo-v13", families=MIXTURE_V8, clearance_weight=2 * CLEARANCE_WEIGHT,
+                         port_turn_weight=PORT_TURN_WEIGHT, apparent_alteration_weight=APPARENT_ALTERATION_WEIGHT,
+                         max_log_std=MAX_LOG_STD_V4, mean_bound_coef=0.5, reward_norm_per_family=True,
+                         rays=RAYS_V6, prior_limit=PRIOR_LIMIT_V7, prior_gate_near=PRIOR_GATE_V8[0],
+                         prior_gate_far=PRIOR_GATE_V8[1], action="rudder+speed"),
 }
 """Named configs of ``marinetraffic train ppo --config``: ``ppo`` (the default) trained the card's first run; the
 model card names the config of the shipped checkpoint."""
@@ -288,7 +304,8 @@ class Trainer:
         # one port-alteration state per family (each family's copies are stepped and reset by their own env)
         self._alteration = ([PortAlterationCharge(f.num_envs, config.port_alteration_weight) for f in config.families]
                             if config.port_alteration_weight > 0.0 else None)
-        self._apparent = ([ApparentAlterationCharge(f.num_envs, config.apparent_alteration_weight)
+        self._apparent = ([ApparentAlterationCharge(f.num_envs, config.apparent_alteration_weight,
+                                                    config.apparent_alteration_deg)
                            for f in config.families] if config.apparent_alteration_weight > 0.0 else None)
         self._slices = np.cumsum([0] + [f.num_envs for f in config.families])
         self.iteration = 0
@@ -720,6 +737,9 @@ def build_parser(prog: str = "marinetraffic train ppo") -> argparse.ArgumentPars
     parser.add_argument("--apparent-alteration-weight", type=float, default=None, metavar="W",
                         help="override the config's charge on a give-way encounter whose course alteration stays "
                              "short of 30 deg (0 = off; see colreg_shaping.ApparentAlterationCharge)")
+    parser.add_argument("--apparent-alteration-deg", type=float, default=None, metavar="DEG",
+                        help="override the alteration that earns that charge's whole refund (default 30, the judge's "
+                             "readily apparent threshold; at most 90)")
     parser.add_argument("--progress-weight", type=float, default=None, metavar="W",
                         help="override the config's potential-based progress term (0 = off; see progress_shaping.py)")
     parser.add_argument("--max-log-std", type=float, default=None, metavar="X",
@@ -773,6 +793,12 @@ def cli_main(argv: list[str] | None = None) -> int:
             print(f"error: --{weight.replace('_', '-')} must be a finite number >= 0, got {value}", file=sys.stderr)
             return 2
         changes[weight] = value
+    if args.apparent_alteration_deg is not None:
+        if not (math.isfinite(args.apparent_alteration_deg) and 0.0 < args.apparent_alteration_deg <= 90.0):
+            print(f"error: --apparent-alteration-deg must be more than 0 and at most 90, got "
+                  f"{args.apparent_alteration_deg}", file=sys.stderr)
+            return 2
+        changes["apparent_alteration_deg"] = args.apparent_alteration_deg
     if args.max_log_std is not None:
         if not math.isfinite(args.max_log_std):
             print(f"error: --max-log-std must be a finite number, got {args.max_log_std}", file=sys.stderr)

@@ -16,12 +16,13 @@ torch = pytest.importorskip("torch")
 
 import marinetraffic  # noqa: E402
 from marinetraffic.baselines.ppo import families as fam  # noqa: E402
-from marinetraffic.baselines.ppo.colreg_shaping import (APPARENT_ALTERATION_RAD, FREE_ALTERATION_RAD,  # noqa: E402
+from marinetraffic.baselines.ppo.colreg_shaping import (APPARENT_ALTERATION_DEG, FREE_ALTERATION_RAD,  # noqa: E402
                                                         ApparentAlterationCharge, PortAlterationCharge,
                                                         closing_neighbour, course_to_leg)
 from marinetraffic.baselines.ppo.compliance_check import summary  # noqa: E402
 from marinetraffic.baselines.ppo.train import CONFIGS, PPOConfig, Trainer, cli_main  # noqa: E402
 from marinetraffic.envs.observations import NEIGHBOUR_NAMES, OWN_NAMES  # noqa: E402
+from marinetraffic.evaluation.compliance import ComplianceParams  # noqa: E402
 from marinetraffic.scenario import load  # noqa: E402
 
 K = 2
@@ -237,7 +238,8 @@ def test_the_onset_owes_the_weight_and_a_starboard_alteration_earns_it_back_up_t
     assert term.step(_obs(chi_e=_deg(6.0), rows=[FROM_STARBOARD]), NO_END)[0] == 0.0  # back: nothing taken back
     assert term.step(_obs(chi_e=_deg(45.0), rows=[FROM_STARBOARD]), NO_END)[0] == pytest.approx(-6.0)  # to 30 deg
     assert term.step(_obs(chi_e=_deg(60.0), rows=[FROM_STARBOARD]), NO_END)[0] == 0.0  # beyond: nothing more
-    assert term.credit[0] == 1.0 and APPARENT_ALTERATION_RAD == pytest.approx(_deg(30.0))
+    assert term.credit[0] == 1.0
+    assert APPARENT_ALTERATION_DEG == ComplianceParams().apparent_course_change_deg  # the judge's threshold
 
 
 def test_an_encounter_costs_the_weight_times_its_shortfall_over_its_course():
@@ -246,6 +248,17 @@ def test_an_encounter_costs_the_weight_times_its_shortfall_over_its_course():
     assert total == pytest.approx(10.0 * (1.0 - 20.0 / 30.0))
     assert term.step(_obs(chi_e=_deg(9.0), rows=[OPENING]), NO_END)[0] == 0.0  # nothing closes: closed
     assert not term.held[0] and term.take_closed() == [pytest.approx(20.0 / 30.0)] and term.take_closed() == []
+
+
+def test_a_larger_full_refund_alteration_spreads_the_refund_past_the_judges_30_deg():
+    term = ApparentAlterationCharge(1, 9.0, alteration_deg=45.0)
+    assert term.step(_obs(rows=[FROM_STARBOARD]), NO_END)[0] == 9.0
+    assert term.step(_obs(chi_e=_deg(30.0), rows=[FROM_STARBOARD]), NO_END)[0] == pytest.approx(-6.0)  # 30 of 45
+    assert term.step(_obs(chi_e=_deg(50.0), rows=[FROM_STARBOARD]), NO_END)[0] == pytest.approx(-3.0)  # the rest
+    assert term.credit[0] == 1.0
+    for bad in (0.0, -10.0, 91.0, math.nan, math.inf):
+        with pytest.raises(ValueError, match="apparent alteration"):
+            ApparentAlterationCharge(1, 1.0, alteration_deg=bad)
 
 
 def test_overtaking_counts_an_alteration_either_way():
@@ -271,6 +284,9 @@ def test_a_bad_apparent_weight_is_refused_by_the_term_and_the_cli(tmp_path, caps
         ApparentAlterationCharge(1, math.nan)
     assert cli_main(["--apparent-alteration-weight", "-1", "--out", str(tmp_path / "x")]) == 2
     assert "--apparent-alteration-weight" in capsys.readouterr().err
+    for bad in ("0", "120", "nan"):
+        assert cli_main(["--apparent-alteration-deg", bad, "--out", str(tmp_path / "x")]) == 2
+        assert "--apparent-alteration-deg" in capsys.readouterr().err
     assert not (tmp_path / "x").exists()
 
 
@@ -286,7 +302,8 @@ def test_the_trainer_subtracts_the_apparent_term_and_logs_the_closed_credits():
 
 def test_ppo_v11_is_ppo_v10_with_the_term_which_is_off_by_default():
     assert PPOConfig().apparent_alteration_weight == 0.0
-    assert [k for k, c in CONFIGS.items() if c.apparent_alteration_weight > 0.0] == ["ppo-v11"]
+    assert [k for k, c in CONFIGS.items() if c.apparent_alteration_weight > 0.0] == ["ppo-v11", "ppo-v12", "ppo-v13"]
+    assert all(c.apparent_alteration_deg == 30.0 for c in CONFIGS.values())
     v11 = CONFIGS["ppo-v11"]
     assert dataclasses.replace(v11, name="ppo-v10", apparent_alteration_weight=0.0) == CONFIGS["ppo-v10"]
     assert PPOConfig.from_dict(v11.to_dict()) == v11

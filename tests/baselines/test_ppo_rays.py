@@ -18,7 +18,7 @@ torch = pytest.importorskip("torch")
 from marinetraffic.baselines.ppo import families as fam  # noqa: E402
 from marinetraffic.baselines.ppo.checkpoint import CheckpointError, load_checkpoint, save_checkpoint  # noqa: E402
 from marinetraffic.baselines.ppo.policy import PPOPolicy  # noqa: E402
-from marinetraffic.baselines.ppo.train import POLICY_CHECKPOINT, PPOConfig, Trainer, cli_main  # noqa: E402
+from marinetraffic.baselines.ppo.train import CONFIGS, POLICY_CHECKPOINT, PPOConfig, Trainer, cli_main  # noqa: E402
 from marinetraffic.cli import main  # noqa: E402
 from marinetraffic.envs.observations import NEIGHBOUR_NAMES, OWN_NAMES  # noqa: E402
 from marinetraffic.envs.vector import MarineTrafficVectorEnv, make_vector_env  # noqa: E402
@@ -136,16 +136,14 @@ def test_a_checkpoint_that_misdeclares_its_rays_is_refused(ray_run, tmp_path, ch
 
 
 def test_ppo_v6_is_ppo_v4_with_the_alteration_term_the_rays_and_two_channel_families():
-    from marinetraffic.baselines.ppo.train import CONFIGS
-
     v6 = CONFIGS["ppo-v6"]
     assert (v6.rays, v6.port_alteration_weight) == (16, 20.0)
     assert dataclasses.replace(v6, name="ppo-v4", families=fam.MIXTURE_V4, port_alteration_weight=0.0, rays=0) == \
         CONFIGS["ppo-v4"]
     assert fam.MIXTURE_V6[:-2] == fam.MIXTURE_V4  # the earlier families keep their indices and so their seeds
     assert [f.scenario for f in fam.MIXTURE_V6[-2:]] == ["channel-starboard-v1", "channel-port-v1"]
-    trained = {f.scenario for mixture in (fam.MIXTURE_V4, fam.MIXTURE_V5, fam.MIXTURE_V6, fam.MIXTURE_V7)
-               for f in mixture}
+    mixtures = (fam.MIXTURE_V4, fam.MIXTURE_V5, fam.MIXTURE_V6, fam.MIXTURE_V7, fam.MIXTURE_V8)
+    trained = {f.scenario for mixture in mixtures for f in mixture}
     evaluated = [f.scenario for f in fam.EVALUATED]
     assert set(evaluated) == trained and len(evaluated) == len(trained)  # every trained family, once
     assert PPOConfig.from_dict(v6.to_dict()) == v6
@@ -167,6 +165,33 @@ def test_the_channels_bend_both_ways_and_keep_the_own_ship_in_the_starboard_lane
         obs, _ = env.reset(seed=[fam.TRAINING_SEED_FLOOR + i for i in range(2)])
         beam = obs[:, NEIGHBOURS_SIZE + 4], obs[:, NEIGHBOURS_SIZE + 12]  # rays 4 and 12: to starboard, to port
         assert np.all(beam[0] < beam[1]) and np.all(beam[0] < 3.0)  # the starboard bank is the nearer, ~1.8 L off
+
+
+def test_ppo_v12_is_the_speed_run_and_v13_adds_the_rays_and_four_channels_two_with_a_leader():
+    assert CONFIGS["ppo-v12"] == dataclasses.replace(CONFIGS["ppo-v11"], name="ppo-v12", clearance_weight=400.0,
+                                                     action="rudder+speed")
+    assert CONFIGS["ppo-v13"] == dataclasses.replace(CONFIGS["ppo-v12"], name="ppo-v13", rays=16,
+                                                     families=fam.MIXTURE_V8)
+    assert fam.MIXTURE_V8[:-4] == fam.MIXTURE_V7  # the earlier families keep their indices and so their seeds
+    assert [f.scenario for f in fam.MIXTURE_V8[-4:]] == ["channel-starboard-v1", "channel-port-v1",
+                                                         "channel-leader-starboard-v1", "channel-leader-port-v1"]
+    assert PPOConfig.from_dict(CONFIGS["ppo-v13"].to_dict()) == CONFIGS["ppo-v13"]
+
+
+def test_the_leader_sails_slower_ahead_in_the_own_lane_of_a_channel_that_bends_its_way():
+    for name, sign in (("channel-leader-starboard-v1", 1.0), ("channel-leader-port-v1", -1.0)):
+        scenario = load(fam.Family(name, name, 1).resolved())
+        for seed in (0, 11, 12345):
+            inst = scenario.sample(seed)
+            ships = {v.name: v for v in inst.vessels}
+            own, leader, L = ships["own"], ships["leader"], inst.reference_length_m
+            assert 5.0 <= (leader.x_m - own.x_m) / L <= 11.0 and abs(leader.y_m - own.y_m) / L < 0.5
+            assert 0.6 * own.speed_mps < leader.speed_mps < own.speed_mps
+            assert own.type == leader.type == "kcs-mmg-standard"  # the speed action reaches below the leader's
+            assert np.sign(np.asarray(own.route_m)[-1][1]) == sign and len(inst.land) == 2
+        env = make_vector_env(2, fam.Family(name, name, 1).resolved(), observation="neighbours", action="rudder+speed",
+                              rays=16)
+        assert isinstance(env, MarineTrafficVectorEnv)
 
 
 def test_bad_ray_counts_are_usage_errors(capsys):
