@@ -429,7 +429,9 @@ def thumbnail(record, max_points: int = THUMBNAIL_POINTS) -> dict:
     routes = {a: _round(record.route(a)) for a in record.agents}
     circles = [(round(float(x), 1), round(float(y), 1), round(float(r), 1)) for x, y, r in record.circles]
     polygons = [_round(p) for p in record.polygons]
-    everything = [np.array(s["xy_m"]) for s in ships] + [np.array(r) for r in routes.values() if r]
+    # the extent holds everything drawn, land included: a bank reaches beyond the tracks of the ships between them
+    everything = [np.array(s["xy_m"]) for s in ships] + [np.array(r) for r in routes.values() if r] \
+        + [np.array(p) for p in polygons if p]
     pts = np.concatenate(everything)
     x0, y0 = pts.min(axis=0)
     x1, y1 = pts.max(axis=0)

@@ -233,6 +233,21 @@ def test_heldout_records_go_only_outside_the_checkout(heldout_made, tmp_path):
     assert result.aggregate == heldout_made[0].aggregate
 
 
+def test_a_thumbnail_of_land_holds_the_banks_beyond_the_ships_tracks(tmp_path):
+    # channel-bend-v1's banks run 12 L beyond where its ships sail; the extent once left them out, and the result
+    # of `evaluate --scenario channel-bend-v1` failed its own validation
+    (tmp_path / "land-v1.yaml").write_text("name: land-v1\nsplit: public\ndescription: one channel episode\n"
+                                           "thumbnails: [channel-bend-v1]\n"
+                                           "entries:\n  - {scenario: channel-bend-v1, seeds: [5000]}\n")
+    result = runner.evaluate("los-pid", tmp_path / "land-v1.yaml", out=tmp_path / "r.json", backend="serial")
+    (thumb,) = result.thumbnails
+    x0, x1, y0, y1 = thumb.extent_m
+    banks = np.concatenate([np.array(p) for p in thumb.polygons_m])
+    assert len(thumb.polygons_m) == 2 and banks[:, 0].min() == pytest.approx(x0, abs=0.1)
+    assert min(p[0] for ship in thumb.ships for p in ship.xy_m) > x0 + 500.0  # the banks set the extent
+    assert load_result(tmp_path / "r.json").thumbnails[0].extent_m == thumb.extent_m
+
+
 def test_thumbnail_headings_are_wrapped_and_a_wound_up_one_is_refused(made):
     # the dynamics integrate the heading: a ship that circled five times ends near 10 pi; the thumbnail draws a hull
     result, _ = made
