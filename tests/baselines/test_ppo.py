@@ -153,7 +153,7 @@ def test_shipped_checkpoint_loads_and_acts_deterministically():
 
     policy = load_policy("ppo")
     assert (policy.name, policy.observation, policy.action, policy.privileged) == (
-        "ppo", "neighbours", "continuous-normalised", False)
+        "ppo", "neighbours", "rudder+speed", False)
     assert policy.version.startswith("1+") and policy.version == PPOPolicy("ppo").version
     env = marinetraffic.parallel_env("head-on-v2", observation=policy.observation, action=policy.action)
     obs, infos = env.reset(seed=0)
@@ -161,7 +161,7 @@ def test_shipped_checkpoint_loads_and_acts_deterministically():
     again = PPOPolicy("ppo").act(obs, infos)
     assert first.keys() == again.keys() and all(np.array_equal(first[a], again[a]) for a in first)
     action = next(iter(first.values()))
-    assert action.shape == (1,) and -1.0 <= float(action[0]) <= 1.0
+    assert action.shape == (2,) and np.all(np.abs(action) <= 1.0)  # rudder and speed fractions
     obs, *_ = env.step(first)  # the env takes it
 
 

@@ -266,10 +266,12 @@ def test_the_cli_refuses_a_gate_without_the_prior(tmp_path, capsys):
     assert "a gate on the steering prior needs the prior" in capsys.readouterr().err
 
 
-def test_the_shipped_network_is_a_ppo_v11_run_with_its_gated_prior():
+def test_the_shipped_network_is_a_ppo_v12_run_with_its_gated_prior_and_the_speed_action():
     shipped = load_checkpoint("ppo")
     config = PPOConfig.from_dict(shipped.data["config"])
-    # ppo-v11 with the clearance charge doubled (the card's command line)
-    assert config == dataclasses.replace(CONFIGS["ppo-v11"], clearance_weight=400.0, total_steps=12_000_000)
-    assert shipped.steering_prior == CONFIGS["ppo-v11"].steering_prior and shipped.observation_options == {}
-    assert shipped.data["action"] == "continuous-normalised" and shipped.data["env_steps"] >= 12_000_000
+    # ppo-v11 with the clearance charge doubled and the speed action (the card's command line), which is ppo-v12
+    assert config == dataclasses.replace(CONFIGS["ppo-v11"], clearance_weight=400.0, action="rudder+speed",
+                                         total_steps=12_000_000)
+    assert config == dataclasses.replace(CONFIGS["ppo-v12"], name="ppo-v11", total_steps=12_000_000)
+    assert shipped.steering_prior == CONFIGS["ppo-v12"].steering_prior and shipped.observation_options == {}
+    assert shipped.data["action"] == "rudder+speed" and shipped.data["env_steps"] >= 12_000_000
