@@ -718,9 +718,9 @@ def build_parser(prog: str = "marinetraffic train ppo") -> argparse.ArgumentPars
                                "checkpoint.",
         formatter_class=argparse.RawDescriptionHelpFormatter,
         epilog="examples:\n"
-               "  marinetraffic train ppo --config ppo-v11 --clearance-weight 400 --seed 0 --total-steps 12000000"
-               " --out runs/ppo    (the shipped network)\n"
-               "  marinetraffic train ppo --config ppo-v11 --action rudder+speed --seed 0 --out runs/ppo-speed\n"
+               "  marinetraffic train ppo --config ppo-v12 --seed 1 --total-steps 12000000 --out runs/ppo"
+               "    (the shipped network)\n"
+               "  marinetraffic train ppo --config ppo-v12 --apparent-alteration-deg 45 --seed 0 --out runs/ppo-45\n"
                "  marinetraffic train ppo --config ppo-v4 --rays 16 --seed 0 --time-limit 2640 --out runs/ppo-rays\n"
                "  marinetraffic train ppo --seed 0 --time-limit 2400 --out runs/ppo\n"
                "  marinetraffic train ppo --seed 0 --time-limit 2400 --out runs/ppo --resume\n"
