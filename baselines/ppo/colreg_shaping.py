@@ -237,8 +237,8 @@ APPARENT_CODES = (colregs.HEAD_ON, colregs.CROSSING_GIVE_WAY, colregs.OVERTAKING
 STARBOARD_CODES = (colregs.HEAD_ON, colregs.CROSSING_GIVE_WAY)
 """Of those, the ones whose alteration counts to starboard only (Rules 14 and 15)."""
 APPARENT_ALTERATION_DEG = 30.0
-"""The judge's readily apparent course alteration (``rule_thresholds``' ``apparent_course_change_deg``): the
-term's default full-refund alteration."""
+"""The judge's readily apparent course alteration (``compliance.ComplianceParams.apparent_course_change_deg``):
+the term's default full-refund alteration."""
 
 
 class ApparentAlterationCharge(_HeldEncounter):
