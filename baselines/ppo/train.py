@@ -233,21 +233,14 @@ CONFIGS: dict[str, PPOConfig] = {
                          max_log_std=MAX_LOG_STD_V4, mean_bound_coef=0.5, reward_norm_per_family=True,
                          prior_limit=PRIOR_LIMIT_V7, prior_gate_near=PRIOR_GATE_V8[0],
                          prior_gate_far=PRIOR_GATE_V8[1]),
-    # ppo-v12: ppo-v11 with the clearance charge doubled and the speed action (session 15's best measured run);
-    # ppo-v13: ppo-v12 with the range rays and four channel families, two with a slower ship ahead
-    "ppo-v12": PPOConfig(name="ppo-v12", families=MIXTURE_V7, clearance_weight=2 * CLEARANCE_WEIGHT,
-                         port_turn_weight=PORT_TURN_WEIGHT, apparent_alteration_weight=APPARENT_ALTERATION_WEIGHT,
-                         max_log_std=MAX_LOG_STD_V4, mean_bound_coef=0.5, reward_norm_per_family=True,
-                         prior_limit=PRIOR_LIMIT_V7, prior_gate_near=PRIOR_GATE_V8[0],
-                         prior_gate_far=PRIOR_GATE_V8[1], action="rudder+speed"),
-    "ppo-v13": PPOConfig(name="ppo-v13", families=MIXTURE_V8, clearance_weight=2 * CLEARANCE_WEIGHT,
-                         port_turn_weight=PORT_TURN_WEIGHT, apparent_alteration_weight=APPARENT_ALTERATION_WEIGHT,
-                         max_log_std=MAX_LOG_STD_V4, mean_bound_coef=0.5, reward_norm_per_family=True,
-                         rays=RAYS_V6, prior_limit=PRIOR_LIMIT_V7, prior_gate_near=PRIOR_GATE_V8[0],
-                         prior_gate_far=PRIOR_GATE_V8[1], action="rudder+speed"),
 }
 """Named configs of ``marinetraffic train ppo --config``: ``ppo`` (the default) trained the card's first run; the
 model card names the config of the shipped checkpoint."""
+# ppo-v12: ppo-v11 with the clearance charge doubled and the speed action (session 15's best measured run, shipped in
+# session 16); ppo-v13: ppo-v12 with the range rays and four channel families, two with a slower ship ahead
+CONFIGS["ppo-v12"] = dataclasses.replace(CONFIGS["ppo-v11"], name="ppo-v12", clearance_weight=2 * CLEARANCE_WEIGHT,
+                                         action="rudder+speed")
+CONFIGS["ppo-v13"] = dataclasses.replace(CONFIGS["ppo-v12"], name="ppo-v13", families=MIXTURE_V8, rays=RAYS_V6)
 
 
 @dataclass
