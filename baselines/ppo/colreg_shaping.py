@@ -241,6 +241,14 @@ APPARENT_ALTERATION_DEG = 30.0
 the term's default full-refund alteration."""
 
 
+def check_full_refund_deg(alteration_deg: float) -> float:
+    """``alteration_deg`` if it is a full-refund alteration the term accepts (more than 0, at most a right angle),
+    else ValueError; the term and the trainer's CLI both ask here."""
+    if not (np.isfinite(alteration_deg) and 0.0 < alteration_deg <= 90.0):
+        raise ValueError(f"the apparent alteration must be more than 0 and at most 90 deg, got {alteration_deg}")
+    return float(alteration_deg)
+
+
 class ApparentAlterationCharge(_HeldEncounter):
     """The per-copy state of the term (each held encounter's onset course, side and credit) and its charge.
 
@@ -250,9 +258,7 @@ class ApparentAlterationCharge(_HeldEncounter):
 
     def __init__(self, n_copies: int, weight: float, alteration_deg: float = APPARENT_ALTERATION_DEG):
         super().__init__(n_copies, weight, "apparent alteration")
-        if not (np.isfinite(alteration_deg) and 0.0 < alteration_deg <= 90.0):
-            raise ValueError(f"the apparent alteration must be more than 0 and at most 90 deg, got {alteration_deg}")
-        self.full_refund_rad = float(np.radians(alteration_deg))
+        self.full_refund_rad = float(np.radians(check_full_refund_deg(alteration_deg)))
         self.starboard_only = np.zeros(int(n_copies), dtype=bool)
         self.credit = np.zeros(int(n_copies))
         self.closed_credits: list[float] = []

@@ -83,8 +83,8 @@ from .checkpoint import (ACTION_SIZES, KIND_POLICY, KIND_TRAINING, CheckpointErr
 from .families import (MIXTURE, MIXTURE_V4, MIXTURE_V5, MIXTURE_V6, MIXTURE_V7, MIXTURE_V8, Family, family_seed_base,
                        pilot_families)
 from .network import ActorCritic, RunningMeanStd, mean_bound_loss
-from .colreg_shaping import (APPARENT_ALTERATION_DEG, ApparentAlterationCharge, PortAlterationCharge, give_way_duty,
-                             observed_situations, port_turn_charge)
+from .colreg_shaping import (APPARENT_ALTERATION_DEG, ApparentAlterationCharge, PortAlterationCharge,
+                             check_full_refund_deg, give_way_duty, observed_situations, port_turn_charge)
 from .progress_shaping import progress_term
 from .steering_prior import CONFIG_FIELDS as PRIOR_CONFIG_FIELDS, SteeringPrior
 from .shaping import clearance_charge, observed_clearance_L
@@ -787,11 +787,11 @@ def cli_main(argv: list[str] | None = None) -> int:
             return 2
         changes[weight] = value
     if args.apparent_alteration_deg is not None:
-        if not (math.isfinite(args.apparent_alteration_deg) and 0.0 < args.apparent_alteration_deg <= 90.0):
-            print(f"error: --apparent-alteration-deg must be more than 0 and at most 90, got "
-                  f"{args.apparent_alteration_deg}", file=sys.stderr)
+        try:
+            changes["apparent_alteration_deg"] = check_full_refund_deg(args.apparent_alteration_deg)
+        except ValueError as error:
+            print(f"error: --apparent-alteration-deg: {error}", file=sys.stderr)
             return 2
-        changes["apparent_alteration_deg"] = args.apparent_alteration_deg
     if args.max_log_std is not None:
         if not math.isfinite(args.max_log_std):
             print(f"error: --max-log-std must be a finite number, got {args.max_log_std}", file=sys.stderr)
