@@ -735,6 +735,10 @@ def build_parser(prog: str = "marinetraffic train ppo") -> argparse.ArgumentPars
                              "readily apparent threshold; at most 90)")
     parser.add_argument("--progress-weight", type=float, default=None, metavar="W",
                         help="override the config's potential-based progress term (0 = off; see progress_shaping.py)")
+    parser.add_argument("--wandering-penalty", type=float, default=None, metavar="P",
+                        help="override the config's training charge on a wandering ending (default 100; the paper's "
+                             "wandering costs nothing, and the step reward r3 = -d_wp / 4 makes leaving a route "
+                             "early cheap)")
     parser.add_argument("--max-log-std", type=float, default=None, metavar="X",
                         help="override the config's ceiling on the exploration noise's log std")
     parser.add_argument("--mean-bound-coef", type=float, default=None, metavar="C",
@@ -778,7 +782,7 @@ def cli_main(argv: list[str] | None = None) -> int:
     if args.pilot:
         changes["families"] = pilot_families(CONFIGS[args.config].families)
     for weight in ("clearance_weight", "port_turn_weight", "port_alteration_weight", "apparent_alteration_weight",
-                   "progress_weight", "mean_bound_coef"):  # weights >= 0
+                   "progress_weight", "mean_bound_coef", "wandering_penalty"):  # weights >= 0
         value = getattr(args, weight)
         if value is None:
             continue
