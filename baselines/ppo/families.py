@@ -116,8 +116,17 @@ MIXTURE_V8: tuple[Family, ...] = MIXTURE_V7 + (
 """The mixture of config ``ppo-v13``: :data:`MIXTURE_V7` and four channel families (228 copies; the earlier
 families keep their indices, and so their seeds)."""
 
+MIXTURE_V9: tuple[Family, ...] = MIXTURE_V7 + (
+    # static-legs-v1's routes in a random gusting wind and current on kcs-mmg-standard
+    # (baselines/ppo/scenarios/static-legs-weather-v1.yaml; never the suite's square-wind-current-v2): no earlier
+    # family has wind or current, and the ppo-v12 network circled from the start of that square
+    Family("static-legs-weather", "static-legs-weather-v1", 16),
+)
+"""The mixture of config ``ppo-v14``: :data:`MIXTURE_V7` and the multi-leg family in weather (220 copies; the
+earlier families keep their indices, and so their seeds)."""
+
 EVALUATED: tuple[Family, ...] = (MIXTURE_V4 + MIXTURE_V5[-1:] + MIXTURE_V6[-2:] + MIXTURE_V7[-1:]
-                                 + MIXTURE_V8[-2:])
+                                 + MIXTURE_V8[-2:] + MIXTURE_V9[-1:])
 """Every family some config trains on (the model card's held-out check runs them all)."""
 
 

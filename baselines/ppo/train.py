@@ -80,8 +80,8 @@ torch = require("torch", "the PPO trainer")
 
 from .checkpoint import (ACTION_SIZES, KIND_POLICY, KIND_TRAINING, CheckpointError, load_checkpoint,
                          save_checkpoint, stamp)
-from .families import (MIXTURE, MIXTURE_V4, MIXTURE_V5, MIXTURE_V6, MIXTURE_V7, MIXTURE_V8, Family, family_seed_base,
-                       pilot_families)
+from .families import (MIXTURE, MIXTURE_V4, MIXTURE_V5, MIXTURE_V6, MIXTURE_V7, MIXTURE_V8, MIXTURE_V9, Family,
+                       family_seed_base, pilot_families)
 from .network import ActorCritic, RunningMeanStd, mean_bound_loss
 from .colreg_shaping import (APPARENT_ALTERATION_DEG, ApparentAlterationCharge, PortAlterationCharge,
                              check_full_refund_deg, give_way_duty, observed_situations, port_turn_charge)
@@ -241,6 +241,8 @@ model card names the config of the shipped checkpoint."""
 CONFIGS["ppo-v12"] = dataclasses.replace(CONFIGS["ppo-v11"], name="ppo-v12", clearance_weight=2 * CLEARANCE_WEIGHT,
                                          action="rudder+speed")
 CONFIGS["ppo-v13"] = dataclasses.replace(CONFIGS["ppo-v12"], name="ppo-v13", families=MIXTURE_V8, rays=RAYS_V6)
+# ppo-v14: ppo-v12 with static-legs-v1's routes in random wind and current (no earlier family has weather)
+CONFIGS["ppo-v14"] = dataclasses.replace(CONFIGS["ppo-v12"], name="ppo-v14", families=MIXTURE_V9)
 
 
 @dataclass

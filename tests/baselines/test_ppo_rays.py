@@ -142,8 +142,7 @@ def test_ppo_v6_is_ppo_v4_with_the_alteration_term_the_rays_and_two_channel_fami
         CONFIGS["ppo-v4"]
     assert fam.MIXTURE_V6[:-2] == fam.MIXTURE_V4  # the earlier families keep their indices and so their seeds
     assert [f.scenario for f in fam.MIXTURE_V6[-2:]] == ["channel-starboard-v1", "channel-port-v1"]
-    mixtures = (fam.MIXTURE_V4, fam.MIXTURE_V5, fam.MIXTURE_V6, fam.MIXTURE_V7, fam.MIXTURE_V8)
-    trained = {f.scenario for mixture in mixtures for f in mixture}
+    trained = {f.scenario for config in CONFIGS.values() for f in config.families}  # what some named config trains on
     evaluated = [f.scenario for f in fam.EVALUATED]
     assert set(evaluated) == trained and len(evaluated) == len(trained)  # every trained family, once
     assert PPOConfig.from_dict(v6.to_dict()) == v6
