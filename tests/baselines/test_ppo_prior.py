@@ -266,12 +266,13 @@ def test_the_cli_refuses_a_gate_without_the_prior(tmp_path, capsys):
     assert "a gate on the steering prior needs the prior" in capsys.readouterr().err
 
 
-def test_the_shipped_network_is_a_ppo_v12_run_with_its_gated_prior_and_the_speed_action():
+def test_the_shipped_network_is_a_ppo_v14_run_with_its_gated_prior_the_speed_action_and_the_weather_legs():
     shipped = load_checkpoint("ppo")
     config = PPOConfig.from_dict(shipped.data["config"])
-    # ppo-v11 with the clearance charge doubled and the speed action (the card's command line), which is ppo-v12
-    assert config == dataclasses.replace(CONFIGS["ppo-v11"], clearance_weight=400.0, action="rudder+speed",
+    # ppo-v12 (ppo-v11 with the clearance charge doubled and the speed action) with the weather legs (the card's
+    # command line)
+    assert config == dataclasses.replace(CONFIGS["ppo-v14"], total_steps=12_000_000)
+    assert config == dataclasses.replace(CONFIGS["ppo-v12"], name="ppo-v14", families=fam.MIXTURE_V9,
                                          total_steps=12_000_000)
-    assert config == dataclasses.replace(CONFIGS["ppo-v12"], name="ppo-v11", total_steps=12_000_000)
     assert shipped.steering_prior == CONFIGS["ppo-v12"].steering_prior and shipped.observation_options == {}
     assert shipped.data["action"] == "rudder+speed" and shipped.data["env_steps"] >= 12_000_000
