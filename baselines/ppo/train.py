@@ -713,8 +713,9 @@ def build_parser(prog: str = "marinetraffic train ppo") -> argparse.ArgumentPars
                                "checkpoint.",
         formatter_class=argparse.RawDescriptionHelpFormatter,
         epilog="examples:\n"
-               "  marinetraffic train ppo --config ppo-v12 --seed 1 --total-steps 12000000 --out runs/ppo"
+               "  marinetraffic train ppo --config ppo-v14 --seed 1 --total-steps 12000000 --out runs/ppo"
                "    (the shipped network)\n"
+               "  marinetraffic train ppo --config ppo-v12 --wandering-penalty 300 --seed 1 --out runs/ppo-w300\n"
                "  marinetraffic train ppo --config ppo-v12 --apparent-alteration-deg 45 --seed 0 --out runs/ppo-45\n"
                "  marinetraffic train ppo --config ppo-v4 --rays 16 --seed 0 --time-limit 2640 --out runs/ppo-rays\n"
                "  marinetraffic train ppo --seed 0 --time-limit 2400 --out runs/ppo\n"
