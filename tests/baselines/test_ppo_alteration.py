@@ -302,7 +302,8 @@ def test_the_trainer_subtracts_the_apparent_term_and_logs_the_closed_credits():
 
 def test_ppo_v11_is_ppo_v10_with_the_term_which_is_off_by_default():
     assert PPOConfig().apparent_alteration_weight == 0.0
-    assert [k for k, c in CONFIGS.items() if c.apparent_alteration_weight > 0.0] == ["ppo-v11", "ppo-v12", "ppo-v13"]
+    assert [k for k, c in CONFIGS.items() if c.apparent_alteration_weight > 0.0] == ["ppo-v11", "ppo-v12", "ppo-v13",
+                                                                                        "ppo-v14"]
     assert all(c.apparent_alteration_deg == 30.0 for c in CONFIGS.values())
     v11 = CONFIGS["ppo-v11"]
     assert dataclasses.replace(v11, name="ppo-v10", apparent_alteration_weight=0.0) == CONFIGS["ppo-v10"]

@@ -87,7 +87,8 @@ def test_a_checkpoint_whose_action_does_not_fit_is_refused(speed_run, tmp_path):
 
 def test_the_configs_before_ppo_v12_keep_the_rudder_alone_and_old_configs_read_as_the_rudder():
     assert ACTIONS == ("continuous-normalised", "rudder+speed")
-    assert [k for k, c in CONFIGS.items() if c.action != "continuous-normalised"] == ["ppo-v12", "ppo-v13"]
+    assert [k for k, c in CONFIGS.items() if c.action != "continuous-normalised"] == ["ppo-v12", "ppo-v13",
+                                                                                         "ppo-v14"]
     old = SPEED.to_dict()
     del old["action"]  # a checkpoint written before the option
     assert PPOConfig.from_dict(old) == dataclasses.replace(SPEED, action="continuous-normalised")
